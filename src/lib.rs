@@ -1,0 +1,100 @@
+//! Screen-space ambient occlusion for Bevy 0.19.
+//!
+//! Add [`AmbientOcclusionPlugin`] to the app and an [`AmbientOcclusion`] component to a 3D
+//! camera. The AO is computed by this crate's compute passes after Bevy's depth prepass and
+//! applied by Bevy's PBR lighting to indirect light (ambient light, environment maps,
+//! irradiance volumes), never to direct lights.
+//!
+//! ```no_run
+//! use bevy::prelude::*;
+//! use bevy_ao::{AmbientOcclusion, AmbientOcclusionPlugin};
+//!
+//! App::new()
+//!     .add_plugins((DefaultPlugins, AmbientOcclusionPlugin))
+//!     .add_systems(Startup, |mut commands: Commands| {
+//!         commands.spawn((Camera3d::default(), Msaa::Off, AmbientOcclusion::default()));
+//!     })
+//!     .run();
+//! ```
+//!
+//! The camera must use `Msaa::Off`. Change the component at run time to switch algorithm or
+//! parameters; remove it to return to Bevy's plain output. Out-of-range parameters are
+//! clamped with one warning per change (see [`SsaoSettings::sanitized`]).
+
+pub mod diagnostics;
+pub mod kernel;
+mod render;
+mod settings;
+
+pub use render::AoRenderStats;
+
+pub use settings::{
+    AmbientOcclusion, AoAlgorithm, AoDebugView, AoOutputImage, MAX_INTENSITY, MAX_KERNEL_SIZE,
+    MAX_RADIUS, MIN_RADIUS, SsaoSettings,
+};
+
+use bevy::pbr::ScreenSpaceAmbientOcclusion;
+use bevy::prelude::*;
+
+/// Adds screen-space ambient occlusion to every 3D camera that has an [`AmbientOcclusion`].
+#[derive(Default)]
+pub struct AmbientOcclusionPlugin;
+
+impl Plugin for AmbientOcclusionPlugin {
+    fn build(&self, app: &mut App) {
+        app.register_type::<AmbientOcclusion>()
+            .register_type::<AoDebugView>()
+            .register_type::<AoOutputImage>()
+            .add_systems(
+                PostUpdate,
+                (warn_about_invalid_settings, warn_about_camera_setup),
+            );
+        render::build(app);
+    }
+
+    fn finish(&self, app: &mut App) {
+        render::finish(app);
+    }
+}
+
+/// Logs one warning per change that brings a parameter out of range (it is clamped).
+fn warn_about_invalid_settings(
+    cameras: Query<(Entity, &AmbientOcclusion), Changed<AmbientOcclusion>>,
+) {
+    for (entity, settings) in &cameras {
+        let (_, messages) = settings.algorithm.sanitized();
+        if !messages.is_empty() {
+            warn!(
+                "bevy_ao: camera {entity}: {} settings clamped: {}",
+                settings.algorithm.name(),
+                messages.join("; ")
+            );
+        }
+    }
+}
+
+/// Logs one warning when a camera's setup keeps AO from running or conflicts with Bevy's SSAO.
+fn warn_about_camera_setup(
+    cameras: Query<
+        (Entity, &Msaa, Has<ScreenSpaceAmbientOcclusion>),
+        (
+            With<AmbientOcclusion>,
+            Or<(Added<AmbientOcclusion>, Changed<Msaa>)>,
+        ),
+    >,
+) {
+    for (entity, msaa, has_bevy_ssao) in &cameras {
+        if *msaa != Msaa::Off {
+            warn!(
+                "bevy_ao: camera {entity} has Msaa::{msaa:?}; ambient occlusion needs Msaa::Off \
+                 and is skipped for this camera"
+            );
+        }
+        if has_bevy_ssao {
+            warn!(
+                "bevy_ao: camera {entity} also has Bevy's ScreenSpaceAmbientOcclusion; \
+                 bevy_ao's AO replaces it on this camera"
+            );
+        }
+    }
+}

@@ -1,0 +1,45 @@
+//! Main world to render world: which cameras run AO, with which (sanitized) settings.
+
+use bevy::ecs::query::QueryItem;
+use bevy::prelude::*;
+use bevy::render::extract_component::ExtractComponent;
+use bevy::render::sync_component::SyncComponent;
+
+use super::{ViewAoTexture, pbr_slot, prepare};
+use crate::{AmbientOcclusion, AoAlgorithm};
+
+/// Render-world copy of a camera's AO settings, every parameter already in range.
+#[derive(Component, Clone, Debug, PartialEq)]
+pub struct ExtractedAo {
+    /// The sanitized algorithm and parameters.
+    pub algorithm: AoAlgorithm,
+}
+
+impl SyncComponent for AmbientOcclusion {
+    type Target = (
+        ExtractedAo,
+        ViewAoTexture,
+        prepare::ViewAoPipelines,
+        prepare::ViewAoUniform,
+        prepare::ViewAoBindGroups,
+        pbr_slot::BorrowedSlot,
+    );
+}
+
+impl ExtractComponent for AmbientOcclusion {
+    type QueryData = (&'static AmbientOcclusion, &'static Camera, &'static Msaa);
+    type QueryFilter = With<Camera3d>;
+    type Out = (ExtractedAo, bevy::pbr::ScreenSpaceAmbientOcclusion);
+
+    fn extract_component(
+        (settings, camera, msaa): QueryItem<'_, '_, Self::QueryData>,
+    ) -> Option<Self::Out> {
+        // MSAA is refused (warned once by `warn_about_camera_setup`): the AO shaders read a
+        // single-sampled depth prepass.
+        if !camera.is_active || *msaa != Msaa::Off {
+            return None;
+        }
+        let (algorithm, _) = settings.algorithm.sanitized();
+        Some((ExtractedAo { algorithm }, pbr_slot::slot_request()))
+    }
+}

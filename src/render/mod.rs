@@ -1,0 +1,90 @@
+//! Render-world wiring: extraction of camera settings, preparation of pipelines, textures and
+//! bind groups, and the passes in Bevy's `Core3d` schedule.
+
+mod extract;
+pub(crate) mod passes;
+pub(crate) mod pbr_slot;
+mod prepare;
+
+use bevy::asset::embedded_asset;
+use bevy::core_pipeline::schedule::{Core3d, Core3dSystems};
+use bevy::prelude::*;
+use bevy::render::extract_component::ExtractComponentPlugin;
+use bevy::render::renderer::RenderDevice;
+use bevy::render::texture::CachedTexture;
+use bevy::render::{GpuResourceAppExt, Render, RenderApp, RenderSystems};
+use bevy::shader::load_shader_library;
+
+use crate::{AmbientOcclusion, AoDebugView, AoOutputImage};
+pub(crate) use extract::ExtractedAo;
+pub(crate) use prepare::AoPipelines;
+
+/// Render-world AO texture of one view, written by the AO pass and read by PBR.
+#[derive(Component)]
+pub struct ViewAoTexture {
+    /// Visibility in [0, 1], sized to the view, in [`pbr_slot::ao_texture_format`].
+    pub output: CachedTexture,
+}
+
+/// Render-world counters of what the plugin prepared in the last frame, for tests and tools
+/// (read it from the render sub-app's world).
+#[derive(Resource, Default, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct AoRenderStats {
+    /// Views that ran AO.
+    pub views: usize,
+    /// Bytes of AO textures the plugin holds for those views.
+    pub ao_texture_bytes: u64,
+}
+
+/// Registers shaders and extraction (called from `Plugin::build`).
+pub(crate) fn build(app: &mut App) {
+    load_shader_library!(app, "shaders/ao_common.wgsl");
+    embedded_asset!(app, "shaders/ssao.wgsl");
+    embedded_asset!(app, "shaders/copy_to_image.wgsl");
+    embedded_asset!(app, "shaders/debug_view.wgsl");
+    app.add_plugins((
+        ExtractComponentPlugin::<AmbientOcclusion>::default(),
+        ExtractComponentPlugin::<AoDebugView>::default(),
+        ExtractComponentPlugin::<AoOutputImage>::default(),
+    ));
+}
+
+/// Adds render-world resources and systems once the GPU device exists (`Plugin::finish`).
+pub(crate) fn finish(app: &mut App) {
+    let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
+        return;
+    };
+    if !pbr_slot::slot_available(render_app.world().resource::<RenderDevice>()) {
+        warn!(
+            "bevy_ao: this GPU has too few storage textures per shader stage for Bevy's PBR \
+             ambient-occlusion input; cameras render without AO"
+        );
+        return;
+    }
+    render_app
+        .init_resource::<AoRenderStats>()
+        .init_gpu_resource::<AoPipelines>()
+        .init_gpu_resource::<bevy::render::render_resource::SpecializedComputePipelines<AoPipelines>>()
+        .init_gpu_resource::<bevy::render::render_resource::SpecializedRenderPipelines<AoPipelines>>()
+        .add_systems(
+            Render,
+            (
+                prepare::prepare_ao_pipelines.in_set(RenderSystems::Prepare),
+                prepare::prepare_ao_textures.in_set(RenderSystems::PrepareResources),
+                prepare::prepare_ao_bind_groups.in_set(RenderSystems::PrepareBindGroups),
+            ),
+        )
+        .add_systems(
+            Core3d,
+            (
+                (passes::ambient_occlusion_pass, passes::copy_to_output_image_pass)
+                    .chain()
+                    .after(Core3dSystems::Prepass)
+                    .before(Core3dSystems::MainPass),
+                passes::debug_view_pass
+                    .after(Core3dSystems::PostProcess)
+                    .before(bevy::core_pipeline::upscaling::upscaling),
+            ),
+        );
+    pbr_slot::add_systems(render_app);
+}

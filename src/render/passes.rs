@@ -1,0 +1,125 @@
+//! The passes, as systems in Bevy's `Core3d` schedule, each inside its own GPU timing span.
+
+use bevy::prelude::*;
+use bevy::render::camera::ExtractedCamera;
+use bevy::render::diagnostic::RecordDiagnostics;
+use bevy::render::render_resource::*;
+use bevy::render::renderer::{RenderContext, ViewQuery};
+use bevy::render::view::{ViewTarget, ViewUniformOffset};
+
+use super::AoPipelines;
+use super::prepare::{ViewAoBindGroups, ViewAoPipelines};
+use crate::diagnostics::{SPAN_COPY_TO_IMAGE, SPAN_DEBUG_VIEW, span_for};
+use super::ExtractedAo;
+
+/// Threads per workgroup side of every AO compute shader.
+const WORKGROUP_SIZE: u32 = 8;
+
+/// Computes the view's AO texture from its depth prepass.
+pub(crate) fn ambient_occlusion_pass(
+    view: ViewQuery<(
+        &ExtractedCamera,
+        &ExtractedAo,
+        &ViewAoPipelines,
+        &ViewAoBindGroups,
+        &ViewUniformOffset,
+    )>,
+    pipeline_cache: Res<PipelineCache>,
+    mut ctx: RenderContext,
+) {
+    let (camera, extracted, pipelines, bind_groups, view_offset) = view.into_inner();
+    let (Some(size), Some(pipeline)) = (
+        camera.physical_viewport_size,
+        pipeline_cache.get_compute_pipeline(pipelines.ao),
+    ) else {
+        return;
+    };
+    let diagnostics = ctx.diagnostic_recorder();
+    let diagnostics = diagnostics.as_deref();
+    let span_name = span_for(&extracted.algorithm);
+    let encoder = ctx.command_encoder();
+    let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
+        label: Some(span_name),
+        timestamp_writes: None,
+    });
+    let span = diagnostics.pass_span(&mut pass, span_name);
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, &bind_groups.ao, &[view_offset.offset]);
+    pass.dispatch_workgroups(
+        size.x.div_ceil(WORKGROUP_SIZE),
+        size.y.div_ceil(WORKGROUP_SIZE),
+        1,
+    );
+    span.end(&mut pass);
+}
+
+/// Copies the AO texture into the view's [`AoOutputImage`](crate::AoOutputImage), if any.
+pub(crate) fn copy_to_output_image_pass(
+    view: ViewQuery<(&ExtractedCamera, &ViewAoBindGroups)>,
+    pipelines: Res<AoPipelines>,
+    pipeline_cache: Res<PipelineCache>,
+    mut ctx: RenderContext,
+) {
+    let (camera, bind_groups) = view.into_inner();
+    let (Some(size), Some(bind_group), Some(pipeline)) = (
+        camera.physical_viewport_size,
+        bind_groups.copy_to_image.as_ref(),
+        pipeline_cache.get_compute_pipeline(pipelines.copy_pipeline),
+    ) else {
+        return;
+    };
+    let diagnostics = ctx.diagnostic_recorder();
+    let diagnostics = diagnostics.as_deref();
+    let encoder = ctx.command_encoder();
+    let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
+        label: Some(SPAN_COPY_TO_IMAGE),
+        timestamp_writes: None,
+    });
+    let span = diagnostics.pass_span(&mut pass, SPAN_COPY_TO_IMAGE);
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, bind_group, &[]);
+    pass.dispatch_workgroups(
+        size.x.div_ceil(WORKGROUP_SIZE),
+        size.y.div_ceil(WORKGROUP_SIZE),
+        1,
+    );
+    span.end(&mut pass);
+}
+
+/// Replaces the view's image with the AO texture (the [`AoDebugView`](crate::AoDebugView)).
+pub(crate) fn debug_view_pass(
+    view: ViewQuery<(&ViewTarget, &ViewAoPipelines, &ViewAoBindGroups)>,
+    pipeline_cache: Res<PipelineCache>,
+    mut ctx: RenderContext,
+) {
+    let (target, pipelines, bind_groups) = view.into_inner();
+    let (Some(pipeline_id), Some(bind_group)) =
+        (pipelines.debug_view, bind_groups.debug_view.as_ref())
+    else {
+        return;
+    };
+    let Some(pipeline) = pipeline_cache.get_render_pipeline(pipeline_id) else {
+        return;
+    };
+    let diagnostics = ctx.diagnostic_recorder();
+    let diagnostics = diagnostics.as_deref();
+    let destination = target.post_process_write().destination;
+    let mut pass = ctx.command_encoder().begin_render_pass(&RenderPassDescriptor {
+        label: Some(SPAN_DEBUG_VIEW),
+        color_attachments: &[Some(RenderPassColorAttachment {
+            view: destination,
+            depth_slice: None,
+            resolve_target: None,
+            ops: Operations::default(),
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
+    let span = diagnostics.pass_span(&mut pass, SPAN_DEBUG_VIEW);
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, bind_group, &[]);
+    pass.draw(0..3, 0..1);
+    span.end(&mut pass);
+}

@@ -1,0 +1,297 @@
+//! A headless Bevy app that renders a procedural scene into an image on whatever Vulkan adapter
+//! exists (lavapipe in CI) and reads back the lit image and the AO texture.
+
+use std::sync::{Arc, Mutex, MutexGuard};
+
+use bevy::app::PluginsState;
+use bevy::camera::RenderTarget;
+use bevy::core_pipeline::tonemapping::Tonemapping;
+use bevy::diagnostic::DiagnosticsStore;
+use bevy::prelude::*;
+use bevy::render::pipelined_rendering::PipelinedRenderingPlugin;
+use bevy::render::{RenderApp, RenderPlugin};
+use bevy::render::diagnostic::RenderDiagnosticsPlugin;
+use bevy::render::gpu_readback::{Readback, ReadbackComplete};
+use bevy::render::render_resource::{TextureFormat, TextureUsages};
+use bevy::window::ExitCondition;
+use bevy::winit::WinitPlugin;
+use bevy_ao::{AmbientOcclusionPlugin, AoOutputImage};
+
+/// Renders run one at a time: each app drives the whole (CPU) GPU, and parallel apps would
+/// only contend for the same two cores.
+static GPU: Mutex<()> = Mutex::new(());
+
+fn gpu_lock() -> MutexGuard<'static, ()> {
+    GPU.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// What the last completed readbacks held.
+#[derive(Default)]
+struct Captured {
+    lit: Option<Vec<u8>>,
+    ao: Option<Vec<u8>>,
+}
+
+/// One rendered frame: the lit image (linear RGB) and the AO texture, row-major, top row first.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    pub width: u32,
+    pub height: u32,
+    /// Linear-light RGB of the camera's image.
+    pub lit: Vec<[f32; 3]>,
+    /// AO visibility per pixel (1 = unoccluded), as written by the AO pass.
+    pub ao: Vec<f32>,
+}
+
+impl Frame {
+    /// Mean of `values` over the pixels of `region`.
+    pub fn mean(values: &[f32], width: u32, region: Region) -> f32 {
+        let pixels = region.pixels();
+        let sum: f64 = pixels
+            .iter()
+            .map(|&(x, y)| values[(y * width + x) as usize] as f64)
+            .sum();
+        (sum / pixels.len() as f64) as f32
+    }
+
+    /// Mean AO over a region.
+    pub fn ao_mean(&self, region: Region) -> f32 {
+        Self::mean(&self.ao, self.width, region)
+    }
+
+    /// Mean linear luminance of the lit image over a region.
+    pub fn lit_mean(&self, region: Region) -> f32 {
+        let luminance: Vec<f32> = self.lit.iter().map(|c| luminance(*c)).collect();
+        Self::mean(&luminance, self.width, region)
+    }
+
+    /// Linear luminance of one pixel.
+    pub fn lit_at(&self, x: u32, y: u32) -> [f32; 3] {
+        self.lit[(y * self.width + x) as usize]
+    }
+
+    /// AO of one pixel.
+    pub fn ao_at(&self, x: u32, y: u32) -> f32 {
+        self.ao[(y * self.width + x) as usize]
+    }
+
+    /// The region covering the whole frame.
+    pub fn full(&self) -> Region {
+        Region::new(0, 0, self.width, self.height)
+    }
+}
+
+/// Rec. 709 luminance of linear RGB.
+pub fn luminance(c: [f32; 3]) -> f32 {
+    0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+}
+
+/// A rectangle of pixels, `[x0, x1) x [y0, y1)`.
+#[derive(Clone, Copy, Debug)]
+pub struct Region {
+    pub x0: u32,
+    pub y0: u32,
+    pub x1: u32,
+    pub y1: u32,
+}
+
+impl Region {
+    pub fn new(x0: u32, y0: u32, x1: u32, y1: u32) -> Self {
+        assert!(x0 < x1 && y0 < y1, "empty region");
+        Self { x0, y0, x1, y1 }
+    }
+
+    pub fn pixels(&self) -> Vec<(u32, u32)> {
+        (self.y0..self.y1)
+            .flat_map(|y| (self.x0..self.x1).map(move |x| (x, y)))
+            .collect()
+    }
+}
+
+/// A headless app with one camera that renders into an image.
+pub struct Harness {
+    pub app: App,
+    pub camera: Entity,
+    width: u32,
+    height: u32,
+    captured: Arc<Mutex<Captured>>,
+    _gpu: MutexGuard<'static, ()>,
+}
+
+impl Harness {
+    /// An app rendering `width` x `height` pixels; `scene` spawns meshes and lights, and gets the
+    /// camera entity to add components to (its transform is up to the scene).
+    pub fn new(width: u32, height: u32, scene: impl FnOnce(&mut World, Entity)) -> Self {
+        let gpu = gpu_lock();
+        let mut app = App::new();
+        app.add_plugins((
+            DefaultPlugins
+                .set(WindowPlugin {
+                    primary_window: None,
+                    exit_condition: ExitCondition::DontExit,
+                    close_when_requested: false,
+                    ..default()
+                })
+                .set(RenderPlugin {
+                    synchronous_pipeline_compilation: true,
+                    ..default()
+                })
+                .disable::<WinitPlugin>()
+                // Render in step with `update` so the render world can be inspected.
+                .disable::<PipelinedRenderingPlugin>()
+                .disable::<bevy::log::LogPlugin>(),
+            RenderDiagnosticsPlugin,
+            AmbientOcclusionPlugin,
+        ));
+        // Plugins may finish building asynchronously (the render device is created on a task).
+        while app.plugins_state() == PluginsState::Adding {
+            bevy::tasks::tick_global_task_pools_on_main_thread();
+        }
+        app.finish();
+        app.cleanup();
+
+        let captured = Arc::new(Mutex::new(Captured::default()));
+        let world = app.world_mut();
+        let target = {
+            let mut image = Image::new_target_texture(
+                width,
+                height,
+                TextureFormat::Rgba8UnormSrgb,
+                None,
+            );
+            image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
+            world.resource_mut::<Assets<Image>>().add(image)
+        };
+        let ao_image = world
+            .resource_mut::<Assets<Image>>()
+            .add(AoOutputImage::new_image(width, height));
+        let camera = world
+            .spawn((
+                Camera3d::default(),
+                Camera {
+                    clear_color: ClearColorConfig::Custom(Color::BLACK),
+                    ..default()
+                },
+                RenderTarget::Image(target.clone().into()),
+                Msaa::Off,
+                Tonemapping::None,
+                AoOutputImage(ao_image.clone()),
+            ))
+            .id();
+        for (handle, is_ao) in [(target, false), (ao_image, true)] {
+            let sink = captured.clone();
+            world.spawn(Readback::texture(handle)).observe(
+                move |event: On<ReadbackComplete>| {
+                    let mut captured = sink.lock().unwrap();
+                    let slot = if is_ao {
+                        &mut captured.ao
+                    } else {
+                        &mut captured.lit
+                    };
+                    *slot = Some(event.data.clone());
+                },
+            );
+        }
+        scene(world, camera);
+        Self {
+            app,
+            camera,
+            width,
+            height,
+            captured,
+            _gpu: gpu,
+        }
+    }
+
+    /// Mutable access to the camera entity, to change its components between renders.
+    pub fn camera_mut(&mut self) -> EntityWorldMut<'_> {
+        self.app.world_mut().entity_mut(self.camera)
+    }
+
+    /// Runs `frames` updates and returns the last frame read back. Readbacks lag a frame or two
+    /// behind, so callers that just changed something should pass at least 4.
+    pub fn render(&mut self, frames: u32) -> Frame {
+        for _ in 0..frames {
+            self.app.update();
+        }
+        // Make sure readbacks from the last submitted frame have landed.
+        let mut extra = 0;
+        loop {
+            let captured = self.captured.lock().unwrap();
+            if captured.lit.is_some() && captured.ao.is_some() {
+                break;
+            }
+            drop(captured);
+            extra += 1;
+            assert!(extra < 20, "no readback arrived after {} frames", frames + extra);
+            self.app.update();
+        }
+        let captured = self.captured.lock().unwrap();
+        Frame {
+            width: self.width,
+            height: self.height,
+            lit: decode_srgba8(captured.lit.as_ref().unwrap(), self.width, self.height),
+            ao: decode_r32f(captured.ao.as_ref().unwrap(), self.width, self.height),
+        }
+    }
+
+    /// What the plugin prepared in the render world in the last frame.
+    pub fn render_stats(&self) -> bevy_ao::AoRenderStats {
+        *self
+            .app
+            .sub_app(RenderApp)
+            .world()
+            .resource::<bevy_ao::AoRenderStats>()
+    }
+
+    /// The latest smoothed GPU time of a span in ms, if the span was recorded.
+    pub fn gpu_time(&self, span: &str) -> Option<f64> {
+        let store = self.app.world().resource::<DiagnosticsStore>();
+        store
+            .get(&bevy_ao::diagnostics::gpu_time_path(span))
+            .and_then(|d| d.measurement())
+            .map(|m| m.value)
+    }
+}
+
+/// Bytes per texture row in a readback: rows are padded to 256 bytes.
+fn padded_row_bytes(width: u32, bytes_per_pixel: u32) -> usize {
+    (width * bytes_per_pixel).div_ceil(256) as usize * 256
+}
+
+fn rows(data: &[u8], width: u32, height: u32, bytes_per_pixel: u32) -> impl Iterator<Item = &[u8]> {
+    let stride = if height > 1 {
+        padded_row_bytes(width, bytes_per_pixel)
+    } else {
+        (width * bytes_per_pixel) as usize
+    };
+    let row_bytes = (width * bytes_per_pixel) as usize;
+    (0..height as usize).map(move |y| &data[y * stride..y * stride + row_bytes])
+}
+
+fn srgb_to_linear(c: u8) -> f32 {
+    let c = c as f32 / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+fn decode_srgba8(data: &[u8], width: u32, height: u32) -> Vec<[f32; 3]> {
+    rows(data, width, height, 4)
+        .flat_map(|row| {
+            row.chunks_exact(4)
+                .map(|p| [srgb_to_linear(p[0]), srgb_to_linear(p[1]), srgb_to_linear(p[2])])
+        })
+        .collect()
+}
+
+fn decode_r32f(data: &[u8], width: u32, height: u32) -> Vec<f32> {
+    rows(data, width, height, 4)
+        .flat_map(|row| {
+            row.chunks_exact(4)
+                .map(|p| f32::from_le_bytes([p[0], p[1], p[2], p[3]]))
+        })
+        .collect()
+}

@@ -1,0 +1,8 @@
+//! Render tests: real frames on whatever Vulkan adapter exists (lavapipe in CI), read back and
+//! checked against what the algorithms and Bevy's PBR must produce. One binary, many modules,
+//! so Bevy links once.
+
+mod harness;
+mod pbr_slot;
+mod scenes;
+mod ssao;

@@ -1,0 +1,119 @@
+//! How the AO reaches Bevy's lit image: the borrowed PBR slot (`render::pbr_slot`), direct light
+//! untouched, removal, and "no work for cameras without the component". These tests are the
+//! alarm for a Bevy upgrade that changes the internals the slot relies on.
+
+use bevy_ao::AmbientOcclusion;
+use bevy_ao::diagnostics::SPAN_SSAO;
+
+use crate::harness::{Frame, Harness};
+use crate::scenes::{self, ALBEDO, CREASE_SIZE};
+
+/// Bevy's span name for its own SSAO pass, which must never run on our cameras.
+const BEVY_SSAO_SPAN: &str = "ssao";
+
+/// Bevy 0.19's `ssao_multibounce` (`bevy_pbr/src/ssao/ssao_utils.wgsl`): the factor PBR
+/// multiplies ambient light by, for a visibility and an albedo channel.
+fn bevy_multibounce(visibility: f32, albedo: f32) -> f32 {
+    let a = 2.0404 * albedo - 0.3324;
+    let b = -4.7951 * albedo + 0.6417;
+    let c = 2.7552 * albedo + 0.6903;
+    let x = visibility;
+    x.max(((x * a + b) * x + c) * x)
+}
+
+fn max_abs_difference(a: &Frame, b: &Frame) -> f32 {
+    a.lit
+        .iter()
+        .zip(&b.lit)
+        .flat_map(|(p, q)| (0..3).map(move |c| (p[c] - q[c]).abs()))
+        .fold(0.0, f32::max)
+}
+
+/// Under ambient light only, every lit pixel with AO equals the plain pixel times Bevy's
+/// multibounce of *our* AO value at that pixel. The tolerance is the 8-bit sRGB quantisation
+/// of both images: half a code step is at most 1.4 % of a linear value above 0.05, so a ratio
+/// of two such values is within 3 %; the mean error must be far smaller still.
+#[test]
+fn bevy_pbr_multiplies_ambient_light_by_our_ao() {
+    let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+    });
+    let plain = harness.render(4);
+    harness.camera_mut().insert(AmbientOcclusion::default());
+    let with_ao = harness.render(4);
+
+    let mut errors = Vec::new();
+    for (i, (lit, base)) in with_ao.lit.iter().zip(&plain.lit).enumerate() {
+        if base[1] < 0.05 {
+            continue; // sky or too dark to measure a ratio
+        }
+        let expected = bevy_multibounce(with_ao.ao[i], ALBEDO);
+        errors.push((lit[1] / base[1] - expected).abs());
+    }
+    assert!(errors.len() > 1000, "only {} measurable pixels", errors.len());
+    let mean = errors.iter().sum::<f32>() / errors.len() as f32;
+    let max = errors.iter().copied().fold(0.0, f32::max);
+    assert!(mean < 0.01, "mean |ratio - multibounce(ao)| = {mean}");
+    assert!(max < 0.04, "max |ratio - multibounce(ao)| = {max}");
+
+    let regions = scenes::crease_regions();
+    assert!(
+        with_ao.lit_mean(regions.crease) < 0.9 * plain.lit_mean(regions.crease),
+        "the crease is not darker with AO"
+    );
+}
+
+/// AO attenuates indirect light only: with no ambient light, a sun-lit scene is the same
+/// image with and without AO (a post-process multiply would darken it).
+#[test]
+fn direct_light_is_not_occluded() {
+    let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
+        scenes::crease_scene(world, camera, 0.0, 3000.0);
+    });
+    let plain = harness.render(4);
+    assert!(
+        plain.lit_mean(scenes::crease_regions().open_floor) > 0.05,
+        "the sun does not light the floor"
+    );
+    harness.camera_mut().insert(AmbientOcclusion::default());
+    let with_ao = harness.render(4);
+    let regions = scenes::crease_regions();
+    assert!(with_ao.ao_mean(regions.crease) < 0.5, "AO did not run");
+    // Identical rendering up to one 8-bit code step.
+    let difference = max_abs_difference(&plain, &with_ao);
+    assert!(difference <= 0.01, "direct light changed by {difference}");
+}
+
+/// A camera without the component costs nothing: no AO texture, no AO pass, no span. Adding
+/// the component starts exactly our pass (never Bevy's SSAO); removing it returns the image to
+/// Bevy's plain output and frees the view's AO state.
+#[test]
+fn ao_runs_only_while_the_component_is_present() {
+    let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 500.0);
+    });
+    let plain = harness.render(8);
+    let stats = harness.render_stats();
+    assert_eq!((stats.views, stats.ao_texture_bytes), (0, 0));
+    assert_eq!(harness.gpu_time(SPAN_SSAO), None);
+
+    harness.camera_mut().insert(AmbientOcclusion::default());
+    let with_ao = harness.render(8);
+    let stats = harness.render_stats();
+    assert_eq!(stats.views, 1);
+    assert!(stats.ao_texture_bytes >= u64::from(CREASE_SIZE.0 * CREASE_SIZE.1) * 2);
+    let gpu_ms = harness.gpu_time(SPAN_SSAO);
+    assert!(gpu_ms.is_some_and(|ms| ms > 0.0), "no GPU time for {SPAN_SSAO}: {gpu_ms:?}");
+    assert_eq!(
+        harness.gpu_time(BEVY_SSAO_SPAN),
+        None,
+        "Bevy's own SSAO ran on our camera"
+    );
+    assert!(max_abs_difference(&plain, &with_ao) > 0.02, "AO changed nothing");
+
+    harness.camera_mut().remove::<AmbientOcclusion>();
+    let removed = harness.render(4);
+    assert_eq!(harness.render_stats().views, 0);
+    let difference = max_abs_difference(&plain, &removed);
+    assert!(difference <= 0.01, "image after removal differs by {difference}");
+}

@@ -1,0 +1,221 @@
+//! Procedural scenes with known geometry, and the camera maths to find their parts on screen.
+
+use bevy::prelude::*;
+
+use crate::harness::Region;
+
+/// Linear albedo of every test surface; mid-grey keeps the lit image far from 0 and 1.
+pub const ALBEDO: f32 = 0.3;
+/// Bevy's default perspective: vertical field of view and near plane.
+pub const FOV_Y: f32 = std::f32::consts::FRAC_PI_4;
+
+/// A matte grey material (no specular highlight to confuse luminance comparisons).
+pub fn grey(world: &mut World) -> Handle<StandardMaterial> {
+    world
+        .resource_mut::<Assets<StandardMaterial>>()
+        .add(StandardMaterial {
+            base_color: Color::linear_rgb(ALBEDO, ALBEDO, ALBEDO),
+            perceptual_roughness: 1.0,
+            reflectance: 0.0,
+            ..default()
+        })
+}
+
+/// A horizontal floor, `size` x `size`, centred at the origin, at y = 0.
+pub fn spawn_floor(world: &mut World, size: f32) {
+    let mesh = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Plane3d::default().mesh().size(size, size));
+    let material = grey(world);
+    world.spawn((Mesh3d(mesh), MeshMaterial3d(material), Transform::IDENTITY));
+}
+
+/// An axis-aligned box.
+pub fn spawn_box(world: &mut World, center: Vec3, size: Vec3) {
+    let mesh = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Cuboid::from_size(size));
+    let material = grey(world);
+    world.spawn((
+        Mesh3d(mesh),
+        MeshMaterial3d(material),
+        Transform::from_translation(center),
+    ));
+}
+
+/// A directional light shining along `direction`.
+pub fn spawn_sun(world: &mut World, illuminance: f32, direction: Vec3) {
+    world.spawn((
+        DirectionalLight {
+            illuminance,
+            shadow_maps_enabled: false,
+            ..default()
+        },
+        Transform::default().looking_to(direction, Vec3::Y),
+    ));
+}
+
+/// A camera's pose and projection, to map world points to pixels.
+#[derive(Clone, Copy, Debug)]
+pub struct Pinhole {
+    pub transform: Transform,
+    pub width: u32,
+    pub height: u32,
+}
+
+impl Pinhole {
+    pub fn looking_at(eye: Vec3, target: Vec3, width: u32, height: u32) -> Self {
+        Self {
+            transform: Transform::from_translation(eye).looking_at(target, Vec3::Y),
+            width,
+            height,
+        }
+    }
+
+    /// Pixel coordinates (x right, y down) of a world point.
+    pub fn project(&self, world: Vec3) -> Vec2 {
+        let view = self.transform.compute_affine().inverse();
+        let p = view.transform_point3(world);
+        let aspect = self.width as f32 / self.height as f32;
+        let f = 1.0 / (FOV_Y / 2.0).tan();
+        let ndc = Vec2::new(f / aspect * p.x / -p.z, f * p.y / -p.z);
+        Vec2::new(
+            (ndc.x + 1.0) / 2.0 * self.width as f32,
+            (1.0 - ndc.y) / 2.0 * self.height as f32,
+        )
+    }
+
+    /// Pixels that lie inside the projection of a world-space quad on the floor
+    /// (`x0..x1` by `z0..z1` at height `y`): the bounding box of its corners, shrunk by one
+    /// pixel so that no pixel of a neighbouring surface slips in.
+    pub fn floor_region(&self, x0: f32, x1: f32, z0: f32, z1: f32, y: f32) -> Region {
+        let corners = [
+            self.project(Vec3::new(x0, y, z0)),
+            self.project(Vec3::new(x1, y, z0)),
+            self.project(Vec3::new(x0, y, z1)),
+            self.project(Vec3::new(x1, y, z1)),
+        ];
+        // The inner box of a trapezoid: the narrower edge bounds x.
+        let near_x = (corners[0].x.max(corners[2].x), corners[1].x.min(corners[3].x));
+        let ys = corners.map(|c| c.y);
+        let y_min = ys.iter().copied().fold(f32::MAX, f32::min);
+        let y_max = ys.iter().copied().fold(f32::MIN, f32::max);
+        Region::new(
+            (near_x.0.ceil() as u32) + 1,
+            (y_min.ceil() as u32) + 1,
+            (near_x.1.floor() as u32).saturating_sub(1),
+            (y_max.floor() as u32).saturating_sub(1),
+        )
+    }
+}
+
+/// Image size of the crease scene: small, so lavapipe renders it in well under a second.
+pub const CREASE_SIZE: (u32, u32) = (192, 128);
+
+/// A floor meeting a 1 m high wall whose front face is at z = -2, seen from above and in front,
+/// with sky above the wall. The crease runs along x at z = -2.
+pub fn crease_camera() -> Pinhole {
+    Pinhole::looking_at(
+        Vec3::new(0.0, 2.0, 2.0),
+        Vec3::new(0.0, 0.6, -2.0),
+        CREASE_SIZE.0,
+        CREASE_SIZE.1,
+    )
+}
+
+/// Spawns the crease scene's geometry, ambient light `ambient` on the camera, and (if
+/// `sun` > 0) a directional light from above and behind the camera.
+pub fn crease_scene(world: &mut World, camera: Entity, ambient: f32, sun: f32) {
+    spawn_floor(world, 40.0);
+    spawn_box(world, Vec3::new(0.0, 0.5, -2.5), Vec3::new(20.0, 1.0, 1.0));
+    if sun > 0.0 {
+        spawn_sun(world, sun, Vec3::new(0.3, -1.0, -0.6));
+    }
+    world.entity_mut(camera).insert((
+        crease_camera().transform,
+        AmbientLight {
+            brightness: ambient,
+            ..default()
+        },
+    ));
+}
+
+/// Named regions of the crease scene's image.
+pub struct CreaseRegions {
+    /// Floor within 5 to 15 cm of the wall: strongly occluded.
+    pub crease: Region,
+    /// Floor 1.4 to 1.65 m from the wall: farther than any default radius, so unoccluded.
+    pub open_floor: Region,
+    /// The top rows of the image, above the wall: nothing drawn.
+    pub sky: Region,
+}
+
+pub fn crease_regions() -> CreaseRegions {
+    let camera = crease_camera();
+    CreaseRegions {
+        crease: camera.floor_region(-0.6, 0.6, -1.95, -1.85, 0.0),
+        open_floor: camera.floor_region(-0.6, 0.6, -0.6, -0.35, 0.0),
+        sky: Region::new(0, 0, CREASE_SIZE.0, 4),
+    }
+}
+
+/// Image size of the top-down floor view.
+pub const FLOOR_SIZE: (u32, u32) = (128, 128);
+
+/// An open floor seen straight from above at 3 m: every pixel is floor, nothing occludes it.
+pub fn open_floor_scene(world: &mut World, camera: Entity) {
+    spawn_floor(world, 40.0);
+    world.entity_mut(camera).insert((
+        Transform::from_xyz(0.0, 3.0, 0.0).looking_at(Vec3::ZERO, Vec3::NEG_Z),
+        AmbientLight {
+            brightness: 1500.0,
+            ..default()
+        },
+    ));
+}
+
+/// A small demo scene: the crease wall, stairs, columns, a sphere resting on the floor and thin
+/// chair-leg-like posts, lit by a sun and ambient light.
+pub fn demo_scene(world: &mut World, camera: Entity) {
+    spawn_floor(world, 40.0);
+    spawn_box(world, Vec3::new(0.0, 0.5, -2.5), Vec3::new(20.0, 1.0, 1.0));
+    for step in 0..3 {
+        let h = 0.2 * (step + 1) as f32;
+        spawn_box(
+            world,
+            Vec3::new(-2.0, h / 2.0, -1.6 + 0.4 * step as f32),
+            Vec3::new(1.2, h, 0.4),
+        );
+    }
+    let sphere = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Sphere::new(0.5).mesh().uv(48, 24));
+    let column = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Cylinder::new(0.2, 2.0).mesh().resolution(32));
+    let material = grey(world);
+    world.spawn((
+        Mesh3d(sphere),
+        MeshMaterial3d(material.clone()),
+        Transform::from_xyz(0.3, 0.5, -0.6),
+    ));
+    for x in [1.6, 2.4, 3.2] {
+        world.spawn((
+            Mesh3d(column.clone()),
+            MeshMaterial3d(material.clone()),
+            Transform::from_xyz(x, 1.0, -1.4),
+        ));
+    }
+    for (x, z) in [(-0.9, 0.5), (-0.5, 0.5), (-0.9, 0.9), (-0.5, 0.9)] {
+        spawn_box(world, Vec3::new(x, 0.25, z), Vec3::new(0.04, 0.5, 0.04));
+    }
+    spawn_box(world, Vec3::new(-0.7, 0.52, 0.7), Vec3::new(0.5, 0.04, 0.5));
+    spawn_sun(world, 2000.0, Vec3::new(0.4, -1.0, -0.5));
+    world.entity_mut(camera).insert((
+        Transform::from_xyz(0.5, 2.2, 3.5).looking_at(Vec3::new(0.0, 0.3, -1.0), Vec3::Y),
+        AmbientLight {
+            brightness: 1500.0,
+            ..default()
+        },
+    ));
+}
