@@ -28,7 +28,11 @@ pub fn gpu_time_path(span: &str) -> DiagnosticPath {
 mod tests {
     #[test]
     fn span_names_do_not_clash_with_bevys() {
-        for span in [super::SPAN_SSAO, super::SPAN_COPY_TO_IMAGE, super::SPAN_DEBUG_VIEW] {
+        for span in [
+            super::SPAN_SSAO,
+            super::SPAN_COPY_TO_IMAGE,
+            super::SPAN_DEBUG_VIEW,
+        ] {
             assert!(span.starts_with("bevy_ao/"), "{span}");
         }
     }

@@ -48,6 +48,33 @@ pub fn sphere_kernel(count: usize) -> Vec<Vec3> {
         .collect()
 }
 
+/// CPU twin of `pcg_hash` in `ao_common.wgsl` (Jarzynski & Olano 2020).
+pub fn pcg_hash(input: u32) -> u32 {
+    let state = input.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
+    let word = ((state >> ((state >> 28) + 4)) ^ state).wrapping_mul(277_803_737);
+    (word >> 22) ^ word
+}
+
+fn unit_float(hash: u32) -> f32 {
+    (hash >> 8) as f32 / 16_777_216.0
+}
+
+/// CPU twin of `noise_tile_direction` in `ao_common.wgsl`: the unit vector that the shaders
+/// use at `pixel`, repeating every 4x4 pixels. Lets tests predict the shaders' output exactly.
+pub fn noise_tile_direction(x: u32, y: u32) -> Vec3 {
+    let index = (y & 3) * 4 + (x & 3);
+    let h = pcg_hash(index.wrapping_add(0x9e37_79b9));
+    let r = [
+        unit_float(h),
+        unit_float(pcg_hash(h)),
+        unit_float(pcg_hash(h ^ 0x85eb_ca6b)),
+    ];
+    let z = r[0] * 2.0 - 1.0;
+    let phi = r[1] * std::f32::consts::TAU;
+    let s = (1.0 - z * z).max(0.0).sqrt();
+    Vec3::new(s * phi.cos(), s * phi.sin(), z)
+}
+
 fn random_unit_vector(rng: &mut SplitMix64) -> Vec3 {
     loop {
         let p = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - Vec3::ONE;
@@ -69,6 +96,20 @@ mod tests {
         for p in &kernel {
             assert!(p.is_finite() && p.length() <= 1.0 + 1e-6, "{p}");
             assert!(p.length() >= 0.1 - 1e-6, "{p}");
+        }
+    }
+
+    #[test]
+    fn noise_tile_directions_are_unit_and_distinct() {
+        let directions: Vec<Vec3> = (0..16)
+            .map(|i| noise_tile_direction(i % 4, i / 4))
+            .collect();
+        for (i, d) in directions.iter().enumerate() {
+            assert!((d.length() - 1.0).abs() < 1e-5, "{d}");
+            assert_eq!(*d, noise_tile_direction(i as u32 % 4 + 4, i as u32 / 4 + 8));
+            for e in &directions[..i] {
+                assert!(d.distance(*e) > 1e-3, "repeated direction {d}");
+            }
         }
     }
 

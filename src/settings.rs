@@ -213,7 +213,10 @@ mod tests {
     #[test]
     fn defaults_are_the_seed_values() {
         let s = SsaoSettings::default();
-        assert_eq!((s.kernel_size, s.radius, s.bias, s.intensity), (64, 0.5, 0.025, 1.0));
+        assert_eq!(
+            (s.kernel_size, s.radius, s.bias, s.intensity),
+            (64, 0.5, 0.025, 1.0)
+        );
         assert!(s.sanitized().1.is_empty(), "defaults must be valid");
     }
 

@@ -8,9 +8,9 @@ use bevy::render::renderer::{RenderContext, ViewQuery};
 use bevy::render::view::{ViewTarget, ViewUniformOffset};
 
 use super::AoPipelines;
+use super::ExtractedAo;
 use super::prepare::{ViewAoBindGroups, ViewAoPipelines};
 use crate::diagnostics::{SPAN_COPY_TO_IMAGE, SPAN_DEBUG_VIEW, span_for};
-use super::ExtractedAo;
 
 /// Threads per workgroup side of every AO compute shader.
 const WORKGROUP_SIZE: u32 = 8;
@@ -104,19 +104,21 @@ pub(crate) fn debug_view_pass(
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
     let destination = target.post_process_write().destination;
-    let mut pass = ctx.command_encoder().begin_render_pass(&RenderPassDescriptor {
-        label: Some(SPAN_DEBUG_VIEW),
-        color_attachments: &[Some(RenderPassColorAttachment {
-            view: destination,
-            depth_slice: None,
-            resolve_target: None,
-            ops: Operations::default(),
-        })],
-        depth_stencil_attachment: None,
-        timestamp_writes: None,
-        occlusion_query_set: None,
-        multiview_mask: None,
-    });
+    let mut pass = ctx
+        .command_encoder()
+        .begin_render_pass(&RenderPassDescriptor {
+            label: Some(SPAN_DEBUG_VIEW),
+            color_attachments: &[Some(RenderPassColorAttachment {
+                view: destination,
+                depth_slice: None,
+                resolve_target: None,
+                ops: Operations::default(),
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
     let span = diagnostics.pass_span(&mut pass, SPAN_DEBUG_VIEW);
     pass.set_pipeline(pipeline);
     pass.set_bind_group(0, bind_group, &[]);

@@ -93,14 +93,15 @@ impl FromWorld for AoPipelines {
                 texture_2d(TextureSampleType::Float { filterable: false }),
             ),
         );
-        let copy_pipeline = world.resource::<PipelineCache>().queue_compute_pipeline(
-            ComputePipelineDescriptor {
-                label: Some("bevy_ao_copy_to_image_pipeline".into()),
-                layout: vec![copy_layout.clone()],
-                shader: load_embedded_asset!(world, "shaders/copy_to_image.wgsl"),
-                ..default()
-            },
-        );
+        let copy_pipeline =
+            world
+                .resource::<PipelineCache>()
+                .queue_compute_pipeline(ComputePipelineDescriptor {
+                    label: Some("bevy_ao_copy_to_image_pipeline".into()),
+                    layout: vec![copy_layout.clone()],
+                    shader: load_embedded_asset!(world, "shaders/copy_to_image.wgsl"),
+                    ..default()
+                });
         Self {
             ao_format,
             ssao_layout,

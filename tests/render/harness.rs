@@ -8,11 +8,11 @@ use bevy::camera::RenderTarget;
 use bevy::core_pipeline::tonemapping::Tonemapping;
 use bevy::diagnostic::DiagnosticsStore;
 use bevy::prelude::*;
-use bevy::render::pipelined_rendering::PipelinedRenderingPlugin;
-use bevy::render::{RenderApp, RenderPlugin};
 use bevy::render::diagnostic::RenderDiagnosticsPlugin;
 use bevy::render::gpu_readback::{Readback, ReadbackComplete};
+use bevy::render::pipelined_rendering::PipelinedRenderingPlugin;
 use bevy::render::render_resource::{TextureFormat, TextureUsages};
+use bevy::render::{RenderApp, RenderPlugin};
 use bevy::window::ExitCondition;
 use bevy::winit::WinitPlugin;
 use bevy_ao::{AmbientOcclusionPlugin, AoOutputImage};
@@ -63,11 +63,6 @@ impl Frame {
     pub fn lit_mean(&self, region: Region) -> f32 {
         let luminance: Vec<f32> = self.lit.iter().map(|c| luminance(*c)).collect();
         Self::mean(&luminance, self.width, region)
-    }
-
-    /// Linear luminance of one pixel.
-    pub fn lit_at(&self, x: u32, y: u32) -> [f32; 3] {
-        self.lit[(y * self.width + x) as usize]
     }
 
     /// AO of one pixel.
@@ -153,12 +148,8 @@ impl Harness {
         let captured = Arc::new(Mutex::new(Captured::default()));
         let world = app.world_mut();
         let target = {
-            let mut image = Image::new_target_texture(
-                width,
-                height,
-                TextureFormat::Rgba8UnormSrgb,
-                None,
-            );
+            let mut image =
+                Image::new_target_texture(width, height, TextureFormat::Rgba8UnormSrgb, None);
             image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
             world.resource_mut::<Assets<Image>>().add(image)
         };
@@ -180,8 +171,9 @@ impl Harness {
             .id();
         for (handle, is_ao) in [(target, false), (ao_image, true)] {
             let sink = captured.clone();
-            world.spawn(Readback::texture(handle)).observe(
-                move |event: On<ReadbackComplete>| {
+            world
+                .spawn(Readback::texture(handle))
+                .observe(move |event: On<ReadbackComplete>| {
                     let mut captured = sink.lock().unwrap();
                     let slot = if is_ao {
                         &mut captured.ao
@@ -189,8 +181,7 @@ impl Harness {
                         &mut captured.lit
                     };
                     *slot = Some(event.data.clone());
-                },
-            );
+                });
         }
         scene(world, camera);
         Self {
@@ -223,7 +214,11 @@ impl Harness {
             }
             drop(captured);
             extra += 1;
-            assert!(extra < 20, "no readback arrived after {} frames", frames + extra);
+            assert!(
+                extra < 20,
+                "no readback arrived after {} frames",
+                frames + extra
+            );
             self.app.update();
         }
         let captured = self.captured.lock().unwrap();
@@ -281,8 +276,13 @@ fn srgb_to_linear(c: u8) -> f32 {
 fn decode_srgba8(data: &[u8], width: u32, height: u32) -> Vec<[f32; 3]> {
     rows(data, width, height, 4)
         .flat_map(|row| {
-            row.chunks_exact(4)
-                .map(|p| [srgb_to_linear(p[0]), srgb_to_linear(p[1]), srgb_to_linear(p[2])])
+            row.chunks_exact(4).map(|p| {
+                [
+                    srgb_to_linear(p[0]),
+                    srgb_to_linear(p[1]),
+                    srgb_to_linear(p[2]),
+                ]
+            })
         })
         .collect()
 }

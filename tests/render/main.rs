@@ -6,3 +6,4 @@ mod harness;
 mod pbr_slot;
 mod scenes;
 mod ssao;
+mod ssao_model;

@@ -50,7 +50,11 @@ fn bevy_pbr_multiplies_ambient_light_by_our_ao() {
         let expected = bevy_multibounce(with_ao.ao[i], ALBEDO);
         errors.push((lit[1] / base[1] - expected).abs());
     }
-    assert!(errors.len() > 1000, "only {} measurable pixels", errors.len());
+    assert!(
+        errors.len() > 1000,
+        "only {} measurable pixels",
+        errors.len()
+    );
     let mean = errors.iter().sum::<f32>() / errors.len() as f32;
     let max = errors.iter().copied().fold(0.0, f32::max);
     assert!(mean < 0.01, "mean |ratio - multibounce(ao)| = {mean}");
@@ -103,17 +107,26 @@ fn ao_runs_only_while_the_component_is_present() {
     assert_eq!(stats.views, 1);
     assert!(stats.ao_texture_bytes >= u64::from(CREASE_SIZE.0 * CREASE_SIZE.1) * 2);
     let gpu_ms = harness.gpu_time(SPAN_SSAO);
-    assert!(gpu_ms.is_some_and(|ms| ms > 0.0), "no GPU time for {SPAN_SSAO}: {gpu_ms:?}");
+    assert!(
+        gpu_ms.is_some_and(|ms| ms > 0.0),
+        "no GPU time for {SPAN_SSAO}: {gpu_ms:?}"
+    );
     assert_eq!(
         harness.gpu_time(BEVY_SSAO_SPAN),
         None,
         "Bevy's own SSAO ran on our camera"
     );
-    assert!(max_abs_difference(&plain, &with_ao) > 0.02, "AO changed nothing");
+    assert!(
+        max_abs_difference(&plain, &with_ao) > 0.02,
+        "AO changed nothing"
+    );
 
     harness.camera_mut().remove::<AmbientOcclusion>();
     let removed = harness.render(4);
     assert_eq!(harness.render_stats().views, 0);
     let difference = max_abs_difference(&plain, &removed);
-    assert!(difference <= 0.01, "image after removal differs by {difference}");
+    assert!(
+        difference <= 0.01,
+        "image after removal differs by {difference}"
+    );
 }

@@ -23,11 +23,20 @@ pub fn grey(world: &mut World) -> Handle<StandardMaterial> {
 
 /// A horizontal floor, `size` x `size`, centred at the origin, at y = 0.
 pub fn spawn_floor(world: &mut World, size: f32) {
+    spawn_floor_patch(world, Vec3::ZERO, Vec2::splat(size));
+}
+
+/// A horizontal floor rectangle (x by z extent) centred at `center`.
+pub fn spawn_floor_patch(world: &mut World, center: Vec3, size: Vec2) {
     let mesh = world
         .resource_mut::<Assets<Mesh>>()
-        .add(Plane3d::default().mesh().size(size, size));
+        .add(Plane3d::default().mesh().size(size.x, size.y));
     let material = grey(world);
-    world.spawn((Mesh3d(mesh), MeshMaterial3d(material), Transform::IDENTITY));
+    world.spawn((
+        Mesh3d(mesh),
+        MeshMaterial3d(material),
+        Transform::from_translation(center),
+    ));
 }
 
 /// An axis-aligned box.
@@ -96,38 +105,49 @@ impl Pinhole {
             self.project(Vec3::new(x1, y, z1)),
         ];
         // The inner box of a trapezoid: the narrower edge bounds x.
-        let near_x = (corners[0].x.max(corners[2].x), corners[1].x.min(corners[3].x));
+        let near_x = (
+            corners[0].x.max(corners[2].x),
+            corners[1].x.min(corners[3].x),
+        );
         let ys = corners.map(|c| c.y);
         let y_min = ys.iter().copied().fold(f32::MAX, f32::min);
         let y_max = ys.iter().copied().fold(f32::MIN, f32::max);
+        let clamp_x = |x: f32| x.clamp(0.0, self.width as f32) as u32;
+        let clamp_y = |y: f32| y.clamp(0.0, self.height as f32) as u32;
         Region::new(
-            (near_x.0.ceil() as u32) + 1,
-            (y_min.ceil() as u32) + 1,
-            (near_x.1.floor() as u32).saturating_sub(1),
-            (y_max.floor() as u32).saturating_sub(1),
+            clamp_x(near_x.0.ceil() + 1.0),
+            clamp_y(y_min.ceil() + 1.0),
+            clamp_x(near_x.1.floor() - 1.0),
+            clamp_y(y_max.floor() - 1.0),
         )
     }
 }
 
 /// Image size of the crease scene: small, so lavapipe renders it in well under a second.
-pub const CREASE_SIZE: (u32, u32) = (192, 128);
+pub const CREASE_SIZE: (u32, u32) = (320, 240);
 
-/// A floor meeting a 1 m high wall whose front face is at z = -2, seen from above and in front,
-/// with sky above the wall. The crease runs along x at z = -2.
+/// A floor meeting a 1 m high, 1 m deep wall whose front face is at z = -2, seen from above and
+/// in front. The floor ends behind the wall, so there is sky above it. The crease runs along x
+/// at z = -2.
 pub fn crease_camera() -> Pinhole {
     Pinhole::looking_at(
-        Vec3::new(0.0, 2.0, 2.0),
-        Vec3::new(0.0, 0.6, -2.0),
+        Vec3::new(0.0, 2.2, 1.2),
+        Vec3::new(0.0, 0.2, -1.6),
         CREASE_SIZE.0,
         CREASE_SIZE.1,
     )
 }
 
+/// Centre and (x, z) size of the crease scene's floor.
+pub const CREASE_FLOOR: (Vec3, Vec2) = (Vec3::new(0.0, 0.0, 3.5), Vec2::new(40.0, 13.0));
+/// Centre and size of the crease scene's wall.
+pub const CREASE_WALL: (Vec3, Vec3) = (Vec3::new(0.0, 0.5, -2.5), Vec3::new(20.0, 1.0, 1.0));
+
 /// Spawns the crease scene's geometry, ambient light `ambient` on the camera, and (if
 /// `sun` > 0) a directional light from above and behind the camera.
 pub fn crease_scene(world: &mut World, camera: Entity, ambient: f32, sun: f32) {
-    spawn_floor(world, 40.0);
-    spawn_box(world, Vec3::new(0.0, 0.5, -2.5), Vec3::new(20.0, 1.0, 1.0));
+    spawn_floor_patch(world, CREASE_FLOOR.0, CREASE_FLOOR.1);
+    spawn_box(world, CREASE_WALL.0, CREASE_WALL.1);
     if sun > 0.0 {
         spawn_sun(world, sun, Vec3::new(0.3, -1.0, -0.6));
     }
@@ -142,9 +162,10 @@ pub fn crease_scene(world: &mut World, camera: Entity, ambient: f32, sun: f32) {
 
 /// Named regions of the crease scene's image.
 pub struct CreaseRegions {
-    /// Floor within 5 to 15 cm of the wall: strongly occluded.
+    /// Floor within 1 to 15 cm of the wall: strongly occluded.
     pub crease: Region,
-    /// Floor 1.4 to 1.65 m from the wall: farther than any default radius, so unoccluded.
+    /// Floor 1 to 1.2 m from the wall, mid-screen: beyond the default 0.5 m radius of the wall and
+    /// more than that radius's projection (about 40 px) from the screen edge.
     pub open_floor: Region,
     /// The top rows of the image, above the wall: nothing drawn.
     pub sky: Region,
@@ -153,9 +174,9 @@ pub struct CreaseRegions {
 pub fn crease_regions() -> CreaseRegions {
     let camera = crease_camera();
     CreaseRegions {
-        crease: camera.floor_region(-0.6, 0.6, -1.95, -1.85, 0.0),
-        open_floor: camera.floor_region(-0.6, 0.6, -0.6, -0.35, 0.0),
-        sky: Region::new(0, 0, CREASE_SIZE.0, 4),
+        crease: camera.floor_region(-0.6, 0.6, -1.99, -1.85, 0.0),
+        open_floor: camera.floor_region(-0.6, 0.6, -1.0, -0.8, 0.0),
+        sky: Region::new(0, 0, CREASE_SIZE.0, 10),
     }
 }
 
@@ -167,52 +188,6 @@ pub fn open_floor_scene(world: &mut World, camera: Entity) {
     spawn_floor(world, 40.0);
     world.entity_mut(camera).insert((
         Transform::from_xyz(0.0, 3.0, 0.0).looking_at(Vec3::ZERO, Vec3::NEG_Z),
-        AmbientLight {
-            brightness: 1500.0,
-            ..default()
-        },
-    ));
-}
-
-/// A small demo scene: the crease wall, stairs, columns, a sphere resting on the floor and thin
-/// chair-leg-like posts, lit by a sun and ambient light.
-pub fn demo_scene(world: &mut World, camera: Entity) {
-    spawn_floor(world, 40.0);
-    spawn_box(world, Vec3::new(0.0, 0.5, -2.5), Vec3::new(20.0, 1.0, 1.0));
-    for step in 0..3 {
-        let h = 0.2 * (step + 1) as f32;
-        spawn_box(
-            world,
-            Vec3::new(-2.0, h / 2.0, -1.6 + 0.4 * step as f32),
-            Vec3::new(1.2, h, 0.4),
-        );
-    }
-    let sphere = world
-        .resource_mut::<Assets<Mesh>>()
-        .add(Sphere::new(0.5).mesh().uv(48, 24));
-    let column = world
-        .resource_mut::<Assets<Mesh>>()
-        .add(Cylinder::new(0.2, 2.0).mesh().resolution(32));
-    let material = grey(world);
-    world.spawn((
-        Mesh3d(sphere),
-        MeshMaterial3d(material.clone()),
-        Transform::from_xyz(0.3, 0.5, -0.6),
-    ));
-    for x in [1.6, 2.4, 3.2] {
-        world.spawn((
-            Mesh3d(column.clone()),
-            MeshMaterial3d(material.clone()),
-            Transform::from_xyz(x, 1.0, -1.4),
-        ));
-    }
-    for (x, z) in [(-0.9, 0.5), (-0.5, 0.5), (-0.9, 0.9), (-0.5, 0.9)] {
-        spawn_box(world, Vec3::new(x, 0.25, z), Vec3::new(0.04, 0.5, 0.04));
-    }
-    spawn_box(world, Vec3::new(-0.7, 0.52, 0.7), Vec3::new(0.5, 0.04, 0.5));
-    spawn_sun(world, 2000.0, Vec3::new(0.4, -1.0, -0.5));
-    world.entity_mut(camera).insert((
-        Transform::from_xyz(0.5, 2.2, 3.5).looking_at(Vec3::new(0.0, 0.3, -1.0), Vec3::Y),
         AmbientLight {
             brightness: 1500.0,
             ..default()

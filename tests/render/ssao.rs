@@ -4,6 +4,7 @@ use bevy_ao::{AmbientOcclusion, SsaoSettings};
 
 use crate::harness::{Frame, Harness, Region};
 use crate::scenes::{self, CREASE_SIZE, FLOOR_SIZE};
+use crate::ssao_model::{crease_solids, predicted_ssao};
 
 fn assert_finite_in_unit_range(frame: &Frame) {
     for (i, ao) in frame.ao.iter().enumerate() {
@@ -52,10 +53,11 @@ fn ssao_crease_is_darker_than_open_floor_and_sky_is_one() {
 
     let open = frame.ao_mean(regions.open_floor);
     let crease = frame.ao_mean(regions.crease);
-    // A point at the foot of a wall has a further quarter of its sphere inside the wall: about
-    // 0.25 instead of 0.5 for full-sphere SSAO. Ask for a clear margin, not the exact value.
+    // The kernel crowds its points near the centre (lengths 0.1 to 1 with the index squared),
+    // so the wall darkens only the last few centimetres strongly: the CPU model predicts about
+    // 0.46 against 0.60 in these regions. The exact values are checked pixel for pixel below.
     assert!(
-        crease < open - 0.1,
+        crease < open - 0.08,
         "crease AO {crease} is not darker than open floor {open}"
     );
     assert!((0.45..=0.65).contains(&open), "open floor AO {open}");
@@ -72,10 +74,12 @@ fn ssao_crease_is_darker_than_open_floor_and_sky_is_one() {
 fn ssao_kernel_size_changes_noise_not_mean() {
     let mut harness = Harness::new(FLOOR_SIZE.0, FLOOR_SIZE.1, |world, camera| {
         scenes::open_floor_scene(world, camera);
-        world.entity_mut(camera).insert(AmbientOcclusion::ssao(SsaoSettings {
-            kernel_size: 16,
-            ..SsaoSettings::default()
-        }));
+        world
+            .entity_mut(camera)
+            .insert(AmbientOcclusion::ssao(SsaoSettings {
+                kernel_size: 16,
+                ..SsaoSettings::default()
+            }));
     });
     let centre = Region::new(8, 8, FLOOR_SIZE.0 - 8, FLOOR_SIZE.1 - 8);
     let small = harness.render(4).ao_mean(centre);
@@ -89,5 +93,40 @@ fn ssao_kernel_size_changes_noise_not_mean() {
     assert!(
         (small - large).abs() < 0.08,
         "16-point mean {small} vs 256-point mean {large}"
+    );
+}
+
+/// Every pixel of the GPU's SSAO equals the CPU model's (same kernel, mirror and depth test,
+/// exact ray casts instead of a depth buffer). A pixel's value is a count over 64 samples, so
+/// depth-buffer pixelation can flip a sample or two: allow 3/64 per pixel on 98 % of pixels,
+/// and a mean error below 0.01, which systematic errors (wrong projection, wrong bias sign,
+/// misread depth) would exceed many times over.
+#[test]
+fn ssao_matches_its_cpu_model_pixel_for_pixel() {
+    let settings = SsaoSettings::default();
+    let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+        world
+            .entity_mut(camera)
+            .insert(AmbientOcclusion::ssao(settings));
+    });
+    let frame = harness.render(4);
+    let camera = scenes::crease_camera();
+    let solids = crease_solids();
+    let mut errors = Vec::new();
+    for (x, y) in frame.full().pixels() {
+        if let Some(expected) = predicted_ssao(&camera, &solids, &settings, x, y) {
+            errors.push((frame.ao_at(x, y) - expected).abs());
+        }
+    }
+    assert!(errors.len() > 50_000, "{} surface pixels", errors.len());
+    let mean = errors.iter().sum::<f32>() / errors.len() as f32;
+    let within =
+        errors.iter().filter(|&&e| e <= 3.0 / 64.0 + 1e-3).count() as f32 / errors.len() as f32;
+    assert!(mean < 0.01, "mean |gpu - model| = {mean}");
+    assert!(
+        within > 0.98,
+        "only {:.1} % of pixels within 3/64",
+        within * 100.0
     );
 }

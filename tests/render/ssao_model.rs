@@ -1,0 +1,115 @@
+//! A CPU model of full-sphere SSAO on box scenes: the same kernel, the same per-pixel mirror
+//! and the same depth test as `ssao.wgsl`, but with the depth buffer replaced by exact ray
+//! casts. Differences from the GPU come only from depth-buffer pixelation and float precision,
+//! so the GPU must match it closely.
+
+use bevy::prelude::*;
+use bevy_ao::SsaoSettings;
+use bevy_ao::kernel::{noise_tile_direction, sphere_kernel};
+
+use crate::scenes::{CREASE_FLOOR, CREASE_WALL, FOV_Y, Pinhole};
+
+/// An axis-aligned solid box.
+#[derive(Clone, Copy, Debug)]
+pub struct Aabb {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+impl Aabb {
+    pub fn from_center_size(center: Vec3, size: Vec3) -> Self {
+        Self {
+            min: center - size / 2.0,
+            max: center + size / 2.0,
+        }
+    }
+
+    /// Distance along a ray to its entry into the box, if it enters in front of the origin.
+    fn entry(&self, origin: Vec3, direction: Vec3) -> Option<f32> {
+        let inverse = direction.recip();
+        let t0 = (self.min - origin) * inverse;
+        let t1 = (self.max - origin) * inverse;
+        let near = t0.min(t1).max_element();
+        let far = t0.max(t1).min_element();
+        (near <= far && near > 0.0).then_some(near)
+    }
+}
+
+/// The first surface a ray from `origin` hits, as a distance along `direction`.
+fn first_hit(boxes: &[Aabb], origin: Vec3, direction: Vec3) -> Option<f32> {
+    boxes
+        .iter()
+        .filter_map(|b| b.entry(origin, direction))
+        .min_by(f32::total_cmp)
+}
+
+impl Pinhole {
+    /// World-space direction of the ray through a pixel's centre.
+    pub fn pixel_ray(&self, x: u32, y: u32) -> Vec3 {
+        let aspect = self.width as f32 / self.height as f32;
+        let f = 1.0 / (FOV_Y / 2.0).tan();
+        let ndc = Vec2::new(
+            (x as f32 + 0.5) / self.width as f32 * 2.0 - 1.0,
+            1.0 - (y as f32 + 0.5) / self.height as f32 * 2.0,
+        );
+        (self.transform.rotation * Vec3::new(ndc.x * aspect / f, ndc.y / f, -1.0)).normalize()
+    }
+}
+
+/// What `ssao.wgsl` computes at a pixel, before the intensity exponent; `None` for sky.
+pub fn predicted_ssao(
+    camera: &Pinhole,
+    boxes: &[Aabb],
+    settings: &SsaoSettings,
+    x: u32,
+    y: u32,
+) -> Option<f32> {
+    let eye = camera.transform.translation;
+    let forward = camera.transform.forward().as_vec3();
+    let ray = camera.pixel_ray(x, y);
+    let origin = eye + ray * first_hit(boxes, eye, ray)?;
+    let mirror = noise_tile_direction(x, y);
+    let (mut occluded, mut valid) = (0u32, 0u32);
+    for point in sphere_kernel(settings.kernel_size as usize) {
+        let offset_view = point - 2.0 * point.dot(mirror) * mirror;
+        let sample = origin + camera.transform.rotation * offset_view * settings.radius;
+        let depth_of_sample = (sample - eye).dot(forward);
+        if depth_of_sample <= 0.0 {
+            continue;
+        }
+        let pixel = camera.project(sample);
+        if pixel.x < 0.0
+            || pixel.y < 0.0
+            || pixel.x >= camera.width as f32
+            || pixel.y >= camera.height as f32
+        {
+            continue;
+        }
+        valid += 1;
+        let to_sample = (sample - eye).normalize();
+        let Some(t) = first_hit(boxes, eye, to_sample) else {
+            continue;
+        };
+        let depth_of_scene = (to_sample * t).dot(forward);
+        if depth_of_sample - depth_of_scene >= settings.bias {
+            occluded += 1;
+        }
+    }
+    Some(if valid == 0 {
+        1.0
+    } else {
+        1.0 - occluded as f32 / valid as f32
+    })
+}
+
+/// The crease scene as solids for the CPU model: the floor as a slab below y = 0, the wall.
+pub fn crease_solids() -> Vec<Aabb> {
+    let (floor_center, floor_size) = CREASE_FLOOR;
+    vec![
+        Aabb::from_center_size(
+            floor_center - Vec3::Y * 0.5,
+            Vec3::new(floor_size.x, 1.0, floor_size.y),
+        ),
+        Aabb::from_center_size(CREASE_WALL.0, CREASE_WALL.1),
+    ]
+}
