@@ -4,6 +4,7 @@
 
 mod harness;
 mod pbr_slot;
+mod plugin;
 mod scenes;
 mod ssao;
 mod ssao_model;
