@@ -4,7 +4,7 @@
 //! can never run two algorithms at once, and switching algorithm at run time means assigning a
 //! new enum value to one field.
 
-use bevy::core_pipeline::prepass::{DepthPrepass, NormalPrepass};
+use bevy::core_pipeline::prepass::DepthPrepass;
 use bevy::prelude::*;
 use bevy::render::extract_component::ExtractComponent;
 
@@ -23,11 +23,11 @@ pub const MAX_INTENSITY: f32 = 16.0;
 /// Requires [`AmbientOcclusionPlugin`](crate::AmbientOcclusionPlugin). The camera must use
 /// `Msaa::Off`; with MSAA the camera renders without AO and one warning is logged.
 ///
-/// The normal prepass is required because Bevy's PBR AO input is shared with Bevy's own SSAO,
-/// whose bind-group preparation reads prepass normals (see `render::pbr_slot`).
+/// Requires a depth prepass. A normal prepass is added only while the chosen algorithm reads
+/// prepass normals (see [`AoAlgorithm::reads_prepass_normals`]).
 #[derive(Component, Reflect, Clone, Debug, PartialEq, Default)]
 #[reflect(Component, Default, Debug, PartialEq, Clone)]
-#[require(DepthPrepass, NormalPrepass)]
+#[require(DepthPrepass)]
 pub struct AmbientOcclusion {
     /// The algorithm and its parameters.
     pub algorithm: AoAlgorithm,
@@ -62,6 +62,14 @@ impl AoAlgorithm {
     pub fn name(&self) -> &'static str {
         match self {
             Self::Ssao(_) => "ssao",
+        }
+    }
+
+    /// Whether the algorithm reads Bevy's normal prepass (the plugin then adds `NormalPrepass`
+    /// to the camera, and removes it again when an algorithm that doesn't is chosen).
+    pub fn reads_prepass_normals(&self) -> bool {
+        match self {
+            Self::Ssao(_) => false,
         }
     }
 

@@ -1,5 +1,6 @@
 //! Main world to render world: which cameras run AO, with which (sanitized) settings.
 
+use bevy::core_pipeline::prepass::NormalPrepass;
 use bevy::ecs::query::QueryItem;
 use bevy::prelude::*;
 use bevy::render::extract_component::ExtractComponent;
@@ -13,6 +14,8 @@ use crate::{AmbientOcclusion, AoAlgorithm};
 pub struct ExtractedAo {
     /// The sanitized algorithm and parameters.
     pub algorithm: AoAlgorithm,
+    /// Whether the main-world camera has a normal prepass (the PBR slot must not add one).
+    pub camera_has_normal_prepass: bool,
 }
 
 impl SyncComponent for AmbientOcclusion {
@@ -27,12 +30,17 @@ impl SyncComponent for AmbientOcclusion {
 }
 
 impl ExtractComponent for AmbientOcclusion {
-    type QueryData = (&'static AmbientOcclusion, &'static Camera, &'static Msaa);
+    type QueryData = (
+        &'static AmbientOcclusion,
+        &'static Camera,
+        &'static Msaa,
+        Has<NormalPrepass>,
+    );
     type QueryFilter = With<Camera3d>;
     type Out = (ExtractedAo, bevy::pbr::ScreenSpaceAmbientOcclusion);
 
     fn extract_component(
-        (settings, camera, msaa): QueryItem<'_, '_, Self::QueryData>,
+        (settings, camera, msaa, camera_has_normal_prepass): QueryItem<'_, '_, Self::QueryData>,
     ) -> Option<Self::Out> {
         // MSAA is refused (warned once by `warn_about_camera_setup`): the AO shaders read a
         // single-sampled depth prepass.
@@ -40,6 +48,10 @@ impl ExtractComponent for AmbientOcclusion {
             return None;
         }
         let (algorithm, _) = settings.algorithm.sanitized();
-        Some((ExtractedAo { algorithm }, pbr_slot::slot_request()))
+        let extracted = ExtractedAo {
+            algorithm,
+            camera_has_normal_prepass,
+        };
+        Some((extracted, pbr_slot::slot_request()))
     }
 }

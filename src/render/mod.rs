@@ -22,7 +22,7 @@ pub(crate) use prepare::AoPipelines;
 /// Render-world AO texture of one view, written by the AO pass and read by PBR.
 #[derive(Component)]
 pub struct ViewAoTexture {
-    /// Visibility in [0, 1], sized to the view, in [`pbr_slot::ao_texture_format`].
+    /// Visibility in [0, 1], sized to the view, in [`AoPipelines::ao_format`].
     pub output: CachedTexture,
 }
 

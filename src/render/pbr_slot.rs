@@ -1,52 +1,71 @@
 //! The one module that knows Bevy's internals: how our AO texture reaches Bevy's PBR lighting.
 //!
-//! Bevy 0.19 has no public API for a third-party AO texture. Its PBR shaders read AO from one
-//! binding (view binding 17, `screen_space_ambient_occlusion_texture`) that exists only when the
-//! render-world view carries Bevy's `ScreenSpaceAmbientOcclusion` component (which sets the
-//! `SCREEN_SPACE_AMBIENT_OCCLUSION` mesh-pipeline key) and whose texture comes from the pub field
-//! `ScreenSpaceAmbientOcclusionResources::screen_space_ambient_occlusion_texture`. PBR applies it
-//! to indirect diffuse and specular light only, exactly what an AO plugin wants. So we borrow
-//! that slot:
+//! Bevy 0.19 has no public API for a third-party AO texture. Its PBR shaders (forward and
+//! deferred) read AO from view binding 17 when the view's mesh-pipeline key has
+//! `SCREEN_SPACE_AMBIENT_OCCLUSION`, which `check_views_need_specialization` sets for render-world
+//! views carrying Bevy's `ScreenSpaceAmbientOcclusion`; `prepare_mesh_view_bind_groups` then
+//! binds `ScreenSpaceAmbientOcclusionResources::screen_space_ambient_occlusion_texture` (a pub
+//! field of a type only Bevy can construct). PBR applies it to indirect diffuse and specular
+//! light only, exactly what an AO plugin wants. So we borrow that slot, without running any of
+//! Bevy's SSAO on the view:
 //!
-//! 1. extraction puts Bevy's component on the *render-world* view only (the main world never
-//!    sees it, so Bevy's own SSAO settings stay the user's);
-//! 2. Bevy's `prepare_ssao_textures` then allocates its resources; before
-//!    `prepare_mesh_view_bind_groups` we replace the pub texture with ours;
-//! 3. after bind-group preparation we remove Bevy's pipeline id and bind groups from the view, so
-//!    Bevy's `ssao` pass skips it and never overwrites our AO.
+//! 1. extraction puts Bevy's component on the *render-world* view (the main world never sees
+//!    it), so the view's pipeline key asks for AO; its required `NormalPrepass` is taken off
+//!    again before the key is computed unless the camera itself has one; right after the key
+//!    is computed we take the
+//!    component off again, so Bevy's SSAO preparation (textures, bind groups, pass) never sees
+//!    the view; Bevy's private `prepare_ssao_bind_groups` would otherwise demand prepass normals
+//!    that our depth-only algorithms do not need;
+//! 2. a *donor*, a render-world entity that is not a view (a 16x16 `ExtractedCamera` with no
+//!    target) and carries Bevy's component, makes Bevy build a resources value for us each frame
+//!    (16x16 textures, a few kilobytes);
+//! 3. after bind-group preparation we move the donor's resources onto the view with our AO
+//!    texture in the pub field, and run `prepare_mesh_view_bind_groups` once more, so PBR's view
+//!    bind group binds our texture; then the borrowed resources are dropped again.
 //!
-//! Costs, accepted for now: Bevy still allocates its own SSAO textures for the view (about
-//! 11 bytes per pixel) and compiles its SSAO pipeline once; its private
-//! `prepare_ssao_bind_groups` may bind our texture as a storage texture of its chosen format
-//! (so ours uses the same format, see [`ao_texture_format`]) and unwraps the view's prepass
-//! normals (so [`AmbientOcclusion`](crate::AmbientOcclusion) requires `NormalPrepass`).
-//! The `pbr_slot` render tests fail loudly if a Bevy upgrade changes any of this.
+//! Costs: one extra run of `prepare_mesh_view_bind_groups` per frame while any camera uses AO,
+//! and Bevy's SSAO pipeline compiled once for the donors. The `pbr_slot` render tests fail
+//! loudly if a Bevy upgrade changes any of this.
 
+use bevy::camera::{CameraOutputMode, MsaaWriteback};
+use bevy::core_pipeline::prepass::NormalPrepass;
+use bevy::core_pipeline::schedule::Core3d;
+use bevy::ecs::schedule::ScheduleLabel;
+use bevy::ecs::schedule::common_conditions::any_with_component;
 use bevy::pbr::{
     ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityLevel,
-    ScreenSpaceAmbientOcclusionResources, SsaoBindGroups, SsaoPipelineId,
+    ScreenSpaceAmbientOcclusionResources, SsaoPipelineId,
 };
 use bevy::prelude::*;
-use bevy::render::render_resource::{TextureFormat, TextureUsages};
-use bevy::render::renderer::{RenderAdapter, RenderDevice};
+use bevy::render::camera::ExtractedCamera;
+use bevy::render::renderer::RenderDevice;
+use bevy::render::{Render, RenderSystems};
 
-use super::ViewAoTexture;
+use super::{ExtractedAo, ViewAoTexture};
 
 /// Bevy's SSAO plugin needs this many storage textures per stage; without them it does not load
 /// and the PBR slot does not exist.
 const BEVY_SSAO_STORAGE_TEXTURES: u32 = 5;
+/// Side of the donor's fake viewport: Bevy gives its depth texture 5 mips, which needs 16 px.
+const DONOR_SIZE: u32 = 16;
 
-/// Render-world components Bevy attaches to a view whose PBR slot we borrow; removed together
-/// when the camera stops using AO.
+/// Render-world components that make up a view's borrowed slot; removed together when the
+/// camera stops using AO.
 pub(crate) type BorrowedSlot = (
     ScreenSpaceAmbientOcclusion,
     ScreenSpaceAmbientOcclusionResources,
-    SsaoPipelineId,
-    SsaoBindGroups,
+    SlotDonor,
 );
 
-/// The render-world component that makes Bevy set up the PBR AO slot for a view. Bevy's
-/// cheapest quality: its pass never runs, but it compiles the pipeline once.
+/// On a view: the donor entity that makes Bevy build the resources this view borrows.
+#[derive(Component)]
+pub struct SlotDonor(Entity);
+
+/// On a donor: the view it donates to.
+#[derive(Component)]
+struct DonorFor(Entity);
+
+/// The render-world component that makes Bevy set the PBR AO pipeline key for a view.
 pub(crate) fn slot_request() -> ScreenSpaceAmbientOcclusion {
     ScreenSpaceAmbientOcclusion {
         quality_level: ScreenSpaceAmbientOcclusionQualityLevel::Low,
@@ -59,53 +78,121 @@ pub(crate) fn slot_available(device: &RenderDevice) -> bool {
     device.limits().max_storage_textures_per_shader_stage >= BEVY_SSAO_STORAGE_TEXTURES
 }
 
-/// The format Bevy's SSAO picks for its AO texture on this adapter, which ours must match
-/// because Bevy's bind-group preparation may bind our texture in its place.
-pub(crate) fn ao_texture_format(adapter: &RenderAdapter) -> TextureFormat {
-    if adapter
-        .get_texture_format_features(TextureFormat::R16Float)
-        .allowed_usages
-        .contains(TextureUsages::STORAGE_BINDING)
-    {
-        TextureFormat::R16Float
-    } else {
-        TextureFormat::R32Float
-    }
-}
-
-/// Points Bevy's PBR AO binding at our texture (runs before `prepare_mesh_view_bind_groups`).
-pub(crate) fn lend_ao_texture_to_pbr(
-    mut views: Query<(&ViewAoTexture, &mut ScreenSpaceAmbientOcclusionResources)>,
-) {
-    for (ours, mut bevy_resources) in &mut views {
-        bevy_resources.screen_space_ambient_occlusion_texture = ours.output.clone();
-    }
-}
-
-/// Keeps Bevy's own SSAO pass off our views (runs after bind groups are prepared).
-pub(crate) fn disable_bevy_ssao_pass(
+/// Step 1: inserting Bevy's component also inserted its required `NormalPrepass`; undo that
+/// before the view's pipeline keys and prepass textures are derived from it.
+fn strip_required_normal_prepass(
     mut commands: Commands,
-    views: Query<Entity, (With<ViewAoTexture>, With<SsaoBindGroups>)>,
+    views: Query<(Entity, &ExtractedAo), With<NormalPrepass>>,
 ) {
-    for entity in &views {
+    for (view, extracted) in &views {
+        if !extracted.camera_has_normal_prepass {
+            commands.entity(view).remove::<NormalPrepass>();
+        }
+    }
+}
+
+/// Steps 1 and 2: once the pipeline key is set, hide Bevy's component from the rest of Bevy's
+/// SSAO, give every AO view a donor and despawn donors whose view is gone.
+fn hide_views_and_manage_donors(
+    mut commands: Commands,
+    views: Query<
+        (Entity, Option<&SlotDonor>),
+        (With<ExtractedAo>, With<ScreenSpaceAmbientOcclusion>),
+    >,
+    live_views: Query<(), With<ExtractedAo>>,
+    donors: Query<(Entity, &DonorFor)>,
+) {
+    for (view, donor) in &views {
+        let mut view_commands = commands.entity(view);
+        view_commands.remove::<(ScreenSpaceAmbientOcclusion, SsaoPipelineId)>();
+        if donor.is_none() {
+            let donor = commands
+                .spawn((donor_camera(), slot_request(), DonorFor(view)))
+                .id();
+            commands.entity(view).insert(SlotDonor(donor));
+        }
+    }
+    for (donor, donor_for) in &donors {
+        if live_views.get(donor_for.0).is_err() {
+            commands.entity(donor).despawn();
+        }
+    }
+}
+
+/// A camera record Bevy's SSAO texture preparation accepts, but no pass renders: no target.
+fn donor_camera() -> ExtractedCamera {
+    ExtractedCamera {
+        target: None,
+        physical_viewport_size: Some(UVec2::splat(DONOR_SIZE)),
+        physical_target_size: Some(UVec2::splat(DONOR_SIZE)),
+        viewport: None,
+        schedule: Core3d.intern(),
+        order: isize::MIN,
+        output_mode: CameraOutputMode::Skip,
+        msaa_writeback: MsaaWriteback::Off,
+        clear_color: ClearColorConfig::None,
+        sorted_camera_index_for_target: 0,
+        exposure: 1.0,
+        hdr: false,
+        compositing_space: None,
+    }
+}
+
+/// Step 3a: move each donor's fresh resources onto its view, pointing at our AO texture.
+fn lend_resources_to_views(world: &mut World) {
+    let loans: Vec<(Entity, Entity, ViewAoTextureHandle)> = world
+        .query::<(Entity, &SlotDonor, &ViewAoTexture)>()
+        .iter(world)
+        .map(|(view, donor, texture)| (view, donor.0, texture.output.clone()))
+        .collect();
+    for (view, donor, texture) in loans {
+        let Ok(mut donor) = world.get_entity_mut(donor) else {
+            continue;
+        };
+        let Some(mut resources) = donor.take::<ScreenSpaceAmbientOcclusionResources>() else {
+            continue;
+        };
+        resources.screen_space_ambient_occlusion_texture = texture;
+        world.entity_mut(view).insert(resources);
+    }
+}
+
+type ViewAoTextureHandle = bevy::render::texture::CachedTexture;
+
+/// Step 3c: drop the borrowed resources so Bevy's SSAO systems never see them on a view.
+fn return_resources(
+    mut commands: Commands,
+    views: Query<Entity, (With<SlotDonor>, With<ScreenSpaceAmbientOcclusionResources>)>,
+) {
+    for view in &views {
         commands
-            .entity(entity)
-            .remove::<(SsaoPipelineId, SsaoBindGroups)>();
+            .entity(view)
+            .remove::<ScreenSpaceAmbientOcclusionResources>();
     }
 }
 
 /// Adds the slot systems to the render app at the points Bevy's PBR expects.
 pub(crate) fn add_systems(render_app: &mut SubApp) {
-    use bevy::render::{Render, RenderSystems};
     render_app.add_systems(
         Render,
         (
-            lend_ao_texture_to_pbr
-                .in_set(RenderSystems::PrepareBindGroups)
-                .before(bevy::pbr::prepare_mesh_view_bind_groups),
-            disable_bevy_ssao_pass
+            // Before anything derives pipeline keys or textures from the prepass markers.
+            strip_required_normal_prepass
+                .after(RenderSystems::ExtractCommands)
+                .before(RenderSystems::PrepareAssets),
+            hide_views_and_manage_donors
+                .in_set(RenderSystems::PrepareAssets)
+                .after(bevy::pbr::check_views_need_specialization),
+            (
+                lend_resources_to_views,
+                // Step 3b: rebuild PBR's view bind groups now that our views carry the slot.
+                bevy::pbr::prepare_mesh_view_bind_groups,
+                return_resources,
+            )
+                .chain()
                 .after(RenderSystems::PrepareBindGroups)
-                .before(RenderSystems::Render),
+                .before(RenderSystems::Render)
+                .run_if(any_with_component::<SlotDonor>),
         ),
     );
 }

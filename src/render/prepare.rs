@@ -16,7 +16,7 @@ use bevy::render::texture::{GpuImage, TextureCache};
 use bevy::render::view::{ViewTarget, ViewUniform, ViewUniforms};
 use bevy::shader::ShaderDefVal;
 
-use super::{AoRenderStats, ExtractedAo, ViewAoTexture, pbr_slot};
+use super::{AoRenderStats, ExtractedAo, ViewAoTexture};
 use crate::{AoAlgorithm, AoDebugView, AoOutputImage, MAX_KERNEL_SIZE, kernel};
 
 /// Shader-side parameters of full-sphere SSAO; layout matches `SsaoParams` in `ssao.wgsl`.
@@ -46,10 +46,24 @@ impl SsaoParams {
     }
 }
 
+/// Half-float AO where the adapter can write it from a compute shader (half the bandwidth; 11
+/// mantissa bits are ample for visibility), else single float.
+fn ao_texture_format(adapter: &RenderAdapter) -> TextureFormat {
+    let r16_storage = adapter
+        .get_texture_format_features(TextureFormat::R16Float)
+        .allowed_usages
+        .contains(TextureUsages::STORAGE_BINDING);
+    if r16_storage {
+        TextureFormat::R16Float
+    } else {
+        TextureFormat::R32Float
+    }
+}
+
 /// Layouts, shaders and fixed pipelines shared by every view.
 #[derive(Resource)]
 pub(crate) struct AoPipelines {
-    /// Format of every AO texture on this adapter (chosen to match Bevy's PBR slot).
+    /// Format of every AO texture on this adapter.
     pub ao_format: TextureFormat,
     ssao_layout: BindGroupLayoutDescriptor,
     copy_layout: BindGroupLayoutDescriptor,
@@ -63,7 +77,7 @@ pub(crate) struct AoPipelines {
 
 impl FromWorld for AoPipelines {
     fn from_world(world: &mut World) -> Self {
-        let ao_format = pbr_slot::ao_texture_format(world.resource::<RenderAdapter>());
+        let ao_format = ao_texture_format(world.resource::<RenderAdapter>());
         let ssao_layout = BindGroupLayoutDescriptor::new(
             "bevy_ao_ssao_layout",
             &BindGroupLayoutEntries::sequential(

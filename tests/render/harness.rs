@@ -1,12 +1,14 @@
 //! A headless Bevy app that renders a procedural scene into an image on whatever Vulkan adapter
 //! exists (lavapipe in CI) and reads back the lit image and the AO texture.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use bevy::app::PluginsState;
 use bevy::camera::RenderTarget;
 use bevy::core_pipeline::tonemapping::Tonemapping;
 use bevy::diagnostic::DiagnosticsStore;
+use bevy::log::{Level, LogPlugin};
 use bevy::prelude::*;
 use bevy::render::diagnostic::RenderDiagnosticsPlugin;
 use bevy::render::gpu_readback::{Readback, ReadbackComplete};
@@ -20,6 +22,8 @@ use bevy_ao::{AmbientOcclusionPlugin, AoOutputImage};
 /// Renders run one at a time: each app drives the whole (CPU) GPU, and parallel apps would
 /// only contend for the same two cores.
 static GPU: Mutex<()> = Mutex::new(());
+/// Whether an earlier app in this process installed the global logger.
+static LOGGER_INSTALLED: AtomicBool = AtomicBool::new(false);
 
 fn gpu_lock() -> MutexGuard<'static, ()> {
     GPU.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
@@ -119,25 +123,34 @@ impl Harness {
     pub fn new(width: u32, height: u32, scene: impl FnOnce(&mut World, Entity)) -> Self {
         let gpu = gpu_lock();
         let mut app = App::new();
-        app.add_plugins((
-            DefaultPlugins
-                .set(WindowPlugin {
-                    primary_window: None,
-                    exit_condition: ExitCondition::DontExit,
-                    close_when_requested: false,
-                    ..default()
-                })
-                .set(RenderPlugin {
-                    synchronous_pipeline_compilation: true,
-                    ..default()
-                })
-                .disable::<WinitPlugin>()
-                // Render in step with `update` so the render world can be inspected.
-                .disable::<PipelinedRenderingPlugin>()
-                .disable::<bevy::log::LogPlugin>(),
-            RenderDiagnosticsPlugin,
-            AmbientOcclusionPlugin,
-        ));
+        let plugins = DefaultPlugins
+            .set(WindowPlugin {
+                primary_window: None,
+                exit_condition: ExitCondition::DontExit,
+                close_when_requested: false,
+                ..default()
+            })
+            .set(RenderPlugin {
+                synchronous_pipeline_compilation: true,
+                ..default()
+            })
+            .disable::<WinitPlugin>()
+            // Render in step with `update` so the render world can be inspected.
+            .disable::<PipelinedRenderingPlugin>();
+        // Warnings and errors only (wgpu validation errors among them); the logger is global,
+        // so only the first app in the process installs it.
+        let plugins = if LOGGER_INSTALLED.swap(true, Ordering::SeqCst) {
+            plugins.disable::<LogPlugin>()
+        } else {
+            plugins.set(LogPlugin {
+                level: Level::WARN,
+                // Dropped apps' readbacks and the software-adapter notice are expected here.
+                filter: "wgpu=error,bevy_render::gpu_readback=error,bevy_render::renderer=error"
+                    .into(),
+                ..default()
+            })
+        };
+        app.add_plugins((plugins, RenderDiagnosticsPlugin, AmbientOcclusionPlugin));
         // Plugins may finish building asynchronously (the render device is created on a task).
         while app.plugins_state() == PluginsState::Adding {
             bevy::tasks::tick_global_task_pools_on_main_thread();
@@ -199,11 +212,20 @@ impl Harness {
         self.app.world_mut().entity_mut(self.camera)
     }
 
+    /// One frame; a render error (e.g. wgpu validation) makes Bevy request an exit, which
+    /// fails the test here instead of leaving stale images behind.
+    pub fn update(&mut self) {
+        self.app.update();
+        if let Some(exit) = self.app.should_exit() {
+            panic!("the app asked to exit ({exit:?}): a render error, see the log above");
+        }
+    }
+
     /// Runs `frames` updates and returns the last frame read back. Readbacks lag a frame or two
     /// behind, so callers that just changed something should pass at least 4.
     pub fn render(&mut self, frames: u32) -> Frame {
         for _ in 0..frames {
-            self.app.update();
+            self.update();
         }
         // Make sure readbacks from the last submitted frame have landed.
         let mut extra = 0;
@@ -237,6 +259,11 @@ impl Harness {
             .sub_app(RenderApp)
             .world()
             .resource::<bevy_ao::AoRenderStats>()
+    }
+
+    /// The render world, to inspect what the render app holds.
+    pub fn render_world_mut(&mut self) -> &mut World {
+        self.app.sub_app_mut(RenderApp).world_mut()
     }
 
     /// The latest smoothed GPU time of a span in ms, if the span was recorded.

@@ -2,6 +2,9 @@
 //! untouched, removal, and "no work for cameras without the component". These tests are the
 //! alarm for a Bevy upgrade that changes the internals the slot relies on.
 
+use bevy::core_pipeline::prepass::ViewPrepassTextures;
+use bevy::pbr::ScreenSpaceAmbientOcclusion;
+use bevy::prelude::*;
 use bevy_ao::AmbientOcclusion;
 use bevy_ao::diagnostics::SPAN_SSAO;
 
@@ -19,6 +22,16 @@ fn bevy_multibounce(visibility: f32, albedo: f32) -> f32 {
     let c = 2.7552 * albedo + 0.6903;
     let x = visibility;
     x.max(((x * a + b) * x + c) * x)
+}
+
+/// Render-world entities carrying Bevy's SSAO component: our views hide it after the PBR key
+/// is set, so in steady state only the slot's donors carry it.
+fn bevy_ssao_components(harness: &mut Harness) -> usize {
+    let world = harness.render_world_mut();
+    world
+        .query_filtered::<(), With<ScreenSpaceAmbientOcclusion>>()
+        .iter(world)
+        .count()
 }
 
 fn max_abs_difference(a: &Frame, b: &Frame) -> f32 {
@@ -121,9 +134,24 @@ fn ao_runs_only_while_the_component_is_present() {
         "AO changed nothing"
     );
 
+    // The slot's donor exists while AO runs; SSAO reads depth only, so no normal prepass.
+    assert_eq!(bevy_ssao_components(&mut harness), 1);
+    let normals = harness
+        .render_world_mut()
+        .query::<&ViewPrepassTextures>()
+        .iter(harness.render_world_mut())
+        .map(|textures| textures.normal.is_some())
+        .collect::<Vec<_>>();
+    assert_eq!(normals, [false], "SSAO forced a normal prepass");
+
     harness.camera_mut().remove::<AmbientOcclusion>();
     let removed = harness.render(4);
     assert_eq!(harness.render_stats().views, 0);
+    assert_eq!(
+        bevy_ssao_components(&mut harness),
+        0,
+        "the donor outlived its view"
+    );
     let difference = max_abs_difference(&plain, &removed);
     assert!(
         difference <= 0.01,

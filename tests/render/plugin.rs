@@ -111,8 +111,8 @@ fn inactive_cameras_do_no_ao_work() {
     harness.render(4);
     assert_eq!(harness.render_stats().views, 1);
     harness.camera_mut().get_mut::<Camera>().unwrap().is_active = false;
-    harness.app.update();
-    harness.app.update();
+    harness.update();
+    harness.update();
     assert_eq!(harness.render_stats().views, 0);
     harness.camera_mut().get_mut::<Camera>().unwrap().is_active = true;
     harness.render(4);
