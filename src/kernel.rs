@@ -48,6 +48,16 @@ pub fn sphere_kernel(count: usize) -> Vec<Vec3> {
         .collect()
 }
 
+/// `count` points inside the unit hemisphere around +z, for SSAO+ (tangent space: the shader
+/// turns +z to the surface normal). Directions are uniform over the hemisphere, lengths grow
+/// from 0.1 to 1 with the index squared as in [`sphere_kernel`].
+pub fn hemisphere_kernel(count: usize) -> Vec<Vec3> {
+    sphere_kernel(count)
+        .into_iter()
+        .map(|p| Vec3::new(p.x, p.y, p.z.abs()))
+        .collect()
+}
+
 /// CPU twin of `pcg_hash` in `ao_common.wgsl` (Jarzynski & Olano 2020).
 pub fn pcg_hash(input: u32) -> u32 {
     let state = input.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
@@ -97,6 +107,18 @@ mod tests {
             assert!(p.is_finite() && p.length() <= 1.0 + 1e-6, "{p}");
             assert!(p.length() >= 0.1 - 1e-6, "{p}");
         }
+    }
+
+    #[test]
+    fn hemisphere_kernel_lies_in_the_upper_unit_hemisphere() {
+        let kernel = hemisphere_kernel(256);
+        for p in &kernel {
+            assert!(p.z >= 0.0 && p.length() <= 1.0 + 1e-6, "{p}");
+        }
+        // Uniform directions over the hemisphere: the mean of z is 1/2 for unit vectors, so
+        // the mean of z / |p| is 0.5 within 3 sigma = 3 * sqrt(1/12 / 256) = 0.054.
+        let mean_cos = kernel.iter().map(|p| p.z / p.length()).sum::<f32>() / 256.0;
+        assert!((mean_cos - 0.5).abs() < 0.054, "mean cosine {mean_cos}");
     }
 
     #[test]

@@ -29,10 +29,12 @@ mod settings;
 pub use render::AoRenderStats;
 
 pub use settings::{
-    AmbientOcclusion, AoAlgorithm, AoDebugView, AoOutputImage, MAX_INTENSITY, MAX_KERNEL_SIZE,
-    MAX_RADIUS, MIN_RADIUS, SsaoSettings,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoDebugView, AoOutputImage, AoPreset, HbaoSettings,
+    MAX_BLUR_RADIUS, MAX_DIRECTIONS, MAX_INTENSITY, MAX_KERNEL_SIZE, MAX_RADIUS, MAX_STEPS,
+    MIN_RADIUS, NormalSource, SsaoPlusSettings, SsaoSettings,
 };
 
+use bevy::core_pipeline::prepass::NormalPrepass;
 use bevy::pbr::ScreenSpaceAmbientOcclusion;
 use bevy::prelude::*;
 
@@ -47,7 +49,11 @@ impl Plugin for AmbientOcclusionPlugin {
             .register_type::<AoOutputImage>()
             .add_systems(
                 PostUpdate,
-                (warn_about_invalid_settings, warn_about_camera_setup),
+                (
+                    warn_about_invalid_settings,
+                    warn_about_camera_setup,
+                    manage_normal_prepass,
+                ),
             );
         render::build(app);
     }
@@ -57,12 +63,53 @@ impl Plugin for AmbientOcclusionPlugin {
     }
 }
 
+/// On a camera: the plugin added its `NormalPrepass` (and takes it away when no longer read).
+#[derive(Component)]
+struct NormalPrepassAddedByAo;
+
+/// Gives a camera a normal prepass while its algorithm reads one, and removes a normal prepass
+/// the plugin added once nothing reads it, so no camera pays for normals it does not use.
+fn manage_normal_prepass(
+    mut commands: Commands,
+    changed: Query<
+        (
+            Entity,
+            &AmbientOcclusion,
+            Has<NormalPrepass>,
+            Has<NormalPrepassAddedByAo>,
+        ),
+        Changed<AmbientOcclusion>,
+    >,
+    mut removed: RemovedComponents<AmbientOcclusion>,
+    added_by_us: Query<(), With<NormalPrepassAddedByAo>>,
+) {
+    for (camera, settings, has_normals, added) in &changed {
+        let needs_normals = settings.algorithm.reads_prepass_normals();
+        if needs_normals && !has_normals {
+            commands
+                .entity(camera)
+                .insert((NormalPrepass, NormalPrepassAddedByAo));
+        } else if !needs_normals && added {
+            commands
+                .entity(camera)
+                .remove::<(NormalPrepass, NormalPrepassAddedByAo)>();
+        }
+    }
+    for camera in removed.read() {
+        if added_by_us.contains(camera) {
+            commands
+                .entity(camera)
+                .remove::<(NormalPrepass, NormalPrepassAddedByAo)>();
+        }
+    }
+}
+
 /// Logs one warning per change that brings a parameter out of range (it is clamped).
 fn warn_about_invalid_settings(
     cameras: Query<(Entity, &AmbientOcclusion), Changed<AmbientOcclusion>>,
 ) {
     for (entity, settings) in &cameras {
-        let (_, messages) = settings.algorithm.sanitized();
+        let (_, messages) = settings.sanitized();
         if !messages.is_empty() {
             warn!(
                 "bevy_ao: camera {entity}: {} settings clamped: {}",

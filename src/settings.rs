@@ -2,20 +2,27 @@
 //!
 //! One [`AmbientOcclusion`] component per camera holds exactly one [`AoAlgorithm`], so a camera
 //! can never run two algorithms at once, and switching algorithm at run time means assigning a
-//! new enum value to one field.
+//! new enum value to one field. The per-algorithm settings sit side by side below; each one's
+//! `Default` is the seed thesis's setup, and [`AoPreset`] picks cheaper or richer sample counts.
 
 use bevy::core_pipeline::prepass::DepthPrepass;
 use bevy::prelude::*;
 use bevy::render::extract_component::ExtractComponent;
 
-/// Largest kernel (sample) count any algorithm accepts; larger requests are clamped.
+/// Largest kernel (sample) count of SSAO and SSAO+; larger requests are clamped.
 pub const MAX_KERNEL_SIZE: u32 = 256;
+/// Largest number of HBAO directions.
+pub const MAX_DIRECTIONS: u32 = 32;
+/// Largest number of HBAO steps per direction.
+pub const MAX_STEPS: u32 = 32;
 /// Smallest world-space radius accepted; smaller (or zero) radii are clamped to it.
 pub const MIN_RADIUS: f32 = 1.0e-4;
 /// Largest world-space radius accepted; larger radii are clamped to it.
 pub const MAX_RADIUS: f32 = 1.0e4;
 /// Largest intensity exponent accepted.
 pub const MAX_INTENSITY: f32 = 16.0;
+/// Largest bilateral blur radius in pixels.
+pub const MAX_BLUR_RADIUS: u32 = 16;
 
 /// Screen-space ambient occlusion for a 3D camera, computed by this crate's passes after the
 /// depth prepass and applied by Bevy's PBR lighting to indirect (ambient and environment) light.
@@ -24,22 +31,80 @@ pub const MAX_INTENSITY: f32 = 16.0;
 /// `Msaa::Off`; with MSAA the camera renders without AO and one warning is logged.
 ///
 /// Requires a depth prepass. A normal prepass is added only while the chosen algorithm reads
-/// prepass normals (see [`AoAlgorithm::reads_prepass_normals`]).
-#[derive(Component, Reflect, Clone, Debug, PartialEq, Default)]
+/// prepass normals (see [`AoAlgorithm::reads_prepass_normals`]) and removed again after.
+#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug, PartialEq, Clone)]
 #[require(DepthPrepass)]
 pub struct AmbientOcclusion {
     /// The algorithm and its parameters.
     pub algorithm: AoAlgorithm,
+    /// The optional blur pass after the AO pass.
+    pub blur: AoBlur,
+}
+
+impl Default for AmbientOcclusion {
+    /// The seed's SSAO with the 4x4 box blur that matches its noise tile.
+    fn default() -> Self {
+        Self::ssao(SsaoSettings::default())
+    }
 }
 
 impl AmbientOcclusion {
-    /// Full-sphere SSAO with the given settings.
+    /// Full-sphere SSAO with the 4x4 box blur.
     pub fn ssao(settings: SsaoSettings) -> Self {
         Self {
             algorithm: AoAlgorithm::Ssao(settings),
+            blur: AoBlur::Box4x4,
         }
     }
+
+    /// Normal-oriented hemisphere SSAO+ with the 4x4 box blur.
+    pub fn ssao_plus(settings: SsaoPlusSettings) -> Self {
+        Self {
+            algorithm: AoAlgorithm::SsaoPlus(settings),
+            blur: AoBlur::Box4x4,
+        }
+    }
+
+    /// HBAO with the seed's depth-aware blur (sharpness 40).
+    pub fn hbao(settings: HbaoSettings) -> Self {
+        Self {
+            algorithm: AoAlgorithm::Hbao(settings),
+            blur: AoBlur::bilateral(),
+        }
+    }
+
+    /// The same settings with another blur.
+    pub fn with_blur(mut self, blur: AoBlur) -> Self {
+        self.blur = blur;
+        self
+    }
+
+    /// A copy with every parameter in its valid range, and one message per clamped parameter.
+    pub fn sanitized(&self) -> (Self, Vec<String>) {
+        let (algorithm, mut messages) = self.algorithm.sanitized();
+        let (blur, blur_messages) = self.blur.sanitized();
+        messages.extend(blur_messages);
+        (Self { algorithm, blur }, messages)
+    }
+}
+
+/// Sample-count presets shared by all algorithms.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[reflect(Default, Debug, PartialEq, Clone)]
+pub enum AoPreset {
+    /// About a quarter of the seed's samples.
+    Low,
+    /// About half of the seed's samples.
+    Medium,
+    /// The seed's sample counts (the `Default` of each settings type).
+    #[default]
+    High,
+}
+
+impl AoPreset {
+    /// All presets, cheapest first.
+    pub const ALL: [Self; 3] = [Self::Low, Self::Medium, Self::High];
 }
 
 /// The screen-space AO algorithm of a camera, each variant carrying its own parameters.
@@ -49,6 +114,12 @@ pub enum AoAlgorithm {
     /// Crytek-style SSAO: random points in a full sphere around the surface point. Reads only
     /// depth. A flat, open surface comes out about 50 % occluded by construction.
     Ssao(SsaoSettings),
+    /// SSAO+: the kernel is a hemisphere oriented along the surface normal, with a range check,
+    /// so open flat surfaces are unoccluded. Reads depth and a normal (see [`NormalSource`]).
+    SsaoPlus(SsaoPlusSettings),
+    /// Horizon-based AO (Bavoil and Sainz 2008, as in NVIDIA's gl_ssao): marches a few
+    /// directions in screen space and integrates the horizon angle. Reads depth (and a normal).
+    Hbao(HbaoSettings),
 }
 
 impl Default for AoAlgorithm {
@@ -62,26 +133,79 @@ impl AoAlgorithm {
     pub fn name(&self) -> &'static str {
         match self {
             Self::Ssao(_) => "ssao",
+            Self::SsaoPlus(_) => "ssao_plus",
+            Self::Hbao(_) => "hbao",
+        }
+    }
+
+    /// Where the algorithm's normals come from, if it reads any.
+    pub fn normal_source(&self) -> Option<NormalSource> {
+        match self {
+            Self::Ssao(_) => None,
+            Self::SsaoPlus(s) => Some(s.normals),
+            Self::Hbao(s) => Some(s.normals),
         }
     }
 
     /// Whether the algorithm reads Bevy's normal prepass (the plugin then adds `NormalPrepass`
     /// to the camera, and removes it again when an algorithm that doesn't is chosen).
     pub fn reads_prepass_normals(&self) -> bool {
+        self.normal_source() == Some(NormalSource::Prepass)
+    }
+
+    /// The same algorithm with the preset's sample counts, other parameters unchanged.
+    pub fn with_preset(self, preset: AoPreset) -> Self {
         match self {
-            Self::Ssao(_) => false,
+            Self::Ssao(s) => Self::Ssao(SsaoSettings {
+                kernel_size: kernel_size_for(preset),
+                ..s
+            }),
+            Self::SsaoPlus(s) => Self::SsaoPlus(SsaoPlusSettings {
+                kernel_size: kernel_size_for(preset),
+                ..s
+            }),
+            Self::Hbao(s) => {
+                let (directions, steps) = HbaoSettings::counts_for(preset);
+                Self::Hbao(HbaoSettings {
+                    directions,
+                    steps,
+                    ..s
+                })
+            }
         }
     }
 
     /// A copy with every parameter in its valid range, and one message per clamped parameter.
     pub fn sanitized(&self) -> (Self, Vec<String>) {
-        match self {
-            Self::Ssao(settings) => {
-                let (settings, messages) = settings.sanitized();
-                (Self::Ssao(settings), messages)
-            }
-        }
+        let mut messages = Vec::new();
+        let algorithm = match self {
+            Self::Ssao(s) => Self::Ssao(s.sanitized(&mut messages)),
+            Self::SsaoPlus(s) => Self::SsaoPlus(s.sanitized(&mut messages)),
+            Self::Hbao(s) => Self::Hbao(s.sanitized(&mut messages)),
+        };
+        (algorithm, messages)
     }
+}
+
+fn kernel_size_for(preset: AoPreset) -> u32 {
+    match preset {
+        AoPreset::Low => 16,
+        AoPreset::Medium => 32,
+        AoPreset::High => 64,
+    }
+}
+
+/// Where an algorithm gets surface normals from.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[reflect(Default, Debug, PartialEq, Clone)]
+pub enum NormalSource {
+    /// Bevy's normal prepass: exact (normal-mapped) normals, at the cost of the prepass writing
+    /// a normal texture (4 bytes per pixel) for this camera.
+    #[default]
+    Prepass,
+    /// Reconstructed from neighbouring depth values: no extra prepass output, but flat-shaded
+    /// and less reliable on one-pixel features.
+    FromDepth,
 }
 
 /// Parameters of full-sphere SSAO (the seed thesis, listing 1). `Default` is the seed's setup.
@@ -111,45 +235,218 @@ impl Default for SsaoSettings {
 }
 
 impl SsaoSettings {
-    /// A copy with every parameter in its valid range, and one message per clamped parameter.
-    pub fn sanitized(&self) -> (Self, Vec<String>) {
-        let defaults = Self::default();
-        let mut messages = Vec::new();
-        let kernel_size = clamp_count(self.kernel_size, "kernel_size", &mut messages);
+    fn sanitized(&self, messages: &mut Vec<String>) -> Self {
+        let d = Self::default();
+        let kernel_size = clamp_count(self.kernel_size, MAX_KERNEL_SIZE, "kernel_size", messages);
         let radius = clamp_value(
             self.radius,
-            defaults.radius,
+            d.radius,
             MIN_RADIUS,
             MAX_RADIUS,
             "radius",
-            &mut messages,
-        );
-        let bias = clamp_value(self.bias, defaults.bias, 0.0, radius, "bias", &mut messages);
-        let intensity = clamp_value(
-            self.intensity,
-            defaults.intensity,
-            0.0,
-            MAX_INTENSITY,
-            "intensity",
-            &mut messages,
-        );
-        (
-            Self {
-                kernel_size,
-                radius,
-                bias,
-                intensity,
-            },
             messages,
-        )
+        );
+        Self {
+            kernel_size,
+            radius,
+            bias: clamp_value(self.bias, d.bias, 0.0, radius, "bias", messages),
+            intensity: clamp_intensity(self.intensity, d.intensity, messages),
+        }
     }
 }
 
-fn clamp_count(value: u32, name: &str, messages: &mut Vec<String>) -> u32 {
-    let clamped = value.clamp(1, MAX_KERNEL_SIZE);
+/// Parameters of hemisphere SSAO+ (the seed thesis, listing 3). `Default` is the seed's setup.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Default, Debug, PartialEq, Clone)]
+pub struct SsaoPlusSettings {
+    /// Number of kernel points per pixel, 1 to [`MAX_KERNEL_SIZE`].
+    pub kernel_size: u32,
+    /// Radius of the sampling hemisphere in world units; occluders farther than this in depth
+    /// fade out (the range check).
+    pub radius: f32,
+    /// View-space depth margin (world units) against self-occlusion, 0 to `radius`.
+    pub bias: f32,
+    /// Exponent applied to the visibility, 0 to [`MAX_INTENSITY`].
+    pub intensity: f32,
+    /// Where the hemisphere's normal comes from.
+    pub normals: NormalSource,
+}
+
+impl Default for SsaoPlusSettings {
+    fn default() -> Self {
+        Self {
+            kernel_size: 64,
+            radius: 0.5,
+            bias: 0.025,
+            intensity: 1.0,
+            normals: NormalSource::Prepass,
+        }
+    }
+}
+
+impl SsaoPlusSettings {
+    fn sanitized(&self, messages: &mut Vec<String>) -> Self {
+        let d = Self::default();
+        let kernel_size = clamp_count(self.kernel_size, MAX_KERNEL_SIZE, "kernel_size", messages);
+        let radius = clamp_value(
+            self.radius,
+            d.radius,
+            MIN_RADIUS,
+            MAX_RADIUS,
+            "radius",
+            messages,
+        );
+        Self {
+            kernel_size,
+            radius,
+            bias: clamp_value(self.bias, d.bias, 0.0, radius, "bias", messages),
+            intensity: clamp_intensity(self.intensity, d.intensity, messages),
+            normals: self.normals,
+        }
+    }
+}
+
+/// Parameters of HBAO (the seed thesis, listing 4, after NVIDIA's gl_ssao). `Default` is the
+/// seed's setup with gl_ssao's 8 directions x 4 steps.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Default, Debug, PartialEq, Clone)]
+pub struct HbaoSettings {
+    /// Directions marched per pixel (rotated by a per-pixel jitter), 1 to [`MAX_DIRECTIONS`].
+    pub directions: u32,
+    /// Steps per direction, 1 to [`MAX_STEPS`].
+    pub steps: u32,
+    /// World-space radius; its screen size is `radius / view depth`, clamped below.
+    pub radius: f32,
+    /// Angle bias: `cos` of the elevation below which samples do not occlude, 0 to 0.99.
+    /// Hides tessellation and depth-precision self-occlusion.
+    pub bias: f32,
+    /// Exponent applied to the visibility, 0 to [`MAX_INTENSITY`].
+    pub intensity: f32,
+    /// Largest screen-space radius as a fraction of the view height, so close-ups and large
+    /// radii do not thrash the texture cache. 0.001 to 1.
+    pub max_screen_radius: f32,
+    /// Where the surface normal comes from (gl_ssao reconstructs it from depth).
+    pub normals: NormalSource,
+}
+
+impl Default for HbaoSettings {
+    fn default() -> Self {
+        Self {
+            directions: 8,
+            steps: 4,
+            radius: 2.0,
+            bias: 0.1,
+            intensity: 1.5,
+            max_screen_radius: 0.25,
+            normals: NormalSource::FromDepth,
+        }
+    }
+}
+
+impl HbaoSettings {
+    fn counts_for(preset: AoPreset) -> (u32, u32) {
+        match preset {
+            AoPreset::Low => (4, 3),
+            AoPreset::Medium => (6, 4),
+            AoPreset::High => (8, 4),
+        }
+    }
+
+    fn sanitized(&self, messages: &mut Vec<String>) -> Self {
+        let d = Self::default();
+        Self {
+            directions: clamp_count(self.directions, MAX_DIRECTIONS, "directions", messages),
+            steps: clamp_count(self.steps, MAX_STEPS, "steps", messages),
+            radius: clamp_value(
+                self.radius,
+                d.radius,
+                MIN_RADIUS,
+                MAX_RADIUS,
+                "radius",
+                messages,
+            ),
+            bias: clamp_value(self.bias, d.bias, 0.0, 0.99, "bias", messages),
+            intensity: clamp_intensity(self.intensity, d.intensity, messages),
+            max_screen_radius: clamp_value(
+                self.max_screen_radius,
+                d.max_screen_radius,
+                0.001,
+                1.0,
+                "max_screen_radius",
+                messages,
+            ),
+            normals: self.normals,
+        }
+    }
+}
+
+/// The optional blur after the AO pass; any algorithm can use any blur.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq, Default)]
+#[reflect(Default, Debug, PartialEq, Clone)]
+pub enum AoBlur {
+    /// The raw AO, noise included.
+    None,
+    /// Average of the 4x4 block that the shaders' noise tile repeats over: removes the noise
+    /// pattern exactly on flat surfaces, blurs across edges (the classic SSAO blur).
+    #[default]
+    Box4x4,
+    /// Depth-aware separable cross-bilateral blur (gl_ssao): Gaussian in screen space, weights
+    /// falling off with the view-depth difference so edges stay sharp.
+    Bilateral {
+        /// Half-width in pixels, 1 to [`MAX_BLUR_RADIUS`].
+        radius: u32,
+        /// How fast weights drop with depth difference (per world unit); the seed uses 40.
+        sharpness: f32,
+    },
+}
+
+impl AoBlur {
+    /// The seed's HBAO blur: radius 4 pixels, sharpness 40.
+    pub fn bilateral() -> Self {
+        Self::Bilateral {
+            radius: 4,
+            sharpness: 40.0,
+        }
+    }
+
+    /// A short, stable name for logs, spans and reports.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Box4x4 => "box",
+            Self::Bilateral { .. } => "bilateral",
+        }
+    }
+
+    fn sanitized(&self) -> (Self, Vec<String>) {
+        let mut messages = Vec::new();
+        let blur = match *self {
+            Self::Bilateral { radius, sharpness } => Self::Bilateral {
+                radius: clamp_count(radius, MAX_BLUR_RADIUS, "blur radius", &mut messages),
+                sharpness: clamp_value(
+                    sharpness,
+                    40.0,
+                    0.0,
+                    1.0e4,
+                    "blur sharpness",
+                    &mut messages,
+                ),
+            },
+            other => other,
+        };
+        (blur, messages)
+    }
+}
+
+fn clamp_intensity(value: f32, default: f32, messages: &mut Vec<String>) -> f32 {
+    clamp_value(value, default, 0.0, MAX_INTENSITY, "intensity", messages)
+}
+
+fn clamp_count(value: u32, max: u32, name: &str, messages: &mut Vec<String>) -> u32 {
+    let clamped = value.clamp(1, max);
     if clamped != value {
         messages.push(format!(
-            "{name} = {value} is outside 1..={MAX_KERNEL_SIZE}; using {clamped}"
+            "{name} = {value} is outside 1..={max}; using {clamped}"
         ));
     }
     clamped
@@ -225,7 +522,56 @@ mod tests {
             (s.kernel_size, s.radius, s.bias, s.intensity),
             (64, 0.5, 0.025, 1.0)
         );
-        assert!(s.sanitized().1.is_empty(), "defaults must be valid");
+        let p = SsaoPlusSettings::default();
+        assert_eq!(
+            (p.kernel_size, p.radius, p.bias, p.intensity),
+            (64, 0.5, 0.025, 1.0)
+        );
+        let h = HbaoSettings::default();
+        assert_eq!((h.radius, h.bias, h.intensity), (2.0, 0.1, 1.5));
+        assert_eq!((h.directions, h.steps), (8, 4));
+        assert_eq!(
+            AoBlur::bilateral(),
+            AoBlur::Bilateral {
+                radius: 4,
+                sharpness: 40.0
+            }
+        );
+        for algorithm in [
+            AoAlgorithm::Ssao(s),
+            AoAlgorithm::SsaoPlus(p),
+            AoAlgorithm::Hbao(h),
+        ] {
+            assert!(
+                algorithm.sanitized().1.is_empty(),
+                "{algorithm:?} defaults must be valid"
+            );
+            assert_eq!(
+                algorithm.with_preset(AoPreset::High),
+                algorithm,
+                "High is the seed"
+            );
+        }
+    }
+
+    #[test]
+    fn presets_grow_in_samples() {
+        let counts = |a: AoAlgorithm| match a {
+            AoAlgorithm::Ssao(s) => s.kernel_size,
+            AoAlgorithm::SsaoPlus(s) => s.kernel_size,
+            AoAlgorithm::Hbao(s) => s.directions * s.steps,
+        };
+        for base in [
+            AoAlgorithm::default(),
+            AoAlgorithm::SsaoPlus(default()),
+            AoAlgorithm::Hbao(default()),
+        ] {
+            let [low, medium, high] = AoPreset::ALL.map(|p| counts(base.with_preset(p)));
+            assert!(
+                low < medium && medium < high,
+                "{base:?}: {low} {medium} {high}"
+            );
+        }
     }
 
     #[test]
@@ -236,7 +582,10 @@ mod tests {
             bias: -1.0,
             intensity: f32::INFINITY,
         };
-        let (s, messages) = bad.sanitized();
+        let (algorithm, messages) = AoAlgorithm::Ssao(bad).sanitized();
+        let AoAlgorithm::Ssao(s) = algorithm else {
+            unreachable!()
+        };
         assert_eq!(s.kernel_size, 1);
         assert_eq!(s.radius, 0.5);
         assert_eq!(s.bias, 0.0);
@@ -245,21 +594,62 @@ mod tests {
     }
 
     #[test]
+    fn hbao_and_blur_extremes_are_clamped() {
+        let settings = AmbientOcclusion {
+            algorithm: AoAlgorithm::Hbao(HbaoSettings {
+                directions: 0,
+                steps: 1000,
+                radius: f32::INFINITY,
+                bias: 2.0,
+                intensity: -1.0,
+                max_screen_radius: 0.0,
+                normals: NormalSource::FromDepth,
+            }),
+            blur: AoBlur::Bilateral {
+                radius: 0,
+                sharpness: f32::NAN,
+            },
+        };
+        let (clamped, messages) = settings.sanitized();
+        assert_eq!(messages.len(), 8, "{messages:?}");
+        let AoAlgorithm::Hbao(h) = clamped.algorithm else {
+            unreachable!()
+        };
+        assert_eq!((h.directions, h.steps), (1, MAX_STEPS));
+        assert_eq!((h.radius, h.bias, h.intensity), (MAX_RADIUS, 0.99, 0.0));
+        assert_eq!(
+            clamped.blur,
+            AoBlur::Bilateral {
+                radius: 1,
+                sharpness: 40.0
+            }
+        );
+        assert!(clamped.sanitized().1.is_empty(), "sanitizing is idempotent");
+    }
+
+    #[test]
     fn radius_extremes_are_clamped_and_bias_follows_radius() {
-        let (s, _) = SsaoSettings {
+        let (a, _) = AoAlgorithm::SsaoPlus(SsaoPlusSettings {
             radius: 0.0,
             ..default()
-        }
+        })
         .sanitized();
+        let AoAlgorithm::SsaoPlus(s) = a else {
+            unreachable!()
+        };
         assert_eq!(s.radius, MIN_RADIUS);
         assert!(s.bias <= s.radius);
-        let (s, m) = SsaoSettings {
-            radius: 1.0e6,
-            kernel_size: 10_000,
+    }
+
+    #[test]
+    fn only_prepass_normal_sources_need_the_normal_prepass() {
+        assert!(!AoAlgorithm::default().reads_prepass_normals());
+        assert!(AoAlgorithm::SsaoPlus(default()).reads_prepass_normals());
+        assert!(!AoAlgorithm::Hbao(default()).reads_prepass_normals());
+        let from_depth = SsaoPlusSettings {
+            normals: NormalSource::FromDepth,
             ..default()
-        }
-        .sanitized();
-        assert_eq!((s.radius, s.kernel_size), (MAX_RADIUS, MAX_KERNEL_SIZE));
-        assert_eq!(m.len(), 2);
+        };
+        assert!(!AoAlgorithm::SsaoPlus(from_depth).reads_prepass_normals());
     }
 }

@@ -6,14 +6,16 @@ use bevy::prelude::*;
 use bevy::render::extract_component::ExtractComponent;
 use bevy::render::sync_component::SyncComponent;
 
-use super::{ViewAoTexture, pbr_slot, prepare};
-use crate::{AmbientOcclusion, AoAlgorithm};
+use super::{ViewAoTextures, pbr_slot, prepare};
+use crate::{AmbientOcclusion, AoAlgorithm, AoBlur};
 
 /// Render-world copy of a camera's AO settings, every parameter already in range.
 #[derive(Component, Clone, Debug, PartialEq)]
 pub struct ExtractedAo {
     /// The sanitized algorithm and parameters.
     pub algorithm: AoAlgorithm,
+    /// The sanitized blur.
+    pub blur: AoBlur,
     /// Whether the main-world camera has a normal prepass (the PBR slot must not add one).
     pub camera_has_normal_prepass: bool,
 }
@@ -21,7 +23,7 @@ pub struct ExtractedAo {
 impl SyncComponent for AmbientOcclusion {
     type Target = (
         ExtractedAo,
-        ViewAoTexture,
+        ViewAoTextures,
         prepare::ViewAoPipelines,
         prepare::ViewAoUniform,
         prepare::ViewAoBindGroups,
@@ -47,9 +49,10 @@ impl ExtractComponent for AmbientOcclusion {
         if !camera.is_active || *msaa != Msaa::Off {
             return None;
         }
-        let (algorithm, _) = settings.algorithm.sanitized();
+        let (AmbientOcclusion { algorithm, blur }, _) = settings.sanitized();
         let extracted = ExtractedAo {
             algorithm,
+            blur,
             camera_has_normal_prepass,
         };
         Some((extracted, pbr_slot::slot_request()))

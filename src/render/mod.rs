@@ -11,20 +11,12 @@ use bevy::core_pipeline::schedule::{Core3d, Core3dSystems};
 use bevy::prelude::*;
 use bevy::render::extract_component::ExtractComponentPlugin;
 use bevy::render::renderer::RenderDevice;
-use bevy::render::texture::CachedTexture;
 use bevy::render::{GpuResourceAppExt, Render, RenderApp, RenderSystems};
 use bevy::shader::load_shader_library;
 
 use crate::{AmbientOcclusion, AoDebugView, AoOutputImage};
 pub(crate) use extract::ExtractedAo;
-pub(crate) use prepare::AoPipelines;
-
-/// Render-world AO texture of one view, written by the AO pass and read by PBR.
-#[derive(Component)]
-pub struct ViewAoTexture {
-    /// Visibility in [0, 1], sized to the view, in [`AoPipelines::ao_format`].
-    pub output: CachedTexture,
-}
+pub(crate) use prepare::{AoPipelines, ViewAoTextures};
 
 /// Render-world counters of what the plugin prepared in the last frame, for tests and tools
 /// (read it from the render sub-app's world).
@@ -40,6 +32,9 @@ pub struct AoRenderStats {
 pub(crate) fn build(app: &mut App) {
     load_shader_library!(app, "shaders/ao_common.wgsl");
     embedded_asset!(app, "shaders/ssao.wgsl");
+    embedded_asset!(app, "shaders/hbao.wgsl");
+    embedded_asset!(app, "shaders/blur_box.wgsl");
+    embedded_asset!(app, "shaders/blur_bilateral.wgsl");
     embedded_asset!(app, "shaders/copy_to_image.wgsl");
     embedded_asset!(app, "shaders/debug_view.wgsl");
     app.add_plugins((

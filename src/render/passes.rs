@@ -8,18 +8,17 @@ use bevy::render::renderer::{RenderContext, ViewQuery};
 use bevy::render::view::{ViewTarget, ViewUniformOffset};
 
 use super::AoPipelines;
-use super::ExtractedAo;
 use super::prepare::{ViewAoBindGroups, ViewAoPipelines};
-use crate::diagnostics::{SPAN_COPY_TO_IMAGE, SPAN_DEBUG_VIEW, span_for};
+use crate::diagnostics::{SPAN_COPY_TO_IMAGE, SPAN_DEBUG_VIEW};
 
 /// Threads per workgroup side of every AO compute shader.
 const WORKGROUP_SIZE: u32 = 8;
 
-/// Computes the view's AO texture from its depth prepass.
+/// Computes the view's AO texture from its prepass, then blurs it: one compute pass each,
+/// each in its own timing span.
 pub(crate) fn ambient_occlusion_pass(
     view: ViewQuery<(
         &ExtractedCamera,
-        &ExtractedAo,
         &ViewAoPipelines,
         &ViewAoBindGroups,
         &ViewUniformOffset,
@@ -27,30 +26,40 @@ pub(crate) fn ambient_occlusion_pass(
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (camera, extracted, pipelines, bind_groups, view_offset) = view.into_inner();
-    let (Some(size), Some(pipeline)) = (
-        camera.physical_viewport_size,
-        pipeline_cache.get_compute_pipeline(pipelines.ao),
-    ) else {
+    let (camera, pipelines, bind_groups, view_offset) = view.into_inner();
+    let Some(size) = camera.physical_viewport_size else {
+        return;
+    };
+    if pipelines.passes.len() != bind_groups.passes.len() {
+        return;
+    }
+    // All passes or none: a half-compiled sequence would show an unblurred or stale image.
+    let Some(compiled) = pipelines
+        .passes
+        .iter()
+        .map(|(id, span)| pipeline_cache.get_compute_pipeline(*id).map(|p| (p, *span)))
+        .collect::<Option<Vec<_>>>()
+    else {
         return;
     };
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
-    let span_name = span_for(&extracted.algorithm);
     let encoder = ctx.command_encoder();
-    let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
-        label: Some(span_name),
-        timestamp_writes: None,
-    });
-    let span = diagnostics.pass_span(&mut pass, span_name);
-    pass.set_pipeline(pipeline);
-    pass.set_bind_group(0, &bind_groups.ao, &[view_offset.offset]);
-    pass.dispatch_workgroups(
-        size.x.div_ceil(WORKGROUP_SIZE),
-        size.y.div_ceil(WORKGROUP_SIZE),
-        1,
-    );
-    span.end(&mut pass);
+    for ((pipeline, span_name), bind_group) in compiled.into_iter().zip(&bind_groups.passes) {
+        let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
+            label: Some(span_name),
+            timestamp_writes: None,
+        });
+        let span = diagnostics.pass_span(&mut pass, span_name);
+        pass.set_pipeline(pipeline);
+        pass.set_bind_group(0, bind_group, &[view_offset.offset]);
+        pass.dispatch_workgroups(
+            size.x.div_ceil(WORKGROUP_SIZE),
+            size.y.div_ceil(WORKGROUP_SIZE),
+            1,
+        );
+        span.end(&mut pass);
+    }
 }
 
 /// Copies the AO texture into the view's [`AoOutputImage`](crate::AoOutputImage), if any.

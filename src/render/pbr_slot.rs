@@ -39,9 +39,10 @@ use bevy::pbr::{
 use bevy::prelude::*;
 use bevy::render::camera::ExtractedCamera;
 use bevy::render::renderer::RenderDevice;
+use bevy::render::texture::CachedTexture;
 use bevy::render::{Render, RenderSystems};
 
-use super::{ExtractedAo, ViewAoTexture};
+use super::{ExtractedAo, ViewAoTextures};
 
 /// Bevy's SSAO plugin needs this many storage textures per stage; without them it does not load
 /// and the PBR slot does not exist.
@@ -140,8 +141,8 @@ fn donor_camera() -> ExtractedCamera {
 
 /// Step 3a: move each donor's fresh resources onto its view, pointing at our AO texture.
 fn lend_resources_to_views(world: &mut World) {
-    let loans: Vec<(Entity, Entity, ViewAoTextureHandle)> = world
-        .query::<(Entity, &SlotDonor, &ViewAoTexture)>()
+    let loans: Vec<(Entity, Entity, CachedTexture)> = world
+        .query::<(Entity, &SlotDonor, &ViewAoTextures)>()
         .iter(world)
         .map(|(view, donor, texture)| (view, donor.0, texture.output.clone()))
         .collect();
@@ -156,8 +157,6 @@ fn lend_resources_to_views(world: &mut World) {
         world.entity_mut(view).insert(resources);
     }
 }
-
-type ViewAoTextureHandle = bevy::render::texture::CachedTexture;
 
 /// Step 3c: drop the borrowed resources so Bevy's SSAO systems never see them on a view.
 fn return_resources(

@@ -12,36 +12,57 @@ use bevy::render::render_resource::binding_types::{
 };
 use bevy::render::render_resource::*;
 use bevy::render::renderer::{RenderAdapter, RenderDevice, RenderQueue};
-use bevy::render::texture::{GpuImage, TextureCache};
+use bevy::render::texture::{CachedTexture, FallbackImage, GpuImage, TextureCache};
 use bevy::render::view::{ViewTarget, ViewUniform, ViewUniforms};
 use bevy::shader::ShaderDefVal;
 
-use super::{AoRenderStats, ExtractedAo, ViewAoTexture};
-use crate::{AoAlgorithm, AoDebugView, AoOutputImage, MAX_KERNEL_SIZE, kernel};
+use super::{AoRenderStats, ExtractedAo};
+use crate::diagnostics::{SPAN_BLUR_BILATERAL_X, SPAN_BLUR_BILATERAL_Y, SPAN_BLUR_BOX, span_for};
+use crate::{
+    AoAlgorithm, AoBlur, AoDebugView, AoOutputImage, MAX_KERNEL_SIZE, NormalSource, kernel,
+};
 
-/// Shader-side parameters of full-sphere SSAO; layout matches `SsaoParams` in `ssao.wgsl`.
+/// Shader-side parameters of every pass of a view; layout matches `AoParams` in
+/// `ao_common.wgsl`.
 #[derive(ShaderType, Clone)]
-pub(crate) struct SsaoParams {
+pub(crate) struct AoParams {
     kernel: [Vec4; MAX_KERNEL_SIZE as usize],
     radius: f32,
     bias: f32,
     intensity: f32,
+    max_screen_radius: f32,
+    blur_sharpness: f32,
+    blur_radius: u32,
 }
 
-impl SsaoParams {
-    fn new(settings: &crate::SsaoSettings) -> Self {
+impl AoParams {
+    fn new(algorithm: &AoAlgorithm, blur: &AoBlur) -> Self {
         let mut kernel = [Vec4::ZERO; MAX_KERNEL_SIZE as usize];
-        for (slot, point) in kernel
-            .iter_mut()
-            .zip(kernel::sphere_kernel(settings.kernel_size as usize))
-        {
+        let points = match algorithm {
+            AoAlgorithm::Ssao(s) => kernel::sphere_kernel(s.kernel_size as usize),
+            AoAlgorithm::SsaoPlus(s) => kernel::hemisphere_kernel(s.kernel_size as usize),
+            AoAlgorithm::Hbao(_) => Vec::new(),
+        };
+        for (slot, point) in kernel.iter_mut().zip(points) {
             *slot = point.extend(0.0);
         }
+        let (radius, bias, intensity, max_screen_radius) = match algorithm {
+            AoAlgorithm::Ssao(s) => (s.radius, s.bias, s.intensity, 1.0),
+            AoAlgorithm::SsaoPlus(s) => (s.radius, s.bias, s.intensity, 1.0),
+            AoAlgorithm::Hbao(s) => (s.radius, s.bias, s.intensity, s.max_screen_radius),
+        };
+        let (blur_radius, blur_sharpness) = match *blur {
+            AoBlur::Bilateral { radius, sharpness } => (radius, sharpness),
+            _ => (0, 0.0),
+        };
         Self {
             kernel,
-            radius: settings.radius,
-            bias: settings.bias,
-            intensity: settings.intensity,
+            radius,
+            bias,
+            intensity,
+            max_screen_radius,
+            blur_sharpness,
+            blur_radius,
         }
     }
 }
@@ -65,10 +86,14 @@ fn ao_texture_format(adapter: &RenderAdapter) -> TextureFormat {
 pub(crate) struct AoPipelines {
     /// Format of every AO texture on this adapter.
     pub ao_format: TextureFormat,
-    ssao_layout: BindGroupLayoutDescriptor,
+    /// Layout of every AO and blur pass: depth, an input texture, the output, view, parameters.
+    pass_layout: BindGroupLayoutDescriptor,
     copy_layout: BindGroupLayoutDescriptor,
     debug_layout: BindGroupLayoutDescriptor,
     ssao_shader: Handle<Shader>,
+    hbao_shader: Handle<Shader>,
+    blur_box_shader: Handle<Shader>,
+    blur_bilateral_shader: Handle<Shader>,
     debug_shader: Handle<Shader>,
     fullscreen: FullscreenShader,
     /// AO texture to `R32Float` image copy; one pipeline for all views.
@@ -78,15 +103,16 @@ pub(crate) struct AoPipelines {
 impl FromWorld for AoPipelines {
     fn from_world(world: &mut World) -> Self {
         let ao_format = ao_texture_format(world.resource::<RenderAdapter>());
-        let ssao_layout = BindGroupLayoutDescriptor::new(
-            "bevy_ao_ssao_layout",
+        let pass_layout = BindGroupLayoutDescriptor::new(
+            "bevy_ao_pass_layout",
             &BindGroupLayoutEntries::sequential(
                 ShaderStages::COMPUTE,
                 (
                     texture_depth_2d(),
+                    texture_2d(TextureSampleType::Float { filterable: false }),
                     texture_storage_2d(ao_format, StorageTextureAccess::WriteOnly),
                     uniform_buffer::<ViewUniform>(true),
-                    uniform_buffer::<SsaoParams>(false),
+                    uniform_buffer::<AoParams>(false),
                 ),
             ),
         );
@@ -118,10 +144,13 @@ impl FromWorld for AoPipelines {
                 });
         Self {
             ao_format,
-            ssao_layout,
+            pass_layout,
             copy_layout,
             debug_layout,
             ssao_shader: load_embedded_asset!(world, "shaders/ssao.wgsl"),
+            hbao_shader: load_embedded_asset!(world, "shaders/hbao.wgsl"),
+            blur_box_shader: load_embedded_asset!(world, "shaders/blur_box.wgsl"),
+            blur_bilateral_shader: load_embedded_asset!(world, "shaders/blur_bilateral.wgsl"),
             debug_shader: load_embedded_asset!(world, "shaders/debug_view.wgsl"),
             fullscreen: world.resource::<FullscreenShader>().clone(),
             copy_pipeline,
@@ -129,35 +158,97 @@ impl FromWorld for AoPipelines {
     }
 }
 
-/// What changes the AO shader: the algorithm and its loop bound.
+/// What changes a compute pass's shader: the pass, its loop bounds and its normal source.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
-pub(crate) struct AoPipelineKey {
-    /// Sample count, a shader constant so the loop can be unrolled.
-    kernel_size: u32,
+pub(crate) enum AoPassKey {
+    /// SSAO (`hemisphere` false) or SSAO+ (true) with `kernel_size` samples.
+    Kernel {
+        hemisphere: bool,
+        kernel_size: u32,
+        prepass_normals: bool,
+    },
+    /// HBAO with `directions` x `steps` samples.
+    Hbao {
+        directions: u32,
+        steps: u32,
+        prepass_normals: bool,
+    },
+    /// The 4x4 box blur.
+    BlurBox,
+    /// One direction of the bilateral blur.
+    BlurBilateral { horizontal: bool },
 }
 
-impl AoPipelineKey {
+impl AoPassKey {
     fn for_algorithm(algorithm: &AoAlgorithm) -> Self {
-        match algorithm {
-            AoAlgorithm::Ssao(s) => Self {
+        let prepass = |normals: NormalSource| normals == NormalSource::Prepass;
+        match *algorithm {
+            AoAlgorithm::Ssao(s) => Self::Kernel {
+                hemisphere: false,
                 kernel_size: s.kernel_size,
+                prepass_normals: false,
+            },
+            AoAlgorithm::SsaoPlus(s) => Self::Kernel {
+                hemisphere: true,
+                kernel_size: s.kernel_size,
+                prepass_normals: prepass(s.normals),
+            },
+            AoAlgorithm::Hbao(s) => Self::Hbao {
+                directions: s.directions,
+                steps: s.steps,
+                prepass_normals: prepass(s.normals),
             },
         }
     }
 }
 
 impl SpecializedComputePipeline for AoPipelines {
-    type Key = AoPipelineKey;
+    type Key = AoPassKey;
 
     fn specialize(&self, key: Self::Key) -> ComputePipelineDescriptor {
-        let mut shader_defs = vec![ShaderDefVal::UInt("KERNEL_SIZE".into(), key.kernel_size)];
+        let mut shader_defs = Vec::new();
         if self.ao_format == TextureFormat::R16Float {
             shader_defs.push("AO_TEXTURE_R16FLOAT".into());
         }
+        let mut flag = |on: bool, name: &str| {
+            if on {
+                shader_defs.push(ShaderDefVal::from(name));
+            }
+        };
+        let (label, shader) = match key {
+            AoPassKey::Kernel {
+                hemisphere,
+                kernel_size,
+                prepass_normals,
+            } => {
+                flag(hemisphere, "HEMISPHERE");
+                flag(prepass_normals, "NORMALS_FROM_PREPASS");
+                shader_defs.push(ShaderDefVal::UInt("KERNEL_SIZE".into(), kernel_size));
+                ("bevy_ao_kernel_pipeline", &self.ssao_shader)
+            }
+            AoPassKey::Hbao {
+                directions,
+                steps,
+                prepass_normals,
+            } => {
+                flag(prepass_normals, "NORMALS_FROM_PREPASS");
+                shader_defs.push(ShaderDefVal::UInt("NUM_DIRECTIONS".into(), directions));
+                shader_defs.push(ShaderDefVal::UInt("NUM_STEPS".into(), steps));
+                ("bevy_ao_hbao_pipeline", &self.hbao_shader)
+            }
+            AoPassKey::BlurBox => ("bevy_ao_blur_box_pipeline", &self.blur_box_shader),
+            AoPassKey::BlurBilateral { horizontal } => {
+                flag(horizontal, "BLUR_HORIZONTAL");
+                (
+                    "bevy_ao_blur_bilateral_pipeline",
+                    &self.blur_bilateral_shader,
+                )
+            }
+        };
         ComputePipelineDescriptor {
-            label: Some("bevy_ao_ssao_pipeline".into()),
-            layout: vec![self.ssao_layout.clone()],
-            shader: self.ssao_shader.clone(),
+            label: Some(label.into()),
+            layout: vec![self.pass_layout.clone()],
+            shader: shader.clone(),
             shader_defs,
             ..default()
         }
@@ -192,10 +283,34 @@ impl SpecializedRenderPipeline for AoPipelines {
     }
 }
 
-/// Cached pipeline ids of one view.
+/// The compute passes of a view, in order: the AO pass, then zero to two blur passes.
+fn pass_sequence(extracted: &ExtractedAo) -> Vec<(AoPassKey, &'static str)> {
+    let mut passes = vec![(
+        AoPassKey::for_algorithm(&extracted.algorithm),
+        span_for(&extracted.algorithm),
+    )];
+    match extracted.blur {
+        AoBlur::None => {}
+        AoBlur::Box4x4 => passes.push((AoPassKey::BlurBox, SPAN_BLUR_BOX)),
+        AoBlur::Bilateral { .. } => passes.extend([
+            (
+                AoPassKey::BlurBilateral { horizontal: true },
+                SPAN_BLUR_BILATERAL_X,
+            ),
+            (
+                AoPassKey::BlurBilateral { horizontal: false },
+                SPAN_BLUR_BILATERAL_Y,
+            ),
+        ]),
+    }
+    passes
+}
+
+/// Cached pipeline ids of one view: its compute passes with their span names, and the debug
+/// view.
 #[derive(Component)]
 pub struct ViewAoPipelines {
-    pub ao: CachedComputePipelineId,
+    pub passes: Vec<(CachedComputePipelineId, &'static str)>,
     pub debug_view: Option<CachedRenderPipelineId>,
 }
 
@@ -208,11 +323,10 @@ pub(crate) fn prepare_ao_pipelines(
     views: Query<(Entity, &ExtractedAo, &ViewTarget, Has<AoDebugView>)>,
 ) {
     for (entity, extracted, target, debug_view) in &views {
-        let ao = compute.specialize(
-            &pipeline_cache,
-            &pipelines,
-            AoPipelineKey::for_algorithm(&extracted.algorithm),
-        );
+        let passes = pass_sequence(extracted)
+            .into_iter()
+            .map(|(key, span)| (compute.specialize(&pipeline_cache, &pipelines, key), span))
+            .collect();
         let debug_view = debug_view.then(|| {
             render.specialize(
                 &pipeline_cache,
@@ -224,15 +338,26 @@ pub(crate) fn prepare_ao_pipelines(
         });
         commands
             .entity(entity)
-            .insert(ViewAoPipelines { ao, debug_view });
+            .insert(ViewAoPipelines { passes, debug_view });
     }
+}
+
+/// The AO textures of one view.
+#[derive(Component)]
+pub struct ViewAoTextures {
+    /// Written by the AO pass (and by the bilateral blur's second direction).
+    pub ao: CachedTexture,
+    /// The blur's other texture, only while a blur is on.
+    pub scratch: Option<CachedTexture>,
+    /// What PBR, the copy and the debug view read: `scratch` after the box blur, else `ao`.
+    pub output: CachedTexture,
 }
 
 /// Per-view parameter buffer, rewritten only when the settings change.
 #[derive(Component)]
 pub struct ViewAoUniform {
-    buffer: UniformBuffer<SsaoParams>,
-    written_for: AoAlgorithm,
+    buffer: UniformBuffer<AoParams>,
+    written_for: (AoAlgorithm, AoBlur),
 }
 
 pub(crate) fn prepare_ao_textures(
@@ -250,54 +375,68 @@ pub(crate) fn prepare_ao_textures(
     )>,
 ) {
     *stats = AoRenderStats::default();
+    let texel_bytes = u64::from(pipelines.ao_format.block_copy_size(None).unwrap_or(4));
     for (entity, camera, extracted, uniform) in &mut views {
         let Some(size) = camera.physical_viewport_size else {
             continue;
         };
-        let output = texture_cache.get(
-            &device,
-            TextureDescriptor {
-                label: Some("bevy_ao_texture"),
-                size: size.to_extents(),
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: TextureDimension::D2,
-                format: pipelines.ao_format,
-                usage: TextureUsages::STORAGE_BINDING | TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            },
-        );
+        let mut texture = |label| {
+            texture_cache.get(
+                &device,
+                TextureDescriptor {
+                    label: Some(label),
+                    size: size.to_extents(),
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: TextureDimension::D2,
+                    format: pipelines.ao_format,
+                    usage: TextureUsages::STORAGE_BINDING | TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                },
+            )
+        };
+        let ao = texture("bevy_ao_texture");
+        let scratch = (extracted.blur != AoBlur::None).then(|| texture("bevy_ao_blur_texture"));
+        let output = match (&extracted.blur, &scratch) {
+            (AoBlur::Box4x4, Some(scratch)) => scratch.clone(),
+            _ => ao.clone(),
+        };
+        let textures = 1 + u64::from(scratch.is_some());
         stats.views += 1;
-        stats.ao_texture_bytes += u64::from(size.x)
-            * u64::from(size.y)
-            * u64::from(pipelines.ao_format.block_copy_size(None).unwrap_or(4));
+        stats.ao_texture_bytes += textures * u64::from(size.x) * u64::from(size.y) * texel_bytes;
+
         let mut entity_commands = commands.entity(entity);
-        entity_commands.insert(ViewAoTexture { output });
-        let AoAlgorithm::Ssao(settings) = &extracted.algorithm;
+        entity_commands.insert(ViewAoTextures {
+            ao,
+            scratch,
+            output,
+        });
+        let settings = (extracted.algorithm, extracted.blur);
         match uniform {
-            Some(uniform) if uniform.written_for == extracted.algorithm => {}
+            Some(uniform) if uniform.written_for == settings => {}
             Some(mut uniform) => {
-                uniform.buffer.set(SsaoParams::new(settings));
+                uniform.buffer.set(AoParams::new(&settings.0, &settings.1));
                 uniform.buffer.write_buffer(&device, &queue);
-                uniform.written_for = extracted.algorithm;
+                uniform.written_for = settings;
             }
             None => {
-                let mut buffer = UniformBuffer::from(SsaoParams::new(settings));
+                let mut buffer = UniformBuffer::from(AoParams::new(&settings.0, &settings.1));
                 buffer.set_label(Some("bevy_ao_params"));
                 buffer.write_buffer(&device, &queue);
                 entity_commands.insert(ViewAoUniform {
                     buffer,
-                    written_for: extracted.algorithm,
+                    written_for: settings,
                 });
             }
         }
     }
 }
 
-/// Bind groups of one view's AO passes.
+/// Bind groups of one view's passes.
 #[derive(Component)]
 pub struct ViewAoBindGroups {
-    pub ao: BindGroup,
+    /// One per compute pass, in [`ViewAoPipelines::passes`] order.
+    pub passes: Vec<BindGroup>,
     /// Present when the view has an [`AoOutputImage`] of the right size.
     pub copy_to_image: Option<BindGroup>,
     /// Present when the view has [`AoDebugView`].
@@ -311,9 +450,11 @@ pub(crate) fn prepare_ao_bind_groups(
     pipelines: Res<AoPipelines>,
     view_uniforms: Res<ViewUniforms>,
     images: Res<RenderAssets<GpuImage>>,
+    fallback: Res<FallbackImage>,
     views: Query<(
         Entity,
-        &ViewAoTexture,
+        &ExtractedAo,
+        &ViewAoTextures,
         &ViewAoUniform,
         &ViewPrepassTextures,
         Option<&AoOutputImage>,
@@ -323,42 +464,71 @@ pub(crate) fn prepare_ao_bind_groups(
     let Some(view_binding) = view_uniforms.uniforms.binding() else {
         return;
     };
-    for (entity, texture, uniform, prepass, output_image, debug_view) in &views {
+    let pass_layout = pipeline_cache.get_bind_group_layout(&pipelines.pass_layout);
+    for (entity, extracted, textures, uniform, prepass, output_image, debug_view) in &views {
+        // Stale bind groups must not outlive a frame in which they cannot be rebuilt.
+        let mut entity_commands = commands.entity(entity);
         let (Some(depth), Some(params)) = (prepass.depth_view(), uniform.buffer.binding()) else {
+            entity_commands.remove::<ViewAoBindGroups>();
             continue;
         };
-        let ao = device.create_bind_group(
-            "bevy_ao_ssao_bind_group",
-            &pipeline_cache.get_bind_group_layout(&pipelines.ssao_layout),
-            &BindGroupEntries::sequential((
-                depth,
-                &texture.output.default_view,
-                view_binding.clone(),
-                params,
-            )),
-        );
+        let pass_bind_group = |input: &TextureView, output: &TextureView| {
+            device.create_bind_group(
+                "bevy_ao_pass_bind_group",
+                &pass_layout,
+                &BindGroupEntries::sequential((
+                    depth,
+                    input,
+                    output,
+                    view_binding.clone(),
+                    params.clone(),
+                )),
+            )
+        };
+        // The AO pass's input slot holds the prepass normals when the algorithm reads them.
+        let normals = match extracted.algorithm.reads_prepass_normals() {
+            true => match prepass.normal_view() {
+                Some(normals) => normals,
+                None => {
+                    // The normal prepass is being added to the camera this frame.
+                    entity_commands.remove::<ViewAoBindGroups>();
+                    continue;
+                }
+            },
+            false => &fallback.d2.texture_view,
+        };
+        let ao = &textures.ao.default_view;
+        let mut passes = vec![pass_bind_group(normals, ao)];
+        if let Some(scratch) = &textures.scratch {
+            let scratch = &scratch.default_view;
+            match extracted.blur {
+                AoBlur::Box4x4 => passes.push(pass_bind_group(ao, scratch)),
+                AoBlur::Bilateral { .. } => {
+                    passes.extend([pass_bind_group(ao, scratch), pass_bind_group(scratch, ao)])
+                }
+                AoBlur::None => {}
+            }
+        }
+        let output = &textures.output.default_view;
         let copy_to_image = output_image
             .and_then(|image| images.get(&image.0))
-            .filter(|image| image.texture_descriptor.size == texture.output.texture.size())
+            .filter(|image| image.texture_descriptor.size == textures.output.texture.size())
             .map(|image| {
                 device.create_bind_group(
                     "bevy_ao_copy_bind_group",
                     &pipeline_cache.get_bind_group_layout(&pipelines.copy_layout),
-                    &BindGroupEntries::sequential((
-                        &texture.output.default_view,
-                        &image.texture_view,
-                    )),
+                    &BindGroupEntries::sequential((output, &image.texture_view)),
                 )
             });
         let debug_view = debug_view.then(|| {
             device.create_bind_group(
                 "bevy_ao_debug_view_bind_group",
                 &pipeline_cache.get_bind_group_layout(&pipelines.debug_layout),
-                &BindGroupEntries::single(&texture.output.default_view),
+                &BindGroupEntries::single(output),
             )
         });
-        commands.entity(entity).insert(ViewAoBindGroups {
-            ao,
+        entity_commands.insert(ViewAoBindGroups {
+            passes,
             copy_to_image,
             debug_view,
         });

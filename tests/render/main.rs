@@ -2,6 +2,7 @@
 //! checked against what the algorithms and Bevy's PBR must produce. One binary, many modules,
 //! so Bevy links once.
 
+mod algorithms;
 mod harness;
 mod pbr_slot;
 mod plugin;

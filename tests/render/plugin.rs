@@ -61,9 +61,9 @@ fn invalid_parameters_render_as_their_clamped_values() {
             .all(|v| v.is_finite() && (0.0..=1.0).contains(v)),
         "non-finite or out-of-range AO"
     );
-    let (clamped, messages) = bad.sanitized();
+    let (clamped, messages) = AmbientOcclusion::ssao(bad).sanitized();
     assert_eq!(messages.len(), 4);
-    harness.camera_mut().insert(AmbientOcclusion::ssao(clamped));
+    harness.camera_mut().insert(clamped);
     let with_clamped = harness.render(4);
     assert_eq!(with_bad.ao, with_clamped.ao);
 

@@ -194,3 +194,104 @@ pub fn open_floor_scene(world: &mut World, camera: Entity) {
         },
     ));
 }
+
+/// Image size of the grazing-angle floor view.
+pub const GRAZING_SIZE: (u32, u32) = (192, 128);
+
+/// An open floor seen from 0.5 m above, looking 5.7 degrees down: the floor between 0 and 6 m
+/// ahead is seen at 5 to 10 degrees, where depth-buffer self-occlusion shows first.
+pub fn grazing_camera() -> Pinhole {
+    Pinhole::looking_at(
+        Vec3::new(0.0, 0.5, 3.0),
+        Vec3::new(0.0, 0.0, -2.0),
+        GRAZING_SIZE.0,
+        GRAZING_SIZE.1,
+    )
+}
+
+/// The grazing-angle floor scene.
+pub fn grazing_floor_scene(world: &mut World, camera: Entity) {
+    spawn_floor(world, 40.0);
+    world.entity_mut(camera).insert((
+        grazing_camera().transform,
+        AmbientLight {
+            brightness: 1500.0,
+            ..default()
+        },
+    ));
+}
+
+/// The floor seen at 5 to 10 degrees in the grazing view.
+pub fn grazing_floor_region() -> Region {
+    grazing_camera().floor_region(-1.0, 1.0, -6.0, 0.0, 0.0)
+}
+
+/// Image size of the box-to-wall view.
+pub const GAP_SIZE: (u32, u32) = (192, 192);
+
+/// Straight down onto the crease wall's front edge, from 2.5 m above the floor.
+pub fn gap_camera() -> Pinhole {
+    Pinhole {
+        transform: Transform::from_xyz(0.0, 2.5, -2.0)
+            .looking_at(Vec3::new(0.0, 0.0, -2.0), Vec3::NEG_Z),
+        width: GAP_SIZE.0,
+        height: GAP_SIZE.1,
+    }
+}
+
+/// The crease scene's floor and wall, plus a 0.4 m cube `gap` metres in front of the wall.
+pub fn box_near_wall_scene(world: &mut World, camera: Entity, gap: f32) {
+    spawn_floor_patch(world, CREASE_FLOOR.0, CREASE_FLOOR.1);
+    spawn_box(world, CREASE_WALL.0, CREASE_WALL.1);
+    spawn_box(
+        world,
+        Vec3::new(0.0, 0.2, -2.0 + gap + 0.2),
+        Vec3::splat(0.4),
+    );
+    world.entity_mut(camera).insert((
+        gap_camera().transform,
+        AmbientLight {
+            brightness: 1500.0,
+            ..default()
+        },
+    ));
+}
+
+/// The floor between the cube and the wall, 2 cm in from both.
+pub fn gap_region(gap: f32) -> Region {
+    gap_camera().floor_region(-0.15, 0.15, -2.0 + 0.02, -2.0 + gap - 0.02, 0.0)
+}
+
+/// Image size of the depth-edge view.
+pub const EDGE_SIZE: (u32, u32) = (128, 96);
+
+/// Looking straight ahead at a pillar 4.5 m away whose right edge stands in front of a wall
+/// 12 m away: a 7.5 m depth discontinuity down the middle of the image.
+pub fn edge_camera() -> Pinhole {
+    Pinhole::looking_at(
+        Vec3::new(0.5, 1.5, 2.0),
+        Vec3::new(0.5, 1.5, -10.0),
+        EDGE_SIZE.0,
+        EDGE_SIZE.1,
+    )
+}
+
+/// Centre and size of the edge scene's boxes: the pillar, the far wall.
+pub const EDGE_BOXES: [(Vec3, Vec3); 2] = [
+    (Vec3::new(-1.0, 1.5, -3.0), Vec3::new(2.0, 3.0, 1.0)),
+    (Vec3::new(0.0, 5.0, -10.5), Vec3::new(40.0, 20.0, 1.0)),
+];
+
+/// The depth-edge scene.
+pub fn edge_scene(world: &mut World, camera: Entity) {
+    for (center, size) in EDGE_BOXES {
+        spawn_box(world, center, size);
+    }
+    world.entity_mut(camera).insert((
+        edge_camera().transform,
+        AmbientLight {
+            brightness: 1500.0,
+            ..default()
+        },
+    ));
+}

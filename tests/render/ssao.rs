@@ -1,10 +1,15 @@
 //! Full-sphere SSAO on analytic scenes.
 
-use bevy_ao::{AmbientOcclusion, SsaoSettings};
+use bevy_ao::{AmbientOcclusion, AoBlur, SsaoSettings};
 
 use crate::harness::{Frame, Harness, Region};
 use crate::scenes::{self, CREASE_SIZE, FLOOR_SIZE};
 use crate::ssao_model::{crease_solids, predicted_ssao};
+
+/// The algorithm's own output, no blur: what these tests specify.
+fn unblurred_ssao(settings: SsaoSettings) -> AmbientOcclusion {
+    AmbientOcclusion::ssao(settings).with_blur(AoBlur::None)
+}
 
 fn assert_finite_in_unit_range(frame: &Frame) {
     for (i, ao) in frame.ao.iter().enumerate() {
@@ -25,7 +30,9 @@ fn assert_finite_in_unit_range(frame: &Frame) {
 fn ssao_open_floor_is_about_half_occluded() {
     let mut harness = Harness::new(FLOOR_SIZE.0, FLOOR_SIZE.1, |world, camera| {
         scenes::open_floor_scene(world, camera);
-        world.entity_mut(camera).insert(AmbientOcclusion::default());
+        world
+            .entity_mut(camera)
+            .insert(unblurred_ssao(SsaoSettings::default()));
     });
     let frame = harness.render(4);
     assert_finite_in_unit_range(&frame);
@@ -45,7 +52,9 @@ fn ssao_open_floor_is_about_half_occluded() {
 fn ssao_crease_is_darker_than_open_floor_and_sky_is_one() {
     let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
-        world.entity_mut(camera).insert(AmbientOcclusion::default());
+        world
+            .entity_mut(camera)
+            .insert(unblurred_ssao(SsaoSettings::default()));
     });
     let frame = harness.render(4);
     assert_finite_in_unit_range(&frame);
@@ -76,19 +85,17 @@ fn ssao_kernel_size_changes_noise_not_mean() {
         scenes::open_floor_scene(world, camera);
         world
             .entity_mut(camera)
-            .insert(AmbientOcclusion::ssao(SsaoSettings {
+            .insert(unblurred_ssao(SsaoSettings {
                 kernel_size: 16,
                 ..SsaoSettings::default()
             }));
     });
     let centre = Region::new(8, 8, FLOOR_SIZE.0 - 8, FLOOR_SIZE.1 - 8);
     let small = harness.render(4).ao_mean(centre);
-    harness
-        .camera_mut()
-        .insert(AmbientOcclusion::ssao(SsaoSettings {
-            kernel_size: 256,
-            ..SsaoSettings::default()
-        }));
+    harness.camera_mut().insert(unblurred_ssao(SsaoSettings {
+        kernel_size: 256,
+        ..SsaoSettings::default()
+    }));
     let large = harness.render(4).ao_mean(centre);
     assert!(
         (small - large).abs() < 0.08,
@@ -106,9 +113,7 @@ fn ssao_matches_its_cpu_model_pixel_for_pixel() {
     let settings = SsaoSettings::default();
     let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
-        world
-            .entity_mut(camera)
-            .insert(AmbientOcclusion::ssao(settings));
+        world.entity_mut(camera).insert(unblurred_ssao(settings));
     });
     let frame = harness.render(4);
     let camera = scenes::crease_camera();

@@ -113,3 +113,87 @@ pub fn crease_solids() -> Vec<Aabb> {
         Aabb::from_center_size(CREASE_WALL.0, CREASE_WALL.1),
     ]
 }
+
+/// View depth (distance along the camera's forward axis) of every pixel's surface, row-major;
+/// `None` for sky.
+pub fn depth_image(camera: &Pinhole, boxes: &[Aabb]) -> Vec<Option<f32>> {
+    let eye = camera.transform.translation;
+    let forward = camera.transform.forward().as_vec3();
+    (0..camera.height)
+        .flat_map(|y| (0..camera.width).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let ray = camera.pixel_ray(x, y);
+            first_hit(boxes, eye, ray).map(|t| (ray * t).dot(forward))
+        })
+        .collect()
+}
+
+/// CPU twin of `blur_box.wgsl`: the mean over the 4x4 block at offsets -2..=1, sky excluded.
+pub fn box_blur(ao: &[f32], depth: &[Option<f32>], width: u32, height: u32) -> Vec<f32> {
+    let (w, h) = (width as i32, height as i32);
+    (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            if depth[(y * w + x) as usize].is_none() {
+                return 1.0;
+            }
+            let (mut sum, mut count) = (0.0, 0.0);
+            for dy in -2..2 {
+                for dx in -2..2 {
+                    let (px, py) = (x + dx, y + dy);
+                    if px < 0 || py < 0 || px >= w || py >= h {
+                        continue;
+                    }
+                    let i = (py * w + px) as usize;
+                    if depth[i].is_some() {
+                        sum += ao[i];
+                        count += 1.0;
+                    }
+                }
+            }
+            sum / f32::max(count, 1.0)
+        })
+        .collect()
+}
+
+/// CPU twin of the two `blur_bilateral.wgsl` passes (horizontal, then vertical).
+pub fn bilateral_blur(
+    ao: &[f32],
+    depth: &[Option<f32>],
+    width: u32,
+    height: u32,
+    radius: i32,
+    sharpness: f32,
+) -> Vec<f32> {
+    let pass = |input: &[f32], axis: (i32, i32)| -> Vec<f32> {
+        let (w, h) = (width as i32, height as i32);
+        let sigma = (radius + 1) as f32 * 0.5;
+        let falloff = 1.0 / (2.0 * sigma * sigma);
+        (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .map(|(x, y)| {
+                let Some(center) = depth[(y * w + x) as usize] else {
+                    return 1.0;
+                };
+                let (mut sum, mut weights) = (0.0, 0.0);
+                for r in -radius..=radius {
+                    let (px, py) = (x + axis.0 * r, y + axis.1 * r);
+                    if px < 0 || py < 0 || px >= w || py >= h {
+                        continue;
+                    }
+                    let i = (py * w + px) as usize;
+                    let Some(d) = depth[i] else {
+                        continue;
+                    };
+                    let dd = (d - center) * sharpness;
+                    let weight = (-(r * r) as f32 * falloff - dd * dd).exp2();
+                    sum += input[i] * weight;
+                    weights += weight;
+                }
+                sum / f32::max(weights, 1.0e-6)
+            })
+            .collect()
+    };
+    let horizontal = pass(ao, (1, 0));
+    pass(&horizontal, (0, 1))
+}

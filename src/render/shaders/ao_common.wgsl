@@ -1,5 +1,24 @@
-// Helpers shared by every AO shader: screen/view-space conversions and per-pixel noise.
+// Helpers shared by every AO shader: parameters, screen/view-space conversions, normals and
+// per-pixel noise.
 #define_import_path bevy_ao::common
+
+// Parameters of every AO and blur pass of a view; layout matches `AoParams` in prepare.rs.
+struct AoParams {
+    // xyz: kernel point (SSAO: unit ball; SSAO+: unit hemisphere around +z); w unused.
+    kernel: array<vec4<f32>, 256>,
+    // World-space radius of the algorithm.
+    radius: f32,
+    // SSAO/SSAO+: depth bias in world units; HBAO: angle bias.
+    bias: f32,
+    // Exponent applied to the final visibility.
+    intensity: f32,
+    // HBAO: largest screen radius as a fraction of the view height.
+    max_screen_radius: f32,
+    // Bilateral blur: depth sharpness per world unit.
+    blur_sharpness: f32,
+    // Bilateral blur: half-width in pixels.
+    blur_radius: u32,
+}
 
 // Texture UV (0,0 top-left) to normalized device coordinates (y up).
 fn ndc_from_uv(uv: vec2<f32>) -> vec2<f32> {
@@ -25,6 +44,93 @@ fn view_position_from_depth(view_from_clip: mat4x4<f32>, uv: vec2<f32>, depth: f
 // View-space z (negative in front of the camera) of a depth-buffer value at a given UV.
 fn view_z_from_depth(view_from_clip: mat4x4<f32>, uv: vec2<f32>, depth: f32) -> f32 {
     return view_position_from_depth(view_from_clip, uv, depth).z;
+}
+
+// View-space position of a pixel's centre, read from a depth texture.
+fn load_view_position(
+    depth_texture: texture_depth_2d,
+    view_from_clip: mat4x4<f32>,
+    pixel: vec2<i32>,
+    size: vec2<f32>,
+) -> vec3<f32> {
+    let depth = textureLoad(depth_texture, pixel, 0);
+    let uv = (vec2<f32>(pixel) + 0.5) / size;
+    return view_position_from_depth(view_from_clip, uv, depth);
+}
+
+// Positive linear view depth of a depth-buffer value (0 for sky is never passed here).
+fn linear_depth(view_from_clip: mat4x4<f32>, uv: vec2<f32>, depth: f32) -> f32 {
+    return -view_z_from_depth(view_from_clip, uv, depth);
+}
+
+// Surface normal from neighbouring depths (gl_ssao's ReconstructNormal): per axis, the
+// smaller of the two one-sided differences, so silhouettes do not tilt the normal. Faces the
+// camera. `center` is the pixel's own view-space position.
+fn normal_from_depth(
+    depth_texture: texture_depth_2d,
+    view_from_clip: mat4x4<f32>,
+    pixel: vec2<i32>,
+    size: vec2<f32>,
+    center: vec3<f32>,
+) -> vec3<f32> {
+    let last = vec2<i32>(size) - 1;
+    let right = load_view_position(depth_texture, view_from_clip, min(pixel + vec2(1, 0), last), size);
+    let left = load_view_position(depth_texture, view_from_clip, max(pixel - vec2(1, 0), vec2(0)), size);
+    let down = load_view_position(depth_texture, view_from_clip, min(pixel + vec2(0, 1), last), size);
+    let up = load_view_position(depth_texture, view_from_clip, max(pixel - vec2(0, 1), vec2(0)), size);
+    let dx = shorter_difference(right - center, center - left);
+    let dy = shorter_difference(down - center, center - up);
+    var n = normalize(cross(dx, dy));
+    if any(n != n) {
+        // Degenerate neighbourhood (one-pixel features, sky all around): face the camera.
+        return normalize(-center);
+    }
+    if dot(n, center) > 0.0 {
+        n = -n;
+    }
+    return n;
+}
+
+// The shorter of two difference vectors; an infinite one (sky neighbour) never wins.
+fn shorter_difference(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
+    let a_ok = all(abs(a) < vec3(1.0e30));
+    let b_ok = all(abs(b) < vec3(1.0e30));
+    if a_ok && (!b_ok || dot(a, a) < dot(b, b)) {
+        return a;
+    }
+    return b;
+}
+
+// View-space normal from Bevy's normal prepass (world normal stored as n * 0.5 + 0.5).
+fn normal_from_prepass(
+    normal_texture: texture_2d<f32>,
+    view_from_world: mat4x4<f32>,
+    pixel: vec2<i32>,
+) -> vec3<f32> {
+    let world_normal = textureLoad(normal_texture, pixel, 0).xyz * 2.0 - 1.0;
+    return normalize((view_from_world * vec4(world_normal, 0.0)).xyz);
+}
+
+// An orthonormal frame whose z is `normal`, its rotation about `normal` set by `random`
+// (Gram-Schmidt, as in LearnOpenGL's SSAO).
+fn tangent_frame(normal: vec3<f32>, random: vec3<f32>) -> mat3x3<f32> {
+    var tangent = random - normal * dot(random, normal);
+    if dot(tangent, tangent) < 1.0e-6 {
+        tangent = select(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), abs(normal.x) > 0.9);
+        tangent = tangent - normal * dot(tangent, normal);
+    }
+    tangent = normalize(tangent);
+    return mat3x3(tangent, cross(normal, tangent), normal);
+}
+
+// Pixels per world unit at view depth 1 (perspective) or at any depth (orthographic).
+fn pixels_per_unit(clip_from_view: mat4x4<f32>, height: f32) -> f32 {
+    return 0.5 * height * clip_from_view[1][1];
+}
+
+// True for an orthographic projection (Bevy's convention: clip_from_view[3][3] == 1).
+fn is_orthographic(clip_from_view: mat4x4<f32>) -> bool {
+    return clip_from_view[3][3] == 1.0;
 }
 
 // Projects a view-space point; xy = UV, z = clip w (<= 0 means behind the camera).

@@ -1,31 +1,28 @@
-// Full-sphere SSAO (Crytek 2007; seed thesis, listing 1): the fraction of kernel points around
-// the surface point that lie behind the depth buffer is the occlusion.
+// Kernel SSAO. Default: full-sphere SSAO (Crytek 2007; seed thesis, listing 1), the fraction of
+// kernel points around the surface point that lie behind the depth buffer is the occlusion.
+// With HEMISPHERE: SSAO+ (seed, listing 3), the kernel is a hemisphere around the surface
+// normal and a range check fades occluders much farther away in depth than the radius.
 #import bevy_render::view::View
 #import bevy_ao::common::{
-    is_sky_depth, view_position_from_depth, view_z_from_depth, project_to_uv, uv_on_screen,
-    noise_tile_direction, shape_visibility,
-}
-
-struct SsaoParams {
-    // xyz: kernel point in the unit ball; w unused.
-    kernel: array<vec4<f32>, 256>,
-    radius: f32,
-    bias: f32,
-    intensity: f32,
+    AoParams, is_sky_depth, view_position_from_depth, view_z_from_depth, project_to_uv,
+    uv_on_screen, noise_tile_direction, shape_visibility, normal_from_depth, normal_from_prepass,
+    tangent_frame,
 }
 
 // Depth prepass of the view (reversed Z).
 @group(0) @binding(0) var depth_texture: texture_depth_2d;
+// Normal prepass (world normals, n * 0.5 + 0.5) when NORMALS_FROM_PREPASS, else a dummy.
+@group(0) @binding(1) var normal_texture: texture_2d<f32>;
 // AO output, visibility in [0, 1], sized to the view.
 #ifdef AO_TEXTURE_R16FLOAT
-@group(0) @binding(1) var ao_output: texture_storage_2d<r16float, write>;
+@group(0) @binding(2) var ao_output: texture_storage_2d<r16float, write>;
 #else
-@group(0) @binding(1) var ao_output: texture_storage_2d<r32float, write>;
+@group(0) @binding(2) var ao_output: texture_storage_2d<r32float, write>;
 #endif
 // The view's matrices.
-@group(0) @binding(2) var<uniform> view: View;
+@group(0) @binding(3) var<uniform> view: View;
 // Algorithm parameters and kernel.
-@group(0) @binding(3) var<uniform> params: SsaoParams;
+@group(0) @binding(4) var<uniform> params: AoParams;
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -42,14 +39,28 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let screen_size = vec2<f32>(size);
     let uv = (vec2<f32>(id.xy) + 0.5) / screen_size;
     let origin = view_position_from_depth(view.view_from_clip, uv, depth);
-    // Reflecting the kernel through a random plane per pixel is orthogonal, so the kernel stays
-    // a uniform ball while banding turns into noise the 4x4 blur removes.
-    let mirror = noise_tile_direction(id.xy);
+    let random = noise_tile_direction(id.xy);
+#ifdef HEMISPHERE
+#ifdef NORMALS_FROM_PREPASS
+    let normal = normal_from_prepass(normal_texture, view.view_from_world, pixel);
+#else
+    let normal = normal_from_depth(depth_texture, view.view_from_clip, pixel, screen_size, origin);
+#endif
+    // A per-pixel rotation of the hemisphere about the normal; the 4x4 blur removes the noise.
+    let frame = tangent_frame(normal, random);
+#endif
 
     var occluded = 0.0;
     var valid = 0.0;
     for (var i = 0u; i < #{KERNEL_SIZE}; i++) {
-        let sample_position = origin + reflect(params.kernel[i].xyz, mirror) * params.radius;
+#ifdef HEMISPHERE
+        let offset = frame * params.kernel[i].xyz;
+#else
+        // Reflecting the kernel through a random plane per pixel is orthogonal, so the kernel
+        // stays a uniform ball while banding turns into noise the 4x4 blur removes.
+        let offset = reflect(params.kernel[i].xyz, random);
+#endif
+        let sample_position = origin + offset * params.radius;
         let projected = project_to_uv(view.clip_from_view, sample_position);
         if projected.z <= 0.0 || !uv_on_screen(projected.xy) {
             continue;
@@ -62,9 +73,13 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         }
         let sample_uv = (vec2<f32>(sample_pixel) + 0.5) / screen_size;
         let scene_z = view_z_from_depth(view.view_from_clip, sample_uv, scene_depth);
-        if scene_z >= sample_position.z + params.bias {
-            occluded += 1.0;
-        }
+        var occlusion = select(0.0, 1.0, scene_z >= sample_position.z + params.bias);
+#ifdef HEMISPHERE
+        // Range check: an occluder far in front of the surface (a foreground object) is not in
+        // the hemisphere and must not darken it.
+        occlusion *= smoothstep(0.0, 1.0, params.radius / abs(origin.z - scene_z));
+#endif
+        occluded += occlusion;
     }
     var visibility = 1.0;
     if valid > 0.0 {
