@@ -1,6 +1,7 @@
-//! Renders a small scene headlessly with SSAO and writes `out/lit.png` (the lit image) and
-//! `out/ao.png` (the AO texture as 16-bit grey). Runs on any Vulkan adapter, including
-//! lavapipe (Mesa's CPU driver) on a machine without a GPU.
+//! Renders a small scene headlessly with each algorithm and writes, per algorithm,
+//! `out/<algorithm>_lit.png` (the lit image) and `out/<algorithm>_ao.png` (the AO texture as
+//! 16-bit grey). Runs on any Vulkan adapter, including lavapipe (Mesa's CPU driver) on a machine
+//! without a GPU.
 //!
 //! `cargo run --example render_to_png [-- OUTPUT_DIR]`
 
@@ -14,7 +15,7 @@ mod scenes;
 use std::path::PathBuf;
 
 use bevy::prelude::*;
-use bevy_ao::AmbientOcclusion;
+use bevy_ao::{AmbientOcclusion, HbaoSettings, SsaoPlusSettings, SsaoSettings};
 
 const WIDTH: u32 = 640;
 const HEIGHT: u32 = 360;
@@ -22,38 +23,45 @@ const HEIGHT: u32 = 360;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "out".into()));
     std::fs::create_dir_all(&out)?;
-    let mut harness = harness::Harness::new(WIDTH, HEIGHT, |world, camera| {
-        demo_scene(world, camera);
-        world.entity_mut(camera).insert(AmbientOcclusion::default());
-    });
-    let frame = harness.render(4);
-
-    let lit: Vec<u8> = frame
-        .lit
-        .iter()
-        .flat_map(|c| c.map(linear_to_srgb8))
-        .collect();
-    image::save_buffer(
-        out.join("lit.png"),
-        &lit,
-        WIDTH,
-        HEIGHT,
-        image::ExtendedColorType::Rgb8,
-    )?;
-    let ao: Vec<u16> = frame
-        .ao
-        .iter()
-        .map(|v| (v.clamp(0.0, 1.0) * 65535.0).round() as u16)
-        .collect();
-    image::ImageBuffer::<image::Luma<u16>, _>::from_raw(WIDTH, HEIGHT, ao)
-        .ok_or("AO buffer has the wrong size")?
-        .save(out.join("ao.png"))?;
-    let mean = frame.ao.iter().sum::<f32>() / frame.ao.len() as f32;
-    println!(
-        "wrote {} and {} (mean AO {mean:.3})",
-        out.join("lit.png").display(),
-        out.join("ao.png").display()
-    );
+    let mut harness = harness::Harness::new(WIDTH, HEIGHT, demo_scene);
+    let algorithms = [
+        AmbientOcclusion::ssao(SsaoSettings::default()),
+        AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()),
+        AmbientOcclusion::hbao(HbaoSettings::default()),
+    ];
+    for settings in algorithms {
+        harness.camera_mut().insert(settings);
+        let frame = harness.render(4);
+        let name = settings.algorithm.name();
+        let lit: Vec<u8> = frame
+            .lit
+            .iter()
+            .flat_map(|c| c.map(linear_to_srgb8))
+            .collect();
+        let lit_path = out.join(format!("{name}_lit.png"));
+        image::save_buffer(
+            &lit_path,
+            &lit,
+            WIDTH,
+            HEIGHT,
+            image::ExtendedColorType::Rgb8,
+        )?;
+        let ao: Vec<u16> = frame
+            .ao
+            .iter()
+            .map(|v| (v.clamp(0.0, 1.0) * 65535.0).round() as u16)
+            .collect();
+        let ao_path = out.join(format!("{name}_ao.png"));
+        image::ImageBuffer::<image::Luma<u16>, _>::from_raw(WIDTH, HEIGHT, ao)
+            .ok_or("AO buffer has the wrong size")?
+            .save(&ao_path)?;
+        let mean = frame.ao.iter().sum::<f32>() / frame.ao.len() as f32;
+        println!(
+            "{name}: wrote {} and {} (mean AO {mean:.3})",
+            lit_path.display(),
+            ao_path.display()
+        );
+    }
     Ok(())
 }
 

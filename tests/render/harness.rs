@@ -221,6 +221,15 @@ impl Harness {
         }
     }
 
+    /// The first frame that is certain to show a change just made: two frames render with it
+    /// (readbacks lag at most that much), then the next readback is taken.
+    pub fn render_after_change(&mut self) -> Frame {
+        self.update();
+        self.update();
+        *self.captured.lock().unwrap() = Captured::default();
+        self.render(0)
+    }
+
     /// Runs `frames` updates and returns the last frame read back. Readbacks lag a frame or two
     /// behind, so callers that just changed something should pass at least 4.
     pub fn render(&mut self, frames: u32) -> Frame {

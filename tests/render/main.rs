@@ -9,3 +9,4 @@ mod plugin;
 mod scenes;
 mod ssao;
 mod ssao_model;
+mod switching;
