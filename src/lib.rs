@@ -22,7 +22,11 @@
 //! clamped with one warning per change (see [`SsaoSettings::sanitized`]).
 
 pub mod diagnostics;
+#[cfg(feature = "ground-truth")]
+pub mod ground_truth;
 pub mod kernel;
+#[cfg(feature = "metrics")]
+pub mod metrics;
 mod render;
 mod settings;
 
