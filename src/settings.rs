@@ -21,6 +21,10 @@ pub const MIN_RADIUS: f32 = 1.0e-4;
 pub const MAX_RADIUS: f32 = 1.0e4;
 /// Largest intensity exponent accepted.
 pub const MAX_INTENSITY: f32 = 16.0;
+/// Format of [`AoOutputImage`] images: AO and view depth.
+pub(crate) const AO_IMAGE_FORMAT: bevy::render::render_resource::TextureFormat =
+    bevy::render::render_resource::TextureFormat::Rg32Float;
+
 /// Largest bilateral blur radius in pixels.
 pub const MAX_BLUR_RADIUS: u32 = 16;
 
@@ -478,21 +482,20 @@ fn clamp_value(
 #[reflect(Component, Default, Debug, PartialEq, Clone)]
 pub struct AoDebugView;
 
-/// Copies the camera's AO texture, as `f32` visibility, into this image every frame, for
-/// readback (tests, tools) or for display. Create the image with [`AoOutputImage::new_image`];
-/// its size must equal the camera's physical viewport size.
+/// Copies the camera's final AO, as `f32` visibility, and its view depth into this image every
+/// frame, for readback (tests, tools) or display: an `Rg32Float` image with r = AO and g = view
+/// depth (distance along the camera's forward axis, 0 on sky). Create it with
+/// [`AoOutputImage::new_image`]; its size must equal the camera's physical viewport size.
 #[derive(Component, ExtractComponent, Reflect, Clone, Debug, PartialEq)]
 #[reflect(Component, Debug, PartialEq, Clone)]
 pub struct AoOutputImage(pub Handle<Image>);
 
 impl AoOutputImage {
-    /// An `R32Float` image of the given size that the AO copy pass can write and that
-    /// `bevy::render::gpu_readback::Readback::texture` can read.
+    /// An `Rg32Float` image of the given size that the AO copy pass can write and that
+    /// `bevy::render::gpu_readback::Readback::texture` can read (8 bytes per pixel).
     pub fn new_image(width: u32, height: u32) -> Image {
         use bevy::asset::RenderAssetUsages;
-        use bevy::render::render_resource::{
-            Extent3d, TextureDimension, TextureFormat, TextureUsages,
-        };
+        use bevy::render::render_resource::{Extent3d, TextureDimension, TextureUsages};
         let mut image = Image::new_fill(
             Extent3d {
                 width: width.max(1),
@@ -500,8 +503,8 @@ impl AoOutputImage {
                 depth_or_array_layers: 1,
             },
             TextureDimension::D2,
-            &1.0f32.to_le_bytes(),
-            TextureFormat::R32Float,
+            bytemuck::cast_slice(&[1.0f32, 0.0]),
+            AO_IMAGE_FORMAT,
             RenderAssetUsages::RENDER_WORLD,
         );
         image.texture_descriptor.usage |= TextureUsages::STORAGE_BINDING

@@ -64,12 +64,12 @@ pub(crate) fn ambient_occlusion_pass(
 
 /// Copies the AO texture into the view's [`AoOutputImage`](crate::AoOutputImage), if any.
 pub(crate) fn copy_to_output_image_pass(
-    view: ViewQuery<(&ExtractedCamera, &ViewAoBindGroups)>,
+    view: ViewQuery<(&ExtractedCamera, &ViewAoBindGroups, &ViewUniformOffset)>,
     pipelines: Res<AoPipelines>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (camera, bind_groups) = view.into_inner();
+    let (camera, bind_groups, view_offset) = view.into_inner();
     let (Some(size), Some(bind_group), Some(pipeline)) = (
         camera.physical_viewport_size,
         bind_groups.copy_to_image.as_ref(),
@@ -86,7 +86,7 @@ pub(crate) fn copy_to_output_image_pass(
     });
     let span = diagnostics.pass_span(&mut pass, SPAN_COPY_TO_IMAGE);
     pass.set_pipeline(pipeline);
-    pass.set_bind_group(0, bind_group, &[]);
+    pass.set_bind_group(0, bind_group, &[view_offset.offset]);
     pass.dispatch_workgroups(
         size.x.div_ceil(WORKGROUP_SIZE),
         size.y.div_ceil(WORKGROUP_SIZE),

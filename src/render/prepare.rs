@@ -18,6 +18,7 @@ use bevy::shader::ShaderDefVal;
 
 use super::{AoRenderStats, ExtractedAo};
 use crate::diagnostics::{SPAN_BLUR_BILATERAL_X, SPAN_BLUR_BILATERAL_Y, SPAN_BLUR_BOX, span_for};
+use crate::settings::AO_IMAGE_FORMAT;
 use crate::{
     AoAlgorithm, AoBlur, AoDebugView, AoOutputImage, MAX_KERNEL_SIZE, NormalSource, kernel,
 };
@@ -96,7 +97,7 @@ pub(crate) struct AoPipelines {
     blur_bilateral_shader: Handle<Shader>,
     debug_shader: Handle<Shader>,
     fullscreen: FullscreenShader,
-    /// AO texture to `R32Float` image copy; one pipeline for all views.
+    /// AO and depth to [`AoOutputImage`] copy; one pipeline for all views.
     pub copy_pipeline: CachedComputePipelineId,
 }
 
@@ -121,8 +122,10 @@ impl FromWorld for AoPipelines {
             &BindGroupLayoutEntries::sequential(
                 ShaderStages::COMPUTE,
                 (
+                    texture_depth_2d(),
                     texture_2d(TextureSampleType::Float { filterable: false }),
-                    texture_storage_2d(TextureFormat::R32Float, StorageTextureAccess::WriteOnly),
+                    texture_storage_2d(AO_IMAGE_FORMAT, StorageTextureAccess::WriteOnly),
+                    uniform_buffer::<ViewUniform>(true),
                 ),
             ),
         );
@@ -517,7 +520,12 @@ pub(crate) fn prepare_ao_bind_groups(
                 device.create_bind_group(
                     "bevy_ao_copy_bind_group",
                     &pipeline_cache.get_bind_group_layout(&pipelines.copy_layout),
-                    &BindGroupEntries::sequential((output, &image.texture_view)),
+                    &BindGroupEntries::sequential((
+                        depth,
+                        output,
+                        &image.texture_view,
+                        view_binding.clone(),
+                    )),
                 )
             });
         let debug_view = debug_view.then(|| {

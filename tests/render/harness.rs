@@ -14,6 +14,7 @@ use bevy::render::diagnostic::RenderDiagnosticsPlugin;
 use bevy::render::gpu_readback::{Readback, ReadbackComplete};
 use bevy::render::pipelined_rendering::PipelinedRenderingPlugin;
 use bevy::render::render_resource::{TextureFormat, TextureUsages};
+use bevy::render::settings::{Backends, RenderCreation, WgpuSettings};
 use bevy::render::{RenderApp, RenderPlugin};
 use bevy::window::ExitCondition;
 use bevy::winit::WinitPlugin;
@@ -43,8 +44,10 @@ pub struct Frame {
     pub height: u32,
     /// Linear-light RGB of the camera's image.
     pub lit: Vec<[f32; 3]>,
-    /// AO visibility per pixel (1 = unoccluded), as written by the AO pass.
+    /// AO visibility per pixel (1 = unoccluded), as PBR reads it.
     pub ao: Vec<f32>,
+    /// View depth per pixel from the depth prepass (0 on sky).
+    pub depth: Vec<f32>,
 }
 
 impl Frame {
@@ -131,6 +134,11 @@ impl Harness {
                 ..default()
             })
             .set(RenderPlugin {
+                // Vulkan only: probing the GL backend (EGL) only prints noise on headless hosts.
+                render_creation: RenderCreation::Automatic(Box::new(WgpuSettings {
+                    backends: Some(Backends::VULKAN),
+                    ..default()
+                })),
                 synchronous_pipeline_compilation: true,
                 ..default()
             })
@@ -257,7 +265,8 @@ impl Harness {
             width: self.width,
             height: self.height,
             lit: decode_srgba8(captured.lit.as_ref().unwrap(), self.width, self.height),
-            ao: decode_r32f(captured.ao.as_ref().unwrap(), self.width, self.height),
+            ao: decode_rg32f(captured.ao.as_ref().unwrap(), self.width, self.height, 0),
+            depth: decode_rg32f(captured.ao.as_ref().unwrap(), self.width, self.height, 1),
         }
     }
 
@@ -323,11 +332,14 @@ fn decode_srgba8(data: &[u8], width: u32, height: u32) -> Vec<[f32; 3]> {
         .collect()
 }
 
-fn decode_r32f(data: &[u8], width: u32, height: u32) -> Vec<f32> {
-    rows(data, width, height, 4)
+/// One channel of an `Rg32Float` readback.
+fn decode_rg32f(data: &[u8], width: u32, height: u32, channel: usize) -> Vec<f32> {
+    rows(data, width, height, 8)
         .flat_map(|row| {
-            row.chunks_exact(4)
-                .map(|p| f32::from_le_bytes([p[0], p[1], p[2], p[3]]))
+            row.chunks_exact(8).map(move |p| {
+                let c = &p[channel * 4..channel * 4 + 4];
+                f32::from_le_bytes([c[0], c[1], c[2], c[3]])
+            })
         })
         .collect()
 }

@@ -6,6 +6,8 @@ mod algorithms;
 mod harness;
 mod pbr_slot;
 mod plugin;
+#[cfg(feature = "tools")]
+mod reference;
 mod scenes;
 mod ssao;
 mod ssao_model;

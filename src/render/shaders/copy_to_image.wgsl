@@ -1,8 +1,16 @@
-// Copies the AO texture into a user-visible R32Float image (readback, display).
+// Copies the AO texture and the view depth into a user-visible Rg32Float image (readback,
+// display, comparison with a reference): r = AO, g = view depth (0 on sky).
+#import bevy_render::view::View
+#import bevy_ao::common::{is_sky_depth, linear_depth}
+
+// Depth prepass of the view (reversed Z).
+@group(0) @binding(0) var depth_texture: texture_depth_2d;
 // AO texture of the view.
-@group(0) @binding(0) var ao_texture: texture_2d<f32>;
+@group(0) @binding(1) var ao_texture: texture_2d<f32>;
 // Destination image, same size as the AO texture.
-@group(0) @binding(1) var ao_image: texture_storage_2d<r32float, write>;
+@group(0) @binding(2) var ao_image: texture_storage_2d<rg32float, write>;
+// The view's matrices, to linearise depth.
+@group(0) @binding(3) var<uniform> view: View;
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -10,6 +18,13 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if any(id.xy >= size) {
         return;
     }
-    let ao = textureLoad(ao_texture, vec2<i32>(id.xy), 0).r;
-    textureStore(ao_image, vec2<i32>(id.xy), vec4(ao, 0.0, 0.0, 1.0));
+    let pixel = vec2<i32>(id.xy);
+    let ao = textureLoad(ao_texture, pixel, 0).r;
+    let depth = textureLoad(depth_texture, pixel, 0);
+    var view_depth = 0.0;
+    if !is_sky_depth(depth) {
+        let uv = (vec2<f32>(id.xy) + 0.5) / vec2<f32>(size);
+        view_depth = linear_depth(view.view_from_clip, uv, depth);
+    }
+    textureStore(ao_image, pixel, vec4(ao, view_depth, 0.0, 1.0));
 }
