@@ -295,3 +295,50 @@ pub fn edge_scene(world: &mut World, camera: Entity) {
         },
     ));
 }
+
+/// A small demo scene: the crease wall, stairs, columns, a sphere resting on the floor and thin
+/// chair-leg-like posts, lit by a sun and ambient light.
+#[allow(dead_code)] // used by the examples
+pub fn demo_scene(world: &mut World, camera: Entity) {
+    spawn_floor(world, 40.0);
+    spawn_box(world, Vec3::new(0.0, 0.5, -2.5), Vec3::new(20.0, 1.0, 1.0));
+    for step in 0..3 {
+        let h = 0.2 * (step + 1) as f32;
+        spawn_box(
+            world,
+            Vec3::new(-2.0, h / 2.0, -1.6 + 0.4 * step as f32),
+            Vec3::new(1.2, h, 0.4),
+        );
+    }
+    let sphere = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Sphere::new(0.5).mesh().uv(48, 24));
+    let column = world
+        .resource_mut::<Assets<Mesh>>()
+        .add(Cylinder::new(0.2, 2.0).mesh().resolution(32));
+    let material = grey(world);
+    world.spawn((
+        Mesh3d(sphere),
+        MeshMaterial3d(material.clone()),
+        Transform::from_xyz(0.3, 0.5, -0.6),
+    ));
+    for x in [1.6, 2.4, 3.2] {
+        world.spawn((
+            Mesh3d(column.clone()),
+            MeshMaterial3d(material.clone()),
+            Transform::from_xyz(x, 1.0, -1.4),
+        ));
+    }
+    for (x, z) in [(-0.9, 0.5), (-0.5, 0.5), (-0.9, 0.9), (-0.5, 0.9)] {
+        spawn_box(world, Vec3::new(x, 0.25, z), Vec3::new(0.04, 0.5, 0.04));
+    }
+    spawn_box(world, Vec3::new(-0.7, 0.52, 0.7), Vec3::new(0.5, 0.04, 0.5));
+    spawn_sun(world, 2000.0, Vec3::new(0.4, -1.0, -0.5));
+    world.entity_mut(camera).insert((
+        Transform::from_xyz(0.5, 2.2, 3.5).looking_at(Vec3::new(0.0, 0.3, -1.0), Vec3::Y),
+        AmbientLight {
+            brightness: 1500.0,
+            ..default()
+        },
+    ));
+}
