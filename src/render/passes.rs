@@ -95,13 +95,19 @@ pub(crate) fn copy_to_output_image_pass(
     span.end(&mut pass);
 }
 
-/// Replaces the view's image with the AO texture (the [`AoDebugView`](crate::AoDebugView)).
+/// Replaces the view's image with the AO texture (the [`AoDebugView`](crate::AoDebugView)),
+/// inside the camera's viewport only, so split-screen neighbours keep their pixels.
 pub(crate) fn debug_view_pass(
-    view: ViewQuery<(&ViewTarget, &ViewAoPipelines, &ViewAoBindGroups)>,
+    view: ViewQuery<(
+        &ExtractedCamera,
+        &ViewTarget,
+        &ViewAoPipelines,
+        &ViewAoBindGroups,
+    )>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (target, pipelines, bind_groups) = view.into_inner();
+    let (camera, target, pipelines, bind_groups) = view.into_inner();
     let (Some(pipeline_id), Some(bind_group)) =
         (pipelines.debug_view, bind_groups.debug_view.as_ref())
     else {
@@ -129,6 +135,17 @@ pub(crate) fn debug_view_pass(
             multiview_mask: None,
         });
     let span = diagnostics.pass_span(&mut pass, SPAN_DEBUG_VIEW);
+    if let Some(viewport) = &camera.viewport {
+        let (position, size) = (viewport.physical_position, viewport.physical_size);
+        pass.set_viewport(
+            position.x as f32,
+            position.y as f32,
+            size.x as f32,
+            size.y as f32,
+            viewport.depth.start,
+            viewport.depth.end,
+        );
+    }
     pass.set_pipeline(pipeline);
     pass.set_bind_group(0, bind_group, &[]);
     pass.draw(0..3, 0..1);

@@ -29,7 +29,6 @@
 
 use bevy::camera::{CameraOutputMode, MsaaWriteback};
 use bevy::core_pipeline::prepass::NormalPrepass;
-use bevy::core_pipeline::schedule::Core3d;
 use bevy::ecs::schedule::ScheduleLabel;
 use bevy::ecs::schedule::common_conditions::any_with_component;
 use bevy::pbr::{
@@ -108,7 +107,7 @@ fn hide_views_and_manage_donors(
         view_commands.remove::<(ScreenSpaceAmbientOcclusion, SsaoPipelineId)>();
         if donor.is_none() {
             let donor = commands
-                .spawn((donor_camera(), slot_request(), DonorFor(view)))
+                .spawn((donor_camera(view), slot_request(), DonorFor(view)))
                 .id();
             commands.entity(view).insert(SlotDonor(donor));
         }
@@ -120,15 +119,20 @@ fn hide_views_and_manage_donors(
     }
 }
 
-/// A camera record Bevy's SSAO texture preparation accepts, but no pass renders: no target.
-fn donor_camera() -> ExtractedCamera {
+/// The schedule Bevy's camera driver runs for donors: empty, so a donor costs no pass work.
+#[derive(ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
+struct DonorSchedule;
+
+/// A camera record Bevy's SSAO texture preparation accepts, but that renders nothing: no
+/// target, an empty schedule, and an order of its own (Bevy warns about equal orders).
+fn donor_camera(view: Entity) -> ExtractedCamera {
     ExtractedCamera {
         target: None,
         physical_viewport_size: Some(UVec2::splat(DONOR_SIZE)),
         physical_target_size: Some(UVec2::splat(DONOR_SIZE)),
         viewport: None,
-        schedule: Core3d.intern(),
-        order: isize::MIN,
+        schedule: DonorSchedule.intern(),
+        order: isize::MIN + view.index_u32() as isize,
         output_mode: CameraOutputMode::Skip,
         msaa_writeback: MsaaWriteback::Off,
         clear_color: ClearColorConfig::None,
@@ -172,6 +176,7 @@ fn return_resources(
 
 /// Adds the slot systems to the render app at the points Bevy's PBR expects.
 pub(crate) fn add_systems(render_app: &mut SubApp) {
+    render_app.init_schedule(DonorSchedule);
     render_app.add_systems(
         Render,
         (

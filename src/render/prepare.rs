@@ -380,7 +380,9 @@ pub(crate) fn prepare_ao_textures(
     *stats = AoRenderStats::default();
     let texel_bytes = u64::from(pipelines.ao_format.block_copy_size(None).unwrap_or(4));
     for (entity, camera, extracted, uniform) in &mut views {
-        let Some(size) = camera.physical_viewport_size else {
+        // Target-sized, like the prepass textures: PBR reads AO at framebuffer coordinates, and
+        // a viewport's pixels sit at its offset inside the target.
+        let Some(size) = camera.physical_target_size else {
             continue;
         };
         let mut texture = |label| {
@@ -456,6 +458,7 @@ pub(crate) fn prepare_ao_bind_groups(
     fallback: Res<FallbackImage>,
     views: Query<(
         Entity,
+        &ExtractedCamera,
         &ExtractedAo,
         &ViewAoTextures,
         &ViewAoUniform,
@@ -468,7 +471,8 @@ pub(crate) fn prepare_ao_bind_groups(
         return;
     };
     let pass_layout = pipeline_cache.get_bind_group_layout(&pipelines.pass_layout);
-    for (entity, extracted, textures, uniform, prepass, output_image, debug_view) in &views {
+    for (entity, camera, extracted, textures, uniform, prepass, output_image, debug_view) in &views
+    {
         // Stale bind groups must not outlive a frame in which they cannot be rebuilt.
         let mut entity_commands = commands.entity(entity);
         let (Some(depth), Some(params)) = (prepass.depth_view(), uniform.buffer.binding()) else {
@@ -515,7 +519,10 @@ pub(crate) fn prepare_ao_bind_groups(
         let output = &textures.output.default_view;
         let copy_to_image = output_image
             .and_then(|image| images.get(&image.0))
-            .filter(|image| image.texture_descriptor.size == textures.output.texture.size())
+            .filter(|image| {
+                let size = image.texture_descriptor.size;
+                camera.physical_viewport_size == Some(UVec2::new(size.width, size.height))
+            })
             .map(|image| {
                 device.create_bind_group(
                     "bevy_ao_copy_bind_group",

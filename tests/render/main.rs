@@ -3,6 +3,7 @@
 //! so Bevy links once.
 
 mod algorithms;
+mod hard_cases;
 mod harness;
 mod pbr_slot;
 mod plugin;

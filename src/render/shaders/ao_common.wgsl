@@ -46,16 +46,37 @@ fn view_z_from_depth(view_from_clip: mat4x4<f32>, uv: vec2<f32>, depth: f32) -> 
     return view_position_from_depth(view_from_clip, uv, depth).z;
 }
 
-// View-space position of a pixel's centre, read from a depth texture.
+// The view's rectangle inside the target-sized prepass and AO textures. Pixels called `local`
+// count from the rectangle's corner; texture loads and stores use `origin + local`.
+struct ScreenRect {
+    origin: vec2<i32>,
+    size: vec2<f32>,
+}
+
+// The rectangle of a view from `View::viewport` (x, y, width, height in physical pixels).
+fn screen_rect(viewport: vec4<f32>) -> ScreenRect {
+    return ScreenRect(vec2<i32>(viewport.xy), viewport.zw);
+}
+
+// True when a local pixel lies inside the view.
+fn in_rect(rect: ScreenRect, local: vec2<i32>) -> bool {
+    return all(local >= vec2(0)) && all(local < vec2<i32>(rect.size));
+}
+
+// UV (0..1 across the view) of a local pixel's centre.
+fn uv_of(rect: ScreenRect, local: vec2<i32>) -> vec2<f32> {
+    return (vec2<f32>(local) + 0.5) / rect.size;
+}
+
+// View-space position of a local pixel's centre, read from a depth texture.
 fn load_view_position(
     depth_texture: texture_depth_2d,
     view_from_clip: mat4x4<f32>,
-    pixel: vec2<i32>,
-    size: vec2<f32>,
+    rect: ScreenRect,
+    local: vec2<i32>,
 ) -> vec3<f32> {
-    let depth = textureLoad(depth_texture, pixel, 0);
-    let uv = (vec2<f32>(pixel) + 0.5) / size;
-    return view_position_from_depth(view_from_clip, uv, depth);
+    let depth = textureLoad(depth_texture, rect.origin + local, 0);
+    return view_position_from_depth(view_from_clip, uv_of(rect, local), depth);
 }
 
 // Positive linear view depth of a depth-buffer value (0 for sky is never passed here).
@@ -65,19 +86,19 @@ fn linear_depth(view_from_clip: mat4x4<f32>, uv: vec2<f32>, depth: f32) -> f32 {
 
 // Surface normal from neighbouring depths (gl_ssao's ReconstructNormal): per axis, the
 // smaller of the two one-sided differences, so silhouettes do not tilt the normal. Faces the
-// camera. `center` is the pixel's own view-space position.
+// camera. `center` is the local pixel's own view-space position.
 fn normal_from_depth(
     depth_texture: texture_depth_2d,
     view_from_clip: mat4x4<f32>,
-    pixel: vec2<i32>,
-    size: vec2<f32>,
+    rect: ScreenRect,
+    local: vec2<i32>,
     center: vec3<f32>,
 ) -> vec3<f32> {
-    let last = vec2<i32>(size) - 1;
-    let right = load_view_position(depth_texture, view_from_clip, min(pixel + vec2(1, 0), last), size);
-    let left = load_view_position(depth_texture, view_from_clip, max(pixel - vec2(1, 0), vec2(0)), size);
-    let down = load_view_position(depth_texture, view_from_clip, min(pixel + vec2(0, 1), last), size);
-    let up = load_view_position(depth_texture, view_from_clip, max(pixel - vec2(0, 1), vec2(0)), size);
+    let last = vec2<i32>(rect.size) - 1;
+    let right = load_view_position(depth_texture, view_from_clip, rect, min(local + vec2(1, 0), last));
+    let left = load_view_position(depth_texture, view_from_clip, rect, max(local - vec2(1, 0), vec2(0)));
+    let down = load_view_position(depth_texture, view_from_clip, rect, min(local + vec2(0, 1), last));
+    let up = load_view_position(depth_texture, view_from_clip, rect, max(local - vec2(0, 1), vec2(0)));
     let dx = shorter_difference(right - center, center - left);
     let dy = shorter_difference(down - center, center - up);
     var n = normalize(cross(dx, dy));
@@ -139,7 +160,7 @@ fn project_to_uv(clip_from_view: mat4x4<f32>, position: vec3<f32>) -> vec3<f32> 
     return vec3(uv_from_ndc(clip.xy / clip.w), clip.w);
 }
 
-// True when a UV lies on screen; off-screen samples carry no information and are skipped.
+// True when a UV lies inside the view; samples outside carry no information and are skipped.
 fn uv_on_screen(uv: vec2<f32>) -> bool {
     return all(uv >= vec2(0.0)) && all(uv < vec2(1.0));
 }

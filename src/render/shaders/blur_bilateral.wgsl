@@ -2,7 +2,7 @@
 // Gaussian weights in screen space times a falloff in linear view depth, so AO does not bleed
 // across depth discontinuities. Sky pixels stay 1 and never contribute.
 #import bevy_render::view::View
-#import bevy_ao::common::{AoParams, is_sky_depth, linear_depth}
+#import bevy_ao::common::{AoParams, screen_rect, in_rect, uv_of, is_sky_depth, linear_depth}
 
 // Depth prepass of the view (reversed Z).
 @group(0) @binding(0) var depth_texture: texture_depth_2d;
@@ -21,19 +21,18 @@
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let size = vec2<i32>(textureDimensions(ao_output));
-    let pixel = vec2<i32>(id.xy);
-    if any(pixel >= size) {
+    let rect = screen_rect(view.viewport);
+    let local = vec2<i32>(id.xy);
+    if !in_rect(rect, local) {
         return;
     }
-    let screen_size = vec2<f32>(size);
+    let pixel = rect.origin + local;
     let depth = textureLoad(depth_texture, pixel, 0);
     if is_sky_depth(depth) {
         textureStore(ao_output, pixel, vec4(1.0));
         return;
     }
-    let uv = (vec2<f32>(pixel) + 0.5) / screen_size;
-    let center_depth = linear_depth(view.view_from_clip, uv, depth);
+    let center_depth = linear_depth(view.view_from_clip, uv_of(rect, local), depth);
 #ifdef BLUR_HORIZONTAL
     let axis = vec2(1, 0);
 #else
@@ -46,18 +45,17 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var sum = 0.0;
     var weight_sum = 0.0;
     for (var r = -radius; r <= radius; r++) {
-        let p = pixel + axis * r;
-        if any(p < vec2(0)) || any(p >= size) {
+        let sample_local = local + axis * r;
+        if !in_rect(rect, sample_local) {
             continue;
         }
+        let p = rect.origin + sample_local;
         let sample_depth_value = textureLoad(depth_texture, p, 0);
         if is_sky_depth(sample_depth_value) {
             continue;
         }
-        let sample_uv = (vec2<f32>(p) + 0.5) / screen_size;
-        let depth_difference =
-            (linear_depth(view.view_from_clip, sample_uv, sample_depth_value) - center_depth)
-            * params.blur_sharpness;
+        let sample_depth = linear_depth(view.view_from_clip, uv_of(rect, sample_local), sample_depth_value);
+        let depth_difference = (sample_depth - center_depth) * params.blur_sharpness;
         let fr = f32(r);
         let weight = exp2(-fr * fr * falloff - depth_difference * depth_difference);
         sum += textureLoad(ao_input, p, 0).r * weight;

@@ -3,15 +3,16 @@
 // accumulate how far each sample rises above the tangent plane, with distance falloff.
 #import bevy_render::view::View
 #import bevy_ao::common::{
-    AoParams, is_sky_depth, view_position_from_depth, load_view_position, noise_tile_values,
-    shape_visibility, normal_from_depth, normal_from_prepass, pixels_per_unit, is_orthographic,
+    AoParams, ScreenRect, screen_rect, in_rect, uv_of, is_sky_depth, view_position_from_depth,
+    load_view_position, noise_tile_values, shape_visibility, normal_from_depth,
+    normal_from_prepass, pixels_per_unit, is_orthographic,
 }
 
 // Depth prepass of the view (reversed Z).
 @group(0) @binding(0) var depth_texture: texture_depth_2d;
 // Normal prepass (world normals, n * 0.5 + 0.5) when NORMALS_FROM_PREPASS, else a dummy.
 @group(0) @binding(1) var normal_texture: texture_2d<f32>;
-// AO output, visibility in [0, 1], sized to the view.
+// AO output, visibility in [0, 1], sized to the render target; this view writes its viewport.
 #ifdef AO_TEXTURE_R16FLOAT
 @group(0) @binding(2) var ao_output: texture_storage_2d<r16float, write>;
 #else
@@ -39,31 +40,30 @@ fn sample_occlusion(p: vec3<f32>, n: vec3<f32>, s: vec3<f32>, neg_inv_r2: f32) -
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let size = textureDimensions(ao_output);
-    if any(id.xy >= size) {
+    let rect = screen_rect(view.viewport);
+    let local = vec2<i32>(id.xy);
+    if !in_rect(rect, local) {
         return;
     }
-    let pixel = vec2<i32>(id.xy);
+    let pixel = rect.origin + local;
     let depth = textureLoad(depth_texture, pixel, 0);
     if is_sky_depth(depth) {
         textureStore(ao_output, pixel, vec4(1.0));
         return;
     }
-    let screen_size = vec2<f32>(size);
-    let uv = (vec2<f32>(id.xy) + 0.5) / screen_size;
-    let p = view_position_from_depth(view.view_from_clip, uv, depth);
+    let p = view_position_from_depth(view.view_from_clip, uv_of(rect, local), depth);
 #ifdef NORMALS_FROM_PREPASS
     let n = normal_from_prepass(normal_texture, view.view_from_world, pixel);
 #else
-    let n = normal_from_depth(depth_texture, view.view_from_clip, pixel, screen_size, p);
+    let n = normal_from_depth(depth_texture, view.view_from_clip, rect, local, p);
 #endif
 
     // World radius to pixels: divided by depth under perspective, constant under orthographic.
-    var radius_pixels = params.radius * pixels_per_unit(view.clip_from_view, screen_size.y);
+    var radius_pixels = params.radius * pixels_per_unit(view.clip_from_view, rect.size.y);
     if !is_orthographic(view.clip_from_view) {
         radius_pixels /= -p.z;
     }
-    radius_pixels = min(radius_pixels, params.max_screen_radius * screen_size.y);
+    radius_pixels = min(radius_pixels, params.max_screen_radius * rect.size.y);
     // Less than a pixel: nothing to sample but the pixel itself.
     if radius_pixels < 1.0 {
         textureStore(ao_output, pixel, vec4(1.0));
@@ -83,17 +83,17 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         // A per-pixel start offset so the steps of neighbouring pixels interleave.
         var ray_pixels = jitter.y * step_pixels + 1.0;
         for (var s = 0u; s < #{NUM_STEPS}; s++) {
-            let sample_pixel = vec2<i32>(floor(center + round(ray_pixels * direction)));
+            let sample_local = vec2<i32>(floor(center + round(ray_pixels * direction)));
             ray_pixels += step_pixels;
-            // Off-screen samples carry no occluder; sky samples neither.
-            if any(sample_pixel < vec2(0)) || any(sample_pixel >= vec2<i32>(size)) {
+            // Samples outside the view carry no occluder; sky samples neither.
+            if !in_rect(rect, sample_local) {
                 break;
             }
-            if is_sky_depth(textureLoad(depth_texture, sample_pixel, 0)) {
+            if is_sky_depth(textureLoad(depth_texture, rect.origin + sample_local, 0)) {
                 continue;
             }
             let sample_position =
-                load_view_position(depth_texture, view.view_from_clip, sample_pixel, screen_size);
+                load_view_position(depth_texture, view.view_from_clip, rect, sample_local);
             ao += sample_occlusion(p, n, sample_position, neg_inv_r2);
         }
     }

@@ -4,16 +4,16 @@
 // normal and a range check fades occluders much farther away in depth than the radius.
 #import bevy_render::view::View
 #import bevy_ao::common::{
-    AoParams, is_sky_depth, view_position_from_depth, view_z_from_depth, project_to_uv,
-    uv_on_screen, noise_tile_direction, shape_visibility, normal_from_depth, normal_from_prepass,
-    tangent_frame,
+    AoParams, ScreenRect, screen_rect, uv_of, is_sky_depth, view_position_from_depth,
+    view_z_from_depth, project_to_uv, uv_on_screen, noise_tile_direction, shape_visibility,
+    normal_from_depth, normal_from_prepass, tangent_frame,
 }
 
 // Depth prepass of the view (reversed Z).
 @group(0) @binding(0) var depth_texture: texture_depth_2d;
 // Normal prepass (world normals, n * 0.5 + 0.5) when NORMALS_FROM_PREPASS, else a dummy.
 @group(0) @binding(1) var normal_texture: texture_2d<f32>;
-// AO output, visibility in [0, 1], sized to the view.
+// AO output, visibility in [0, 1], sized to the render target; this view writes its viewport.
 #ifdef AO_TEXTURE_R16FLOAT
 @group(0) @binding(2) var ao_output: texture_storage_2d<r16float, write>;
 #else
@@ -26,25 +26,24 @@
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let size = textureDimensions(ao_output);
-    if any(id.xy >= size) {
+    let rect = screen_rect(view.viewport);
+    let local = vec2<i32>(id.xy);
+    if any(local >= vec2<i32>(rect.size)) {
         return;
     }
-    let pixel = vec2<i32>(id.xy);
+    let pixel = rect.origin + local;
     let depth = textureLoad(depth_texture, pixel, 0);
     if is_sky_depth(depth) {
         textureStore(ao_output, pixel, vec4(1.0));
         return;
     }
-    let screen_size = vec2<f32>(size);
-    let uv = (vec2<f32>(id.xy) + 0.5) / screen_size;
-    let origin = view_position_from_depth(view.view_from_clip, uv, depth);
+    let origin = view_position_from_depth(view.view_from_clip, uv_of(rect, local), depth);
     let random = noise_tile_direction(id.xy);
 #ifdef HEMISPHERE
 #ifdef NORMALS_FROM_PREPASS
     let normal = normal_from_prepass(normal_texture, view.view_from_world, pixel);
 #else
-    let normal = normal_from_depth(depth_texture, view.view_from_clip, pixel, screen_size, origin);
+    let normal = normal_from_depth(depth_texture, view.view_from_clip, rect, local, origin);
 #endif
     // A per-pixel rotation of the hemisphere about the normal; the 4x4 blur removes the noise.
     let frame = tangent_frame(normal, random);
@@ -66,13 +65,12 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             continue;
         }
         valid += 1.0;
-        let sample_pixel = vec2<i32>(projected.xy * screen_size);
-        let scene_depth = textureLoad(depth_texture, sample_pixel, 0);
+        let sample_local = vec2<i32>(projected.xy * rect.size);
+        let scene_depth = textureLoad(depth_texture, rect.origin + sample_local, 0);
         if is_sky_depth(scene_depth) {
             continue;
         }
-        let sample_uv = (vec2<f32>(sample_pixel) + 0.5) / screen_size;
-        let scene_z = view_z_from_depth(view.view_from_clip, sample_uv, scene_depth);
+        let scene_z = view_z_from_depth(view.view_from_clip, uv_of(rect, sample_local), scene_depth);
         var occlusion = select(0.0, 1.0, scene_z >= sample_position.z + params.bias);
 #ifdef HEMISPHERE
         // Range check: an occluder far in front of the surface (a foreground object) is not in
