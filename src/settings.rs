@@ -656,3 +656,135 @@ mod tests {
         assert!(!AoAlgorithm::SsaoPlus(from_depth).reads_prepass_normals());
     }
 }
+
+#[cfg(test)]
+mod properties {
+    use super::*;
+    use crate::kernel::SplitMix64;
+
+    /// Any f32 bit pattern: NaNs, infinities, subnormals, negatives and huge values included.
+    fn any_f32(rng: &mut SplitMix64) -> f32 {
+        match rng.next_u64() % 4 {
+            0 => f32::from_bits(rng.next_u64() as u32),
+            1 => [
+                f32::NAN,
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+                0.0,
+                -0.0,
+                1e-6,
+                1e6,
+            ][rng.next_u64() as usize % 7],
+            _ => (rng.next_f32() - 0.25) * 4.0,
+        }
+    }
+
+    fn any_count(rng: &mut SplitMix64) -> u32 {
+        match rng.next_u64() % 3 {
+            0 => rng.next_u64() as u32,
+            _ => (rng.next_u64() % 300) as u32,
+        }
+    }
+
+    fn any_settings(rng: &mut SplitMix64) -> AmbientOcclusion {
+        let normals = [NormalSource::Prepass, NormalSource::FromDepth][rng.next_u64() as usize % 2];
+        let algorithm = match rng.next_u64() % 3 {
+            0 => AoAlgorithm::Ssao(SsaoSettings {
+                kernel_size: any_count(rng),
+                radius: any_f32(rng),
+                bias: any_f32(rng),
+                intensity: any_f32(rng),
+            }),
+            1 => AoAlgorithm::SsaoPlus(SsaoPlusSettings {
+                kernel_size: any_count(rng),
+                radius: any_f32(rng),
+                bias: any_f32(rng),
+                intensity: any_f32(rng),
+                normals,
+            }),
+            _ => AoAlgorithm::Hbao(HbaoSettings {
+                directions: any_count(rng),
+                steps: any_count(rng),
+                radius: any_f32(rng),
+                bias: any_f32(rng),
+                intensity: any_f32(rng),
+                max_screen_radius: any_f32(rng),
+                normals,
+            }),
+        };
+        let blur = match rng.next_u64() % 3 {
+            0 => AoBlur::None,
+            1 => AoBlur::Box4x4,
+            _ => AoBlur::Bilateral {
+                radius: any_count(rng),
+                sharpness: any_f32(rng),
+            },
+        };
+        AmbientOcclusion { algorithm, blur }
+    }
+
+    /// For 20,000 random settings: every sanitized parameter is finite and in its documented
+    /// range, sanitizing twice changes nothing and reports nothing, and valid input passes
+    /// through untouched without a message.
+    #[test]
+    fn sanitized_settings_are_always_in_range_and_idempotent() {
+        let mut rng = SplitMix64::new(2024);
+        for _ in 0..20_000 {
+            let input = any_settings(&mut rng);
+            let (clean, messages) = input.sanitized();
+            let in_range = |v: f32, lo: f32, hi: f32| v.is_finite() && (lo..=hi).contains(&v);
+            match clean.algorithm {
+                AoAlgorithm::Ssao(s) => {
+                    assert!((1..=MAX_KERNEL_SIZE).contains(&s.kernel_size));
+                    assert!(in_range(s.radius, MIN_RADIUS, MAX_RADIUS));
+                    assert!(in_range(s.bias, 0.0, s.radius));
+                    assert!(in_range(s.intensity, 0.0, MAX_INTENSITY));
+                }
+                AoAlgorithm::SsaoPlus(s) => {
+                    assert!((1..=MAX_KERNEL_SIZE).contains(&s.kernel_size));
+                    assert!(in_range(s.radius, MIN_RADIUS, MAX_RADIUS));
+                    assert!(in_range(s.bias, 0.0, s.radius));
+                    assert!(in_range(s.intensity, 0.0, MAX_INTENSITY));
+                }
+                AoAlgorithm::Hbao(s) => {
+                    assert!((1..=MAX_DIRECTIONS).contains(&s.directions));
+                    assert!((1..=MAX_STEPS).contains(&s.steps));
+                    assert!(in_range(s.radius, MIN_RADIUS, MAX_RADIUS));
+                    assert!(in_range(s.bias, 0.0, 0.99));
+                    assert!(in_range(s.intensity, 0.0, MAX_INTENSITY));
+                    assert!(in_range(s.max_screen_radius, 0.001, 1.0));
+                }
+            }
+            if let AoBlur::Bilateral { radius, sharpness } = clean.blur {
+                assert!((1..=MAX_BLUR_RADIUS).contains(&radius));
+                assert!(in_range(sharpness, 0.0, 1.0e4));
+            }
+            let (again, again_messages) = clean.sanitized();
+            assert_eq!(again, clean);
+            assert!(again_messages.is_empty(), "{again_messages:?}");
+            // Bit-identical input and output (NaN != NaN, so compare debug strings) means no
+            // message; any change means at least one.
+            let unchanged = format!("{input:?}") == format!("{clean:?}");
+            assert_eq!(
+                messages.is_empty(),
+                unchanged,
+                "{input:?} -> {clean:?}: {messages:?}"
+            );
+        }
+    }
+
+    /// Presets keep every other parameter and produce valid settings.
+    #[test]
+    fn presets_change_only_sample_counts() {
+        let mut rng = SplitMix64::new(7);
+        for _ in 0..1000 {
+            let (clean, _) = any_settings(&mut rng).sanitized();
+            for preset in AoPreset::ALL {
+                let with = clean.algorithm.with_preset(preset);
+                assert!(with.sanitized().1.is_empty());
+                assert_eq!(with.name(), clean.algorithm.name());
+                assert_eq!(with.normal_source(), clean.algorithm.normal_source());
+            }
+        }
+    }
+}

@@ -276,3 +276,363 @@ fn far_depths_stay_finite_and_unbanded() {
         }
     }
 }
+
+/// Each algorithm with each blur.
+fn every_algorithm_and_blur() -> Vec<AmbientOcclusion> {
+    every_algorithm()
+        .into_iter()
+        .flat_map(|s| [AoBlur::None, AoBlur::Box4x4, AoBlur::bilateral()].map(|b| s.with_blur(b)))
+        .collect()
+}
+
+/// Extreme parameters (radius 0, 1e-6, 1e6, NaN, infinity; 0, 1 and the maximum number of
+/// samples; intensity 0 and huge; negative bias) are clamped, and every algorithm still renders
+/// finite AO in [0, 1] without a render error. Intensity 0 means "no AO": exactly 1.
+#[test]
+fn extreme_parameters_render_finite_ao() {
+    let mut harness = Harness::new(64, 48, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+    });
+    let radii = [0.0, 1.0e-6, 1.0e6, f32::NAN, f32::INFINITY];
+    let counts = [0, 1, 10_000];
+    let mut cases = Vec::new();
+    for (i, &radius) in radii.iter().enumerate() {
+        let count = counts[i % counts.len()];
+        let intensity = [0.0, 1.0e9, 1.0][i % 3];
+        cases.push(AoAlgorithm::Ssao(SsaoSettings {
+            kernel_size: count,
+            radius,
+            bias: -1.0,
+            intensity,
+        }));
+        cases.push(AoAlgorithm::SsaoPlus(SsaoPlusSettings {
+            kernel_size: count,
+            radius,
+            bias: -1.0,
+            intensity,
+            ..default()
+        }));
+        cases.push(AoAlgorithm::Hbao(HbaoSettings {
+            directions: count,
+            steps: counts[(i + 1) % counts.len()],
+            radius,
+            bias: -1.0,
+            intensity,
+            ..default()
+        }));
+    }
+    for algorithm in cases {
+        for blur in [
+            AoBlur::None,
+            AoBlur::Bilateral {
+                radius: 1000,
+                sharpness: f32::NAN,
+            },
+        ] {
+            let settings = AmbientOcclusion { algorithm, blur };
+            assert!(
+                !settings.sanitized().1.is_empty(),
+                "{settings:?} is not extreme"
+            );
+            harness.camera_mut().insert(settings);
+            let frame = harness.render(3);
+            assert_valid(&frame.ao, &format!("{settings:?}"));
+            let (clean, _) = settings.sanitized();
+            let intensity = match clean.algorithm {
+                AoAlgorithm::Ssao(s) => s.intensity,
+                AoAlgorithm::SsaoPlus(s) => s.intensity,
+                AoAlgorithm::Hbao(s) => s.intensity,
+            };
+            if intensity == 0.0 {
+                assert!(
+                    frame.ao.iter().all(|&v| v == 1.0),
+                    "intensity 0 must disable AO"
+                );
+            }
+        }
+    }
+}
+
+/// Samples that fall off screen must not darken the border: on an open floor seen straight
+/// down through an orthographic camera (every pixel sees the floor at the same angle, so only
+/// the screen edge differs, and off-screen samples are as likely above as below the floor),
+/// the 6-pixel border band's mean equals the centre's for every algorithm and blur. Bound:
+/// at the border about half of SSAO's 64 samples fall off screen and are skipped; under each
+/// of the 16 noise-tile mirrors the remaining ~32 have a fixed above/below split, binomial
+/// with sd 0.5 / sqrt(32) = 0.088, and a band averages the 16 mirrors: sd 0.022, 3 sigma
+/// 0.066 (measured: 0.037). SSAO+ and HBAO never sample below the floor and read 1 anyway. Under
+/// perspective, full-sphere SSAO's border reads 0.07 darker than its centre: not the edge, but
+/// the oblique view there (its bias excludes fewer samples), see the grazing test.
+#[test]
+fn screen_edges_are_not_darkened() {
+    let (w, h) = scenes::FLOOR_SIZE;
+    let mut harness = Harness::new(w, h, |world, camera| {
+        scenes::open_floor_scene(world, camera);
+        world
+            .entity_mut(camera)
+            .insert(Projection::Orthographic(OrthographicProjection {
+                scaling_mode: ScalingMode::FixedVertical {
+                    viewport_height: 3.0,
+                },
+                ..OrthographicProjection::default_3d()
+            }));
+    });
+    let centre = Region::new(w / 4, h / 4, w * 3 / 4, h * 3 / 4);
+    let bands = [
+        Region::new(0, 0, w, 6),
+        Region::new(0, h - 6, w, h),
+        Region::new(0, 6, 6, h - 6),
+        Region::new(w - 6, 6, w, h - 6),
+    ];
+    for settings in every_algorithm_and_blur() {
+        harness.camera_mut().insert(settings);
+        let frame = harness.render(4);
+        let inner = frame.ao_mean(centre);
+        for band in bands {
+            let edge = frame.ao_mean(band);
+            assert!(
+                (edge - inner).abs() < 0.066,
+                "{} {}: border {edge} vs centre {inner} ({band:?})",
+                settings.algorithm.name(),
+                settings.blur.name()
+            );
+        }
+    }
+}
+
+/// Sky stays exactly 1 next to geometry with every blur: no dark halo bleeds into the sky
+/// above the wall's top edge (the four sky rows nearest to it are checked).
+#[test]
+fn no_halo_bleeds_into_the_sky() {
+    let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+    });
+    for settings in every_algorithm_and_blur() {
+        harness.camera_mut().insert(settings);
+        let frame = harness.render(4);
+        let name = format!("{} {}", settings.algorithm.name(), settings.blur.name());
+        let mut checked = 0;
+        for x in 0..CREASE_SIZE.0 {
+            // Sky pixels are the clear colour (black); find the lowest one in this column.
+            let lowest_sky = (0..CREASE_SIZE.1)
+                .take_while(|&y| frame.lit[(y * CREASE_SIZE.0 + x) as usize] == [0.0; 3])
+                .last();
+            for y in lowest_sky.into_iter().flat_map(|y| y.saturating_sub(3)..=y) {
+                assert_eq!(frame.ao_at(x, y), 1.0, "{name}: sky ({x}, {y})");
+                checked += 1;
+            }
+        }
+        assert!(
+            checked > 3 * CREASE_SIZE.0,
+            "{name}: only {checked} sky pixels"
+        );
+    }
+}
+
+/// A floor seen at 2 to 6 degrees: SSAO+ and HBAO stay above 0.9 on every row (banding would
+/// show as dark rows) with and without blur. Full-sphere SSAO's level is 0.5 by design and
+/// drifts with the view angle (its depth bias excludes a slab whose share of the kernel shrinks
+/// as the view grows oblique): measured 0.50 to 0.60 across these rows, bound 0.15.
+#[test]
+fn grazing_floor_shows_no_bands() {
+    let (w, h) = (128, 96);
+    let camera =
+        scenes::Pinhole::looking_at(Vec3::new(0.0, 0.25, 3.0), Vec3::new(0.0, 0.0, -4.0), w, h);
+    let mut harness = Harness::new(w, h, |world, entity| {
+        scenes::spawn_floor(world, 200.0);
+        world.entity_mut(entity).insert((
+            camera.transform,
+            AmbientLight {
+                brightness: 1500.0,
+                ..default()
+            },
+        ));
+    });
+    // Floor from 2.4 m to 7 m ahead: 2 to 6 degrees below the horizon.
+    let floor = camera.floor_region(-0.5, 0.5, -4.0, 0.6, 0.0);
+    for settings in every_algorithm_and_blur() {
+        harness.camera_mut().insert(settings);
+        let frame = harness.render(4);
+        let rows: Vec<f32> = (floor.y0..floor.y1)
+            .map(|y| frame.ao_mean(Region::new(floor.x0, y, floor.x1, y + 1)))
+            .collect();
+        let (lo, hi) = rows
+            .iter()
+            .fold((1.0f32, 0.0f32), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+        let name = format!("{} {}", settings.algorithm.name(), settings.blur.name());
+        if matches!(settings.algorithm, AoAlgorithm::Ssao(_)) {
+            assert!(hi - lo < 0.15, "{name}: rows {lo}..{hi}");
+        } else {
+            assert!(lo > 0.9, "{name}: darkest row {lo}");
+        }
+    }
+}
+
+/// HDR cameras run AO the same way (the AO texture does not depend on the target format).
+#[test]
+fn hdr_cameras_get_the_same_ao() {
+    let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+        world.entity_mut(camera).insert(AmbientOcclusion::default());
+    });
+    let ldr = harness.render(4).ao;
+    harness.camera_mut().insert(bevy::camera::Hdr);
+    let hdr = harness.render(4).ao;
+    assert_eq!(ldr, hdr);
+}
+
+/// A soak: 2,000 frames of random changes (algorithm, parameters, blur, viewport size, the
+/// component removed and re-added, a second camera spawned and despawned) with no render
+/// error, and at the end no more render-world entities or AO memory than at the start, and a
+/// bounded number of pipelines.
+#[test]
+fn soak_random_changes() {
+    let (w, h) = (64, 48);
+    let mut harness = Harness::new(w, h, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+        world.entity_mut(camera).insert(AmbientOcclusion::default());
+    });
+    harness.render(4);
+    let baseline_entities = harness.render_world_mut().entities().count_spawned();
+    let baseline_bytes = harness.render_stats().ao_texture_bytes;
+    let pipelines = |harness: &mut Harness| {
+        harness
+            .render_world_mut()
+            .resource::<bevy::render::render_resource::PipelineCache>()
+            .pipelines()
+            .count()
+    };
+    let baseline_pipelines = pipelines(&mut harness);
+    let mut rng = bevy_ao::kernel::SplitMix64::new(99);
+    let mut extra_camera: Option<Entity> = None;
+    let sizes = [16, 32, 64];
+    for _ in 0..2000 {
+        match rng.next_u64() % 10 {
+            0 => {
+                harness.camera_mut().remove::<AmbientOcclusion>();
+            }
+            1 => {
+                let size = UVec2::new(
+                    w - (rng.next_u64() % 32) as u32,
+                    h - (rng.next_u64() % 24) as u32,
+                );
+                harness.camera_mut().get_mut::<Camera>().unwrap().viewport = Some(Viewport {
+                    physical_size: size,
+                    ..default()
+                });
+            }
+            2 => match extra_camera.take() {
+                Some(entity) => harness.app.world_mut().entity_mut(entity).despawn(),
+                None => {
+                    let target = harness.camera_mut().get::<RenderTarget>().unwrap().clone();
+                    let entity = harness
+                        .app
+                        .world_mut()
+                        .spawn((
+                            Camera3d::default(),
+                            Camera {
+                                order: 1,
+                                clear_color: ClearColorConfig::None,
+                                ..default()
+                            },
+                            target,
+                            Transform::from_xyz(1.0, 2.0, 2.0).looking_at(Vec3::ZERO, Vec3::Y),
+                            Msaa::Off,
+                            AmbientOcclusion::hbao(default()),
+                        ))
+                        .id();
+                    extra_camera = Some(entity);
+                }
+            },
+            _ => {
+                let radius = 0.05 + rng.next_f32() * 2.0;
+                let count = sizes[rng.next_u64() as usize % sizes.len()];
+                let algorithm = match rng.next_u64() % 3 {
+                    0 => AoAlgorithm::Ssao(SsaoSettings {
+                        kernel_size: count,
+                        radius,
+                        ..default()
+                    }),
+                    1 => AoAlgorithm::SsaoPlus(SsaoPlusSettings {
+                        kernel_size: count,
+                        radius,
+                        ..default()
+                    }),
+                    _ => AoAlgorithm::Hbao(HbaoSettings {
+                        directions: count / 8,
+                        radius,
+                        ..default()
+                    }),
+                };
+                let blur = [AoBlur::None, AoBlur::Box4x4, AoBlur::bilateral()]
+                    [rng.next_u64() as usize % 3];
+                harness
+                    .camera_mut()
+                    .insert(AmbientOcclusion { algorithm, blur });
+            }
+        }
+        harness.update();
+    }
+    if let Some(entity) = extra_camera {
+        harness.app.world_mut().entity_mut(entity).despawn();
+    }
+    harness.camera_mut().get_mut::<Camera>().unwrap().viewport = None;
+    harness.camera_mut().insert(AmbientOcclusion::default());
+    let frame = harness.render(6);
+    assert_valid(&frame.ao, "after the soak");
+    assert_eq!(
+        harness.render_world_mut().entities().count_spawned(),
+        baseline_entities,
+        "render-world entities leaked"
+    );
+    assert_eq!(harness.render_stats().ao_texture_bytes, baseline_bytes);
+    // Pipelines are cached per key and never rebuilt: the soak can only add the keys it used
+    // (3 algorithms x 3 sample counts, 3 blur passes, the prepass/PBR variants of a normal
+    // prepass and of a second camera), far below one per frame.
+    let added = pipelines(&mut harness) - baseline_pipelines;
+    assert!(added < 100, "{added} pipelines added during the soak");
+}
+
+/// The radius is in world units, not pixels: the same crease strip (world region) reads the
+/// same AO through fields of view of 30, 45 and 70 degrees, within 0.05 (the strip covers
+/// different pixels, so noise and pixelation differ). HBAO runs at a 0.4 m radius here: its
+/// `max_screen_radius` clamp is a screen-space limit by design, and the seed's 2 m radius hits
+/// it at this distance (then the crease reads 0.52, 0.45 and 0.42 at the three angles).
+#[test]
+fn field_of_view_keeps_ao_in_world_units() {
+    let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+    });
+    let unclamped_hbao = AmbientOcclusion::hbao(HbaoSettings {
+        radius: 0.4,
+        ..default()
+    });
+    let [ssao, ssao_plus, _] = every_algorithm();
+    for settings in [ssao, ssao_plus, unclamped_hbao] {
+        let mut means = Vec::new();
+        for degrees in [30.0f32, 45.0, 70.0] {
+            let fov_y = degrees.to_radians();
+            harness.camera_mut().insert((
+                settings,
+                Projection::Perspective(PerspectiveProjection {
+                    fov: fov_y,
+                    ..default()
+                }),
+            ));
+            let frame = harness.render(4);
+            let camera = scenes::Pinhole {
+                fov_y,
+                ..scenes::crease_camera()
+            };
+            means.push(frame.ao_mean(camera.floor_region(-0.3, 0.3, -1.99, -1.8, 0.0)));
+        }
+        let (lo, hi) = means
+            .iter()
+            .fold((1.0f32, 0.0f32), |(l, h), &m| (l.min(m), h.max(m)));
+        assert!(
+            hi - lo < 0.05,
+            "{}: crease AO {means:?} across fields of view",
+            settings.algorithm.name()
+        );
+    }
+}

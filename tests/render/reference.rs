@@ -91,3 +91,84 @@ fn ssao_plus_is_closer_to_the_truth_than_ssao() {
     );
     assert!(plus_metrics.within_0_05 > 0.8, "{plus_metrics:?}");
 }
+
+/// Screen-space AO darkens the wall around a thin pole 1.5 m in front of it, although nothing
+/// lies within the 0.5 m radius there: the truth is 1 on the wall. The halo is the widest run
+/// of wall pixels beside the pole that are more than 0.1 darker than the algorithm's own level
+/// on open wall (30+ pixels from the pole; for SSAO about 0.5 by design, for the others the
+/// truth's 1), along the middle row. Bounds are the widths measured here (lavapipe) plus one
+/// pixel, so that a regression fails: SSAO (no range check) and HBAO at the seed's 2 m radius
+/// (its falloff still weighs a 1.5 m gap by 0.44) show halos; SSAO+'s range check and HBAO at
+/// 0.5 m do not.
+#[test]
+fn thin_object_halo_width_against_the_reference() {
+    let (w, h) = crate::scenes::POLE_SIZE;
+    let mut harness = Harness::new(w, h, crate::scenes::pole_scene);
+    let hbao_half_metre = bevy_ao::HbaoSettings {
+        radius: 0.5,
+        ..default()
+    };
+    let cases = [
+        (
+            "ssao",
+            AmbientOcclusion::ssao(SsaoSettings::default()),
+            HALO_BOUNDS[0],
+        ),
+        (
+            "ssao+",
+            AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()),
+            HALO_BOUNDS[1],
+        ),
+        (
+            "hbao r=0.5",
+            AmbientOcclusion::hbao(hbao_half_metre),
+            HALO_BOUNDS[2],
+        ),
+        (
+            "hbao r=2",
+            AmbientOcclusion::hbao(default()),
+            HALO_BOUNDS[3],
+        ),
+    ];
+    harness.render(2);
+    let camera = harness.camera;
+    let world = harness.app.world_mut();
+    let scene = ReferenceScene::from_world(world).unwrap();
+    let reference_camera = ReferenceCamera::from_world(world, camera).unwrap();
+    let truth = render_reference(&scene, &reference_camera, &ReferenceSettings::default());
+    let row = (h / 2) as usize;
+    let is_wall = |x: usize| truth.depth[row * w as usize + x].is_some_and(|d| d > 4.0);
+    let pole_columns: Vec<usize> = (0..w as usize).filter(|&x| !is_wall(x)).collect();
+    assert!(
+        !pole_columns.is_empty() && pole_columns.len() < 10,
+        "{pole_columns:?}"
+    );
+    let (left_edge, right_edge) = (pole_columns[0], *pole_columns.last().unwrap());
+    for (name, settings, bound) in cases {
+        harness
+            .camera_mut()
+            .insert(settings.with_blur(AoBlur::None));
+        let frame = harness.render(4);
+        let open: Vec<f32> = (0..w as usize)
+            .filter(|&x| is_wall(x) && (x + 30 < left_edge || x > right_edge + 30))
+            .map(|x| frame.ao[row * w as usize + x])
+            .collect();
+        let open_level = open.iter().sum::<f32>() / open.len() as f32;
+        let dark = |x: usize| frame.ao[row * w as usize + x] < open_level - 0.1;
+        let right = (right_edge + 1..w as usize)
+            .take_while(|&x| is_wall(x) && dark(x))
+            .count();
+        let left = (0..left_edge)
+            .rev()
+            .take_while(|&x| is_wall(x) && dark(x))
+            .count();
+        let halo = left.max(right);
+        assert!(
+            halo <= bound,
+            "{name}: halo {halo} px (left {left}, right {right}, open wall {open_level}), documented {bound}"
+        );
+    }
+}
+
+/// Measured halo widths in pixels (SSAO, SSAO+, HBAO at 0.5 m, HBAO at 2 m) plus one.
+const HALO_BOUNDS: [usize; 4] = [2, 1, 1, 3];

@@ -70,6 +70,8 @@ pub struct Pinhole {
     pub transform: Transform,
     pub width: u32,
     pub height: u32,
+    /// Vertical field of view in radians.
+    pub fov_y: f32,
 }
 
 impl Pinhole {
@@ -78,6 +80,7 @@ impl Pinhole {
             transform: Transform::from_translation(eye).looking_at(target, Vec3::Y),
             width,
             height,
+            fov_y: FOV_Y,
         }
     }
 
@@ -86,7 +89,7 @@ impl Pinhole {
         let view = self.transform.compute_affine().inverse();
         let p = view.transform_point3(world);
         let aspect = self.width as f32 / self.height as f32;
-        let f = 1.0 / (FOV_Y / 2.0).tan();
+        let f = 1.0 / (self.fov_y / 2.0).tan();
         let ndc = Vec2::new(f / aspect * p.x / -p.z, f * p.y / -p.z);
         Vec2::new(
             (ndc.x + 1.0) / 2.0 * self.width as f32,
@@ -236,6 +239,7 @@ pub fn gap_camera() -> Pinhole {
             .looking_at(Vec3::new(0.0, 0.0, -2.0), Vec3::NEG_Z),
         width: GAP_SIZE.0,
         height: GAP_SIZE.1,
+        fov_y: FOV_Y,
     }
 }
 
@@ -336,6 +340,39 @@ pub fn demo_scene(world: &mut World, camera: Entity) {
     spawn_sun(world, 2000.0, Vec3::new(0.4, -1.0, -0.5));
     world.entity_mut(camera).insert((
         Transform::from_xyz(0.5, 2.2, 3.5).looking_at(Vec3::new(0.0, 0.3, -1.0), Vec3::Y),
+        AmbientLight {
+            brightness: 1500.0,
+            ..default()
+        },
+    ));
+}
+
+/// Centre and size of the thin-pole scene's boxes: a 5 cm pole 1.5 m in front of a wall.
+pub const POLE_BOXES: [(Vec3, Vec3); 2] = [
+    (Vec3::new(0.0, 1.0, -1.5), Vec3::new(0.05, 2.0, 0.05)),
+    (Vec3::new(0.0, 1.0, -3.5), Vec3::new(40.0, 20.0, 1.0)),
+];
+
+/// Image size of the thin-pole view.
+pub const POLE_SIZE: (u32, u32) = (160, 96);
+
+/// Looking straight at the wall through the pole, from 5 m in front of the wall.
+pub fn pole_camera() -> Pinhole {
+    Pinhole::looking_at(
+        Vec3::new(0.0, 1.0, 2.0),
+        Vec3::new(0.0, 1.0, -3.0),
+        POLE_SIZE.0,
+        POLE_SIZE.1,
+    )
+}
+
+/// The thin-pole scene.
+pub fn pole_scene(world: &mut World, camera: Entity) {
+    for (center, size) in POLE_BOXES {
+        spawn_box(world, center, size);
+    }
+    world.entity_mut(camera).insert((
+        pole_camera().transform,
         AmbientLight {
             brightness: 1500.0,
             ..default()

@@ -7,7 +7,7 @@ use bevy::prelude::*;
 use bevy_ao::SsaoSettings;
 use bevy_ao::kernel::{noise_tile_direction, sphere_kernel};
 
-use crate::scenes::{CREASE_FLOOR, CREASE_WALL, FOV_Y, Pinhole};
+use crate::scenes::{CREASE_FLOOR, CREASE_WALL, Pinhole};
 
 /// An axis-aligned solid box.
 #[derive(Clone, Copy, Debug)]
@@ -47,7 +47,7 @@ impl Pinhole {
     /// World-space direction of the ray through a pixel's centre.
     pub fn pixel_ray(&self, x: u32, y: u32) -> Vec3 {
         let aspect = self.width as f32 / self.height as f32;
-        let f = 1.0 / (FOV_Y / 2.0).tan();
+        let f = 1.0 / (self.fov_y / 2.0).tan();
         let ndc = Vec2::new(
             (x as f32 + 0.5) / self.width as f32 * 2.0 - 1.0,
             1.0 - (y as f32 + 0.5) / self.height as f32 * 2.0,
