@@ -241,22 +241,34 @@ impl Default for SsaoSettings {
 impl SsaoSettings {
     fn sanitized(&self, messages: &mut Vec<String>) -> Self {
         let d = Self::default();
-        let kernel_size = clamp_count(self.kernel_size, MAX_KERNEL_SIZE, "kernel_size", messages);
-        let radius = clamp_value(
-            self.radius,
-            d.radius,
-            MIN_RADIUS,
-            MAX_RADIUS,
-            "radius",
+        let (kernel_size, radius, bias, intensity) = sanitize_kernel_params(
+            (self.kernel_size, self.radius, self.bias, self.intensity),
+            (d.radius, d.bias, d.intensity),
             messages,
         );
         Self {
             kernel_size,
             radius,
-            bias: clamp_value(self.bias, d.bias, 0.0, radius, "bias", messages),
-            intensity: clamp_intensity(self.intensity, d.intensity, messages),
+            bias,
+            intensity,
         }
     }
+}
+
+/// Clamps what SSAO and SSAO+ share: kernel size, radius, bias (up to the radius) and
+/// intensity, with the defaults (radius, bias, intensity) standing in for NaN.
+fn sanitize_kernel_params(
+    (kernel_size, radius, bias, intensity): (u32, f32, f32, f32),
+    defaults: (f32, f32, f32),
+    messages: &mut Vec<String>,
+) -> (u32, f32, f32, f32) {
+    let kernel_size = clamp_count(kernel_size, MAX_KERNEL_SIZE, "kernel_size", messages);
+    let radius = clamp_value(
+        radius, defaults.0, MIN_RADIUS, MAX_RADIUS, "radius", messages,
+    );
+    let bias = clamp_value(bias, defaults.1, 0.0, radius, "bias", messages);
+    let intensity = clamp_intensity(intensity, defaults.2, messages);
+    (kernel_size, radius, bias, intensity)
 }
 
 /// Parameters of hemisphere SSAO+ (the seed thesis, listing 3). `Default` is the seed's setup.
@@ -291,20 +303,16 @@ impl Default for SsaoPlusSettings {
 impl SsaoPlusSettings {
     fn sanitized(&self, messages: &mut Vec<String>) -> Self {
         let d = Self::default();
-        let kernel_size = clamp_count(self.kernel_size, MAX_KERNEL_SIZE, "kernel_size", messages);
-        let radius = clamp_value(
-            self.radius,
-            d.radius,
-            MIN_RADIUS,
-            MAX_RADIUS,
-            "radius",
+        let (kernel_size, radius, bias, intensity) = sanitize_kernel_params(
+            (self.kernel_size, self.radius, self.bias, self.intensity),
+            (d.radius, d.bias, d.intensity),
             messages,
         );
         Self {
             kernel_size,
             radius,
-            bias: clamp_value(self.bias, d.bias, 0.0, radius, "bias", messages),
-            intensity: clamp_intensity(self.intensity, d.intensity, messages),
+            bias,
+            intensity,
             normals: self.normals,
         }
     }

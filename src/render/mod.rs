@@ -31,6 +31,7 @@ pub struct AoRenderStats {
 /// Registers shaders and extraction (called from `Plugin::build`).
 pub(crate) fn build(app: &mut App) {
     load_shader_library!(app, "shaders/ao_common.wgsl");
+    load_shader_library!(app, "shaders/pass_bindings.wgsl");
     embedded_asset!(app, "shaders/ssao.wgsl");
     embedded_asset!(app, "shaders/hbao.wgsl");
     embedded_asset!(app, "shaders/blur_box.wgsl");

@@ -46,16 +46,39 @@ pub(crate) fn ambient_occlusion_pass(
     let diagnostics = diagnostics.as_deref();
     let encoder = ctx.command_encoder();
     for ((pipeline, span_name), bind_group) in compiled.into_iter().zip(&bind_groups.passes) {
+        let pass = ViewportPass {
+            span_name,
+            pipeline,
+            bind_group,
+            view_offset: view_offset.offset,
+            size,
+        };
+        pass.record(encoder, &diagnostics);
+    }
+}
+
+/// One compute pass over a view's viewport, 8x8 threads per workgroup.
+struct ViewportPass<'a> {
+    span_name: &'static str,
+    pipeline: &'a ComputePipeline,
+    bind_group: &'a BindGroup,
+    view_offset: u32,
+    size: UVec2,
+}
+
+impl ViewportPass<'_> {
+    /// Records the pass inside its own GPU timing span.
+    fn record(&self, encoder: &mut CommandEncoder, diagnostics: &impl RecordDiagnostics) {
         let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
-            label: Some(span_name),
+            label: Some(self.span_name),
             timestamp_writes: None,
         });
-        let span = diagnostics.pass_span(&mut pass, span_name);
-        pass.set_pipeline(pipeline);
-        pass.set_bind_group(0, bind_group, &[view_offset.offset]);
+        let span = diagnostics.pass_span(&mut pass, self.span_name);
+        pass.set_pipeline(self.pipeline);
+        pass.set_bind_group(0, self.bind_group, &[self.view_offset]);
         pass.dispatch_workgroups(
-            size.x.div_ceil(WORKGROUP_SIZE),
-            size.y.div_ceil(WORKGROUP_SIZE),
+            self.size.x.div_ceil(WORKGROUP_SIZE),
+            self.size.y.div_ceil(WORKGROUP_SIZE),
             1,
         );
         span.end(&mut pass);
@@ -79,20 +102,14 @@ pub(crate) fn copy_to_output_image_pass(
     };
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
-    let encoder = ctx.command_encoder();
-    let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
-        label: Some(SPAN_COPY_TO_IMAGE),
-        timestamp_writes: None,
-    });
-    let span = diagnostics.pass_span(&mut pass, SPAN_COPY_TO_IMAGE);
-    pass.set_pipeline(pipeline);
-    pass.set_bind_group(0, bind_group, &[view_offset.offset]);
-    pass.dispatch_workgroups(
-        size.x.div_ceil(WORKGROUP_SIZE),
-        size.y.div_ceil(WORKGROUP_SIZE),
-        1,
-    );
-    span.end(&mut pass);
+    let pass = ViewportPass {
+        span_name: SPAN_COPY_TO_IMAGE,
+        pipeline,
+        bind_group,
+        view_offset: view_offset.offset,
+        size,
+    };
+    pass.record(ctx.command_encoder(), &diagnostics);
 }
 
 /// Replaces the view's image with the AO texture (the [`AoDebugView`](crate::AoDebugView)),

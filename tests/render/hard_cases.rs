@@ -50,7 +50,7 @@ fn tiny_and_odd_viewports_render_valid_ao() {
     }
 }
 
-/// The viewport changes size every frame for 120 frames: no render error, and the AO memory
+/// The viewport changes size every frame for 300 frames: no render error, and the AO memory
 /// stays that of one target-sized texture pair.
 #[test]
 fn resizing_the_viewport_every_frame_is_safe() {
@@ -61,7 +61,7 @@ fn resizing_the_viewport_every_frame_is_safe() {
             .entity_mut(camera)
             .insert(AmbientOcclusion::hbao(HbaoSettings::default()));
     });
-    for frame in 0..120u32 {
+    for frame in 0..300u32 {
         let size = UVec2::new(8 + (frame * 13) % (w - 8), 4 + (frame * 7) % (h - 4));
         harness.camera_mut().get_mut::<Camera>().unwrap().viewport = Some(Viewport {
             physical_position: UVec2::ZERO,

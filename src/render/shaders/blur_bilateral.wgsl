@@ -1,23 +1,8 @@
 // One direction (BLUR_HORIZONTAL or vertical) of gl_ssao's separable cross-bilateral blur:
 // Gaussian weights in screen space times a falloff in linear view depth, so AO does not bleed
 // across depth discontinuities. Sky pixels stay 1 and never contribute.
-#import bevy_render::view::View
-#import bevy_ao::common::{AoParams, screen_rect, in_rect, uv_of, is_sky_depth, linear_depth}
-
-// Depth prepass of the view (reversed Z).
-@group(0) @binding(0) var depth_texture: texture_depth_2d;
-// AO before this direction's blur.
-@group(0) @binding(1) var ao_input: texture_2d<f32>;
-// AO after it.
-#ifdef AO_TEXTURE_R16FLOAT
-@group(0) @binding(2) var ao_output: texture_storage_2d<r16float, write>;
-#else
-@group(0) @binding(2) var ao_output: texture_storage_2d<r32float, write>;
-#endif
-// The view's matrices, to linearise depth.
-@group(0) @binding(3) var<uniform> view: View;
-// Blur radius and sharpness.
-@group(0) @binding(4) var<uniform> params: AoParams;
+#import bevy_ao::pass_bindings::{depth_texture, input_texture, ao_output, view, params}
+#import bevy_ao::common::{screen_rect, in_rect, uv_of, is_sky_depth, linear_depth}
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -58,7 +43,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let depth_difference = (sample_depth - center_depth) * params.blur_sharpness;
         let fr = f32(r);
         let weight = exp2(-fr * fr * falloff - depth_difference * depth_difference);
-        sum += textureLoad(ao_input, p, 0).r * weight;
+        sum += textureLoad(input_texture, p, 0).r * weight;
         weight_sum += weight;
     }
     textureStore(ao_output, pixel, vec4(sum / max(weight_sum, 1.0e-6)));

@@ -1,22 +1,7 @@
 // 4x4 box blur: the average over exactly one noise tile, so the tile's pattern cancels on flat
 // surfaces. Sky pixels stay 1 and never contribute, so AO does not bleed into the sky.
-#import bevy_render::view::View
-#import bevy_ao::common::{AoParams, screen_rect, in_rect, is_sky_depth}
-
-// Depth prepass of the view (reversed Z), to keep the sky out.
-@group(0) @binding(0) var depth_texture: texture_depth_2d;
-// Unblurred AO.
-@group(0) @binding(1) var ao_input: texture_2d<f32>;
-// Blurred AO.
-#ifdef AO_TEXTURE_R16FLOAT
-@group(0) @binding(2) var ao_output: texture_storage_2d<r16float, write>;
-#else
-@group(0) @binding(2) var ao_output: texture_storage_2d<r32float, write>;
-#endif
-// The view, for its viewport.
-@group(0) @binding(3) var<uniform> view: View;
-// Parameters (unused here; shared layout).
-@group(0) @binding(4) var<uniform> params: AoParams;
+#import bevy_ao::pass_bindings::{depth_texture, input_texture, ao_output, view, params}
+#import bevy_ao::common::{screen_rect, in_rect, is_sky_depth}
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -38,7 +23,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             if !in_rect(rect, local + vec2(x, y)) || is_sky_depth(textureLoad(depth_texture, p, 0)) {
                 continue;
             }
-            sum += textureLoad(ao_input, p, 0).r;
+            sum += textureLoad(input_texture, p, 0).r;
             count += 1.0;
         }
     }

@@ -1,27 +1,12 @@
 // Horizon-based AO (Bavoil & Sainz 2008; seed thesis, listing 4; after NVIDIA gl_ssao's
 // hbao.frag): march NUM_DIRECTIONS screen-space directions, NUM_STEPS samples each, and
 // accumulate how far each sample rises above the tangent plane, with distance falloff.
-#import bevy_render::view::View
+#import bevy_ao::pass_bindings::{depth_texture, input_texture, ao_output, view, params}
 #import bevy_ao::common::{
-    AoParams, ScreenRect, screen_rect, in_rect, uv_of, is_sky_depth, view_position_from_depth,
+    ScreenRect, screen_rect, in_rect, uv_of, is_sky_depth, view_position_from_depth,
     load_view_position, noise_tile_values, shape_visibility, normal_from_depth,
     normal_from_prepass, pixels_per_unit, is_orthographic,
 }
-
-// Depth prepass of the view (reversed Z).
-@group(0) @binding(0) var depth_texture: texture_depth_2d;
-// Normal prepass (world normals, n * 0.5 + 0.5) when NORMALS_FROM_PREPASS, else a dummy.
-@group(0) @binding(1) var normal_texture: texture_2d<f32>;
-// AO output, visibility in [0, 1], sized to the render target; this view writes its viewport.
-#ifdef AO_TEXTURE_R16FLOAT
-@group(0) @binding(2) var ao_output: texture_storage_2d<r16float, write>;
-#else
-@group(0) @binding(2) var ao_output: texture_storage_2d<r32float, write>;
-#endif
-// The view's matrices.
-@group(0) @binding(3) var<uniform> view: View;
-// Algorithm parameters.
-@group(0) @binding(4) var<uniform> params: AoParams;
 
 const TAU: f32 = 6.28318530718;
 
@@ -53,7 +38,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let p = view_position_from_depth(view.view_from_clip, uv_of(rect, local), depth);
 #ifdef NORMALS_FROM_PREPASS
-    let n = normal_from_prepass(normal_texture, view.view_from_world, pixel);
+    let n = normal_from_prepass(input_texture, view.view_from_world, pixel);
 #else
     let n = normal_from_depth(depth_texture, view.view_from_clip, rect, local, p);
 #endif

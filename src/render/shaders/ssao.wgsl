@@ -2,27 +2,12 @@
 // kernel points around the surface point that lie behind the depth buffer is the occlusion.
 // With HEMISPHERE: SSAO+ (seed, listing 3), the kernel is a hemisphere around the surface
 // normal and a range check fades occluders much farther away in depth than the radius.
-#import bevy_render::view::View
+#import bevy_ao::pass_bindings::{depth_texture, input_texture, ao_output, view, params}
 #import bevy_ao::common::{
-    AoParams, ScreenRect, screen_rect, uv_of, is_sky_depth, view_position_from_depth,
+    ScreenRect, screen_rect, uv_of, is_sky_depth, view_position_from_depth,
     view_z_from_depth, project_to_uv, uv_on_screen, noise_tile_direction, shape_visibility,
     normal_from_depth, normal_from_prepass, tangent_frame,
 }
-
-// Depth prepass of the view (reversed Z).
-@group(0) @binding(0) var depth_texture: texture_depth_2d;
-// Normal prepass (world normals, n * 0.5 + 0.5) when NORMALS_FROM_PREPASS, else a dummy.
-@group(0) @binding(1) var normal_texture: texture_2d<f32>;
-// AO output, visibility in [0, 1], sized to the render target; this view writes its viewport.
-#ifdef AO_TEXTURE_R16FLOAT
-@group(0) @binding(2) var ao_output: texture_storage_2d<r16float, write>;
-#else
-@group(0) @binding(2) var ao_output: texture_storage_2d<r32float, write>;
-#endif
-// The view's matrices.
-@group(0) @binding(3) var<uniform> view: View;
-// Algorithm parameters and kernel.
-@group(0) @binding(4) var<uniform> params: AoParams;
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -41,7 +26,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let random = noise_tile_direction(id.xy);
 #ifdef HEMISPHERE
 #ifdef NORMALS_FROM_PREPASS
-    let normal = normal_from_prepass(normal_texture, view.view_from_world, pixel);
+    let normal = normal_from_prepass(input_texture, view.view_from_world, pixel);
 #else
     let normal = normal_from_depth(depth_texture, view.view_from_clip, rect, local, origin);
 #endif
