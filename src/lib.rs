@@ -21,6 +21,8 @@
 //! parameters; remove it to return to Bevy's plain output. Out-of-range parameters are
 //! clamped with one warning per change (see [`SsaoSettings::sanitized`]).
 
+#![warn(missing_docs)]
+
 pub mod diagnostics;
 #[cfg(feature = "ground-truth")]
 pub mod ground_truth;

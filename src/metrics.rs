@@ -35,7 +35,12 @@ pub enum MetricsError {
     /// The two images differ in size.
     SizeMismatch((u32, u32), (u32, u32)),
     /// The data length does not match width x height.
-    BadLength { expected: usize, found: usize },
+    BadLength {
+        /// Width x height.
+        expected: usize,
+        /// Values supplied.
+        found: usize,
+    },
     /// A file could not be read or written.
     Io(std::io::Error),
     /// A PNG could not be decoded or encoded.
@@ -183,20 +188,30 @@ fn check_sizes(a: &AoImage, b: &AoImage) -> Result<(), MetricsError> {
     Ok(())
 }
 
-/// All metrics of one comparison (see the module table).
+/// All metrics of one comparison (definitions in the module table).
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(missing_docs)]
 pub struct Metrics {
+    /// Pearson correlation of the two 256-bin histograms.
     pub histogram_correlation: f64,
+    /// Best zero-mean normalised cross-correlation over shifts of up to 2 pixels.
     pub template_match: f64,
+    /// Mean SSIM.
     pub ssim: f64,
+    /// Mean squared error.
     pub mse: f64,
+    /// Peak signal-to-noise ratio in dB (infinite for identical images).
     pub psnr: f64,
+    /// Root mean squared error.
     pub rmse: f64,
+    /// Mean of a - b.
     pub bias: f64,
+    /// Largest absolute difference.
     pub max_abs_error: f64,
+    /// Share of pixels within 0.05 of the reference.
     pub within_0_05: f64,
+    /// Variance of the Laplacian of the image under test.
     pub sharpness_a: f64,
+    /// Variance of the Laplacian of the reference.
     pub sharpness_b: f64,
 }
 
