@@ -19,7 +19,7 @@
 //!
 //! The camera must use `Msaa::Off`. Change the component at run time to switch algorithm or
 //! parameters; remove it to return to Bevy's plain output. Out-of-range parameters are
-//! clamped with one warning per change (see [`SsaoSettings::sanitized`]).
+//! clamped with one warning per change (see [`AmbientOcclusion::sanitized`]).
 
 #![warn(missing_docs)]
 
