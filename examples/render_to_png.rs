@@ -22,7 +22,7 @@ const HEIGHT: u32 = 360;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "out".into()));
     std::fs::create_dir_all(&out)?;
-    let mut harness = harness::Harness::new(WIDTH, HEIGHT, scenes::demo_scene);
+    let mut harness = harness::Harness::try_new(WIDTH, HEIGHT, scenes::demo_scene)?;
     let algorithms = [
         AmbientOcclusion::ssao(SsaoSettings::default()),
         AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()),

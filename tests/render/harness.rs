@@ -215,6 +215,24 @@ impl Harness {
         }
     }
 
+    /// Like [`Harness::new`], but a machine without a usable GPU adapter (Bevy panics while
+    /// building its render plugin) gives an error that says what to install.
+    #[allow(dead_code)] // used by the examples
+    pub fn try_new(
+        width: u32,
+        height: u32,
+        scene: impl FnOnce(&mut World, Entity),
+    ) -> Result<Self, String> {
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            Self::new(width, height, scene)
+        }))
+        .map_err(|_| {
+            "no usable GPU adapter: install a Vulkan driver (without a GPU, Debian's \
+             `mesa-vulkan-drivers` provides lavapipe, the CPU driver)"
+                .to_string()
+        })
+    }
+
     /// Mutable access to the camera entity, to change its components between renders.
     pub fn camera_mut(&mut self) -> EntityWorldMut<'_> {
         self.app.world_mut().entity_mut(self.camera)
