@@ -22,6 +22,21 @@ fn every_algorithm() -> [AmbientOcclusion; 3] {
     ]
 }
 
+/// A camera drawn after the harness's own into the same target, keeping what is there.
+fn second_camera(target: RenderTarget, transform: Transform) -> impl Bundle {
+    (
+        Camera3d::default(),
+        Camera {
+            order: 1,
+            clear_color: ClearColorConfig::None,
+            ..default()
+        },
+        target,
+        transform,
+        Msaa::Off,
+    )
+}
+
 fn assert_valid(ao: &[f32], context: &str) {
     for (i, v) in ao.iter().enumerate() {
         assert!(
@@ -92,19 +107,7 @@ fn split_screen_cameras_each_get_their_own_algorithm() {
         let transform = *world.get::<Transform>(camera).unwrap();
         let ambient = world.get::<AmbientLight>(camera).unwrap().clone();
         let right = world
-            .spawn((
-                Camera3d::default(),
-                Camera {
-                    order: 1,
-                    clear_color: ClearColorConfig::None,
-                    ..default()
-                },
-                target,
-                transform,
-                ambient,
-                Msaa::Off,
-                Tonemapping::None,
-            ))
+            .spawn((second_camera(target, transform), ambient, Tonemapping::None))
             .id();
         for (index, entity) in [camera, right].into_iter().enumerate() {
             world.get_mut::<Camera>(entity).unwrap().viewport = Some(Viewport {
@@ -529,15 +532,10 @@ fn soak_random_changes() {
                         .app
                         .world_mut()
                         .spawn((
-                            Camera3d::default(),
-                            Camera {
-                                order: 1,
-                                clear_color: ClearColorConfig::None,
-                                ..default()
-                            },
-                            target,
-                            Transform::from_xyz(1.0, 2.0, 2.0).looking_at(Vec3::ZERO, Vec3::Y),
-                            Msaa::Off,
+                            second_camera(
+                                target,
+                                Transform::from_xyz(1.0, 2.0, 2.0).looking_at(Vec3::ZERO, Vec3::Y),
+                            ),
                             AmbientOcclusion::hbao(default()),
                         ))
                         .id();

@@ -1,22 +1,21 @@
 // One direction (BLUR_HORIZONTAL or vertical) of gl_ssao's separable cross-bilateral blur:
 // Gaussian weights in screen space times a falloff in linear view depth, so AO does not bleed
 // across depth discontinuities. Sky pixels stay 1 and never contribute.
-#import bevy_ao::pass_bindings::{depth_texture, input_texture, ao_output, view, params}
-#import bevy_ao::common::{screen_rect, in_rect, uv_of, is_sky_depth, linear_depth}
+#import bevy_ao::pass_bindings::{
+    depth_texture, input_texture, ao_output, view, params, PassPixel, surface_pixel,
+}
+#import bevy_ao::common::{in_rect, uv_of, is_sky_depth, linear_depth}
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let rect = screen_rect(view.viewport);
-    let local = vec2<i32>(id.xy);
-    if !in_rect(rect, local) {
+    var here: PassPixel;
+    if !surface_pixel(id, &here) {
         return;
     }
-    let pixel = rect.origin + local;
-    let depth = textureLoad(depth_texture, pixel, 0);
-    if is_sky_depth(depth) {
-        textureStore(ao_output, pixel, vec4(1.0));
-        return;
-    }
+    let rect = here.rect;
+    let local = here.local;
+    let pixel = here.pixel;
+    let depth = here.depth;
     let center_depth = linear_depth(view.view_from_clip, uv_of(rect, local), depth);
 #ifdef BLUR_HORIZONTAL
     let axis = vec2(1, 0);

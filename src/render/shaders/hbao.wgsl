@@ -1,11 +1,13 @@
 // Horizon-based AO (Bavoil & Sainz 2008; seed thesis, listing 4; after NVIDIA gl_ssao's
 // hbao.frag): march NUM_DIRECTIONS screen-space directions, NUM_STEPS samples each, and
 // accumulate how far each sample rises above the tangent plane, with distance falloff.
-#import bevy_ao::pass_bindings::{depth_texture, input_texture, ao_output, view, params}
+#import bevy_ao::pass_bindings::{
+    depth_texture, input_texture, ao_output, view, params, PassPixel, surface_pixel,
+}
 #import bevy_ao::common::{
-    ScreenRect, screen_rect, in_rect, uv_of, is_sky_depth, view_position_from_depth,
-    load_view_position, noise_tile_values, shape_visibility, normal_from_depth,
-    normal_from_prepass, pixels_per_unit, is_orthographic,
+    in_rect, uv_of, is_sky_depth, view_position_from_depth, load_view_position,
+    noise_tile_values, shape_visibility, normal_from_depth, normal_from_prepass,
+    pixels_per_unit, is_orthographic,
 }
 
 const TAU: f32 = 6.28318530718;
@@ -25,17 +27,14 @@ fn sample_occlusion(p: vec3<f32>, n: vec3<f32>, s: vec3<f32>, neg_inv_r2: f32) -
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let rect = screen_rect(view.viewport);
-    let local = vec2<i32>(id.xy);
-    if !in_rect(rect, local) {
+    var here: PassPixel;
+    if !surface_pixel(id, &here) {
         return;
     }
-    let pixel = rect.origin + local;
-    let depth = textureLoad(depth_texture, pixel, 0);
-    if is_sky_depth(depth) {
-        textureStore(ao_output, pixel, vec4(1.0));
-        return;
-    }
+    let rect = here.rect;
+    let local = here.local;
+    let pixel = here.pixel;
+    let depth = here.depth;
     let p = view_position_from_depth(view.view_from_clip, uv_of(rect, local), depth);
 #ifdef NORMALS_FROM_PREPASS
     let n = normal_from_prepass(input_texture, view.view_from_world, pixel);

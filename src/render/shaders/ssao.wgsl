@@ -2,26 +2,25 @@
 // kernel points around the surface point that lie behind the depth buffer is the occlusion.
 // With HEMISPHERE: SSAO+ (seed, listing 3), the kernel is a hemisphere around the surface
 // normal and a range check fades occluders much farther away in depth than the radius.
-#import bevy_ao::pass_bindings::{depth_texture, input_texture, ao_output, view, params}
+#import bevy_ao::pass_bindings::{
+    depth_texture, input_texture, ao_output, view, params, PassPixel, surface_pixel,
+}
 #import bevy_ao::common::{
-    ScreenRect, screen_rect, uv_of, is_sky_depth, view_position_from_depth,
-    view_z_from_depth, project_to_uv, uv_on_screen, noise_tile_direction, shape_visibility,
-    normal_from_depth, normal_from_prepass, tangent_frame,
+    uv_of, is_sky_depth, view_position_from_depth, view_z_from_depth, project_to_uv,
+    uv_on_screen, noise_tile_direction, shape_visibility, normal_from_depth,
+    normal_from_prepass, tangent_frame,
 }
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let rect = screen_rect(view.viewport);
-    let local = vec2<i32>(id.xy);
-    if any(local >= vec2<i32>(rect.size)) {
+    var here: PassPixel;
+    if !surface_pixel(id, &here) {
         return;
     }
-    let pixel = rect.origin + local;
-    let depth = textureLoad(depth_texture, pixel, 0);
-    if is_sky_depth(depth) {
-        textureStore(ao_output, pixel, vec4(1.0));
-        return;
-    }
+    let rect = here.rect;
+    let local = here.local;
+    let pixel = here.pixel;
+    let depth = here.depth;
     let origin = view_position_from_depth(view.view_from_clip, uv_of(rect, local), depth);
     let random = noise_tile_direction(id.xy);
 #ifdef HEMISPHERE
