@@ -1,63 +1,550 @@
-//! Names of the GPU timing spans the passes record. With Bevy's `RenderDiagnosticsPlugin`
-//! added, each shows up in `DiagnosticsStore` under [`gpu_time_path`].
+//! GPU timings of the AO passes: span names, and [`AoDiagnosticsPlugin`], which collects them
+//! per (camera, algorithm, pass, resolution) into the [`AoTimings`] resource.
+//!
+//! Every pass of every camera records its own span, `bevy_ao/<camera>/<pass>`, so two cameras
+//! running the same algorithm never share a number. With Bevy's `RenderDiagnosticsPlugin` (which
+//! [`AoDiagnosticsPlugin`] adds) each span's GPU time shows up in `DiagnosticsStore` under
+//! [`gpu_time_path`], a few frames late.
 
-use bevy::diagnostic::DiagnosticPath;
+use std::collections::{BTreeMap, HashMap, VecDeque};
+use std::fmt::Write as _;
+use std::time::{Duration, Instant};
 
-use crate::AoAlgorithm;
+use bevy::diagnostic::{DiagnosticPath, DiagnosticsStore};
+use bevy::pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityLevel};
+use bevy::prelude::*;
+use bevy::render::diagnostic::RenderDiagnosticsPlugin;
 
-/// Span of the full-sphere SSAO pass.
-pub const SPAN_SSAO: &str = "bevy_ao/ssao";
-/// Span of the hemisphere SSAO+ pass.
-pub const SPAN_SSAO_PLUS: &str = "bevy_ao/ssao_plus";
-/// Span of the HBAO pass.
-pub const SPAN_HBAO: &str = "bevy_ao/hbao";
-/// Span of the 4x4 box blur pass.
-pub const SPAN_BLUR_BOX: &str = "bevy_ao/blur_box";
-/// Span of the bilateral blur's horizontal pass.
-pub const SPAN_BLUR_BILATERAL_X: &str = "bevy_ao/blur_bilateral_x";
-/// Span of the bilateral blur's vertical pass.
-pub const SPAN_BLUR_BILATERAL_Y: &str = "bevy_ao/blur_bilateral_y";
-/// Span of the copy into an [`AoOutputImage`](crate::AoOutputImage).
-pub const SPAN_COPY_TO_IMAGE: &str = "bevy_ao/copy_to_image";
-/// Span of the [`AoDebugView`](crate::AoDebugView) pass.
-pub const SPAN_DEBUG_VIEW: &str = "bevy_ao/debug_view";
+use crate::{AmbientOcclusion, AoAlgorithm, AoBlur, AoDebugView, AoOutputImage};
 
-/// The span of an algorithm's main AO pass.
-pub fn span_for(algorithm: &AoAlgorithm) -> &'static str {
-    match algorithm {
-        AoAlgorithm::Ssao(_) => SPAN_SSAO,
-        AoAlgorithm::SsaoPlus(_) => SPAN_SSAO_PLUS,
-        AoAlgorithm::Hbao(_) => SPAN_HBAO,
+/// One timed GPU pass.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Reflect)]
+pub enum AoPass {
+    /// The [`AoFloorPass`] benchmark: read depth, write the AO texture, nothing else.
+    Floor,
+    /// Full-sphere SSAO.
+    Ssao,
+    /// Normal-oriented hemisphere SSAO+.
+    SsaoPlus,
+    /// Horizon-based AO.
+    Hbao,
+    /// The 4x4 box blur.
+    BlurBox,
+    /// The bilateral blur's horizontal pass.
+    BlurBilateralX,
+    /// The bilateral blur's vertical pass.
+    BlurBilateralY,
+    /// The copy into an [`AoOutputImage`].
+    CopyToImage,
+    /// The [`AoDebugView`] pass.
+    DebugView,
+    /// Bevy's built-in SSAO (its three passes inside its one `ssao` span).
+    BevySsao,
+}
+
+impl AoPass {
+    /// Every pass, in the order a frame runs them.
+    pub const ALL: [AoPass; 10] = [
+        AoPass::Floor,
+        AoPass::Ssao,
+        AoPass::SsaoPlus,
+        AoPass::Hbao,
+        AoPass::BlurBox,
+        AoPass::BlurBilateralX,
+        AoPass::BlurBilateralY,
+        AoPass::BevySsao,
+        AoPass::CopyToImage,
+        AoPass::DebugView,
+    ];
+
+    /// Short snake-case name, as used in span names and report columns.
+    pub fn name(self) -> &'static str {
+        match self {
+            AoPass::Floor => "floor",
+            AoPass::Ssao => "ssao",
+            AoPass::SsaoPlus => "ssao_plus",
+            AoPass::Hbao => "hbao",
+            AoPass::BlurBox => "blur_box",
+            AoPass::BlurBilateralX => "blur_bilateral_x",
+            AoPass::BlurBilateralY => "blur_bilateral_y",
+            AoPass::CopyToImage => "copy_to_image",
+            AoPass::DebugView => "debug_view",
+            AoPass::BevySsao => "bevy_ssao",
+        }
+    }
+
+    /// Whether the pass computes or blurs AO (the cost a game pays), as opposed to the tooling
+    /// passes (copy, debug view).
+    pub fn is_ao_work(self) -> bool {
+        !matches!(self, AoPass::CopyToImage | AoPass::DebugView)
+    }
+
+    /// The span this pass records for a camera (a main-world entity). Bevy's SSAO records
+    /// Bevy's own global `ssao` span.
+    pub fn span_name(self, camera: Entity) -> String {
+        match self {
+            AoPass::BevySsao => BEVY_SSAO_SPAN.to_string(),
+            _ => format!("bevy_ao/{camera}/{}", self.name()),
+        }
+    }
+
+    /// The pass that computes an algorithm's AO.
+    pub fn for_algorithm(algorithm: &AoAlgorithm) -> Self {
+        match algorithm {
+            AoAlgorithm::Ssao(_) => AoPass::Ssao,
+            AoAlgorithm::SsaoPlus(_) => AoPass::SsaoPlus,
+            AoAlgorithm::Hbao(_) => AoPass::Hbao,
+        }
+    }
+
+    /// The passes a blur adds after the AO pass.
+    pub fn for_blur(blur: &AoBlur) -> &'static [AoPass] {
+        match blur {
+            AoBlur::None => &[],
+            AoBlur::Box4x4 => &[AoPass::BlurBox],
+            AoBlur::Bilateral { .. } => &[AoPass::BlurBilateralX, AoPass::BlurBilateralY],
+        }
     }
 }
 
-/// Every span the plugin records, for tools that list them.
-pub const ALL_SPANS: [&str; 8] = [
-    SPAN_SSAO,
-    SPAN_SSAO_PLUS,
-    SPAN_HBAO,
-    SPAN_BLUR_BOX,
-    SPAN_BLUR_BILATERAL_X,
-    SPAN_BLUR_BILATERAL_Y,
-    SPAN_COPY_TO_IMAGE,
-    SPAN_DEBUG_VIEW,
-];
+/// The span name of Bevy's built-in SSAO (global: Bevy records one per frame, not per camera).
+pub const BEVY_SSAO_SPAN: &str = "ssao";
 
-/// Where `RenderDiagnosticsPlugin` stores a span's GPU time in milliseconds.
-pub fn gpu_time_path(span: &str) -> DiagnosticPath {
-    DiagnosticPath::new(format!("render/{span}/elapsed_gpu"))
+/// Where `RenderDiagnosticsPlugin` stores a pass's GPU time (ms) for a camera.
+pub fn gpu_time_path(pass: AoPass, camera: Entity) -> DiagnosticPath {
+    DiagnosticPath::new(format!("render/{}/elapsed_gpu", pass.span_name(camera)))
+}
+
+/// Benchmark tool, on a camera with [`AmbientOcclusion`]: replaces its AO passes with one pass
+/// that reads each pixel's depth and writes 1 (unoccluded) to the AO texture. Its time is the
+/// floor under every AO algorithm on this device (touching every pixel once), and its image is
+/// "no AO" for error comparisons.
+#[derive(Component, Clone, Copy, Debug, Default, Reflect)]
+#[reflect(Component, Default, Clone)]
+#[require(AmbientOcclusion)]
+pub struct AoFloorPass;
+
+/// The passes a camera with these components runs in a frame, in order.
+pub fn camera_passes(
+    settings: &AmbientOcclusion,
+    floor_only: bool,
+    has_output_image: bool,
+    has_debug_view: bool,
+) -> Vec<AoPass> {
+    let settings = settings.sanitized().0;
+    let mut passes = if floor_only {
+        vec![AoPass::Floor]
+    } else {
+        let mut passes = vec![AoPass::for_algorithm(&settings.algorithm)];
+        passes.extend_from_slice(AoPass::for_blur(&settings.blur));
+        passes
+    };
+    passes.extend(has_output_image.then_some(AoPass::CopyToImage));
+    passes.extend(has_debug_view.then_some(AoPass::DebugView));
+    passes
+}
+
+/// What a camera's timings are filed under.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct TimingKey {
+    /// The main-world camera entity.
+    pub camera: Entity,
+    /// What the camera ran: an algorithm's name, `floor`, or `Bevy SSAO <quality>`.
+    pub algorithm: String,
+    /// The timed pass.
+    pub pass: AoPass,
+    /// Physical viewport width in pixels.
+    pub width: u32,
+    /// Physical viewport height in pixels.
+    pub height: u32,
+}
+
+/// Summary of one series of GPU times.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimingStats {
+    /// Median GPU time in ms.
+    pub median_ms: f64,
+    /// 95th percentile GPU time in ms (nearest rank).
+    pub p95_ms: f64,
+    /// Samples the statistics cover (after warm-up).
+    pub count: usize,
+}
+
+impl TimingStats {
+    /// Statistics of a set of samples; `None` when it is empty.
+    pub fn of(samples: impl IntoIterator<Item = f64>) -> Option<Self> {
+        let mut sorted: Vec<f64> = samples.into_iter().filter(|v| v.is_finite()).collect();
+        if sorted.is_empty() {
+            return None;
+        }
+        sorted.sort_by(f64::total_cmp);
+        let n = sorted.len();
+        let median_ms = if n % 2 == 1 {
+            sorted[n / 2]
+        } else {
+            (sorted[n / 2 - 1] + sorted[n / 2]) / 2.0
+        };
+        // Nearest rank: the smallest sample with at least 95 % of samples at or below it.
+        let rank = ((0.95 * n as f64).ceil() as usize).clamp(1, n);
+        Some(Self {
+            median_ms,
+            p95_ms: sorted[rank - 1],
+            count: n,
+        })
+    }
+}
+
+/// One series: the samples of one [`TimingKey`], newest last.
+#[derive(Clone, Debug, Default)]
+struct Series {
+    /// Samples still to drop as warm-up.
+    skip: usize,
+    samples: VecDeque<(Instant, f64)>,
+}
+
+/// GPU times per (camera, algorithm, pass, resolution), collected by [`AoDiagnosticsPlugin`].
+///
+/// A series starts over when its camera's AO settings change, and drops its first
+/// [`warmup_samples`](Self::warmup_samples): the first frames after a change pay for texture
+/// allocation, and Bevy delivers GPU times a few frames late, so the first samples under a new
+/// key may still belong to the old one.
+#[derive(Resource, Debug, Clone)]
+pub struct AoTimings {
+    /// Samples dropped at the start of every series.
+    pub warmup_samples: usize,
+    /// Samples kept per series (the oldest fall out).
+    pub window: usize,
+    series: BTreeMap<TimingKey, Series>,
+    /// Newest measurement already taken per diagnostic path.
+    seen: HashMap<DiagnosticPath, Instant>,
+}
+
+impl Default for AoTimings {
+    fn default() -> Self {
+        Self {
+            warmup_samples: 6,
+            window: 240,
+            series: BTreeMap::new(),
+            seen: HashMap::new(),
+        }
+    }
+}
+
+impl AoTimings {
+    /// Statistics of one series, `None` until it has a sample past warm-up.
+    pub fn stats(&self, key: &TimingKey) -> Option<TimingStats> {
+        let series = self.series.get(key)?;
+        TimingStats::of(series.samples.iter().map(|(_, v)| *v))
+    }
+
+    /// Every series with at least one sample, in key order.
+    pub fn iter(&self) -> impl Iterator<Item = (&TimingKey, TimingStats)> {
+        self.series.iter().filter_map(|(key, series)| {
+            Some((key, TimingStats::of(series.samples.iter().map(|s| s.1))?))
+        })
+    }
+
+    /// Statistics over the samples of the last `duration` only (for live displays).
+    pub fn recent_stats(&self, key: &TimingKey, duration: Duration) -> Option<TimingStats> {
+        TimingStats::of(self.recent(key, duration).into_iter().map(|(_, v)| v))
+    }
+
+    /// The samples of the last `duration`, as (seconds before now, ms), oldest first.
+    pub fn recent(&self, key: &TimingKey, duration: Duration) -> Vec<(f64, f64)> {
+        let now = Instant::now();
+        self.series
+            .get(key)
+            .map(|series| {
+                series
+                    .samples
+                    .iter()
+                    .filter(|(time, _)| now.duration_since(*time) <= duration)
+                    .map(|(time, v)| (now.duration_since(*time).as_secs_f64(), *v))
+                    .collect()
+            })
+            .unwrap_or_default()
+    }
+
+    /// The keys of a camera's series.
+    pub fn keys_of(&self, camera: Entity) -> impl Iterator<Item = &TimingKey> {
+        self.series.keys().filter(move |key| key.camera == camera)
+    }
+
+    /// Forgets a camera's series (its next samples start a new warm-up).
+    pub fn clear_camera(&mut self, camera: Entity) {
+        self.series.retain(|key, _| key.camera != camera);
+    }
+
+    /// Forgets every series.
+    pub fn clear(&mut self) {
+        self.series.clear();
+    }
+
+    /// Adds one sample (dropped while its series warms up).
+    pub fn record(&mut self, key: TimingKey, time: Instant, ms: f64) {
+        let (warmup, window) = (self.warmup_samples, self.window.max(1));
+        let series = self.series.entry(key).or_insert_with(|| Series {
+            skip: warmup,
+            samples: VecDeque::new(),
+        });
+        if series.skip > 0 {
+            series.skip -= 1;
+            return;
+        }
+        if series.samples.len() == window {
+            series.samples.pop_front();
+        }
+        series.samples.push_back((time, ms));
+    }
+
+    /// One line per series: camera, algorithm, pass, width, height, median_ms, p95_ms, count.
+    pub fn to_csv(&self) -> String {
+        let mut csv = String::from("camera,algorithm,pass,width,height,median_ms,p95_ms,count\n");
+        for (key, stats) in self.iter() {
+            let _ = writeln!(
+                csv,
+                "{},{},{},{},{},{:.4},{:.4},{}",
+                key.camera,
+                key.algorithm,
+                key.pass.name(),
+                key.width,
+                key.height,
+                stats.median_ms,
+                stats.p95_ms,
+                stats.count
+            );
+        }
+        csv
+    }
+
+    /// The same data as [`to_csv`](Self::to_csv), as a JSON array of objects.
+    pub fn to_json(&self) -> String {
+        let rows: Vec<String> = self
+            .iter()
+            .map(|(key, stats)| {
+                format!(
+                    "  {{\"camera\": \"{}\", \"algorithm\": \"{}\", \"pass\": \"{}\", \"width\": {}, \
+                     \"height\": {}, \"median_ms\": {:.4}, \"p95_ms\": {:.4}, \"count\": {}}}",
+                    key.camera,
+                    key.algorithm,
+                    key.pass.name(),
+                    key.width,
+                    key.height,
+                    stats.median_ms,
+                    stats.p95_ms,
+                    stats.count
+                )
+            })
+            .collect();
+        format!("[\n{}\n]\n", rows.join(",\n"))
+    }
+
+    /// Takes the measurements of `path` newer than the last ones taken.
+    fn take_new(&mut self, store: &DiagnosticsStore, path: &DiagnosticPath) -> Vec<(Instant, f64)> {
+        let Some(diagnostic) = store.get(path) else {
+            return Vec::new();
+        };
+        let seen = self.seen.get(path).copied();
+        let new: Vec<(Instant, f64)> = diagnostic
+            .measurements()
+            .filter(|m| seen.is_none_or(|seen| m.time > seen))
+            .map(|m| (m.time, m.value))
+            .collect();
+        if let Some((time, _)) = new.last() {
+            self.seen.insert(path.clone(), *time);
+        }
+        new
+    }
+}
+
+/// The name a camera using Bevy's built-in SSAO is filed under.
+pub fn bevy_ssao_label(settings: &ScreenSpaceAmbientOcclusion) -> String {
+    let quality = match settings.quality_level {
+        ScreenSpaceAmbientOcclusionQualityLevel::Low => "Low".to_string(),
+        ScreenSpaceAmbientOcclusionQualityLevel::Medium => "Medium".to_string(),
+        ScreenSpaceAmbientOcclusionQualityLevel::High => "High".to_string(),
+        ScreenSpaceAmbientOcclusionQualityLevel::Ultra => "Ultra".to_string(),
+        ScreenSpaceAmbientOcclusionQualityLevel::Custom {
+            slice_count,
+            samples_per_slice_side,
+        } => format!("{slice_count}x{samples_per_slice_side}"),
+    };
+    format!("Bevy SSAO {quality}")
+}
+
+/// Collects the AO passes' GPU times into [`AoTimings`] every frame (and adds Bevy's
+/// `RenderDiagnosticsPlugin`, which records them, if the app lacks it).
+#[derive(Default)]
+pub struct AoDiagnosticsPlugin;
+
+impl Plugin for AoDiagnosticsPlugin {
+    fn build(&self, app: &mut App) {
+        if !app.is_plugin_added::<RenderDiagnosticsPlugin>() {
+            app.add_plugins(RenderDiagnosticsPlugin);
+        }
+        app.init_resource::<AoTimings>()
+            .add_systems(Last, collect_ao_timings);
+    }
+}
+
+/// Files each camera's new GPU times under its current algorithm, pass and resolution.
+fn collect_ao_timings(
+    store: Option<Res<DiagnosticsStore>>,
+    mut timings: ResMut<AoTimings>,
+    ours: Query<(
+        Entity,
+        &Camera,
+        Ref<AmbientOcclusion>,
+        Has<AoFloorPass>,
+        Has<AoOutputImage>,
+        Has<AoDebugView>,
+    )>,
+    bevy_ssao: Query<
+        (Entity, &Camera, Ref<ScreenSpaceAmbientOcclusion>),
+        Without<AmbientOcclusion>,
+    >,
+    mut warned_shared_span: Local<bool>,
+) {
+    let Some(store) = store else {
+        return;
+    };
+    let mut files: Vec<(Entity, String, AoPass, UVec2)> = Vec::new();
+    for (camera, view, settings, floor, output, debug) in &ours {
+        if settings.is_changed() {
+            timings.clear_camera(camera);
+        }
+        let (Some(size), true) = (view.physical_viewport_size(), view.is_active) else {
+            continue;
+        };
+        let label = if floor {
+            "floor".to_string()
+        } else {
+            settings.sanitized().0.algorithm.name().to_string()
+        };
+        for pass in camera_passes(&settings, floor, output, debug) {
+            files.push((camera, label.clone(), pass, size));
+        }
+    }
+    // Bevy's span is global: it can be attributed only while one camera uses Bevy's SSAO.
+    let active: Vec<_> = bevy_ssao.iter().filter(|(_, c, _)| c.is_active).collect();
+    for (camera, _, settings) in &active {
+        if settings.is_changed() {
+            timings.clear_camera(*camera);
+        }
+    }
+    match active.as_slice() {
+        [(camera, view, settings)] => {
+            if let Some(size) = view.physical_viewport_size() {
+                files.push((*camera, bevy_ssao_label(settings), AoPass::BevySsao, size));
+            }
+        }
+        [] => {}
+        _ if !*warned_shared_span => {
+            *warned_shared_span = true;
+            warn!(
+                "bevy_ao: several cameras use Bevy's SSAO; its GPU time is one global span, so \
+                 AoTimings does not attribute it"
+            );
+        }
+        _ => {}
+    }
+    for (camera, algorithm, pass, size) in files {
+        let path = gpu_time_path(pass, camera);
+        for (time, ms) in timings.take_new(&store, &path) {
+            let key = TimingKey {
+                camera,
+                algorithm: algorithm.clone(),
+                pass,
+                width: size.x,
+                height: size.y,
+            };
+            timings.record(key, time, ms);
+        }
+    }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
     #[test]
-    fn span_names_do_not_clash_with_bevys() {
-        for span in [
-            super::SPAN_SSAO,
-            super::SPAN_COPY_TO_IMAGE,
-            super::SPAN_DEBUG_VIEW,
-        ] {
-            assert!(span.starts_with("bevy_ao/"), "{span}");
+    fn span_names_are_per_camera_and_distinct() {
+        let (a, b) = (
+            Entity::from_raw_u32(3).unwrap(),
+            Entity::from_raw_u32(4).unwrap(),
+        );
+        let names: Vec<String> = AoPass::ALL
+            .iter()
+            .filter(|p| **p != AoPass::BevySsao)
+            .flat_map(|p| [p.span_name(a), p.span_name(b)])
+            .collect();
+        let unique: std::collections::HashSet<_> = names.iter().collect();
+        assert_eq!(unique.len(), names.len());
+        assert!(names.iter().all(|n| n.starts_with("bevy_ao/")));
+        assert_eq!(AoPass::BevySsao.span_name(a), "ssao");
+    }
+
+    #[test]
+    fn median_and_p95_by_nearest_rank() {
+        let stats = TimingStats::of((1..=100).map(f64::from)).unwrap();
+        assert_eq!(stats.median_ms, 50.5);
+        assert_eq!(stats.p95_ms, 95.0);
+        assert_eq!(stats.count, 100);
+        let one = TimingStats::of([2.0]).unwrap();
+        assert_eq!((one.median_ms, one.p95_ms), (2.0, 2.0));
+        assert!(TimingStats::of([f64::NAN]).is_none());
+    }
+
+    #[test]
+    fn warm_up_is_dropped_and_the_window_slides() {
+        let mut timings = AoTimings {
+            warmup_samples: 3,
+            window: 4,
+            ..default()
+        };
+        let key = TimingKey {
+            camera: Entity::from_raw_u32(1).unwrap(),
+            algorithm: "SSAO".into(),
+            pass: AoPass::Ssao,
+            width: 8,
+            height: 8,
+        };
+        let now = Instant::now();
+        for v in [100.0, 100.0, 100.0, 1.0, 2.0, 3.0, 4.0, 5.0] {
+            timings.record(key.clone(), now, v);
         }
+        let stats = timings.stats(&key).unwrap();
+        assert_eq!(stats.count, 4);
+        assert_eq!(stats.median_ms, 3.5);
+        assert!(
+            timings
+                .to_csv()
+                .lines()
+                .nth(1)
+                .unwrap()
+                .contains(",ssao,8,8,3.5000,5.0000,4")
+        );
+        timings.clear_camera(key.camera);
+        assert!(timings.stats(&key).is_none());
+    }
+
+    #[test]
+    fn camera_passes_follow_the_settings() {
+        let hbao = AmbientOcclusion::hbao(default());
+        assert_eq!(
+            camera_passes(&hbao, false, true, false),
+            [
+                AoPass::Hbao,
+                AoPass::BlurBilateralX,
+                AoPass::BlurBilateralY,
+                AoPass::CopyToImage
+            ]
+        );
+        assert_eq!(
+            camera_passes(&hbao, true, false, true),
+            [AoPass::Floor, AoPass::DebugView]
+        );
+        let plain = AmbientOcclusion::ssao(default()).with_blur(AoBlur::None);
+        assert_eq!(camera_passes(&plain, false, false, false), [AoPass::Ssao]);
     }
 }

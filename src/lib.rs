@@ -32,6 +32,7 @@ pub mod metrics;
 mod render;
 mod settings;
 
+pub use diagnostics::{AoDiagnosticsPlugin, AoFloorPass, AoPass, AoTimings};
 pub use render::AoRenderStats;
 
 pub use settings::{
@@ -53,6 +54,7 @@ impl Plugin for AmbientOcclusionPlugin {
         app.register_type::<AmbientOcclusion>()
             .register_type::<AoDebugView>()
             .register_type::<AoOutputImage>()
+            .register_type::<AoFloorPass>()
             .add_systems(
                 PostUpdate,
                 (

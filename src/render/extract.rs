@@ -7,6 +7,7 @@ use bevy::render::extract_component::ExtractComponent;
 use bevy::render::sync_component::SyncComponent;
 
 use super::{ViewAoTextures, pbr_slot, prepare};
+use crate::diagnostics::AoFloorPass;
 use crate::{AmbientOcclusion, AoAlgorithm, AoBlur};
 
 /// Render-world copy of a camera's AO settings, every parameter already in range.
@@ -18,6 +19,8 @@ pub struct ExtractedAo {
     pub blur: AoBlur,
     /// Whether the main-world camera has a normal prepass (the PBR slot must not add one).
     pub camera_has_normal_prepass: bool,
+    /// The camera runs the [`AoFloorPass`] benchmark instead of its algorithm.
+    pub floor_only: bool,
 }
 
 impl SyncComponent for AmbientOcclusion {
@@ -37,12 +40,17 @@ impl ExtractComponent for AmbientOcclusion {
         &'static Camera,
         &'static Msaa,
         Has<NormalPrepass>,
+        Has<AoFloorPass>,
     );
     type QueryFilter = With<Camera3d>;
     type Out = (ExtractedAo, bevy::pbr::ScreenSpaceAmbientOcclusion);
 
     fn extract_component(
-        (settings, camera, msaa, camera_has_normal_prepass): QueryItem<'_, '_, Self::QueryData>,
+        (settings, camera, msaa, camera_has_normal_prepass, floor_only): QueryItem<
+            '_,
+            '_,
+            Self::QueryData,
+        >,
     ) -> Option<Self::Out> {
         // MSAA is refused (warned once by `warn_about_camera_setup`): the AO shaders read a
         // single-sampled depth prepass.
@@ -52,8 +60,10 @@ impl ExtractComponent for AmbientOcclusion {
         let (AmbientOcclusion { algorithm, blur }, _) = settings.sanitized();
         let extracted = ExtractedAo {
             algorithm,
-            blur,
+            // The floor pass alone writes the AO texture: no blur, so PBR reads what it wrote.
+            blur: if floor_only { AoBlur::None } else { blur },
             camera_has_normal_prepass,
+            floor_only,
         };
         Some((extracted, pbr_slot::slot_request()))
     }

@@ -38,6 +38,7 @@ pub(crate) fn build(app: &mut App) {
     embedded_asset!(app, "shaders/blur_bilateral.wgsl");
     embedded_asset!(app, "shaders/copy_to_image.wgsl");
     embedded_asset!(app, "shaders/debug_view.wgsl");
+    embedded_asset!(app, "shaders/floor.wgsl");
     app.add_plugins((
         ExtractComponentPlugin::<AmbientOcclusion>::default(),
         ExtractComponentPlugin::<AoDebugView>::default(),

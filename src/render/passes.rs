@@ -8,8 +8,11 @@ use bevy::render::renderer::{RenderContext, ViewQuery};
 use bevy::render::view::{ViewTarget, ViewUniformOffset};
 
 use super::AoPipelines;
+use super::pbr_slot::BevySsaoCopy;
 use super::prepare::{ViewAoBindGroups, ViewAoPipelines};
-use crate::diagnostics::{SPAN_COPY_TO_IMAGE, SPAN_DEBUG_VIEW};
+use bevy::render::sync_world::MainEntity;
+
+use crate::diagnostics::AoPass;
 
 /// Threads per workgroup side of every AO compute shader.
 const WORKGROUP_SIZE: u32 = 8;
@@ -23,6 +26,7 @@ pub(crate) fn ambient_occlusion_pass(
         &ViewAoBindGroups,
         &ViewUniformOffset,
     )>,
+    ao_pipelines: Res<AoPipelines>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
@@ -37,7 +41,11 @@ pub(crate) fn ambient_occlusion_pass(
     let Some(compiled) = pipelines
         .passes
         .iter()
-        .map(|(id, span)| pipeline_cache.get_compute_pipeline(*id).map(|p| (p, *span)))
+        .map(|(id, span)| {
+            pipeline_cache
+                .get_compute_pipeline(*id)
+                .map(|p| (p, span.clone()))
+        })
         .collect::<Option<Vec<_>>>()
     else {
         return;
@@ -52,47 +60,76 @@ pub(crate) fn ambient_occlusion_pass(
             bind_group,
             view_offset: view_offset.offset,
             size,
+            resolve_timestamps_eagerly: ao_pipelines.cpu_adapter,
         };
         pass.record(encoder, &diagnostics);
     }
 }
 
+/// Writes a throw-away timestamp pair (span `timestamp_resolve`) so that the timestamp just
+/// written gets its value now. lavapipe (and other CPU drivers built on llvmpipe) fills in a
+/// timestamp only at the next flush, which the next timestamp write triggers: without this, a
+/// span's start is stamped after its own dispatch ran and it reports the next pass's time.
+fn resolve_timestamps(encoder: &mut CommandEncoder, diagnostics: &impl RecordDiagnostics) {
+    diagnostics
+        .time_span(encoder, "timestamp_resolve")
+        .end(encoder);
+}
+
 /// One compute pass over a view's viewport, 8x8 threads per workgroup.
 struct ViewportPass<'a> {
-    span_name: &'static str,
+    span_name: String,
     pipeline: &'a ComputePipeline,
     bind_group: &'a BindGroup,
     view_offset: u32,
     size: UVec2,
+    /// See [`resolve_timestamps`]; set on CPU adapters only.
+    resolve_timestamps_eagerly: bool,
 }
 
 impl ViewportPass<'_> {
-    /// Records the pass inside its own GPU timing span.
+    /// Records the pass inside its own GPU timing span. The span's timestamps sit on the
+    /// encoder around the pass, as Bevy's SSAO does: timestamps inside a compute pass are not
+    /// available everywhere, and lavapipe writes them before the dispatch has run (0.04 ms for
+    /// a 64-sample SSAO pass).
     fn record(&self, encoder: &mut CommandEncoder, diagnostics: &impl RecordDiagnostics) {
-        let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
-            label: Some(self.span_name),
-            timestamp_writes: None,
-        });
-        let span = diagnostics.pass_span(&mut pass, self.span_name);
-        pass.set_pipeline(self.pipeline);
-        pass.set_bind_group(0, self.bind_group, &[self.view_offset]);
-        pass.dispatch_workgroups(
-            self.size.x.div_ceil(WORKGROUP_SIZE),
-            self.size.y.div_ceil(WORKGROUP_SIZE),
-            1,
-        );
-        span.end(&mut pass);
+        let span = diagnostics.time_span(encoder, self.span_name.clone());
+        if self.resolve_timestamps_eagerly {
+            resolve_timestamps(encoder, diagnostics);
+        }
+        {
+            let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
+                label: Some(&self.span_name),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(self.pipeline);
+            pass.set_bind_group(0, self.bind_group, &[self.view_offset]);
+            pass.dispatch_workgroups(
+                self.size.x.div_ceil(WORKGROUP_SIZE),
+                self.size.y.div_ceil(WORKGROUP_SIZE),
+                1,
+            );
+        }
+        span.end(encoder);
+        if self.resolve_timestamps_eagerly {
+            resolve_timestamps(encoder, diagnostics);
+        }
     }
 }
 
 /// Copies the AO texture into the view's [`AoOutputImage`](crate::AoOutputImage), if any.
 pub(crate) fn copy_to_output_image_pass(
-    view: ViewQuery<(&ExtractedCamera, &ViewAoBindGroups, &ViewUniformOffset)>,
+    view: ViewQuery<(
+        &ExtractedCamera,
+        &MainEntity,
+        &ViewAoBindGroups,
+        &ViewUniformOffset,
+    )>,
     pipelines: Res<AoPipelines>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (camera, bind_groups, view_offset) = view.into_inner();
+    let (camera, main_entity, bind_groups, view_offset) = view.into_inner();
     let (Some(size), Some(bind_group), Some(pipeline)) = (
         camera.physical_viewport_size,
         bind_groups.copy_to_image.as_ref(),
@@ -103,11 +140,44 @@ pub(crate) fn copy_to_output_image_pass(
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
     let pass = ViewportPass {
-        span_name: SPAN_COPY_TO_IMAGE,
+        span_name: AoPass::CopyToImage.span_name(main_entity.id()),
         pipeline,
         bind_group,
         view_offset: view_offset.offset,
         size,
+        resolve_timestamps_eagerly: pipelines.cpu_adapter,
+    };
+    pass.record(ctx.command_encoder(), &diagnostics);
+}
+
+/// Copies Bevy's own SSAO output into the view's [`AoOutputImage`](crate::AoOutputImage).
+pub(crate) fn copy_bevy_ssao_to_output_image_pass(
+    view: ViewQuery<(
+        &ExtractedCamera,
+        &MainEntity,
+        &BevySsaoCopy,
+        &ViewUniformOffset,
+    )>,
+    pipelines: Res<AoPipelines>,
+    pipeline_cache: Res<PipelineCache>,
+    mut ctx: RenderContext,
+) {
+    let (camera, main_entity, copy, view_offset) = view.into_inner();
+    let (Some(size), Some(pipeline)) = (
+        camera.physical_viewport_size,
+        pipeline_cache.get_compute_pipeline(pipelines.copy_pipeline),
+    ) else {
+        return;
+    };
+    let diagnostics = ctx.diagnostic_recorder();
+    let diagnostics = diagnostics.as_deref();
+    let pass = ViewportPass {
+        span_name: AoPass::CopyToImage.span_name(main_entity.id()),
+        pipeline,
+        bind_group: &copy.0,
+        view_offset: view_offset.offset,
+        size,
+        resolve_timestamps_eagerly: pipelines.cpu_adapter,
     };
     pass.record(ctx.command_encoder(), &diagnostics);
 }
@@ -117,14 +187,16 @@ pub(crate) fn copy_to_output_image_pass(
 pub(crate) fn debug_view_pass(
     view: ViewQuery<(
         &ExtractedCamera,
+        &MainEntity,
         &ViewTarget,
         &ViewAoPipelines,
         &ViewAoBindGroups,
     )>,
+    ao_pipelines: Res<AoPipelines>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (camera, target, pipelines, bind_groups) = view.into_inner();
+    let (camera, main_entity, target, pipelines, bind_groups) = view.into_inner();
     let (Some(pipeline_id), Some(bind_group)) =
         (pipelines.debug_view, bind_groups.debug_view.as_ref())
     else {
@@ -136,22 +208,25 @@ pub(crate) fn debug_view_pass(
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
     let destination = target.post_process_write().destination;
-    let mut pass = ctx
-        .command_encoder()
-        .begin_render_pass(&RenderPassDescriptor {
-            label: Some(SPAN_DEBUG_VIEW),
-            color_attachments: &[Some(RenderPassColorAttachment {
-                view: destination,
-                depth_slice: None,
-                resolve_target: None,
-                ops: Operations::default(),
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-    let span = diagnostics.pass_span(&mut pass, SPAN_DEBUG_VIEW);
+    let span_name = AoPass::DebugView.span_name(main_entity.id());
+    let encoder = ctx.command_encoder();
+    let span = diagnostics.time_span(encoder, span_name.clone());
+    if ao_pipelines.cpu_adapter {
+        resolve_timestamps(encoder, &diagnostics);
+    }
+    let mut pass = encoder.begin_render_pass(&RenderPassDescriptor {
+        label: Some(&span_name),
+        color_attachments: &[Some(RenderPassColorAttachment {
+            view: destination,
+            depth_slice: None,
+            resolve_target: None,
+            ops: Operations::default(),
+        })],
+        depth_stencil_attachment: None,
+        timestamp_writes: None,
+        occlusion_query_set: None,
+        multiview_mask: None,
+    });
     if let Some(viewport) = &camera.viewport {
         let (position, size) = (viewport.physical_position, viewport.physical_size);
         pass.set_viewport(
@@ -166,5 +241,9 @@ pub(crate) fn debug_view_pass(
     pass.set_pipeline(pipeline);
     pass.set_bind_group(0, bind_group, &[]);
     pass.draw(0..3, 0..1);
-    span.end(&mut pass);
+    drop(pass);
+    span.end(encoder);
+    if ao_pipelines.cpu_adapter {
+        resolve_timestamps(encoder, &diagnostics);
+    }
 }

@@ -23,12 +23,17 @@
 //!    texture in the pub field, and run `prepare_mesh_view_bind_groups` once more, so PBR's view
 //!    bind group binds our texture; then the borrowed resources are dropped again.
 //!
+//! Bevy's own SSAO, on cameras that use it instead of ours, is left alone; only its final AO
+//! texture is read, to copy it into an [`AoOutputImage`](crate::AoOutputImage) for comparisons.
+//!
 //! Costs: one extra run of `prepare_mesh_view_bind_groups` per frame while any camera uses AO,
 //! and Bevy's SSAO pipeline compiled once for the donors. The `pbr_slot` render tests fail
 //! loudly if a Bevy upgrade changes any of this.
 
 use bevy::camera::{CameraOutputMode, MsaaWriteback};
 use bevy::core_pipeline::prepass::NormalPrepass;
+use bevy::core_pipeline::prepass::ViewPrepassTextures;
+use bevy::core_pipeline::schedule::{Core3d, Core3dSystems};
 use bevy::ecs::schedule::ScheduleLabel;
 use bevy::ecs::schedule::common_conditions::any_with_component;
 use bevy::pbr::{
@@ -37,11 +42,15 @@ use bevy::pbr::{
 };
 use bevy::prelude::*;
 use bevy::render::camera::ExtractedCamera;
+use bevy::render::render_asset::RenderAssets;
+use bevy::render::render_resource::{BindGroup, PipelineCache};
 use bevy::render::renderer::RenderDevice;
-use bevy::render::texture::CachedTexture;
+use bevy::render::texture::{CachedTexture, GpuImage};
+use bevy::render::view::ViewUniforms;
 use bevy::render::{Render, RenderSystems};
 
-use super::{ExtractedAo, ViewAoTextures};
+use super::{AoPipelines, ExtractedAo, ViewAoTextures};
+use crate::AoOutputImage;
 
 /// Bevy's SSAO plugin needs this many storage textures per stage; without them it does not load
 /// and the PBR slot does not exist.
@@ -174,6 +183,60 @@ fn return_resources(
     }
 }
 
+/// On a view that runs Bevy's own SSAO and has an [`AoOutputImage`]: the bind group that copies
+/// Bevy's AO into that image, so tools compare Bevy's SSAO with ours pixel for pixel.
+#[derive(Component)]
+pub(crate) struct BevySsaoCopy(pub BindGroup);
+
+/// Builds each Bevy-SSAO view's [`BevySsaoCopy`] from Bevy's final (denoised) AO texture, the
+/// one pub field of its resources.
+fn prepare_bevy_ssao_copy(
+    mut commands: Commands,
+    device: Res<RenderDevice>,
+    pipeline_cache: Res<PipelineCache>,
+    pipelines: Res<AoPipelines>,
+    view_uniforms: Res<ViewUniforms>,
+    images: Res<RenderAssets<GpuImage>>,
+    stale: Query<Entity, With<BevySsaoCopy>>,
+    views: Query<
+        (
+            Entity,
+            &ExtractedCamera,
+            &ScreenSpaceAmbientOcclusionResources,
+            &ViewPrepassTextures,
+            &AoOutputImage,
+        ),
+        Without<ExtractedAo>,
+    >,
+) {
+    for view in &stale {
+        commands.entity(view).remove::<BevySsaoCopy>();
+    }
+    let Some(view_binding) = view_uniforms.uniforms.binding() else {
+        return;
+    };
+    for (view, camera, resources, prepass, output_image) in &views {
+        let Some(depth) = prepass.depth_view() else {
+            continue;
+        };
+        let ao = &resources
+            .screen_space_ambient_occlusion_texture
+            .default_view;
+        if let Some(bind_group) = pipelines.copy_bind_group(
+            &device,
+            &pipeline_cache,
+            &images,
+            camera,
+            output_image,
+            depth,
+            ao,
+            view_binding.clone(),
+        ) {
+            commands.entity(view).insert(BevySsaoCopy(bind_group));
+        }
+    }
+}
+
 /// Adds the slot systems to the render app at the points Bevy's PBR expects.
 pub(crate) fn add_systems(render_app: &mut SubApp) {
     render_app.init_schedule(DonorSchedule);
@@ -197,6 +260,14 @@ pub(crate) fn add_systems(render_app: &mut SubApp) {
                 .after(RenderSystems::PrepareBindGroups)
                 .before(RenderSystems::Render)
                 .run_if(any_with_component::<SlotDonor>),
+            prepare_bevy_ssao_copy.in_set(RenderSystems::PrepareBindGroups),
         ),
+    );
+    // Bevy's `ssao` system is private: after the main pass its AO is certainly written.
+    render_app.add_systems(
+        Core3d,
+        super::passes::copy_bevy_ssao_to_output_image_pass
+            .after(Core3dSystems::MainPass)
+            .before(Core3dSystems::PostProcess),
     );
 }

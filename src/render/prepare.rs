@@ -11,13 +11,14 @@ use bevy::render::render_resource::binding_types::{
     texture_2d, texture_depth_2d, texture_storage_2d, uniform_buffer,
 };
 use bevy::render::render_resource::*;
-use bevy::render::renderer::{RenderAdapter, RenderDevice, RenderQueue};
+use bevy::render::renderer::{RenderAdapter, RenderAdapterInfo, RenderDevice, RenderQueue};
+use bevy::render::sync_world::MainEntity;
 use bevy::render::texture::{CachedTexture, FallbackImage, GpuImage, TextureCache};
 use bevy::render::view::{ViewTarget, ViewUniform, ViewUniforms};
 use bevy::shader::ShaderDefVal;
 
 use super::{AoRenderStats, ExtractedAo};
-use crate::diagnostics::{SPAN_BLUR_BILATERAL_X, SPAN_BLUR_BILATERAL_Y, SPAN_BLUR_BOX, span_for};
+use crate::diagnostics::AoPass;
 use crate::settings::AO_IMAGE_FORMAT;
 use crate::{
     AoAlgorithm, AoBlur, AoDebugView, AoOutputImage, MAX_KERNEL_SIZE, NormalSource, kernel,
@@ -95,10 +96,13 @@ pub(crate) struct AoPipelines {
     hbao_shader: Handle<Shader>,
     blur_box_shader: Handle<Shader>,
     blur_bilateral_shader: Handle<Shader>,
+    floor_shader: Handle<Shader>,
     debug_shader: Handle<Shader>,
     fullscreen: FullscreenShader,
     /// AO and depth to [`AoOutputImage`] copy; one pipeline for all views.
     pub copy_pipeline: CachedComputePipelineId,
+    /// A CPU driver (lavapipe): timing spans need eagerly resolved timestamps.
+    pub cpu_adapter: bool,
 }
 
 impl FromWorld for AoPipelines {
@@ -154,10 +158,41 @@ impl FromWorld for AoPipelines {
             hbao_shader: load_embedded_asset!(world, "shaders/hbao.wgsl"),
             blur_box_shader: load_embedded_asset!(world, "shaders/blur_box.wgsl"),
             blur_bilateral_shader: load_embedded_asset!(world, "shaders/blur_bilateral.wgsl"),
+            floor_shader: load_embedded_asset!(world, "shaders/floor.wgsl"),
             debug_shader: load_embedded_asset!(world, "shaders/debug_view.wgsl"),
             fullscreen: world.resource::<FullscreenShader>().clone(),
             copy_pipeline,
+            cpu_adapter: world.resource::<RenderAdapterInfo>().device_type
+                == wgpu_types::DeviceType::Cpu,
         }
+    }
+}
+
+impl AoPipelines {
+    /// The bind group that copies `ao` (any single-channel float texture) and the view depth
+    /// into an [`AoOutputImage`]; `None` until the image exists or while its size differs from
+    /// the viewport's.
+    pub(crate) fn copy_bind_group(
+        &self,
+        device: &RenderDevice,
+        pipeline_cache: &PipelineCache,
+        images: &RenderAssets<GpuImage>,
+        camera: &ExtractedCamera,
+        output_image: &AoOutputImage,
+        depth: &TextureView,
+        ao: &TextureView,
+        view: BindingResource,
+    ) -> Option<BindGroup> {
+        let image = images.get(&output_image.0)?;
+        let size = image.texture_descriptor.size;
+        if camera.physical_viewport_size != Some(UVec2::new(size.width, size.height)) {
+            return None;
+        }
+        Some(device.create_bind_group(
+            "bevy_ao_copy_bind_group",
+            &pipeline_cache.get_bind_group_layout(&self.copy_layout),
+            &BindGroupEntries::sequential((depth, ao, &image.texture_view, view)),
+        ))
     }
 }
 
@@ -180,6 +215,8 @@ pub(crate) enum AoPassKey {
     BlurBox,
     /// One direction of the bilateral blur.
     BlurBilateral { horizontal: bool },
+    /// The [`AoFloorPass`](crate::diagnostics::AoFloorPass) benchmark.
+    Floor,
 }
 
 impl AoPassKey {
@@ -240,6 +277,7 @@ impl SpecializedComputePipeline for AoPipelines {
                 ("bevy_ao_hbao_pipeline", &self.hbao_shader)
             }
             AoPassKey::BlurBox => ("bevy_ao_blur_box_pipeline", &self.blur_box_shader),
+            AoPassKey::Floor => ("bevy_ao_floor_pipeline", &self.floor_shader),
             AoPassKey::BlurBilateral { horizontal } => {
                 flag(horizontal, "BLUR_HORIZONTAL");
                 (
@@ -286,25 +324,23 @@ impl SpecializedRenderPipeline for AoPipelines {
     }
 }
 
-/// The compute passes of a view, in order: the AO pass, then zero to two blur passes.
-fn pass_sequence(extracted: &ExtractedAo) -> Vec<(AoPassKey, &'static str)> {
+/// The compute passes of a view, in order: the AO pass, then zero to two blur passes (or the
+/// floor pass alone).
+fn pass_sequence(extracted: &ExtractedAo) -> Vec<(AoPassKey, AoPass)> {
+    if extracted.floor_only {
+        return vec![(AoPassKey::Floor, AoPass::Floor)];
+    }
     let mut passes = vec![(
         AoPassKey::for_algorithm(&extracted.algorithm),
-        span_for(&extracted.algorithm),
+        AoPass::for_algorithm(&extracted.algorithm),
     )];
-    match extracted.blur {
-        AoBlur::None => {}
-        AoBlur::Box4x4 => passes.push((AoPassKey::BlurBox, SPAN_BLUR_BOX)),
-        AoBlur::Bilateral { .. } => passes.extend([
-            (
-                AoPassKey::BlurBilateral { horizontal: true },
-                SPAN_BLUR_BILATERAL_X,
-            ),
-            (
-                AoPassKey::BlurBilateral { horizontal: false },
-                SPAN_BLUR_BILATERAL_Y,
-            ),
-        ]),
+    for &pass in AoPass::for_blur(&extracted.blur) {
+        let key = match pass {
+            AoPass::BlurBox => AoPassKey::BlurBox,
+            AoPass::BlurBilateralX => AoPassKey::BlurBilateral { horizontal: true },
+            _ => AoPassKey::BlurBilateral { horizontal: false },
+        };
+        passes.push((key, pass));
     }
     passes
 }
@@ -313,7 +349,7 @@ fn pass_sequence(extracted: &ExtractedAo) -> Vec<(AoPassKey, &'static str)> {
 /// view.
 #[derive(Component)]
 pub struct ViewAoPipelines {
-    pub passes: Vec<(CachedComputePipelineId, &'static str)>,
+    pub passes: Vec<(CachedComputePipelineId, String)>,
     pub debug_view: Option<CachedRenderPipelineId>,
 }
 
@@ -323,12 +359,21 @@ pub(crate) fn prepare_ao_pipelines(
     pipelines: Res<AoPipelines>,
     mut compute: ResMut<SpecializedComputePipelines<AoPipelines>>,
     mut render: ResMut<SpecializedRenderPipelines<AoPipelines>>,
-    views: Query<(Entity, &ExtractedAo, &ViewTarget, Has<AoDebugView>)>,
+    views: Query<(
+        Entity,
+        &MainEntity,
+        &ExtractedAo,
+        &ViewTarget,
+        Has<AoDebugView>,
+    )>,
 ) {
-    for (entity, extracted, target, debug_view) in &views {
+    for (entity, camera, extracted, target, debug_view) in &views {
         let passes = pass_sequence(extracted)
             .into_iter()
-            .map(|(key, span)| (compute.specialize(&pipeline_cache, &pipelines, key), span))
+            .map(|(key, pass)| {
+                let id = compute.specialize(&pipeline_cache, &pipelines, key);
+                (id, pass.span_name(camera.id()))
+            })
             .collect();
         let debug_view = debug_view.then(|| {
             render.specialize(
@@ -493,7 +538,7 @@ pub(crate) fn prepare_ao_bind_groups(
             )
         };
         // The AO pass's input slot holds the prepass normals when the algorithm reads them.
-        let normals = match extracted.algorithm.reads_prepass_normals() {
+        let normals = match extracted.algorithm.reads_prepass_normals() && !extracted.floor_only {
             true => match prepass.normal_view() {
                 Some(normals) => normals,
                 None => {
@@ -517,24 +562,18 @@ pub(crate) fn prepare_ao_bind_groups(
             }
         }
         let output = &textures.output.default_view;
-        let copy_to_image = output_image
-            .and_then(|image| images.get(&image.0))
-            .filter(|image| {
-                let size = image.texture_descriptor.size;
-                camera.physical_viewport_size == Some(UVec2::new(size.width, size.height))
-            })
-            .map(|image| {
-                device.create_bind_group(
-                    "bevy_ao_copy_bind_group",
-                    &pipeline_cache.get_bind_group_layout(&pipelines.copy_layout),
-                    &BindGroupEntries::sequential((
-                        depth,
-                        output,
-                        &image.texture_view,
-                        view_binding.clone(),
-                    )),
-                )
-            });
+        let copy_to_image = output_image.and_then(|image| {
+            pipelines.copy_bind_group(
+                &device,
+                &pipeline_cache,
+                &images,
+                camera,
+                image,
+                depth,
+                output,
+                view_binding.clone(),
+            )
+        });
         let debug_view = debug_view.then(|| {
             device.create_bind_group(
                 "bevy_ao_debug_view_bind_group",

@@ -18,7 +18,7 @@ use bevy::render::settings::{Backends, RenderCreation, WgpuSettings};
 use bevy::render::{RenderApp, RenderPlugin};
 use bevy::window::ExitCondition;
 use bevy::winit::WinitPlugin;
-use bevy_ao::{AmbientOcclusionPlugin, AoOutputImage};
+use bevy_ao::{AmbientOcclusionPlugin, AoDiagnosticsPlugin, AoOutputImage};
 
 /// Renders run one at a time: each app drives the whole (CPU) GPU, and parallel apps would
 /// only contend for the same two cores.
@@ -158,7 +158,12 @@ impl Harness {
                 ..default()
             })
         };
-        app.add_plugins((plugins, RenderDiagnosticsPlugin, AmbientOcclusionPlugin));
+        app.add_plugins((
+            plugins,
+            RenderDiagnosticsPlugin,
+            AmbientOcclusionPlugin,
+            AoDiagnosticsPlugin,
+        ));
         // Plugins may finish building asynchronously (the render device is created on a task).
         while app.plugins_state() == PluginsState::Adding {
             bevy::tasks::tick_global_task_pools_on_main_thread();
@@ -302,11 +307,11 @@ impl Harness {
         self.app.sub_app_mut(RenderApp).world_mut()
     }
 
-    /// The latest smoothed GPU time of a span in ms, if the span was recorded.
-    pub fn gpu_time(&self, span: &str) -> Option<f64> {
+    /// The latest GPU time in ms of one of the camera's passes, if it was recorded.
+    pub fn gpu_time(&self, pass: bevy_ao::AoPass) -> Option<f64> {
         let store = self.app.world().resource::<DiagnosticsStore>();
         store
-            .get(&bevy_ao::diagnostics::gpu_time_path(span))
+            .get(&bevy_ao::diagnostics::gpu_time_path(pass, self.camera))
             .and_then(|d| d.measurement())
             .map(|m| m.value)
     }

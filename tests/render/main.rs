@@ -16,3 +16,4 @@ mod scenes;
 mod ssao;
 mod ssao_model;
 mod switching;
+mod timings;

@@ -6,13 +6,10 @@ use bevy::core_pipeline::prepass::ViewPrepassTextures;
 use bevy::pbr::ScreenSpaceAmbientOcclusion;
 use bevy::prelude::*;
 use bevy_ao::AmbientOcclusion;
-use bevy_ao::diagnostics::SPAN_SSAO;
+use bevy_ao::AoPass;
 
 use crate::harness::{Frame, Harness};
 use crate::scenes::{self, ALBEDO, CREASE_SIZE};
-
-/// Bevy's span name for its own SSAO pass, which must never run on our cameras.
-const BEVY_SSAO_SPAN: &str = "ssao";
 
 /// Bevy 0.19's `ssao_multibounce` (`bevy_pbr/src/ssao/ssao_utils.wgsl`): the factor PBR
 /// multiplies ambient light by, for a visibility and an albedo channel.
@@ -112,20 +109,20 @@ fn ao_runs_only_while_the_component_is_present() {
     let plain = harness.render(8);
     let stats = harness.render_stats();
     assert_eq!((stats.views, stats.ao_texture_bytes), (0, 0));
-    assert_eq!(harness.gpu_time(SPAN_SSAO), None);
+    assert_eq!(harness.gpu_time(AoPass::Ssao), None);
 
     harness.camera_mut().insert(AmbientOcclusion::default());
     let with_ao = harness.render(8);
     let stats = harness.render_stats();
     assert_eq!(stats.views, 1);
     assert!(stats.ao_texture_bytes >= u64::from(CREASE_SIZE.0 * CREASE_SIZE.1) * 2);
-    let gpu_ms = harness.gpu_time(SPAN_SSAO);
+    let gpu_ms = harness.gpu_time(AoPass::Ssao);
     assert!(
         gpu_ms.is_some_and(|ms| ms > 0.0),
-        "no GPU time for {SPAN_SSAO}: {gpu_ms:?}"
+        "no GPU time for the SSAO pass: {gpu_ms:?}"
     );
     assert_eq!(
-        harness.gpu_time(BEVY_SSAO_SPAN),
+        harness.gpu_time(AoPass::BevySsao),
         None,
         "Bevy's own SSAO ran on our camera"
     );

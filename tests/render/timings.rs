@@ -1,0 +1,121 @@
+//! GPU timings per camera and pass, the floor benchmark pass, and Bevy's SSAO as a peer.
+
+use bevy::pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityLevel};
+use bevy::prelude::*;
+use bevy_ao::diagnostics::TimingKey;
+use bevy_ao::{AmbientOcclusion, AoBlur, AoFloorPass, AoPass, AoTimings, HbaoSettings};
+
+use crate::harness::Harness;
+use crate::scenes::{self, CREASE_SIZE};
+
+fn key(harness: &Harness, algorithm: &str, pass: AoPass) -> TimingKey {
+    TimingKey {
+        camera: harness.camera,
+        algorithm: algorithm.into(),
+        pass,
+        width: CREASE_SIZE.0,
+        height: CREASE_SIZE.1,
+    }
+}
+
+fn timings(harness: &Harness) -> &AoTimings {
+    harness.app.world().resource::<AoTimings>()
+}
+
+/// Each pass the camera runs gets its own series, under the camera's algorithm and viewport
+/// size, past the warm-up; a change of algorithm starts the camera's series over.
+#[test]
+fn timings_are_filed_per_camera_algorithm_pass_and_resolution() {
+    let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+        world
+            .entity_mut(camera)
+            .insert(AmbientOcclusion::default().with_blur(AoBlur::Box4x4));
+    });
+    let warmup = timings(&harness).warmup_samples as u32;
+    harness.render(warmup + 6);
+    for pass in [AoPass::Ssao, AoPass::BlurBox, AoPass::CopyToImage] {
+        let stats = timings(&harness).stats(&key(&harness, "ssao", pass));
+        assert!(
+            stats.is_some_and(|s| s.count >= 2 && s.median_ms > 0.0 && s.p95_ms >= s.median_ms),
+            "{pass:?}: {stats:?}"
+        );
+    }
+    let csv = timings(&harness).to_csv();
+    assert_eq!(csv.lines().count(), 4, "{csv}");
+    assert!(
+        timings(&harness)
+            .to_json()
+            .contains("\"pass\": \"blur_box\"")
+    );
+
+    harness
+        .camera_mut()
+        .insert(AmbientOcclusion::hbao(HbaoSettings::default()).with_blur(AoBlur::None));
+    harness.render(warmup + 6);
+    let keys: Vec<_> = timings(&harness).keys_of(harness.camera).cloned().collect();
+    assert!(
+        keys.iter().all(|k| k.algorithm == "hbao"),
+        "old series survived the change: {keys:?}"
+    );
+    assert!(
+        timings(&harness)
+            .stats(&key(&harness, "hbao", AoPass::Hbao))
+            .is_some()
+    );
+}
+
+/// The floor pass replaces the algorithm: AO is exactly 1 on every pixel (its image is "no
+/// AO"), and only the floor pass is timed.
+#[test]
+fn floor_pass_writes_unoccluded_and_is_timed_alone() {
+    let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+        world
+            .entity_mut(camera)
+            .insert((AmbientOcclusion::default(), AoFloorPass));
+    });
+    let warmup = timings(&harness).warmup_samples as u32;
+    let frame = harness.render(warmup + 6);
+    assert!(frame.ao.iter().all(|&ao| ao == 1.0));
+    let passes: Vec<_> = timings(&harness)
+        .keys_of(harness.camera)
+        .map(|k| (k.algorithm.clone(), k.pass))
+        .collect();
+    assert_eq!(
+        passes,
+        [
+            ("floor".to_string(), AoPass::Floor),
+            ("floor".to_string(), AoPass::CopyToImage)
+        ]
+    );
+}
+
+/// A camera with Bevy's own SSAO instead of ours: its AO reaches the `AoOutputImage` (dark in
+/// the crease, bright on the open floor) and its one span is filed under its quality level.
+#[test]
+fn bevy_ssao_is_read_back_and_timed_as_the_peer() {
+    let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+        world
+            .entity_mut(camera)
+            .insert(ScreenSpaceAmbientOcclusion {
+                quality_level: ScreenSpaceAmbientOcclusionQualityLevel::Medium,
+                ..default()
+            });
+    });
+    let warmup = timings(&harness).warmup_samples as u32;
+    let frame = harness.render(warmup + 6);
+    let regions = scenes::crease_regions();
+    let (crease, open) = (
+        frame.ao_mean(regions.crease),
+        frame.ao_mean(regions.open_floor),
+    );
+    // Bevy's visibility-bitmask AO darkens open floor too (0.75 measured), the crease more (0.64).
+    assert!(
+        crease < open - 0.05 && open > 0.6,
+        "crease {crease}, open {open}"
+    );
+    let stats = timings(&harness).stats(&key(&harness, "Bevy SSAO Medium", AoPass::BevySsao));
+    assert!(stats.is_some_and(|s| s.median_ms > 0.0), "{stats:?}");
+}
