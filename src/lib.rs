@@ -30,6 +30,10 @@ pub mod kernel;
 #[cfg(feature = "metrics")]
 pub mod metrics;
 mod render;
+#[cfg(feature = "report")]
+pub mod report;
+#[cfg(feature = "scenes")]
+pub mod scenes;
 mod settings;
 
 pub use diagnostics::{AoDiagnosticsPlugin, AoFloorPass, AoPass, AoTimings};
@@ -89,7 +93,7 @@ fn manage_normal_prepass(
         Changed<AmbientOcclusion>,
     >,
     mut removed: RemovedComponents<AmbientOcclusion>,
-    added_by_us: Query<(), With<NormalPrepassAddedByAo>>,
+    added_by_us: Query<(), (With<NormalPrepassAddedByAo>, Without<AmbientOcclusion>)>,
 ) {
     for (camera, settings, has_normals, added) in &changed {
         let needs_normals = settings.algorithm.reads_prepass_normals();
@@ -103,6 +107,7 @@ fn manage_normal_prepass(
                 .remove::<(NormalPrepass, NormalPrepassAddedByAo)>();
         }
     }
+    // A camera whose component was removed and re-added within the frame was handled above.
     for camera in removed.read() {
         if added_by_us.contains(camera) {
             commands

@@ -84,6 +84,12 @@ impl AmbientOcclusion {
         self
     }
 
+    /// The same settings with the algorithm's sample counts at a preset.
+    pub fn with_preset(mut self, preset: AoPreset) -> Self {
+        self.algorithm = self.algorithm.with_preset(preset);
+        self
+    }
+
     /// A copy with every parameter in its valid range, and one message per clamped parameter.
     pub fn sanitized(&self) -> (Self, Vec<String>) {
         let (algorithm, mut messages) = self.algorithm.sanitized();

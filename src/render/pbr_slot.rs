@@ -101,14 +101,14 @@ fn strip_required_normal_prepass(
 }
 
 /// Steps 1 and 2: once the pipeline key is set, hide Bevy's component from the rest of Bevy's
-/// SSAO, give every AO view a donor and despawn donors whose view is gone.
+/// SSAO, give every AO view a donor and despawn donors no view points at.
 fn hide_views_and_manage_donors(
     mut commands: Commands,
     views: Query<
         (Entity, Option<&SlotDonor>),
         (With<ExtractedAo>, With<ScreenSpaceAmbientOcclusion>),
     >,
-    live_views: Query<(), With<ExtractedAo>>,
+    slot_owners: Query<&SlotDonor, With<ExtractedAo>>,
     donors: Query<(Entity, &DonorFor)>,
 ) {
     for (view, donor) in &views {
@@ -121,8 +121,13 @@ fn hide_views_and_manage_donors(
             commands.entity(view).insert(SlotDonor(donor));
         }
     }
+    // A donor lives exactly as long as its view points at it: a view whose AO was removed and
+    // re-added within one frame gets a new donor, and the old one must go too.
     for (donor, donor_for) in &donors {
-        if live_views.get(donor_for.0).is_err() {
+        if !slot_owners
+            .get(donor_for.0)
+            .is_ok_and(|owner| owner.0 == donor)
+        {
             commands.entity(donor).despawn();
         }
     }

@@ -485,7 +485,7 @@ fn hdr_cameras_get_the_same_ao() {
 }
 
 /// A soak: 2,000 frames of random changes (algorithm, parameters, blur, viewport size, the
-/// component removed and re-added, a second camera spawned and despawned) with no render
+/// component removed and re-added, also within one frame, a second camera spawned and despawned) with no render
 /// error, and at the end no more render-world entities or AO memory than at the start, and a
 /// bounded number of pipelines.
 #[test]
@@ -512,7 +512,12 @@ fn soak_random_changes() {
     for _ in 0..2000 {
         match rng.next_u64() % 10 {
             0 => {
-                harness.camera_mut().remove::<AmbientOcclusion>();
+                let mut camera = harness.camera_mut();
+                camera.remove::<AmbientOcclusion>();
+                // Removed and re-added within one frame, as a sweep does between steps.
+                if rng.next_u64().is_multiple_of(2) {
+                    camera.insert(AmbientOcclusion::ssao_plus(default()));
+                }
             }
             1 => {
                 let size = UVec2::new(
