@@ -8,7 +8,7 @@
 #[allow(dead_code)]
 #[path = "../tests/render/harness.rs"]
 mod harness;
-#[allow(dead_code)]
+#[allow(dead_code, unused_imports)]
 #[path = "../tests/render/scenes.rs"]
 mod scenes;
 
@@ -27,7 +27,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let rays_per_pixel = args.next().map(|n| n.parse()).transpose()?.unwrap_or(256);
     std::fs::create_dir_all(&out)?;
 
-    let mut harness = harness::Harness::try_new(SIZE, SIZE, scenes::demo_scene)?;
+    let mut harness = harness::Harness::try_new(
+        SIZE,
+        SIZE,
+        scenes::bench_scene(scenes::BenchScene::Showcase),
+    )?;
     harness.render(2);
     let camera = harness.camera;
     let world = harness.app.world_mut();

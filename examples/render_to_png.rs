@@ -3,12 +3,12 @@
 //! 16-bit grey). Runs on any Vulkan adapter, including lavapipe (Mesa's CPU driver) on a machine
 //! without a GPU.
 //!
-//! `cargo run --example render_to_png [-- OUTPUT_DIR]`
+//! `cargo run --example render_to_png --features scenes [-- OUTPUT_DIR]`
 
 #[allow(dead_code)]
 #[path = "../tests/render/harness.rs"]
 mod harness;
-#[allow(dead_code)]
+#[allow(dead_code, unused_imports)]
 #[path = "../tests/render/scenes.rs"]
 mod scenes;
 
@@ -22,7 +22,11 @@ const HEIGHT: u32 = 360;
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = PathBuf::from(std::env::args().nth(1).unwrap_or_else(|| "out".into()));
     std::fs::create_dir_all(&out)?;
-    let mut harness = harness::Harness::try_new(WIDTH, HEIGHT, scenes::demo_scene)?;
+    let mut harness = harness::Harness::try_new(
+        WIDTH,
+        HEIGHT,
+        scenes::bench_scene(scenes::BenchScene::Showcase),
+    )?;
     let algorithms = [
         AmbientOcclusion::ssao(SsaoSettings::default()),
         AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()),

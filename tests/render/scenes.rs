@@ -4,64 +4,16 @@ use bevy::prelude::*;
 
 use crate::harness::Region;
 
-/// Linear albedo of every test surface; mid-grey keeps the lit image far from 0 and 1.
-pub const ALBEDO: f32 = 0.3;
+pub use bevy_ao::scenes::{
+    ALBEDO, BenchScene, CREASE_FLOOR, CREASE_WALL, spawn_box, spawn_floor_patch, spawn_sun,
+};
+
 /// Bevy's default perspective: vertical field of view and near plane.
 pub const FOV_Y: f32 = std::f32::consts::FRAC_PI_4;
-
-/// A matte grey material (no specular highlight to confuse luminance comparisons).
-pub fn grey(world: &mut World) -> Handle<StandardMaterial> {
-    world
-        .resource_mut::<Assets<StandardMaterial>>()
-        .add(StandardMaterial {
-            base_color: Color::linear_rgb(ALBEDO, ALBEDO, ALBEDO),
-            perceptual_roughness: 1.0,
-            reflectance: 0.0,
-            ..default()
-        })
-}
 
 /// A horizontal floor, `size` x `size`, centred at the origin, at y = 0.
 pub fn spawn_floor(world: &mut World, size: f32) {
     spawn_floor_patch(world, Vec3::ZERO, Vec2::splat(size));
-}
-
-/// A horizontal floor rectangle (x by z extent) centred at `center`.
-pub fn spawn_floor_patch(world: &mut World, center: Vec3, size: Vec2) {
-    let mesh = world
-        .resource_mut::<Assets<Mesh>>()
-        .add(Plane3d::default().mesh().size(size.x, size.y));
-    let material = grey(world);
-    world.spawn((
-        Mesh3d(mesh),
-        MeshMaterial3d(material),
-        Transform::from_translation(center),
-    ));
-}
-
-/// An axis-aligned box.
-pub fn spawn_box(world: &mut World, center: Vec3, size: Vec3) {
-    let mesh = world
-        .resource_mut::<Assets<Mesh>>()
-        .add(Cuboid::from_size(size));
-    let material = grey(world);
-    world.spawn((
-        Mesh3d(mesh),
-        MeshMaterial3d(material),
-        Transform::from_translation(center),
-    ));
-}
-
-/// A directional light shining along `direction`.
-pub fn spawn_sun(world: &mut World, illuminance: f32, direction: Vec3) {
-    world.spawn((
-        DirectionalLight {
-            illuminance,
-            shadow_maps_enabled: false,
-            ..default()
-        },
-        Transform::default().looking_to(direction, Vec3::Y),
-    ));
 }
 
 /// A camera's pose and projection, to map world points to pixels.
@@ -133,18 +85,13 @@ pub const CREASE_SIZE: (u32, u32) = (320, 240);
 /// in front. The floor ends behind the wall, so there is sky above it. The crease runs along x
 /// at z = -2.
 pub fn crease_camera() -> Pinhole {
-    Pinhole::looking_at(
-        Vec3::new(0.0, 2.2, 1.2),
-        Vec3::new(0.0, 0.2, -1.6),
-        CREASE_SIZE.0,
-        CREASE_SIZE.1,
-    )
+    Pinhole {
+        transform: BenchScene::Crease.camera_pose(),
+        width: CREASE_SIZE.0,
+        height: CREASE_SIZE.1,
+        fov_y: FOV_Y,
+    }
 }
-
-/// Centre and (x, z) size of the crease scene's floor.
-pub const CREASE_FLOOR: (Vec3, Vec2) = (Vec3::new(0.0, 0.0, 3.5), Vec2::new(40.0, 13.0));
-/// Centre and size of the crease scene's wall.
-pub const CREASE_WALL: (Vec3, Vec3) = (Vec3::new(0.0, 0.5, -2.5), Vec3::new(20.0, 1.0, 1.0));
 
 /// Spawns the crease scene's geometry, ambient light `ambient` on the camera, and (if
 /// `sun` > 0) a directional light from above and behind the camera.
@@ -300,53 +247,6 @@ pub fn edge_scene(world: &mut World, camera: Entity) {
     ));
 }
 
-/// A small demo scene: the crease wall, stairs, columns, a sphere resting on the floor and thin
-/// chair-leg-like posts, lit by a sun and ambient light.
-#[allow(dead_code)] // used by the examples
-pub fn demo_scene(world: &mut World, camera: Entity) {
-    spawn_floor(world, 40.0);
-    spawn_box(world, Vec3::new(0.0, 0.5, -2.5), Vec3::new(20.0, 1.0, 1.0));
-    for step in 0..3 {
-        let h = 0.2 * (step + 1) as f32;
-        spawn_box(
-            world,
-            Vec3::new(-2.0, h / 2.0, -1.6 + 0.4 * step as f32),
-            Vec3::new(1.2, h, 0.4),
-        );
-    }
-    let sphere = world
-        .resource_mut::<Assets<Mesh>>()
-        .add(Sphere::new(0.5).mesh().uv(48, 24));
-    let column = world
-        .resource_mut::<Assets<Mesh>>()
-        .add(Cylinder::new(0.2, 2.0).mesh().resolution(32));
-    let material = grey(world);
-    world.spawn((
-        Mesh3d(sphere),
-        MeshMaterial3d(material.clone()),
-        Transform::from_xyz(0.3, 0.5, -0.6),
-    ));
-    for x in [1.6, 2.4, 3.2] {
-        world.spawn((
-            Mesh3d(column.clone()),
-            MeshMaterial3d(material.clone()),
-            Transform::from_xyz(x, 1.0, -1.4),
-        ));
-    }
-    for (x, z) in [(-0.9, 0.5), (-0.5, 0.5), (-0.9, 0.9), (-0.5, 0.9)] {
-        spawn_box(world, Vec3::new(x, 0.25, z), Vec3::new(0.04, 0.5, 0.04));
-    }
-    spawn_box(world, Vec3::new(-0.7, 0.52, 0.7), Vec3::new(0.5, 0.04, 0.5));
-    spawn_sun(world, 2000.0, Vec3::new(0.4, -1.0, -0.5));
-    world.entity_mut(camera).insert((
-        Transform::from_xyz(0.5, 2.2, 3.5).looking_at(Vec3::new(0.0, 0.3, -1.0), Vec3::Y),
-        AmbientLight {
-            brightness: 1500.0,
-            ..default()
-        },
-    ));
-}
-
 /// Centre and size of the thin-pole scene's boxes: a 5 cm pole 1.5 m in front of a wall.
 pub const POLE_BOXES: [(Vec3, Vec3); 2] = [
     (Vec3::new(0.0, 1.0, -1.5), Vec3::new(0.05, 2.0, 0.05)),
@@ -378,4 +278,19 @@ pub fn pole_scene(world: &mut World, camera: Entity) {
             ..default()
         },
     ));
+}
+
+/// A [`BenchScene`] at its own viewpoint with ambient light, as a harness scene.
+#[allow(dead_code)] // used by the examples
+pub fn bench_scene(scene: BenchScene) -> impl FnOnce(&mut World, Entity) {
+    move |world, camera| {
+        scene.spawn(world);
+        world.entity_mut(camera).insert((
+            scene.camera_pose(),
+            AmbientLight {
+                brightness: 1500.0,
+                ..default()
+            },
+        ));
+    }
 }
