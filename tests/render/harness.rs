@@ -163,6 +163,8 @@ impl Harness {
             RenderDiagnosticsPlugin,
             AmbientOcclusionPlugin,
             AoDiagnosticsPlugin,
+            // Idle unless a report or a test starts a sweep.
+            bevy_ao::report::SweepPlugin,
         ));
         // Plugins may finish building asynchronously (the render device is created on a task).
         while app.plugins_state() == PluginsState::Adding {
@@ -284,12 +286,17 @@ impl Harness {
             self.app.update();
         }
         let captured = self.captured.lock().unwrap();
+        let (ao, depth) = bevy_ao::report::decode_ao_readback(
+            captured.ao.as_ref().unwrap(),
+            self.width,
+            self.height,
+        );
         Frame {
             width: self.width,
             height: self.height,
             lit: decode_srgba8(captured.lit.as_ref().unwrap(), self.width, self.height),
-            ao: decode_rg32f(captured.ao.as_ref().unwrap(), self.width, self.height, 0),
-            depth: decode_rg32f(captured.ao.as_ref().unwrap(), self.width, self.height, 1),
+            ao,
+            depth,
         }
     }
 
@@ -350,18 +357,6 @@ fn decode_srgba8(data: &[u8], width: u32, height: u32) -> Vec<[f32; 3]> {
                     srgb_to_linear(p[1]),
                     srgb_to_linear(p[2]),
                 ]
-            })
-        })
-        .collect()
-}
-
-/// One channel of an `Rg32Float` readback.
-fn decode_rg32f(data: &[u8], width: u32, height: u32, channel: usize) -> Vec<f32> {
-    rows(data, width, height, 8)
-        .flat_map(|row| {
-            row.chunks_exact(8).map(move |p| {
-                let c = &p[channel * 4..channel * 4 + 4];
-                f32::from_le_bytes([c[0], c[1], c[2], c[3]])
             })
         })
         .collect()

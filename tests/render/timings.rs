@@ -119,3 +119,73 @@ fn bevy_ssao_is_read_back_and_timed_as_the_peer() {
     let stats = timings(&harness).stats(&key(&harness, "Bevy SSAO Medium", AoPass::BevySsao));
     assert!(stats.is_some_and(|s| s.median_ms > 0.0), "{stats:?}");
 }
+
+/// A sweep steps through every configuration and resolution on a camera of its own: every row
+/// has every pass timed, rows at the error resolution carry an AO image that is "no AO" (1)
+/// exactly for the floor pass, and the camera is gone afterwards.
+#[test]
+fn sweep_measures_every_configuration() {
+    use bevy::pbr::ScreenSpaceAmbientOcclusionQualityLevel as Quality;
+    use bevy_ao::report::{Sweep, SweepConfig, SweepPlan};
+    use bevy_ao::{AoPreset, scenes::BenchScene};
+
+    let mut harness = Harness::new(16, 16, |world, _| BenchScene::Crease.spawn(world));
+    harness.camera_mut().get_mut::<Camera>().unwrap().is_active = false;
+    let plan = SweepPlan {
+        scene: "crease".into(),
+        camera_pose: BenchScene::Crease.camera_pose(),
+        configs: SweepConfig::all(&[AoPreset::Low], &[Quality::Low]),
+        resolutions: vec![UVec2::new(96, 64)],
+        error_resolution: UVec2::new(64, 48),
+        samples: 2,
+    };
+    let steps = plan.steps().len();
+    assert_eq!(steps, 2 * (6 + 1 + 1));
+    harness.app.world_mut().resource_mut::<Sweep>().start(plan);
+    let mut frames = 0;
+    let results = loop {
+        harness.update();
+        frames += 1;
+        assert!(
+            frames < 60 * steps,
+            "sweep stalled at {:?}",
+            harness.app.world().resource::<Sweep>().progress()
+        );
+        if let Some(results) = harness
+            .app
+            .world_mut()
+            .resource_mut::<Sweep>()
+            .take_results()
+        {
+            break results;
+        }
+    };
+    assert_eq!(results.rows.len(), steps);
+    for row in &results.rows {
+        let label = format!("{} {}x{}", row.config.label(), row.width, row.height);
+        assert!(
+            row.passes
+                .iter()
+                .all(|(_, s)| s.is_some_and(|s| s.count >= 2)),
+            "{label}: {:?}",
+            row.passes
+        );
+        assert_eq!(row.ao.is_some(), row.width == 64, "{label}");
+        if let Some(ao) = &row.ao {
+            let all_one = ao.iter().all(|&v| v == 1.0);
+            assert_eq!(all_one, row.config == SweepConfig::Floor, "{label}");
+        }
+    }
+    assert!(
+        results
+            .reference_camera
+            .is_some_and(|c| (c.width, c.height) == (64, 48))
+    );
+    let cameras = harness
+        .app
+        .world_mut()
+        .query::<&Camera>()
+        .iter(harness.app.world())
+        .count();
+    assert_eq!(cameras, 1, "the sweep camera outlived the sweep");
+}

@@ -1,0 +1,219 @@
+//! The speed-against-error report: sweeps every algorithm, preset and blur (plus Bevy's SSAO at
+//! its quality levels and the floor pass) over resolutions on the project's scenes, compares the
+//! AO with the ray-traced reference, and writes `results.csv`, `results.json`, `report.md` and
+//! PNG charts into a folder named after the device kind and adapter, so results from a GPU and
+//! from a CPU driver never mix.
+//!
+//! ```text
+//! cargo run --release --example report --features tools -- [--quick] [--out DIR]
+//!     [--gltf FILE [--camera X,Y,Z,TX,TY,TZ]] [--rays N]
+//! ```
+//!
+//! `--quick` (a few minutes on 2 cores with lavapipe): high presets, 320x180 and 640x360. The
+//! full run times the seed's six resolutions on the showcase scene. `--gltf` adds a scene of
+//! your own, seen from `--camera` (eye, then target; default 0,2,5 looking at the origin).
+
+#[path = "support/gltf.rs"]
+mod gltf;
+#[allow(dead_code)]
+#[path = "../tests/render/harness.rs"]
+mod harness;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use bevy::prelude::*;
+use bevy_ao::ground_truth::ReferenceScene;
+use bevy_ao::report::{DeviceInfo, Sweep, SweepPlan, evaluate, write_report};
+use bevy_ao::scenes::BenchScene;
+
+struct Args {
+    quick: bool,
+    out: Option<PathBuf>,
+    gltf: Option<PathBuf>,
+    camera: Transform,
+    rays: Option<u32>,
+}
+
+const USAGE: &str =
+    "usage: report [--quick] [--out DIR] [--gltf FILE [--camera X,Y,Z,TX,TY,TZ]] [--rays N]";
+
+fn parse_args() -> Result<Args, String> {
+    let mut args = Args {
+        quick: false,
+        out: None,
+        gltf: None,
+        camera: Transform::from_xyz(0.0, 2.0, 5.0).looking_at(Vec3::ZERO, Vec3::Y),
+        rays: None,
+    };
+    let mut iter = std::env::args().skip(1);
+    while let Some(arg) = iter.next() {
+        let mut value = || iter.next().ok_or(format!("{arg} needs a value\n{USAGE}"));
+        match arg.as_str() {
+            "--quick" => args.quick = true,
+            "--out" => args.out = Some(value()?.into()),
+            "--gltf" => args.gltf = Some(value()?.into()),
+            "--rays" => {
+                let rays = value()?;
+                args.rays = Some(
+                    rays.parse()
+                        .map_err(|_| format!("--rays {rays}: not a number"))?,
+                );
+            }
+            "--camera" => {
+                let text = value()?;
+                let v: Vec<f32> = text
+                    .split(',')
+                    .map(|x| x.trim().parse::<f32>())
+                    .collect::<Result<_, _>>()
+                    .map_err(|_| format!("--camera {text}: expected six numbers"))?;
+                let [x, y, z, tx, ty, tz] = v[..] else {
+                    return Err(format!("--camera {text}: expected six numbers"));
+                };
+                args.camera =
+                    Transform::from_xyz(x, y, z).looking_at(Vec3::new(tx, ty, tz), Vec3::Y);
+            }
+            "--help" | "-h" => return Err(USAGE.into()),
+            other => return Err(format!("unknown argument {other}\n{USAGE}")),
+        }
+    }
+    Ok(args)
+}
+
+/// A scene of the report: one of ours, or the user's glTF file.
+enum Source {
+    Bench(BenchScene),
+    Gltf(PathBuf),
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("report: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> Result<(), String> {
+    let args = parse_args()?;
+    let started = Instant::now();
+    // The harness's own camera stays off: the sweep brings its own.
+    let mut harness = harness::Harness::try_new(16, 16, |_, _| {})?;
+    harness.camera_mut().get_mut::<Camera>().unwrap().is_active = false;
+    let device = DeviceInfo::from_world(harness.app.world()).ok_or("no render adapter")?;
+    let out = args.out.clone().unwrap_or_else(|| {
+        let mode = if args.quick { "quick" } else { "full" };
+        PathBuf::from(format!("report/{}/{mode}", device.folder_name()))
+    });
+    let rays = args.rays.unwrap_or(if args.quick { 64 } else { 256 });
+    println!(
+        "report: {} run on {} ({}), {} rays per reference pixel, writing {}",
+        if args.quick { "quick" } else { "full" },
+        device.name,
+        device.driver,
+        rays,
+        out.display()
+    );
+
+    let mut sources: Vec<Source> = BenchScene::ALL.into_iter().map(Source::Bench).collect();
+    sources.extend(args.gltf.clone().map(Source::Gltf));
+    let mut rows = Vec::new();
+    let mut notes = vec![format!(
+        "Reference: {rays} cosine-weighted rays per pixel (Monte Carlo sigma <= {:.3} per pixel).",
+        0.5 / f64::from(rays).sqrt()
+    )];
+    for source in &sources {
+        clear_scene(harness.app.world_mut());
+        let (name, pose) = match source {
+            Source::Bench(scene) => {
+                scene.spawn(harness.app.world_mut());
+                (scene.name().to_string(), scene.camera_pose())
+            }
+            Source::Gltf(path) => {
+                let handle = gltf::spawn(harness.app.world_mut(), path)?;
+                let mut frames = 0;
+                while !gltf::loaded(harness.app.world(), &handle)? {
+                    harness.update();
+                    frames += 1;
+                    if frames > 2000 {
+                        return Err(format!("{} did not finish loading", path.display()));
+                    }
+                }
+                let name = path
+                    .file_stem()
+                    .map_or("gltf".into(), |s| s.to_string_lossy().into_owned());
+                (name, args.camera)
+            }
+        };
+        // Resolution scaling is measured on the showcase (and a user's scene); the other
+        // scenes are measured at the error resolution only.
+        let scales = matches!(
+            source,
+            Source::Bench(BenchScene::Showcase) | Source::Gltf(_)
+        );
+        let plan = match (args.quick, scales) {
+            (true, true) => SweepPlan::quick(&name, pose),
+            (true, false) => SweepPlan::quick(&name, pose).error_only(),
+            (false, true) => SweepPlan::full(&name, pose),
+            (false, false) => SweepPlan::full(&name, pose).error_only(),
+        };
+        harness.app.world_mut().resource_mut::<Sweep>().start(plan);
+        let mut shown = usize::MAX;
+        let results = loop {
+            harness.update();
+            let mut sweep = harness.app.world_mut().resource_mut::<Sweep>();
+            if let Some(results) = sweep.take_results() {
+                break results;
+            }
+            if let Some(progress) = sweep
+                .progress()
+                .filter(|p| p.done != shown && p.done < p.total)
+            {
+                shown = progress.done;
+                println!(
+                    "[{:>4.0} s] {name}: step {}/{}: {}",
+                    started.elapsed().as_secs_f64(),
+                    progress.done + 1,
+                    progress.total,
+                    progress.current
+                );
+            }
+        };
+        let scene =
+            ReferenceScene::from_world(harness.app.world_mut()).map_err(|e| e.to_string())?;
+        let reference_start = Instant::now();
+        let evaluated = evaluate(&results, &scene, rays)?;
+        println!(
+            "[{:>4.0} s] {name}: references ({} triangles) in {:.1} s",
+            started.elapsed().as_secs_f64(),
+            scene.triangle_count(),
+            reference_start.elapsed().as_secs_f64()
+        );
+        rows.extend(evaluated);
+    }
+    notes.push(format!(
+        "Run took {:.0} s ({} mode).",
+        started.elapsed().as_secs_f64(),
+        if args.quick { "quick" } else { "full" }
+    ));
+    write_report(&out, &device, &rows, &notes)?;
+    println!("report: wrote {}", out.join("report.md").display());
+    Ok(())
+}
+
+/// Despawns the previous scene's meshes, lights and glTF roots.
+fn clear_scene(world: &mut World) {
+    let doomed: Vec<Entity> = world
+        .query_filtered::<Entity, Or<(With<Mesh3d>, With<DirectionalLight>, With<WorldAssetRoot>)>>(
+        )
+        .iter(world)
+        .collect();
+    for entity in doomed {
+        if let Ok(entity) = world.get_entity_mut(entity) {
+            entity.despawn();
+        }
+    }
+}

@@ -1,0 +1,196 @@
+//! PNG charts with plotters, text in an embedded font (no system font libraries).
+
+use std::path::Path;
+use std::sync::Once;
+
+use plotters::prelude::*;
+use plotters::style::{FontStyle, register_font};
+
+use super::output::{DeviceInfo, pareto_front};
+
+const SIZE: (u32, u32) = (960, 640);
+
+fn register_embedded_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The font is a valid TTF compiled into epaint_default_fonts; failure would be a bug there.
+        let _ = register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            epaint_default_fonts::UBUNTU_LIGHT,
+        );
+    });
+}
+
+/// One colour per algorithm, stable across charts.
+fn colour(label: &str) -> RGBColor {
+    let algorithm = label.rsplit(':').next().unwrap_or(label);
+    match algorithm.split('/').next().unwrap_or("") {
+        "ssao" => RGBColor(31, 119, 180),
+        "ssao_plus" => RGBColor(44, 160, 44),
+        "hbao" => RGBColor(214, 39, 40),
+        "floor" => RGBColor(127, 127, 127),
+        _ if algorithm.contains("low") => RGBColor(255, 187, 120),
+        _ if algorithm.contains("medium") => RGBColor(255, 152, 60),
+        _ if algorithm.contains("ultra") => RGBColor(160, 80, 0),
+        _ => RGBColor(255, 127, 14),
+    }
+}
+
+/// Renders into an RGB buffer and encodes it as PNG.
+fn save(
+    path: &Path,
+    draw: impl FnOnce(&DrawingArea<BitMapBackend, plotters::coord::Shift>) -> Result<(), String>,
+) -> Result<(), String> {
+    register_embedded_font();
+    let mut buffer = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        draw(&root)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    image::RgbImage::from_raw(SIZE.0, SIZE.1, buffer)
+        .ok_or("chart buffer size")?
+        .save(path)
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn range(values: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    (lo / pad, hi * pad)
+}
+
+/// GPU time against pixel count, log-log, one line per series.
+pub(super) fn time_against_resolution(
+    path: &Path,
+    device: &DeviceInfo,
+    series: &[(String, Vec<(f64, f64)>)],
+) -> Result<(), String> {
+    let points = || series.iter().flat_map(|(_, p)| p.iter().copied());
+    let (x0, x1) = range(points().map(|p| p.0), 1.2);
+    let (y0, y1) = range(points().map(|p| p.1).filter(|t| *t > 0.0), 1.5);
+    save(path, |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                format!("AO GPU time against resolution ({})", device.name),
+                ("sans-serif", 22),
+            )
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(64)
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .light_line_style(RGBColor(238, 238, 238))
+            .x_desc("pixels")
+            .y_desc("GPU ms (median)")
+            .x_label_formatter(&|x| format!("{:.1}M", x / 1e6))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (label, points) in series {
+            let style = colour(label).stroke_width(2);
+            chart
+                .draw_series(LineSeries::new(points.iter().copied(), style))
+                .map_err(|e| e.to_string())?
+                .label(label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+            chart
+                .draw_series(
+                    points
+                        .iter()
+                        .map(|&p| Circle::new(p, 3, colour(label).filled())),
+                )
+                .map_err(|e| e.to_string())?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperLeft)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(|e| e.to_string())
+    })
+}
+
+/// RMSE against GPU time, one point per setting, the Pareto front drawn as a line.
+pub(super) fn error_against_time(
+    path: &Path,
+    device: &DeviceInfo,
+    scene: &str,
+    points: &[(String, f64, f64)],
+) -> Result<(), String> {
+    let (x0, x1) = range(points.iter().map(|p| p.1).filter(|t| *t > 0.0), 1.3);
+    let y1 = points.iter().map(|p| p.2).fold(0.0, f64::max) * 1.15 + 1e-3;
+    let xy: Vec<(f64, f64)> = points.iter().map(|p| (p.1, p.2)).collect();
+    let front = pareto_front(&xy);
+    save(path, |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                format!("Error against GPU time, scene {scene} ({})", device.name),
+                ("sans-serif", 22),
+            )
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(64)
+            .build_cartesian_2d((x0..x1).log_scale(), 0.0..y1)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .light_line_style(RGBColor(238, 238, 238))
+            .x_labels(8)
+            .x_desc("GPU ms (median, all AO passes)")
+            .y_desc("RMSE against the ray-traced reference")
+            .draw()
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(LineSeries::new(
+                front.iter().map(|&i| xy[i]),
+                BLACK.mix(0.6).stroke_width(2),
+            ))
+            .map_err(|e| e.to_string())?
+            .label("Pareto front")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
+        let mut legend_done: Vec<&str> = Vec::new();
+        for (label, t, e) in points {
+            let algorithm = label.split('/').next().unwrap_or("");
+            let colour = colour(label);
+            let blurred = !label.ends_with("/none");
+            let series = chart
+                .draw_series(std::iter::once(if blurred {
+                    Circle::new((*t, *e), 5, colour.filled())
+                } else {
+                    Circle::new((*t, *e), 5, colour.stroke_width(2))
+                }))
+                .map_err(|e| e.to_string())?;
+            if !legend_done.contains(&algorithm) {
+                legend_done.push(algorithm);
+                series
+                    .label(algorithm.to_string())
+                    .legend(move |(x, y)| Circle::new((x + 9, y), 5, colour.filled()));
+            }
+        }
+        for &i in &front {
+            let (label, t, e) = &points[i];
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    label.clone(),
+                    (*t, *e),
+                    ("sans-serif", 13).into_font(),
+                )))
+                .map_err(|e| e.to_string())?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(|e| e.to_string())
+    })
+}

@@ -1,0 +1,366 @@
+//! The sweep as a state machine in the app's `Update`: one step per (configuration,
+//! resolution), on a camera the sweep spawns and despawns itself.
+
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use bevy::camera::RenderTarget;
+use bevy::core_pipeline::tonemapping::Tonemapping;
+use bevy::prelude::*;
+use bevy::render::gpu_readback::{Readback, ReadbackComplete};
+use bevy::render::render_resource::TextureFormat;
+
+use super::{SweepConfig, SweepPlan};
+use crate::diagnostics::{AoPass, AoTimings, TimingStats};
+use crate::ground_truth::ReferenceCamera;
+use crate::{AoDiagnosticsPlugin, AoOutputImage};
+
+/// Frames after a step's change before an AO readback counts (the readback lags the change).
+const CAPTURE_AFTER_FRAMES: u32 = 4;
+/// Camera order of the sweep camera, after any camera a game is likely to have.
+const SWEEP_CAMERA_ORDER: isize = 1000;
+
+/// Runs [`Sweep`]s (adds [`AoDiagnosticsPlugin`] if missing).
+#[derive(Default)]
+pub struct SweepPlugin;
+
+impl Plugin for SweepPlugin {
+    fn build(&self, app: &mut App) {
+        if !app.is_plugin_added::<AoDiagnosticsPlugin>() {
+            app.add_plugins(AoDiagnosticsPlugin);
+        }
+        app.init_resource::<Sweep>()
+            .add_systems(Update, drive_sweep);
+    }
+}
+
+/// One measured step.
+#[derive(Clone, Debug)]
+pub struct SweepRow {
+    /// What the camera ran.
+    pub config: SweepConfig,
+    /// Viewport width in pixels.
+    pub width: u32,
+    /// Viewport height in pixels.
+    pub height: u32,
+    /// GPU time statistics per AO pass (in the configuration's pass order).
+    pub passes: Vec<(AoPass, Option<TimingStats>)>,
+    /// Median wall-clock time between frames while sampling, in ms (every camera's work; on a
+    /// CPU driver an independent check of the GPU spans).
+    pub frame_ms: f64,
+    /// AO per pixel at the error resolution, row-major, top row first.
+    pub ao: Option<Vec<f32>>,
+}
+
+impl SweepRow {
+    /// Sum of the passes' medians (ms), `None` if a pass has no samples.
+    pub fn total_median_ms(&self) -> Option<f64> {
+        self.passes
+            .iter()
+            .map(|(_, s)| s.map(|s| s.median_ms))
+            .sum()
+    }
+
+    /// Sum of the passes' 95th percentiles (ms): an upper bound of the total's.
+    pub fn total_p95_ms(&self) -> Option<f64> {
+        self.passes.iter().map(|(_, s)| s.map(|s| s.p95_ms)).sum()
+    }
+
+    /// Total median GPU time per pixel in nanoseconds.
+    pub fn ns_per_pixel(&self) -> Option<f64> {
+        self.total_median_ms()
+            .map(|ms| ms * 1e6 / (f64::from(self.width) * f64::from(self.height)))
+    }
+}
+
+/// A finished sweep.
+#[derive(Clone, Debug, Default)]
+pub struct SweepResults {
+    /// The plan's scene name.
+    pub scene: String,
+    /// One row per step.
+    pub rows: Vec<SweepRow>,
+    /// The sweep camera at the error resolution, for the reference.
+    pub reference_camera: Option<ReferenceCamera>,
+}
+
+/// Where a running sweep is.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepProgress {
+    /// Steps finished.
+    pub done: usize,
+    /// Steps in the plan.
+    pub total: usize,
+    /// The step being measured.
+    pub current: String,
+}
+
+/// A step in flight.
+struct Step {
+    index: usize,
+    frames: u32,
+    frame_times: Vec<f64>,
+    last_frame: Instant,
+    readback: Option<Entity>,
+}
+
+/// The sweep in progress, if any: start one with [`Sweep::start`], poll
+/// [`Sweep::progress`], collect it with [`Sweep::take_results`].
+#[derive(Resource, Default)]
+pub struct Sweep {
+    plan: Option<SweepPlan>,
+    steps: Vec<(usize, UVec2)>,
+    step: Option<Step>,
+    camera: Option<Entity>,
+    captured: Arc<Mutex<Option<Vec<u8>>>>,
+    results: SweepResults,
+    finished: Option<SweepResults>,
+}
+
+impl Sweep {
+    /// Starts a plan (replacing any sweep in progress); the next `Update` spawns its camera.
+    pub fn start(&mut self, plan: SweepPlan) {
+        self.steps = plan.steps();
+        self.results = SweepResults {
+            scene: plan.scene.clone(),
+            ..default()
+        };
+        self.plan = Some(plan);
+        self.step = None;
+        self.finished = None;
+    }
+
+    /// Whether a sweep is running.
+    pub fn is_running(&self) -> bool {
+        self.plan.is_some()
+    }
+
+    /// How far the running sweep is, `None` when none runs.
+    pub fn progress(&self) -> Option<SweepProgress> {
+        let plan = self.plan.as_ref()?;
+        let done = self.results.rows.len();
+        let current = self
+            .steps
+            .get(done)
+            .map(|(c, r)| format!("{} at {}x{}", plan.configs[*c].label(), r.x, r.y))
+            .unwrap_or_default();
+        Some(SweepProgress {
+            done,
+            total: self.steps.len(),
+            current,
+        })
+    }
+
+    /// The results of the last finished sweep (once).
+    pub fn take_results(&mut self) -> Option<SweepResults> {
+        self.finished.take()
+    }
+}
+
+/// A camera target of the given size (sRGB 8-bit, sampleable, so a UI can show it).
+pub fn target_image(size: UVec2) -> Image {
+    Image::new_target_texture(size.x, size.y, TextureFormat::Rgba8UnormSrgb, None)
+}
+
+/// Decodes an `Rg32Float` [`AoOutputImage`] readback into (AO, view depth); rows of a readback
+/// are padded to 256 bytes.
+pub fn decode_ao_readback(data: &[u8], width: u32, height: u32) -> (Vec<f32>, Vec<f32>) {
+    let row_bytes = width as usize * 8;
+    let stride = if height > 1 {
+        row_bytes.div_ceil(256) * 256
+    } else {
+        row_bytes
+    };
+    let mut ao = Vec::with_capacity((width * height) as usize);
+    let mut depth = Vec::with_capacity((width * height) as usize);
+    for y in 0..height as usize {
+        for texel in data[y * stride..y * stride + row_bytes].chunks_exact(8) {
+            ao.push(f32::from_le_bytes([texel[0], texel[1], texel[2], texel[3]]));
+            depth.push(f32::from_le_bytes([texel[4], texel[5], texel[6], texel[7]]));
+        }
+    }
+    (ao, depth)
+}
+
+fn drive_sweep(world: &mut World) {
+    let Some(plan) = world.resource::<Sweep>().plan.clone() else {
+        return;
+    };
+    let camera = match world.resource::<Sweep>().camera {
+        Some(camera) if world.get_entity(camera).is_ok() => camera,
+        _ => {
+            let camera = world
+                .spawn((
+                    Camera3d::default(),
+                    Camera {
+                        order: SWEEP_CAMERA_ORDER,
+                        clear_color: ClearColorConfig::Custom(Color::BLACK),
+                        ..default()
+                    },
+                    Msaa::Off,
+                    Tonemapping::None,
+                    plan.camera_pose,
+                    Name::new("bevy_ao sweep camera"),
+                ))
+                .id();
+            world.resource_mut::<Sweep>().camera = Some(camera);
+            camera
+        }
+    };
+    let index = world.resource::<Sweep>().results.rows.len();
+    let Some(&(config_index, size)) = world.resource::<Sweep>().steps.get(index) else {
+        finish(world, camera);
+        return;
+    };
+    let config = &plan.configs[config_index];
+    let capture = size == plan.error_resolution;
+    let started = world
+        .resource::<Sweep>()
+        .step
+        .as_ref()
+        .is_some_and(|s| s.index == index);
+    if !started {
+        begin_step(world, camera, config, size, capture, index);
+        return;
+    }
+
+    let mut sweep = world.resource_mut::<Sweep>();
+    let step = sweep.step.as_mut().unwrap();
+    step.frames += 1;
+    let now = Instant::now();
+    let frames = step.frames;
+    if frames > CAPTURE_AFTER_FRAMES {
+        step.frame_times
+            .push(now.duration_since(step.last_frame).as_secs_f64() * 1000.0);
+    }
+    step.last_frame = now;
+    if frames == CAPTURE_AFTER_FRAMES {
+        *sweep.captured.lock().unwrap() = None;
+    }
+
+    let timings = world.resource::<AoTimings>();
+    let passes: Vec<(AoPass, Option<TimingStats>)> = config
+        .passes()
+        .into_iter()
+        .map(|pass| {
+            let stats = timings
+                .keys_of(camera)
+                .find(|k| k.pass == pass && k.width == size.x && k.height == size.y)
+                .and_then(|k| timings.stats(k));
+            (pass, stats)
+        })
+        .collect();
+    let timed = passes
+        .iter()
+        .all(|(_, s)| s.is_some_and(|s| s.count >= plan.samples));
+    let sweep = world.resource::<Sweep>();
+    let captured = sweep.captured.lock().unwrap().clone();
+    let have_capture = !capture || (frames > CAPTURE_AFTER_FRAMES && captured.is_some());
+    let limit = timings.warmup_samples as u32 + 3 * plan.samples as u32 + 40;
+    if !(timed && have_capture) && frames < limit {
+        return;
+    }
+    if frames >= limit {
+        warn!(
+            "bevy_ao sweep: {} at {}x{} gave {} of {} samples (timestamps unsupported?)",
+            config.label(),
+            size.x,
+            size.y,
+            passes
+                .iter()
+                .map(|(_, s)| s.map_or(0, |s| s.count))
+                .min()
+                .unwrap_or(0),
+            plan.samples
+        );
+    }
+    let step = sweep.step.as_ref().unwrap();
+    let frame_ms =
+        TimingStats::of(step.frame_times.iter().copied()).map_or(f64::NAN, |s| s.median_ms);
+    let readback = step.readback;
+    let ao = captured
+        .filter(|_| capture)
+        .map(|data| decode_ao_readback(&data, size.x, size.y).0);
+    let row = SweepRow {
+        config: config.clone(),
+        width: size.x,
+        height: size.y,
+        passes,
+        frame_ms,
+        ao,
+    };
+    let total = row.total_median_ms().unwrap_or(f64::NAN);
+    let step_count = sweep.steps.len();
+    info!(
+        "bevy_ao sweep [{}/{}] {} {} {}x{}: {:.3} ms AO, {:.1} ms frame",
+        index + 1,
+        step_count,
+        plan.scene,
+        config.label(),
+        size.x,
+        size.y,
+        total,
+        frame_ms
+    );
+    if capture && world.resource::<Sweep>().results.reference_camera.is_none() {
+        let reference = ReferenceCamera::from_world(world, camera).ok();
+        world.resource_mut::<Sweep>().results.reference_camera = reference;
+    }
+    if let Some(readback) = readback {
+        world.despawn(readback);
+    }
+    world.entity_mut(camera).remove::<AoOutputImage>();
+    world.resource_mut::<Sweep>().results.rows.push(row);
+}
+
+/// Points the camera at a fresh target of the step's size with the step's configuration.
+fn begin_step(
+    world: &mut World,
+    camera: Entity,
+    config: &SweepConfig,
+    size: UVec2,
+    capture: bool,
+    index: usize,
+) {
+    let target = world
+        .resource_mut::<Assets<Image>>()
+        .add(target_image(size));
+    let mut entity = world.entity_mut(camera);
+    entity.insert(RenderTarget::Image(target.into()));
+    config.apply(&mut entity);
+    let readback = capture.then(|| {
+        let image = world
+            .resource_mut::<Assets<Image>>()
+            .add(AoOutputImage::new_image(size.x, size.y));
+        world
+            .entity_mut(camera)
+            .insert(AoOutputImage(image.clone()));
+        let sink = world.resource::<Sweep>().captured.clone();
+        world
+            .spawn(Readback::texture(image))
+            .observe(move |event: On<ReadbackComplete>| {
+                *sink.lock().unwrap() = Some(event.data.clone());
+            })
+            .id()
+    });
+    world.resource_mut::<AoTimings>().clear_camera(camera);
+    let mut sweep = world.resource_mut::<Sweep>();
+    *sweep.captured.lock().unwrap() = None;
+    sweep.step = Some(Step {
+        index,
+        frames: 0,
+        frame_times: Vec::new(),
+        last_frame: Instant::now(),
+        readback,
+    });
+}
+
+fn finish(world: &mut World, camera: Entity) {
+    world.despawn(camera);
+    let mut sweep = world.resource_mut::<Sweep>();
+    sweep.camera = None;
+    sweep.plan = None;
+    sweep.step = None;
+    let results = std::mem::take(&mut sweep.results);
+    sweep.finished = Some(results);
+}
