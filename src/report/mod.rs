@@ -203,6 +203,9 @@ pub struct SweepPlan {
     pub error_resolution: UVec2,
     /// Timing samples per step, after warm-up.
     pub samples: usize,
+    /// Resolutions above this many pixels are timed only for the high preset (and Bevy's SSAO
+    /// and the floor): the scaling lines need them, and a 4K frame takes seconds on a CPU driver.
+    pub all_presets_up_to_pixels: u64,
 }
 
 impl SweepPlan {
@@ -221,10 +224,12 @@ impl SweepPlan {
             resolutions: vec![UVec2::new(640, 360)],
             error_resolution: QUICK_RESOLUTION,
             samples: 5,
+            all_presets_up_to_pixels: u64::MAX,
         }
     }
 
-    /// Every preset and Bevy quality level at the seed's six resolutions.
+    /// Every preset and Bevy quality level at the seed's six resolutions (low and medium presets
+    /// up to 1440x810).
     pub fn full(scene: impl Into<String>, camera_pose: Transform) -> Self {
         Self {
             scene: scene.into(),
@@ -242,6 +247,7 @@ impl SweepPlan {
             error_resolution: QUICK_RESOLUTION,
             // A 4K frame takes seconds on lavapipe; 5 samples keep the full run under an hour.
             samples: 5,
+            all_presets_up_to_pixels: 1440 * 810,
         }
     }
 
@@ -259,9 +265,15 @@ impl SweepPlan {
                 .iter()
                 .filter(|r| **r != self.error_resolution),
         );
+        let limit = self.all_presets_up_to_pixels;
         resolutions
             .iter()
             .flat_map(|&r| (0..self.configs.len()).map(move |c| (c, r)))
+            .filter(|&(c, r)| {
+                let pixels = u64::from(r.x) * u64::from(r.y);
+                pixels <= limit
+                    || !matches!(&self.configs[c], SweepConfig::Ao { preset, .. } if *preset != AoPreset::High)
+            })
             .collect()
     }
 }
@@ -304,4 +316,53 @@ pub fn evaluate(
         });
     }
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn full_plan_times_large_resolutions_at_the_high_preset_only() {
+        let plan = SweepPlan::full("s", Transform::IDENTITY);
+        let steps = plan.steps();
+        assert_eq!(steps[0].1, plan.error_resolution);
+        let at_4k: Vec<&SweepConfig> = steps
+            .iter()
+            .filter(|(_, r)| *r == UVec2::new(3840, 2160))
+            .map(|(c, _)| &plan.configs[*c])
+            .collect();
+        // 3 algorithms x 2 blurs at High, 4 Bevy levels, the floor.
+        assert_eq!(at_4k.len(), 6 + 4 + 1);
+        let at_810 = steps
+            .iter()
+            .filter(|(_, r)| *r == UVec2::new(1440, 810))
+            .count();
+        assert_eq!(at_810, plan.configs.len());
+        assert_eq!(plan.configs.len(), 3 * 3 * 2 + 4 + 1);
+    }
+
+    #[test]
+    fn labels_name_algorithm_preset_and_blur() {
+        let configs = SweepConfig::all(
+            &[AoPreset::Low],
+            &[ScreenSpaceAmbientOcclusionQualityLevel::Ultra],
+        );
+        let labels: Vec<String> = configs.iter().map(SweepConfig::label).collect();
+        assert_eq!(
+            labels,
+            [
+                "ssao/low/none",
+                "ssao/low/box",
+                "ssao_plus/low/none",
+                "ssao_plus/low/box",
+                "hbao/low/none",
+                "hbao/low/bilateral",
+                "bevy_ssao/ultra/denoise",
+                "floor/-/none"
+            ]
+        );
+        assert!(configs.iter().all(|c| c.radius() == REPORT_RADIUS
+            || *c == SweepConfig::BevySsao(ScreenSpaceAmbientOcclusionQualityLevel::Ultra)));
+    }
 }

@@ -138,6 +138,7 @@ fn sweep_measures_every_configuration() {
         resolutions: vec![UVec2::new(96, 64)],
         error_resolution: UVec2::new(64, 48),
         samples: 2,
+        all_presets_up_to_pixels: u64::MAX,
     };
     let steps = plan.steps().len();
     assert_eq!(steps, 2 * (6 + 1 + 1));
