@@ -2,6 +2,7 @@
 //!
 //! ```text
 //! cargo run --release --example showcase --features tools -- [--gltf FILE] [--smoke-test DIR]
+//!     [--run-sweep]
 //! ```
 //!
 //! - **M** opens and closes the menu. While it is closed, **WASD** moves, **E**/**Q** go up and
@@ -16,7 +17,8 @@
 //!
 //! Without a GPU it runs on lavapipe, slowly. `--smoke-test DIR` renders a few frames with the
 //! menu open, saves screenshots into DIR, checks that the menu and the AO are visible, and exits
-//! (CI runs it under Xvfb).
+//! (CI runs it under Xvfb). `--run-sweep` presses the sweep button at start and exits once its
+//! report is written.
 
 #[path = "support/gltf.rs"]
 mod gltf;
@@ -403,12 +405,14 @@ fn colours() -> Vec<Colour> {
 struct Args {
     gltf: Option<PathBuf>,
     smoke_test: Option<PathBuf>,
+    run_sweep: bool,
 }
 
 fn parse_args() -> Result<Args, String> {
     let mut args = Args {
         gltf: None,
         smoke_test: None,
+        run_sweep: false,
     };
     let mut iter = std::env::args().skip(1);
     while let Some(arg) = iter.next() {
@@ -416,9 +420,11 @@ fn parse_args() -> Result<Args, String> {
         match arg.as_str() {
             "--gltf" => args.gltf = Some(value()?.into()),
             "--smoke-test" => args.smoke_test = Some(value()?.into()),
+            "--run-sweep" => args.run_sweep = true,
             other => {
                 return Err(format!(
-                    "unknown argument {other}; usage: showcase [--gltf FILE] [--smoke-test DIR]"
+                    "unknown argument {other}; usage: showcase [--gltf FILE] [--smoke-test DIR] \
+                     [--run-sweep]"
                 ));
             }
         }
@@ -452,7 +458,7 @@ fn main() -> ExitCode {
 fn app(args: Args) -> App {
     let mut app = App::new();
     let smoke = args.smoke_test.is_some();
-    app.add_plugins(DefaultPlugins.set(WindowPlugin {
+    app.add_plugins(DefaultPlugins.set(gltf::asset_plugin()).set(WindowPlugin {
         primary_window: Some(Window {
             title: "bevy_ao showcase".into(),
             resolution: if smoke {
@@ -487,6 +493,9 @@ fn app(args: Args) -> App {
     app.world_mut()
         .resource_mut::<EguiGlobalSettings>()
         .auto_create_primary_context = false;
+    if args.run_sweep {
+        app.add_systems(Update, press_sweep_button_and_exit.after(finish_sweep));
+    }
     if let Some(dir) = args.smoke_test {
         app.insert_resource(SmokeTest { dir, frame: 0 })
             .add_systems(Update, run_smoke_test.after(take_screenshots));
@@ -580,6 +589,8 @@ fn setup(world: &mut World) {
         Camera {
             order: 1,
             is_active: false,
+            // The left half belongs to the main camera.
+            clear_color: ClearColorConfig::None,
             ..default()
         },
         RenderTarget::Image(target.clone().into()),
@@ -1125,6 +1136,31 @@ fn finish_sweep(world: &mut World) {
         Ok(dir)
     });
     world.resource_mut::<SweepJob>().writing = Some(handle);
+}
+
+/// `--run-sweep`: what the sweep button does, from the start; exits once the report is written.
+fn press_sweep_button_and_exit(
+    mut started: Local<bool>,
+    mut sweep: ResMut<Sweep>,
+    job: Res<SweepJob>,
+    main: Query<&Transform, With<MainView>>,
+    mut exit: MessageWriter<AppExit>,
+) {
+    if !*started {
+        if let Ok(pose) = main.single() {
+            sweep.start(SweepPlan::quick("showcase_menu", *pose));
+            *started = true;
+        }
+        return;
+    }
+    if !sweep.is_running() && job.writing.is_none() && !job.status.is_empty() {
+        println!("showcase: {}", job.status);
+        exit.write(if job.status.starts_with("wrote") {
+            AppExit::Success
+        } else {
+            AppExit::error()
+        });
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

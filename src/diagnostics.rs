@@ -7,7 +7,6 @@
 //! [`gpu_time_path`], a few frames late.
 
 use std::collections::{BTreeMap, HashMap, VecDeque};
-use std::fmt::Write as _;
 use std::time::{Duration, Instant};
 
 use bevy::diagnostic::{DiagnosticPath, DiagnosticsStore};
@@ -297,22 +296,30 @@ impl AoTimings {
         series.samples.push_back((time, ms));
     }
 
+    /// Each series as (column, value, whether the value is text), in [`to_csv`](Self::to_csv)
+    /// column order.
+    fn rows(&self) -> impl Iterator<Item = [(&'static str, String, bool); 8]> {
+        self.iter().map(|(key, stats)| {
+            [
+                ("camera", key.camera.to_string(), true),
+                ("algorithm", key.algorithm.clone(), true),
+                ("pass", key.pass.name().to_string(), true),
+                ("width", key.width.to_string(), false),
+                ("height", key.height.to_string(), false),
+                ("median_ms", format!("{:.4}", stats.median_ms), false),
+                ("p95_ms", format!("{:.4}", stats.p95_ms), false),
+                ("count", stats.count.to_string(), false),
+            ]
+        })
+    }
+
     /// One line per series: camera, algorithm, pass, width, height, median_ms, p95_ms, count.
     pub fn to_csv(&self) -> String {
         let mut csv = String::from("camera,algorithm,pass,width,height,median_ms,p95_ms,count\n");
-        for (key, stats) in self.iter() {
-            let _ = writeln!(
-                csv,
-                "{},{},{},{},{},{:.4},{:.4},{}",
-                key.camera,
-                key.algorithm,
-                key.pass.name(),
-                key.width,
-                key.height,
-                stats.median_ms,
-                stats.p95_ms,
-                stats.count
-            );
+        for row in self.rows() {
+            let values: Vec<String> = row.into_iter().map(|(_, value, _)| value).collect();
+            csv += &values.join(",");
+            csv.push('\n');
         }
         csv
     }
@@ -320,20 +327,16 @@ impl AoTimings {
     /// The same data as [`to_csv`](Self::to_csv), as a JSON array of objects.
     pub fn to_json(&self) -> String {
         let rows: Vec<String> = self
-            .iter()
-            .map(|(key, stats)| {
-                format!(
-                    "  {{\"camera\": \"{}\", \"algorithm\": \"{}\", \"pass\": \"{}\", \"width\": {}, \
-                     \"height\": {}, \"median_ms\": {:.4}, \"p95_ms\": {:.4}, \"count\": {}}}",
-                    key.camera,
-                    key.algorithm,
-                    key.pass.name(),
-                    key.width,
-                    key.height,
-                    stats.median_ms,
-                    stats.p95_ms,
-                    stats.count
-                )
+            .rows()
+            .map(|row| {
+                let fields: Vec<String> = row
+                    .into_iter()
+                    .map(|(name, value, text)| match text {
+                        true => format!("\"{name}\": \"{value}\""),
+                        false => format!("\"{name}\": {value}"),
+                    })
+                    .collect();
+                format!("  {{{}}}", fields.join(", "))
             })
             .collect();
         format!("[\n{}\n]\n", rows.join(",\n"))
@@ -408,7 +411,7 @@ fn collect_ao_timings(
     let Some(store) = store else {
         return;
     };
-    let mut files: Vec<(Entity, String, AoPass, UVec2)> = Vec::new();
+    let mut wanted: Vec<(Entity, String, AoPass, UVec2)> = Vec::new();
     for (camera, view, settings, floor, output, debug) in &ours {
         if settings.is_changed() {
             timings.clear_camera(camera);
@@ -422,7 +425,7 @@ fn collect_ao_timings(
             settings.sanitized().0.algorithm.name().to_string()
         };
         for pass in camera_passes(&settings, floor, output, debug) {
-            files.push((camera, label.clone(), pass, size));
+            wanted.push((camera, label.clone(), pass, size));
         }
     }
     // Bevy's span is global: it can be attributed only while one camera uses Bevy's SSAO.
@@ -435,7 +438,7 @@ fn collect_ao_timings(
     match active.as_slice() {
         [(camera, view, settings)] => {
             if let Some(size) = view.physical_viewport_size() {
-                files.push((*camera, bevy_ssao_label(settings), AoPass::BevySsao, size));
+                wanted.push((*camera, bevy_ssao_label(settings), AoPass::BevySsao, size));
             }
         }
         [] => {}
@@ -448,7 +451,7 @@ fn collect_ao_timings(
         }
         _ => {}
     }
-    for (camera, algorithm, pass, size) in files {
+    for (camera, algorithm, pass, size) in wanted {
         let path = gpu_time_path(pass, camera);
         for (time, ms) in timings.take_new(&store, &path) {
             let key = TimingKey {

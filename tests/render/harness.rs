@@ -142,6 +142,11 @@ impl Harness {
                 synchronous_pipeline_compilation: true,
                 ..default()
             })
+            // The user's glTF files live anywhere (examples/support/gltf.rs loads them).
+            .set(AssetPlugin {
+                unapproved_path_mode: bevy::asset::UnapprovedPathMode::Deny,
+                ..default()
+            })
             .disable::<WinitPlugin>()
             // Render in step with `update` so the render world can be inspected.
             .disable::<PipelinedRenderingPlugin>();

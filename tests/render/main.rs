@@ -3,6 +3,9 @@
 //! so Bevy links once. Needs the `tools` feature (scenes, reference, metrics): `cargo test --all-features`.
 
 mod algorithms;
+mod gltf;
+#[path = "../../examples/support/gltf.rs"]
+mod gltf_support;
 mod hard_cases;
 mod harness;
 mod pbr_slot;
