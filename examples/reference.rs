@@ -1,4 +1,4 @@
-//! Ray-traces the reference AO of the demo scene and compares each algorithm with it: writes
+//! Ray-traces the reference AO of the showcase scene and compares each algorithm with it: writes
 //! `out/reference/reference_ao.png` (16-bit), per algorithm `<name>_ao.png` and a false-colour
 //! `<name>_error.png` (red: brighter than the truth, blue: darker), and prints the metrics and
 //! the tracer's speed.

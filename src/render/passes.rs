@@ -127,27 +127,13 @@ pub(crate) fn copy_to_output_image_pass(
     )>,
     pipelines: Res<AoPipelines>,
     pipeline_cache: Res<PipelineCache>,
-    mut ctx: RenderContext,
+    ctx: RenderContext,
 ) {
     let (camera, main_entity, bind_groups, view_offset) = view.into_inner();
-    let (Some(size), Some(bind_group), Some(pipeline)) = (
-        camera.physical_viewport_size,
-        bind_groups.copy_to_image.as_ref(),
-        pipeline_cache.get_compute_pipeline(pipelines.copy_pipeline),
-    ) else {
-        return;
-    };
-    let diagnostics = ctx.diagnostic_recorder();
-    let diagnostics = diagnostics.as_deref();
-    let pass = ViewportPass {
-        span_name: AoPass::CopyToImage.span_name(main_entity.id()),
-        pipeline,
-        bind_group,
-        view_offset: view_offset.offset,
-        size,
-        resolve_timestamps_eagerly: pipelines.cpu_adapter,
-    };
-    pass.record(ctx.command_encoder(), &diagnostics);
+    if let Some(bind_group) = &bind_groups.copy_to_image {
+        let view = (camera, main_entity, view_offset);
+        record_copy(view, bind_group, &pipelines, &pipeline_cache, ctx);
+    }
 }
 
 /// Copies Bevy's own SSAO output into the view's [`AoOutputImage`](crate::AoOutputImage).
@@ -160,9 +146,21 @@ pub(crate) fn copy_bevy_ssao_to_output_image_pass(
     )>,
     pipelines: Res<AoPipelines>,
     pipeline_cache: Res<PipelineCache>,
-    mut ctx: RenderContext,
+    ctx: RenderContext,
 ) {
     let (camera, main_entity, copy, view_offset) = view.into_inner();
+    let view = (camera, main_entity, view_offset);
+    record_copy(view, &copy.0, &pipelines, &pipeline_cache, ctx);
+}
+
+/// The copy into an [`AoOutputImage`](crate::AoOutputImage), whichever AO its bind group reads.
+fn record_copy(
+    (camera, main_entity, view_offset): (&ExtractedCamera, &MainEntity, &ViewUniformOffset),
+    bind_group: &BindGroup,
+    pipelines: &AoPipelines,
+    pipeline_cache: &PipelineCache,
+    mut ctx: RenderContext,
+) {
     let (Some(size), Some(pipeline)) = (
         camera.physical_viewport_size,
         pipeline_cache.get_compute_pipeline(pipelines.copy_pipeline),
@@ -174,7 +172,7 @@ pub(crate) fn copy_bevy_ssao_to_output_image_pass(
     let pass = ViewportPass {
         span_name: AoPass::CopyToImage.span_name(main_entity.id()),
         pipeline,
-        bind_group: &copy.0,
+        bind_group,
         view_offset: view_offset.offset,
         size,
         resolve_timestamps_eagerly: pipelines.cpu_adapter,
