@@ -622,16 +622,25 @@ fn new_target(world: &mut World, size: UVec2) -> Handle<Image> {
         .add(target_image(size))
 }
 
+/// A one-key shortcut, unless the key is typed into a menu field (the screenshot name).
+fn shortcut_pressed(
+    keys: &ButtonInput<KeyCode>,
+    contexts: &mut EguiContexts,
+    key: KeyCode,
+) -> bool {
+    keys.just_pressed(key)
+        && !contexts
+            .ctx_mut()
+            .is_ok_and(|ctx| ctx.egui_wants_keyboard_input())
+}
+
 fn toggle_menu(
     keys: Res<ButtonInput<KeyCode>>,
     mut menu: ResMut<MenuState>,
     mut contexts: EguiContexts,
     mut cursor: Query<&mut CursorOptions, With<PrimaryWindow>>,
 ) {
-    let typing = contexts
-        .ctx_mut()
-        .is_ok_and(|ctx| ctx.egui_wants_keyboard_input());
-    if keys.just_pressed(KeyCode::KeyM) && !typing {
+    if shortcut_pressed(&keys, &mut contexts, KeyCode::KeyM) {
         menu.open = !menu.open;
     }
     if let Ok(mut cursor) = cursor.single_mut() {
@@ -1193,10 +1202,7 @@ fn take_screenshots(
     mut job: ResMut<ScreenshotJob>,
     view: Res<ViewImage>,
 ) {
-    let typing = contexts
-        .ctx_mut()
-        .is_ok_and(|ctx| ctx.egui_wants_keyboard_input());
-    if job.name.is_none() && keys.just_pressed(KeyCode::KeyP) && !typing {
+    if job.name.is_none() && shortcut_pressed(&keys, &mut contexts, KeyCode::KeyP) {
         job.name = Some(menu.screenshot_name.clone());
         job.frame = 0;
     }
