@@ -6,7 +6,7 @@
 //!
 //! ```text
 //! cargo run --release --example report --features tools -- [--quick] [--out DIR]
-//!     [--gltf FILE [--camera X,Y,Z,TX,TY,TZ]] [--rays N]
+//!     [--gltf FILE [--camera X,Y,Z,TX,TY,TZ]] [--rays N] [--thickness METRES]
 //! ```
 //!
 //! `--quick` (a few minutes on 2 cores with lavapipe): high presets, 320x180 and 640x360. The
@@ -25,7 +25,9 @@ use std::time::Instant;
 
 use bevy::prelude::*;
 use bevy_ao::ground_truth::ReferenceScene;
-use bevy_ao::report::{DeviceInfo, Sweep, SweepPlan, evaluate, write_report};
+use bevy_ao::report::{
+    DeviceInfo, EvaluateOptions, SCREEN_LIMIT_THICKNESS, Sweep, SweepPlan, evaluate, write_report,
+};
 use bevy_ao::scenes::BenchScene;
 
 struct Args {
@@ -34,10 +36,11 @@ struct Args {
     gltf: Option<PathBuf>,
     camera: Transform,
     rays: Option<u32>,
+    thickness: f32,
 }
 
-const USAGE: &str =
-    "usage: report [--quick] [--out DIR] [--gltf FILE [--camera X,Y,Z,TX,TY,TZ]] [--rays N]";
+const USAGE: &str = "usage: report [--quick] [--out DIR] [--gltf FILE [--camera X,Y,Z,TX,TY,TZ]] [--rays N] \
+     [--thickness METRES]";
 
 fn parse_args() -> Result<Args, String> {
     let mut args = Args {
@@ -46,6 +49,7 @@ fn parse_args() -> Result<Args, String> {
         gltf: None,
         camera: Transform::from_xyz(0.0, 2.0, 5.0).looking_at(Vec3::ZERO, Vec3::Y),
         rays: None,
+        thickness: SCREEN_LIMIT_THICKNESS,
     };
     let mut iter = std::env::args().skip(1);
     while let Some(arg) = iter.next() {
@@ -54,6 +58,14 @@ fn parse_args() -> Result<Args, String> {
             "--quick" => args.quick = true,
             "--out" => args.out = Some(value()?.into()),
             "--gltf" => args.gltf = Some(value()?.into()),
+            "--thickness" => {
+                let thickness = value()?;
+                args.thickness = thickness
+                    .parse()
+                    .ok()
+                    .filter(|t: &f32| t.is_finite() && *t > 0.0)
+                    .ok_or(format!("--thickness {thickness}: not a positive number"))?;
+            }
             "--rays" => {
                 let rays = value()?;
                 args.rays = Some(
@@ -121,9 +133,12 @@ fn run() -> Result<(), String> {
     let mut sources: Vec<Source> = BenchScene::ALL.into_iter().map(Source::Bench).collect();
     sources.extend(args.gltf.clone().map(Source::Gltf));
     let mut rows = Vec::new();
+    let mut screen_limits = Vec::new();
     let mut notes = vec![format!(
-        "Reference: {rays} cosine-weighted rays per pixel (Monte Carlo sigma <= {:.3} per pixel).",
-        0.5 / f64::from(rays).sqrt()
+        "Reference: {rays} cosine-weighted rays per pixel (Monte Carlo sigma <= {:.3} per pixel). \
+         Screen-space limit: the same rays marched against the depth buffer, thickness {} m.",
+        0.5 / f64::from(rays).sqrt(),
+        args.thickness
     )];
     for source in &sources {
         clear_scene(harness.app.world_mut());
@@ -185,21 +200,27 @@ fn run() -> Result<(), String> {
         let scene =
             ReferenceScene::from_world(harness.app.world_mut()).map_err(|e| e.to_string())?;
         let reference_start = Instant::now();
-        let evaluated = evaluate(&results, &scene, rays)?;
+        let options = EvaluateOptions {
+            rays_per_pixel: rays,
+            thickness: args.thickness,
+            maps_dir: Some(out.clone()),
+        };
+        let evaluated = evaluate(&results, &scene, &options)?;
         println!(
             "[{:>4.0} s] {name}: references ({} triangles) in {:.1} s",
             started.elapsed().as_secs_f64(),
             scene.triangle_count(),
             reference_start.elapsed().as_secs_f64()
         );
-        rows.extend(evaluated);
+        rows.extend(evaluated.rows);
+        screen_limits.extend(evaluated.screen_limits);
     }
     notes.push(format!(
         "Run took {:.0} s ({} mode).",
         started.elapsed().as_secs_f64(),
         if args.quick { "quick" } else { "full" }
     ));
-    write_report(&out, &device, &rows, &notes)?;
+    write_report(&out, &device, &rows, &screen_limits, &notes)?;
     println!("report: wrote {}", out.join("report.md").display());
     Ok(())
 }

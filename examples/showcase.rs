@@ -38,13 +38,13 @@ use bevy::window::{CursorGrabMode, CursorOptions, PrimaryWindow, WindowResolutio
 use bevy_ao::diagnostics::AoPass;
 use bevy_ao::ground_truth::ReferenceScene;
 use bevy_ao::report::{
-    DeviceInfo, SEED_RESOLUTIONS, Sweep, SweepPlan, SweepPlugin, evaluate, target_image,
-    write_report,
+    DeviceInfo, EvaluateOptions, SEED_RESOLUTIONS, Sweep, SweepPlan, SweepPlugin, evaluate,
+    target_image, write_report,
 };
 use bevy_ao::scenes::{ALBEDO, BenchScene};
 use bevy_ao::{
-    AmbientOcclusion, AmbientOcclusionPlugin, AoBlur, AoDebugView, AoTimings, HbaoSettings,
-    NormalSource, SsaoPlusSettings, SsaoSettings,
+    AmbientOcclusion, AmbientOcclusionPlugin, AoBlur, AoDebugView, AoTimings, HbaoEstimator,
+    HbaoSettings, NormalSource, SsaoPlusSettings, SsaoSettings,
 };
 use bevy_egui::egui::{self, Color32, Pos2, Rect};
 use bevy_egui::{
@@ -144,10 +144,7 @@ impl Default for MenuState {
             ao_enabled: true,
             ssao: default(),
             ssao_plus: default(),
-            hbao: HbaoSettings {
-                radius: 0.5,
-                ..default()
-            },
+            hbao: HbaoSettings::default(),
             blur: BlurChoice::Box4x4,
             bilateral_radius: radius,
             bilateral_sharpness: sharpness,
@@ -983,6 +980,14 @@ fn parameter_ui(ui: &mut egui::Ui, state: &mut MenuState) {
     for control in parameter_sliders(state.algorithm) {
         slider_ui(ui, state, &control);
     }
+    if state.algorithm == Algorithm::Hbao {
+        ui.horizontal(|ui| {
+            ui.label("estimator");
+            for estimator in HbaoEstimator::ALL {
+                ui.selectable_value(&mut state.hbao.estimator, estimator, estimator.name());
+            }
+        });
+    }
     if let Some(normals) = normal_source(state) {
         ui.horizontal(|ui| {
             ui.label("normals");
@@ -1134,12 +1139,17 @@ fn finish_sweep(world: &mut World) {
         (_, None) => return,
     };
     let handle = std::thread::spawn(move || {
-        let rows = evaluate(&results, &scene, 64)?;
         let dir = PathBuf::from(format!("report/{}/showcase-menu", device.folder_name()));
+        let options = EvaluateOptions {
+            maps_dir: Some(dir.clone()),
+            ..EvaluateOptions::new(64)
+        };
+        let evaluation = evaluate(&results, &scene, &options)?;
         write_report(
             &dir,
             &device,
-            &rows,
+            &evaluation.rows,
+            &evaluation.screen_limits,
             &["Run from the showcase menu.".into()],
         )?;
         Ok(dir)
@@ -1435,6 +1445,17 @@ mod tests {
                     NormalSource::FromDepth => NormalSource::Prepass,
                 };
                 assert_ne!(state.scene_settings(), before, "{algorithm:?}: normals");
+            }
+            if algorithm == Algorithm::Hbao {
+                for estimator in HbaoEstimator::ALL {
+                    let mut state = base.clone();
+                    state.hbao.estimator = estimator;
+                    assert_eq!(
+                        state.scene_settings() == before,
+                        estimator == base.hbao.estimator,
+                        "estimator {estimator:?}"
+                    );
+                }
             }
         }
     }

@@ -257,6 +257,8 @@ pub struct ReferenceAo {
     pub ao: Vec<f32>,
     /// View depth (distance along the camera's forward axis) per pixel; `None` on sky.
     pub depth: Vec<Option<f32>>,
+    /// World-space geometric normal per pixel, facing the camera; zero on sky.
+    pub normals: Vec<Vec3>,
     /// Rays traced, primary rays included.
     pub rays: u64,
 }
@@ -266,10 +268,18 @@ impl ReferenceAo {
     /// for sky) disagree on the surface: one sees sky and the other not, or the depths differ
     /// by more than `relative_tolerance`. These are silhouette pixels.
     pub fn surface_mismatches(&self, rasterised_depth: &[f32], relative_tolerance: f32) -> usize {
+        self.mismatch_mask(rasterised_depth, relative_tolerance)
+            .iter()
+            .filter(|m| **m)
+            .count()
+    }
+
+    /// Per pixel, whether [`Self::surface_mismatches`] counts it.
+    pub fn mismatch_mask(&self, rasterised_depth: &[f32], relative_tolerance: f32) -> Vec<bool> {
         self.depth
             .iter()
             .zip(rasterised_depth)
-            .filter(|&(reference, &raster)| {
+            .map(|(reference, &raster)| {
                 let raster = (raster.is_finite() && raster > 0.0).then_some(raster);
                 match (*reference, raster) {
                     (None, None) => false,
@@ -277,7 +287,17 @@ impl ReferenceAo {
                     _ => true,
                 }
             })
-            .count()
+            .collect()
+    }
+
+    /// The pixels every error metric scores: surfaces (not sky) on which this reference and
+    /// the rasterised depth agree within `relative_tolerance`.
+    pub fn scored_mask(&self, rasterised_depth: &[f32], relative_tolerance: f32) -> Vec<bool> {
+        self.mismatch_mask(rasterised_depth, relative_tolerance)
+            .iter()
+            .zip(&self.depth)
+            .map(|(mismatch, depth)| !mismatch && depth.is_some())
+            .collect()
     }
 }
 
@@ -289,13 +309,13 @@ pub fn render_reference(
 ) -> ReferenceAo {
     let grid = (settings.rays_per_pixel.max(1) as f32).sqrt().ceil() as u32;
     let forward = camera.forward();
-    let pixels: Vec<(f32, Option<f32>, u64)> = (0..camera.width * camera.height)
+    let pixels: Vec<(f32, Option<f32>, Vec3, u64)> = (0..camera.width * camera.height)
         .into_par_iter()
         .map(|index| {
             let (x, y) = (index % camera.width, index / camera.width);
             let (origin, direction) = camera.primary_ray(x, y);
             let Some((t, triangle)) = scene.closest_hit(origin, direction) else {
-                return (1.0, None, 1);
+                return (1.0, None, Vec3::ZERO, 1);
             };
             let point = origin + direction * t;
             let depth = (point - camera.world_from_view.w_axis.truncate()).dot(forward);
@@ -306,7 +326,7 @@ pub fn render_reference(
             let mut rng = SplitMix64::new(settings.seed ^ (u64::from(index) << 20) ^ 0x0a0a);
             let (visibility, rays) =
                 hemisphere_visibility(scene, point, normal, grid, settings.radius, &mut rng);
-            (visibility, Some(depth), rays + 1)
+            (visibility, Some(depth), normal, rays + 1)
         })
         .collect();
     ReferenceAo {
@@ -314,8 +334,134 @@ pub fn render_reference(
         height: camera.height,
         ao: pixels.iter().map(|p| p.0).collect(),
         depth: pixels.iter().map(|p| p.1).collect(),
-        rays: pixels.iter().map(|p| p.2).sum(),
+        normals: pixels.iter().map(|p| p.2).collect(),
+        rays: pixels.iter().map(|p| p.3).sum(),
     }
+}
+
+/// Parameters of the screen-space limit ([`screen_space_limit`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScreenLimitSettings {
+    /// Ray length in world units: the AO radius, as for the reference.
+    pub radius: f32,
+    /// How far behind every visible surface the depth buffer's geometry is taken to extend.
+    pub thickness: f32,
+    /// Cosine-weighted rays per pixel, stratified on a square grid.
+    pub rays_per_pixel: u32,
+    /// Points tested along each ray.
+    pub steps: u32,
+    /// Seed of the per-pixel random streams.
+    pub seed: u64,
+}
+
+impl Default for ScreenLimitSettings {
+    fn default() -> Self {
+        Self {
+            radius: 0.5,
+            thickness: 0.25,
+            rays_per_pixel: 64,
+            steps: 24,
+            seed: 1,
+        }
+    }
+}
+
+/// The screen-space limit: what AO computed from one depth layer can know at best. The same
+/// stratified cosine-weighted rays of length `radius` as the reference, from the rasterised
+/// surface point (`view_depth`: view depth per pixel, 0 on sky) along the true normal
+/// (`reference.normals`), marched against the depth buffer: a point is occluded when it lies
+/// behind a visible surface by less than `thickness`. Points outside the view or in front of
+/// sky are open (one depth layer cannot know better). 1 on sky.
+pub fn screen_space_limit(
+    reference: &ReferenceAo,
+    camera: &ReferenceCamera,
+    view_depth: &[f32],
+    settings: &ScreenLimitSettings,
+) -> Vec<f32> {
+    let (width, height) = (camera.width, camera.height);
+    let grid = (settings.rays_per_pixel.max(1) as f32).sqrt().ceil() as u32;
+    let steps = settings.steps.max(1);
+    let forward = camera.forward();
+    let eye = camera.world_from_view.w_axis.truncate();
+    let clip_from_world = camera.clip_from_view * camera.world_from_view.inverse();
+    let surface_depth = |x: i64, y: i64| -> Option<f32> {
+        if x < 0 || y < 0 || x >= i64::from(width) || y >= i64::from(height) {
+            return None;
+        }
+        let depth = view_depth[(y * i64::from(width) + x) as usize];
+        (depth.is_finite() && depth > 0.0).then_some(depth)
+    };
+    (0..width * height)
+        .into_par_iter()
+        .map(|index| {
+            let (x, y) = (index % width, index / width);
+            let Some(depth) = surface_depth(i64::from(x), i64::from(y)) else {
+                return 1.0;
+            };
+            let normal = reference.normals[index as usize];
+            if normal == Vec3::ZERO {
+                return 1.0;
+            }
+            let (origin, direction) = camera.primary_ray(x, y);
+            let point = origin
+                + direction * ((depth - (origin - eye).dot(forward)) / direction.dot(forward));
+            let (tangent, bitangent) = normal.any_orthonormal_pair();
+            // The depth buffer holds depths at pixel centres only: a margin of 0.4 % of the
+            // depth keeps a surface from occluding itself between centres. (Half a pixel's depth
+            // step, the exact bound, hides contact occlusion: measured, it raised the limit's
+            // bias_occluded on the report's scenes by 0.007 to 0.011 while only halving its
+            // false occlusion, which stays under 0.008 and sits on floors seen near the horizon.)
+            let margin = 4.0e-3 * depth;
+            let mut rng = SplitMix64::new(settings.seed ^ (u64::from(index) << 20) ^ 0x5c5c);
+            let mut escaped = 0u32;
+            for i in 0..grid {
+                for j in 0..grid {
+                    let ray = stratified_cosine_direction(
+                        (i, j, grid),
+                        (tangent, bitangent, normal),
+                        &mut rng,
+                    );
+                    let jitter = rng.next_f32();
+                    let occluded = (0..steps).any(|k| {
+                        let t = (k as f32 + jitter) / steps as f32 * settings.radius;
+                        let p = point + ray * t;
+                        let clip = clip_from_world * p.extend(1.0);
+                        if clip.w <= 0.0 {
+                            return false;
+                        }
+                        let ndc = clip.truncate() / clip.w;
+                        let px = ((ndc.x * 0.5 + 0.5) * width as f32).floor() as i64;
+                        let py = ((0.5 - ndc.y * 0.5) * height as f32).floor() as i64;
+                        let Some(buffer) = surface_depth(px, py) else {
+                            return false;
+                        };
+                        let behind = (p - eye).dot(forward) - buffer;
+                        behind > margin && behind < settings.thickness
+                    });
+                    if !occluded {
+                        escaped += 1;
+                    }
+                }
+            }
+            escaped as f32 / (grid * grid) as f32
+        })
+        .collect()
+}
+
+/// A cosine-weighted direction around `normal` in cell (i, j) of a `grid` x `grid`
+/// stratification, jittered by two draws of `rng` (Malley's method: uniform on the disk,
+/// projected up to the hemisphere).
+fn stratified_cosine_direction(
+    (i, j, grid): (u32, u32, u32),
+    (tangent, bitangent, normal): (Vec3, Vec3, Vec3),
+    rng: &mut SplitMix64,
+) -> Vec3 {
+    let u = (i as f32 + rng.next_f32()) / grid as f32;
+    let v = (j as f32 + rng.next_f32()) / grid as f32;
+    let r = u.sqrt();
+    let phi = std::f32::consts::TAU * v;
+    let local = Vec3::new(r * phi.cos(), r * phi.sin(), (1.0 - u).max(0.0).sqrt());
+    tangent * local.x + bitangent * local.y + normal * local.z
 }
 
 /// Fraction of `grid` x `grid` stratified cosine-weighted rays from `point` that travel
@@ -336,13 +482,8 @@ fn hemisphere_visibility(
     let mut escaped = 0u32;
     for i in 0..grid {
         for j in 0..grid {
-            let u = (i as f32 + rng.next_f32()) / grid as f32;
-            let v = (j as f32 + rng.next_f32()) / grid as f32;
-            // Malley's method: uniform on the disk, projected up to the hemisphere.
-            let r = u.sqrt();
-            let phi = std::f32::consts::TAU * v;
-            let local = Vec3::new(r * phi.cos(), r * phi.sin(), (1.0 - u).max(0.0).sqrt());
-            let direction = tangent * local.x + bitangent * local.y + normal * local.z;
+            let direction =
+                stratified_cosine_direction((i, j, grid), (tangent, bitangent, normal), rng);
             if !scene.occluded(origin, direction, 0.0, radius) {
                 escaped += 1;
             }
@@ -429,10 +570,8 @@ mod tests {
         assert!(reference.ao.iter().all(|&a| a == 1.0));
     }
 
-    /// Floor points at distance d from an infinite wall: with c = min(d / R, 1),
-    /// A = 1 - (acos c - c sqrt(1 - c^2)) / pi, checked in bands of equal d.
-    #[test]
-    fn floor_next_to_a_wall_matches_the_analytic_value() {
+    /// A floor (z >= 0, y = 0) meeting a wall (z = 0, y >= 0), both 50 m across.
+    fn floor_and_wall() -> ReferenceScene {
         let mut triangles = quad(
             Vec3::new(-50.0, 0.0, 0.0),
             Vec3::new(-50.0, 0.0, 50.0),
@@ -446,7 +585,14 @@ mod tests {
             Vec3::new(50.0, 50.0, 0.0),
             Vec3::new(-50.0, 50.0, 0.0),
         ));
-        let scene = ReferenceScene::from_triangles(triangles).unwrap();
+        ReferenceScene::from_triangles(triangles).unwrap()
+    }
+
+    /// Floor points at distance d from an infinite wall: with c = min(d / R, 1),
+    /// A = 1 - (acos c - c sqrt(1 - c^2)) / pi, checked in bands of equal d.
+    #[test]
+    fn floor_next_to_a_wall_matches_the_analytic_value() {
+        let scene = floor_and_wall();
         let radius = 0.5;
         let camera = camera(
             Vec3::new(0.0, 2.0, 0.35),
@@ -487,6 +633,96 @@ mod tests {
             assert!(
                 (measured - expected).abs() < bound,
                 "band {band:?}: {measured} vs {expected} (bound {bound})"
+            );
+        }
+    }
+
+    /// The rasterised view depth of a reference (0 on sky), as the screen limit reads it.
+    fn view_depth(reference: &ReferenceAo) -> Vec<f32> {
+        reference.depth.iter().map(|d| d.unwrap_or(0.0)).collect()
+    }
+
+    /// On an open plane no marched point should lie behind a visible surface. Only rays within
+    /// a degree or so of the plane can land in a pixel whose centre depth differs from the
+    /// plane's at the point by more than the margin: at most a few of 256 rays at a few
+    /// pixels (measured: 1 ray at 11 of 1,536 pixels). A sign error in "behind" or a missing
+    /// margin darkens every pixel by a quarter or more.
+    #[test]
+    fn screen_limit_of_an_open_plane_is_one() {
+        let scene = ReferenceScene::from_triangles(quad(
+            Vec3::new(-50.0, 0.0, -50.0),
+            Vec3::new(-50.0, 0.0, 50.0),
+            Vec3::new(50.0, 0.0, 50.0),
+            Vec3::new(50.0, 0.0, -50.0),
+        ))
+        .unwrap();
+        let camera = camera(Vec3::new(0.0, 3.0, 1.0), Vec3::ZERO, Vec3::Y, 0.8, 48, 32);
+        let reference = render_reference(&scene, &camera, &ReferenceSettings::default());
+        let limit = screen_space_limit(
+            &reference,
+            &camera,
+            &view_depth(&reference),
+            &ScreenLimitSettings::default(),
+        );
+        let mean = limit.iter().sum::<f32>() / limit.len() as f32;
+        let min = limit.iter().copied().fold(1.0, f32::min);
+        assert!(
+            mean > 0.999 && min >= 1.0 - 4.0 / 256.0,
+            "mean {mean}, min {min}"
+        );
+    }
+
+    /// In front of a visible wall thicker than the limit's thickness, one depth layer knows
+    /// everything: the screen limit equals the reference in bands of equal distance from the
+    /// wall, within 0.03 (24 steps along each ray place the hit up to 2 cm late, about 0.02 of
+    /// visibility next to the wall) plus 4 sigma of the two images' independent Monte Carlo
+    /// noise. "No occlusion" is off by 0.37 at the nearest band.
+    #[test]
+    fn screen_limit_beside_a_visible_wall_matches_the_reference() {
+        let scene = floor_and_wall();
+        let camera = camera(
+            Vec3::new(0.0, 1.5, 2.0),
+            Vec3::new(0.0, 0.2, 0.0),
+            Vec3::Y,
+            0.9,
+            64,
+            64,
+        );
+        let settings = ReferenceSettings {
+            radius: 0.5,
+            rays_per_pixel: 64,
+            seed: 3,
+        };
+        let reference = render_reference(&scene, &camera, &settings);
+        let limit = screen_space_limit(
+            &reference,
+            &camera,
+            &view_depth(&reference),
+            &ScreenLimitSettings {
+                radius: 0.5,
+                rays_per_pixel: 64,
+                ..default()
+            },
+        );
+        let distance_to_wall = |i: usize| {
+            let (origin, direction) = camera.primary_ray(i as u32 % 64, i as u32 / 64);
+            let t = -origin.y / direction.y;
+            (t > 0.0)
+                .then(|| (origin + direction * t).z)
+                .filter(|z| *z > 0.0)
+        };
+        for band in [(0.02, 0.1), (0.1, 0.2), (0.2, 0.3), (0.3, 0.45)] {
+            let pixels: Vec<usize> = (0..64 * 64)
+                .filter(|&i| distance_to_wall(i).is_some_and(|d| (band.0..band.1).contains(&d)))
+                .collect();
+            assert!(pixels.len() > 30, "band {band:?}: {} pixels", pixels.len());
+            let n = pixels.len() as f32;
+            let truth = pixels.iter().map(|&i| reference.ao[i]).sum::<f32>() / n;
+            let screen = pixels.iter().map(|&i| limit[i]).sum::<f32>() / n;
+            let bound = 0.03 + 4.0 * settings.pixel_sigma() * (2.0 / n).sqrt();
+            assert!(
+                (truth - screen).abs() < bound && truth < 0.97,
+                "band {band:?}: reference {truth}, screen limit {screen} (bound {bound})"
             );
         }
     }

@@ -69,16 +69,31 @@ fn unit_float(hash: u32) -> f32 {
     (hash >> 8) as f32 / 16_777_216.0
 }
 
-/// CPU twin of `noise_tile_direction` in `ao_common.wgsl`: the unit vector that the shaders
-/// use at `pixel`, repeating every 4x4 pixels. Lets tests predict the shaders' output exactly.
-pub fn noise_tile_direction(x: u32, y: u32) -> Vec3 {
+/// CPU twin of `noise_tile_values` in `ao_common.wgsl`: three uniform values in [0, 1) that
+/// repeat every 4x4 pixels.
+pub fn noise_tile_values(x: u32, y: u32) -> [f32; 3] {
     let index = (y & 3) * 4 + (x & 3);
     let h = pcg_hash(index.wrapping_add(0x9e37_79b9));
-    let r = [
+    [
         unit_float(h),
         unit_float(pcg_hash(h)),
         unit_float(pcg_hash(h ^ 0x85eb_ca6b)),
-    ];
+    ]
+}
+
+/// The 4x4 Bayer ordering behind [`noise_tile_rotation`].
+const BAYER_4X4: [u32; 16] = [0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5];
+
+/// CPU twin of `noise_tile_rotation` in `ao_common.wgsl`: the rotation (in turns, 0..1) of the
+/// pixel's samples, one of 16 evenly spaced strata per 4x4 tile.
+pub fn noise_tile_rotation(x: u32, y: u32) -> f32 {
+    (BAYER_4X4[((y & 3) * 4 + (x & 3)) as usize] as f32 + 0.5) / 16.0
+}
+
+/// CPU twin of `noise_tile_direction` in `ao_common.wgsl`: the unit vector that the shaders
+/// use at `pixel`, repeating every 4x4 pixels. Lets tests predict the shaders' output exactly.
+pub fn noise_tile_direction(x: u32, y: u32) -> Vec3 {
+    let r = noise_tile_values(x, y);
     let z = r[0] * 2.0 - 1.0;
     let phi = r[1] * std::f32::consts::TAU;
     let s = (1.0 - z * z).max(0.0).sqrt();
@@ -133,6 +148,17 @@ mod tests {
                 assert!(d.distance(*e) > 1e-3, "repeated direction {d}");
             }
         }
+    }
+
+    /// Each 4x4 tile holds each of the 16 rotation strata exactly once, so the box blur averages
+    /// evenly spaced rotations (a hashed rotation repeats some and misses others).
+    #[test]
+    fn noise_tile_rotations_are_the_16_strata() {
+        let mut strata: Vec<u32> = (0..16)
+            .map(|i| (noise_tile_rotation(i % 4 + 8, i / 4 + 4) * 16.0 - 0.5) as u32)
+            .collect();
+        strata.sort();
+        assert_eq!(strata, (0..16).collect::<Vec<u32>>());
     }
 
     #[test]

@@ -40,9 +40,9 @@ pub use diagnostics::{AoDiagnosticsPlugin, AoFloorPass, AoPass, AoTimings};
 pub use render::AoRenderStats;
 
 pub use settings::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, AoDebugView, AoOutputImage, AoPreset, HbaoSettings,
-    MAX_BLUR_RADIUS, MAX_DIRECTIONS, MAX_INTENSITY, MAX_KERNEL_SIZE, MAX_RADIUS, MAX_STEPS,
-    MIN_RADIUS, NormalSource, SsaoPlusSettings, SsaoSettings,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoDebugView, AoOutputImage, AoPreset, HbaoEstimator,
+    HbaoSettings, MAX_BLUR_RADIUS, MAX_DIRECTIONS, MAX_INTENSITY, MAX_KERNEL_SIZE, MAX_RADIUS,
+    MAX_STEPS, MIN_RADIUS, NormalSource, SsaoPlusSettings, SsaoSettings,
 };
 
 use bevy::core_pipeline::prepass::NormalPrepass;

@@ -152,13 +152,28 @@ pub fn write_error_map(
     scale: f32,
     path: impl AsRef<Path>,
 ) -> Result<(), MetricsError> {
+    write_masked_error_map(a, b, None, scale, path)
+}
+
+/// [`write_error_map`] with the pixels outside `scored` (where given) in mid grey.
+pub fn write_masked_error_map(
+    a: &AoImage,
+    b: &AoImage,
+    scored: Option<&[bool]>,
+    scale: f32,
+    path: impl AsRef<Path>,
+) -> Result<(), MetricsError> {
     check_sizes(a, b)?;
     let scale = if scale > 0.0 { scale } else { 1.0 };
     let pixels: Vec<u8> = a
         .data
         .iter()
         .zip(&b.data)
-        .flat_map(|(x, y)| {
+        .enumerate()
+        .flat_map(|(i, (x, y))| {
+            if scored.is_some_and(|m| !m.get(i).copied().unwrap_or(false)) {
+                return [128, 128, 128];
+            }
             let e = ((x - y) / scale).clamp(-1.0, 1.0);
             let fade = (255.0 * (1.0 - e.abs())).round() as u8;
             if e >= 0.0 {
@@ -256,6 +271,100 @@ pub fn compare(a: &AoImage, b: &AoImage) -> Result<Metrics, MetricsError> {
         within_0_05: differences.filter(|d| d.abs() <= 0.05 + 1e-9).count() as f64 / n,
         sharpness_a: laplacian_variance(a),
         sharpness_b: laplacian_variance(b),
+    })
+}
+
+/// The reference visibility below which a pixel counts as occluded.
+pub const OCCLUDED_BELOW: f32 = 0.9;
+/// The reference visibility from which a pixel counts as open.
+pub const OPEN_FROM: f32 = 0.98;
+
+/// Errors where they matter, on the scored pixels only (sky and pixels where the reference and
+/// the rasteriser see different surfaces are masked out). `a` is under test, `b` the reference.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceMetrics {
+    /// Pixels scored.
+    pub pixels: usize,
+    /// RMSE over the scored pixels.
+    pub rmse_surface: f64,
+    /// RMSE where the reference is below [`OCCLUDED_BELOW`] (NaN when no pixel is).
+    pub rmse_occluded: f64,
+    /// Mean of a - b where the reference is below [`OCCLUDED_BELOW`]: negative = too dark.
+    pub bias_occluded: f64,
+    /// Share of the scored pixels that are occluded.
+    pub occluded_share: f64,
+    /// Mean of 1 - a where the reference is at least [`OPEN_FROM`]: darkening of open surfaces.
+    pub false_occlusion: f64,
+    /// `1 - MSE / MSE of "no AO" (a = 1)`: 1 is perfect, 0 is no better than no AO, negative is
+    /// worse; NaN when the reference is 1 on every scored pixel.
+    pub skill: f64,
+}
+
+impl SurfaceMetrics {
+    /// Names and values, as in the report's columns.
+    pub fn named(&self) -> [(&'static str, f64); 6] {
+        [
+            ("rmse_surface", self.rmse_surface),
+            ("rmse_occluded", self.rmse_occluded),
+            ("bias_occluded", self.bias_occluded),
+            ("false_occlusion", self.false_occlusion),
+            ("skill", self.skill),
+            ("occluded_share", self.occluded_share),
+        ]
+    }
+}
+
+/// Compares `a` with the reference `b` on the pixels where `scored` is true.
+pub fn compare_surface(
+    a: &AoImage,
+    b: &AoImage,
+    scored: &[bool],
+) -> Result<SurfaceMetrics, MetricsError> {
+    check_sizes(a, b)?;
+    if scored.len() != a.data.len() {
+        return Err(MetricsError::SizeMismatch(
+            (a.width, a.height),
+            (scored.len() as u32, 1),
+        ));
+    }
+    let mut n = 0usize;
+    let (mut squared, mut squared_no_ao) = (0.0f64, 0.0f64);
+    let (mut occluded, mut occluded_squared, mut occluded_sum) = (0usize, 0.0f64, 0.0f64);
+    let (mut open, mut open_darkening) = (0usize, 0.0f64);
+    for ((&x, &y), _) in a.data.iter().zip(&b.data).zip(scored).filter(|(_, m)| **m) {
+        let d = f64::from(x) - f64::from(y);
+        n += 1;
+        squared += d * d;
+        squared_no_ao += (1.0 - f64::from(y)).powi(2);
+        if y < OCCLUDED_BELOW {
+            occluded += 1;
+            occluded_squared += d * d;
+            occluded_sum += d;
+        }
+        if y >= OPEN_FROM {
+            open += 1;
+            open_darkening += 1.0 - f64::from(x);
+        }
+    }
+    let mean = |sum: f64, count: usize| {
+        if count > 0 {
+            sum / count as f64
+        } else {
+            f64::NAN
+        }
+    };
+    Ok(SurfaceMetrics {
+        pixels: n,
+        rmse_surface: mean(squared, n).sqrt(),
+        rmse_occluded: mean(occluded_squared, occluded).sqrt(),
+        bias_occluded: mean(occluded_sum, occluded),
+        occluded_share: mean(occluded as f64, n),
+        false_occlusion: mean(open_darkening, open),
+        skill: if squared_no_ao > 0.0 {
+            1.0 - squared / squared_no_ao
+        } else {
+            f64::NAN
+        },
     })
 }
 
@@ -544,5 +653,33 @@ mod tests {
             "{}",
             m.max_abs_error
         );
+    }
+
+    /// Hand-computed values on a 4-pixel image: reference [0.5, 0.8, 1.0, 0.3 (masked)],
+    /// under test [0.6, 0.8, 0.9, 1.0]. Scored: 3 pixels; occluded (< 0.9): the first two with
+    /// errors +0.1 and 0; open (>= 0.98): the third, darkened by 0.1. MSE = 0.02 / 3; no AO's
+    /// MSE = (0.25 + 0.04 + 0) / 3, so skill = 1 - 0.02 / 0.29. A metric that scored the masked
+    /// pixel, or counted open pixels as occluded, fails.
+    #[test]
+    fn surface_metrics_score_only_unmasked_pixels_where_occlusion_is() {
+        let a = AoImage::new(4, 1, vec![0.6, 0.8, 0.9, 1.0]).unwrap();
+        let b = AoImage::new(4, 1, vec![0.5, 0.8, 1.0, 0.3]).unwrap();
+        let m = compare_surface(&a, &b, &[true, true, true, false]).unwrap();
+        let close = |x: f64, y: f64| (x - y).abs() < 1e-6;
+        assert_eq!(m.pixels, 3);
+        assert!(close(m.rmse_surface, (0.02f64 / 3.0).sqrt()), "{m:?}");
+        assert!(close(m.rmse_occluded, (0.01f64 / 2.0).sqrt()), "{m:?}");
+        assert!(close(m.bias_occluded, 0.05), "{m:?}");
+        assert!(close(m.false_occlusion, 0.1), "{m:?}");
+        assert!(close(m.skill, 1.0 - 0.02 / 0.29), "{m:?}");
+        assert!(close(m.occluded_share, 2.0 / 3.0), "{m:?}");
+        // No AO scores exactly 0 skill and no false occlusion; a perfect image 1.
+        let ones = AoImage::new(4, 1, vec![1.0; 4]).unwrap();
+        let no_ao = compare_surface(&ones, &b, &[true; 4]).unwrap();
+        assert!(close(no_ao.skill, 0.0) && close(no_ao.false_occlusion, 0.0));
+        assert!(close(
+            compare_surface(&b, &b, &[true; 4]).unwrap().skill,
+            1.0
+        ));
     }
 }

@@ -70,7 +70,7 @@ impl AmbientOcclusion {
         }
     }
 
-    /// HBAO with the seed's depth-aware blur (sharpness 40).
+    /// HBAO with the seed's depth-aware blur (radius 4, sharpness 40).
     pub fn hbao(settings: HbaoSettings) -> Self {
         Self {
             algorithm: AoAlgorithm::Hbao(settings),
@@ -127,8 +127,9 @@ pub enum AoAlgorithm {
     /// SSAO+: the kernel is a hemisphere oriented along the surface normal, with a range check,
     /// so open flat surfaces are unoccluded. Reads depth and a normal (see [`NormalSource`]).
     SsaoPlus(SsaoPlusSettings),
-    /// Horizon-based AO (Bavoil and Sainz 2008, as in NVIDIA's gl_ssao): marches a few
-    /// directions in screen space and integrates the horizon angle. Reads depth (and a normal).
+    /// Horizon-based AO: marches a few directions in screen space for the horizon around the
+    /// surface point and turns it into visibility with one of three [`HbaoEstimator`]s. Reads
+    /// depth (and a normal).
     Hbao(HbaoSettings),
 }
 
@@ -175,7 +176,7 @@ impl AoAlgorithm {
                 ..s
             }),
             Self::Hbao(s) => {
-                let (directions, steps) = HbaoSettings::counts_for(preset);
+                let (directions, steps) = HbaoSettings::counts_for(s.estimator, preset);
                 Self::Hbao(HbaoSettings {
                     directions,
                     steps,
@@ -324,19 +325,60 @@ impl SsaoPlusSettings {
     }
 }
 
-/// Parameters of HBAO (the seed thesis, listing 4, after NVIDIA's gl_ssao). `Default` is the
-/// seed's setup with gl_ssao's 8 directions x 4 steps.
+/// What HBAO's horizon search estimates (the report's `variant` column).
+#[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[reflect(Default, Debug, PartialEq, Clone)]
+pub enum HbaoEstimator {
+    /// NVIDIA gl_ssao's HBAO (the seed's listing 4): the mean over the on-screen samples of the
+    /// sine of each sample's elevation above the tangent plane less the bias, with quadratic
+    /// falloff, returned as `1 - 2 AO`. Kept for the comparison with the thesis; it estimates
+    /// no physical quantity.
+    GlSsao,
+    /// The seed's horizon integral (Bavoil and Sainz 2008):
+    /// `1 - 1/(2 pi) integral W(theta) (sin h(theta) - sin t(theta)) dtheta`, per direction the
+    /// running maximum elevation `h` above the tangent `t`, elevations measured from the plane
+    /// facing the camera, each rise weighted by the falloff `W = 1 - r^2 / R^2`.
+    Horizon,
+    /// The slice formulation of GTAO (Jimenez et al. 2016): per slice through the view vector
+    /// the two horizon angles within the radius and the normal projected onto the slice,
+    /// integrated in closed form with the cosine weight. It estimates the quantity the
+    /// ray-traced reference defines: cosine-weighted visibility within the radius.
+    #[default]
+    Cosine,
+}
+
+impl HbaoEstimator {
+    /// All estimators, in the order the report lists them.
+    pub const ALL: [Self; 3] = [Self::GlSsao, Self::Horizon, Self::Cosine];
+
+    /// A short, stable name for reports (`gl_ssao`, `horizon`, `cosine`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::GlSsao => "gl_ssao",
+            Self::Horizon => "horizon",
+            Self::Cosine => "cosine",
+        }
+    }
+}
+
+/// Parameters of HBAO. `Default` is the [`HbaoEstimator::Cosine`] estimator at the radius of
+/// the SSAO defaults; [`HbaoSettings::seed`] is the seed thesis's gl_ssao setup (listing 4).
 #[derive(Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Default, Debug, PartialEq, Clone)]
 pub struct HbaoSettings {
+    /// What the horizon search estimates.
+    pub estimator: HbaoEstimator,
     /// Directions marched per pixel (rotated by a per-pixel jitter), 1 to [`MAX_DIRECTIONS`].
+    /// The horizon and cosine estimators pair opposite directions into `ceil(directions / 2)`
+    /// slices.
     pub directions: u32,
     /// Steps per direction, 1 to [`MAX_STEPS`].
     pub steps: u32,
     /// World-space radius; its screen size is `radius / view depth`, clamped below.
     pub radius: f32,
-    /// Angle bias: `cos` of the elevation below which samples do not occlude, 0 to 0.99.
-    /// Hides tessellation and depth-precision self-occlusion.
+    /// Angle bias, 0 to 0.99: the sine of the smallest elevation above the tangent plane at
+    /// which a sample occludes (gl_ssao also subtracts it from every sample's sine). Hides
+    /// tessellation and depth-precision self-occlusion.
     pub bias: f32,
     /// Exponent applied to the visibility, 0 to [`MAX_INTENSITY`].
     pub intensity: f32,
@@ -350,11 +392,13 @@ pub struct HbaoSettings {
 impl Default for HbaoSettings {
     fn default() -> Self {
         Self {
+            estimator: HbaoEstimator::Cosine,
             directions: 8,
-            steps: 4,
-            radius: 2.0,
-            bias: 0.1,
-            intensity: 1.5,
+            steps: 12,
+            radius: 0.5,
+            // sin(1.1 degrees): above reconstructed-normal and depth rounding on flat floors.
+            bias: 0.02,
+            intensity: 1.0,
             max_screen_radius: 0.25,
             normals: NormalSource::FromDepth,
         }
@@ -362,17 +406,45 @@ impl Default for HbaoSettings {
 }
 
 impl HbaoSettings {
-    fn counts_for(preset: AoPreset) -> (u32, u32) {
-        match preset {
-            AoPreset::Low => (4, 3),
-            AoPreset::Medium => (6, 4),
-            AoPreset::High => (8, 4),
+    /// The seed thesis's HBAO: gl_ssao's estimator, radius 2, bias 0.1, intensity 1.5, with
+    /// gl_ssao's 8 directions x 4 steps.
+    pub fn seed() -> Self {
+        Self {
+            estimator: HbaoEstimator::GlSsao,
+            directions: 8,
+            steps: 4,
+            radius: 2.0,
+            bias: 0.1,
+            intensity: 1.5,
+            ..Self::default()
+        }
+    }
+
+    /// The same settings with another estimator.
+    pub fn with_estimator(self, estimator: HbaoEstimator) -> Self {
+        Self { estimator, ..self }
+    }
+
+    /// Directions and steps of a preset. gl_ssao keeps the seed's counts; the horizon and
+    /// cosine estimators spend more on steps than on directions: with the 4x4 tile's 16
+    /// rotations each pixel's few slices become 16 times as many after the blur, while a
+    /// horizon missed between two steps stays missed (measured on the report's scenes: 4
+    /// directions x 8 steps is as accurate as 8 x 8, and clearly better than 6 x 6).
+    fn counts_for(estimator: HbaoEstimator, preset: AoPreset) -> (u32, u32) {
+        match (estimator, preset) {
+            (HbaoEstimator::GlSsao, AoPreset::Low) => (4, 3),
+            (HbaoEstimator::GlSsao, AoPreset::Medium) => (6, 4),
+            (HbaoEstimator::GlSsao, AoPreset::High) => (8, 4),
+            (_, AoPreset::Low) => (4, 4),
+            (_, AoPreset::Medium) => (4, 8),
+            (_, AoPreset::High) => (8, 12),
         }
     }
 
     fn sanitized(&self, messages: &mut Vec<String>) -> Self {
         let d = Self::default();
         Self {
+            estimator: self.estimator,
             directions: clamp_count(self.directions, MAX_DIRECTIONS, "directions", messages),
             steps: clamp_count(self.steps, MAX_STEPS, "steps", messages),
             radius: clamp_value(
@@ -404,8 +476,9 @@ impl HbaoSettings {
 pub enum AoBlur {
     /// The raw AO, noise included.
     None,
-    /// Average of the 4x4 block that the shaders' noise tile repeats over: removes the noise
-    /// pattern exactly on flat surfaces, blurs across edges (the classic SSAO blur).
+    /// Average of one 4x4 noise tile, centred on the pixel (a 5x5 window whose outer rows and
+    /// columns weigh 1/2): removes the noise pattern exactly on flat surfaces, blurs across
+    /// edges (the classic SSAO blur).
     #[default]
     Box4x4,
     /// Depth-aware separable cross-bilateral blur (gl_ssao): Gaussian in screen space, weights
@@ -544,9 +617,11 @@ mod tests {
             (p.kernel_size, p.radius, p.bias, p.intensity),
             (64, 0.5, 0.025, 1.0)
         );
-        let h = HbaoSettings::default();
+        let h = HbaoSettings::seed();
         assert_eq!((h.radius, h.bias, h.intensity), (2.0, 0.1, 1.5));
         assert_eq!((h.directions, h.steps), (8, 4));
+        assert_eq!(h.estimator, HbaoEstimator::GlSsao);
+        assert_eq!(HbaoSettings::default().estimator, HbaoEstimator::Cosine);
         assert_eq!(
             AoBlur::bilateral(),
             AoBlur::Bilateral {
@@ -558,6 +633,7 @@ mod tests {
             AoAlgorithm::Ssao(s),
             AoAlgorithm::SsaoPlus(p),
             AoAlgorithm::Hbao(h),
+            AoAlgorithm::Hbao(HbaoSettings::default()),
         ] {
             assert!(
                 algorithm.sanitized().1.is_empty(),
@@ -614,6 +690,7 @@ mod tests {
     fn hbao_and_blur_extremes_are_clamped() {
         let settings = AmbientOcclusion {
             algorithm: AoAlgorithm::Hbao(HbaoSettings {
+                estimator: HbaoEstimator::Horizon,
                 directions: 0,
                 steps: 1000,
                 radius: f32::INFINITY,
@@ -717,6 +794,7 @@ mod properties {
                 normals,
             }),
             _ => AoAlgorithm::Hbao(HbaoSettings {
+                estimator: HbaoEstimator::ALL[rng.next_u64() as usize % 3],
                 directions: any_count(rng),
                 steps: any_count(rng),
                 radius: any_f32(rng),
@@ -787,7 +865,9 @@ mod properties {
         }
     }
 
-    /// Presets keep every other parameter and produce valid settings.
+    /// Presets keep every other parameter and produce valid settings. A preset that also reset
+    /// the radius, bias, intensity or estimator (say, by building from `default()`) fails:
+    /// putting the original sample counts back must give the original settings.
     #[test]
     fn presets_change_only_sample_counts() {
         let mut rng = SplitMix64::new(7);
@@ -796,8 +876,29 @@ mod properties {
             for preset in AoPreset::ALL {
                 let with = clean.algorithm.with_preset(preset);
                 assert!(with.sanitized().1.is_empty());
-                assert_eq!(with.name(), clean.algorithm.name());
-                assert_eq!(with.normal_source(), clean.algorithm.normal_source());
+                let restored = match (with, clean.algorithm) {
+                    (AoAlgorithm::Ssao(a), AoAlgorithm::Ssao(b)) => {
+                        AoAlgorithm::Ssao(SsaoSettings {
+                            kernel_size: b.kernel_size,
+                            ..a
+                        })
+                    }
+                    (AoAlgorithm::SsaoPlus(a), AoAlgorithm::SsaoPlus(b)) => {
+                        AoAlgorithm::SsaoPlus(SsaoPlusSettings {
+                            kernel_size: b.kernel_size,
+                            ..a
+                        })
+                    }
+                    (AoAlgorithm::Hbao(a), AoAlgorithm::Hbao(b)) => {
+                        AoAlgorithm::Hbao(HbaoSettings {
+                            directions: b.directions,
+                            steps: b.steps,
+                            ..a
+                        })
+                    }
+                    (a, b) => panic!("a preset changed the algorithm: {b:?} -> {a:?}"),
+                };
+                assert_eq!(restored, clean.algorithm, "{preset:?}");
             }
         }
     }

@@ -21,7 +21,8 @@ use super::{AoRenderStats, ExtractedAo};
 use crate::diagnostics::AoPass;
 use crate::settings::AO_IMAGE_FORMAT;
 use crate::{
-    AoAlgorithm, AoBlur, AoDebugView, AoOutputImage, MAX_KERNEL_SIZE, NormalSource, kernel,
+    AoAlgorithm, AoBlur, AoDebugView, AoOutputImage, HbaoEstimator, MAX_KERNEL_SIZE, NormalSource,
+    kernel,
 };
 
 /// Shader-side parameters of every pass of a view; layout matches `AoParams` in
@@ -205,8 +206,9 @@ pub(crate) enum AoPassKey {
         kernel_size: u32,
         prepass_normals: bool,
     },
-    /// HBAO with `directions` x `steps` samples.
+    /// HBAO with an estimator and `directions` x `steps` samples.
     Hbao {
+        estimator: HbaoEstimator,
         directions: u32,
         steps: u32,
         prepass_normals: bool,
@@ -234,6 +236,7 @@ impl AoPassKey {
                 prepass_normals: prepass(s.normals),
             },
             AoAlgorithm::Hbao(s) => Self::Hbao {
+                estimator: s.estimator,
                 directions: s.directions,
                 steps: s.steps,
                 prepass_normals: prepass(s.normals),
@@ -267,11 +270,20 @@ impl SpecializedComputePipeline for AoPipelines {
                 ("bevy_ao_kernel_pipeline", &self.ssao_shader)
             }
             AoPassKey::Hbao {
+                estimator,
                 directions,
                 steps,
                 prepass_normals,
             } => {
                 flag(prepass_normals, "NORMALS_FROM_PREPASS");
+                shader_defs.push(
+                    match estimator {
+                        HbaoEstimator::GlSsao => "ESTIMATOR_GL_SSAO",
+                        HbaoEstimator::Horizon => "ESTIMATOR_HORIZON",
+                        HbaoEstimator::Cosine => "ESTIMATOR_COSINE",
+                    }
+                    .into(),
+                );
                 shader_defs.push(ShaderDefVal::UInt("NUM_DIRECTIONS".into(), directions));
                 shader_defs.push(ShaderDefVal::UInt("NUM_STEPS".into(), steps));
                 ("bevy_ao_hbao_pipeline", &self.hbao_shader)

@@ -28,7 +28,9 @@ fn colour(label: &str) -> RGBColor {
     match algorithm.split('/').next().unwrap_or("") {
         "ssao" => RGBColor(31, 119, 180),
         "ssao_plus" => RGBColor(44, 160, 44),
-        "hbao" => RGBColor(214, 39, 40),
+        "hbao" | "hbao-gl_ssao" => RGBColor(214, 39, 40),
+        "hbao-horizon" => RGBColor(148, 103, 189),
+        "hbao-cosine" => RGBColor(23, 190, 207),
         "floor" => RGBColor(127, 127, 127),
         _ if algorithm.contains("low") => RGBColor(255, 187, 120),
         _ if algorithm.contains("medium") => RGBColor(255, 152, 60),
@@ -117,7 +119,11 @@ pub(super) fn time_against_resolution(
     })
 }
 
-/// RMSE against GPU time, one point per setting, the Pareto front drawn as a line.
+/// Largest `1 - skill` drawn: twice no AO's error.
+const OFF_CHART_ERROR: f64 = 2.0;
+
+/// Error (1 - skill: the MSE as a share of no AO's) against GPU time, one point per setting,
+/// the Pareto front drawn as a line.
 pub(super) fn error_against_time(
     path: &Path,
     device: &DeviceInfo,
@@ -125,13 +131,29 @@ pub(super) fn error_against_time(
     points: &[(String, f64, f64)],
 ) -> Result<(), String> {
     let (x0, x1) = range(points.iter().map(|p| p.1).filter(|t| *t > 0.0), 1.3);
-    let y1 = points.iter().map(|p| p.2).fold(0.0, f64::max) * 1.15 + 1e-3;
+    // Settings worse than twice no AO's error would squash the rest: counted in the caption
+    // (none can be on the front: "no AO" itself is faster, with error 1).
+    let off_chart = points.iter().filter(|p| p.2 > OFF_CHART_ERROR).count();
+    let points: Vec<(String, f64, f64)> = points
+        .iter()
+        .filter(|p| p.2 <= OFF_CHART_ERROR)
+        .cloned()
+        .collect();
     let xy: Vec<(f64, f64)> = points.iter().map(|p| (p.1, p.2)).collect();
     let front = pareto_front(&xy);
+    let y1 = xy.iter().map(|p| p.1).fold(0.0, f64::max) * 1.15 + 1e-3;
+    let points = &points[..];
     save(path, |root| {
         let mut chart = ChartBuilder::on(root)
             .caption(
-                format!("Error against GPU time, scene {scene} ({})", device.name),
+                if off_chart > 0 {
+                    format!(
+                        "Error against GPU time, scene {scene} ({}); {off_chart} settings with 1 - skill > {OFF_CHART_ERROR} off the chart",
+                        device.name
+                    )
+                } else {
+                    format!("Error against GPU time, scene {scene} ({})", device.name)
+                },
                 ("sans-serif", 22),
             )
             .margin(16)
@@ -144,7 +166,7 @@ pub(super) fn error_against_time(
             .light_line_style(RGBColor(238, 238, 238))
             .x_labels(8)
             .x_desc("GPU ms (median, all AO passes)")
-            .y_desc("RMSE against the ray-traced reference")
+            .y_desc("1 - skill (MSE / MSE of no AO, surfaces only)")
             .draw()
             .map_err(|e| e.to_string())?;
         chart
@@ -157,9 +179,9 @@ pub(super) fn error_against_time(
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
         let mut legend_done: Vec<&str> = Vec::new();
         for (label, t, e) in points {
-            let algorithm = label.split('/').next().unwrap_or("");
+            let algorithm = label.split(['/', ' ']).next().unwrap_or("");
             let colour = colour(label);
-            let blurred = !label.ends_with("/none");
+            let blurred = !label.contains("/none");
             let series = chart
                 .draw_series(std::iter::once(if blurred {
                     Circle::new((*t, *e), 5, colour.filled())

@@ -12,7 +12,7 @@ mod charts;
 mod output;
 mod sweep;
 
-pub use output::{DeviceInfo, ReportRow, fit_exponent, pareto_front, write_report};
+pub use output::{DeviceInfo, ReportRow, ScreenLimitRow, fit_exponent, pareto_front, write_report};
 pub use sweep::{
     Sweep, SweepPlugin, SweepProgress, SweepResults, SweepRow, decode_ao_readback, target_image,
 };
@@ -20,14 +20,31 @@ pub use sweep::{
 use bevy::pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityLevel};
 use bevy::prelude::*;
 
-use crate::diagnostics::AoPass;
-use crate::ground_truth::{ReferenceScene, ReferenceSettings, render_reference};
-use crate::metrics::{AoImage, compare};
-use crate::{AmbientOcclusion, AoBlur, AoPreset, HbaoSettings, SsaoPlusSettings, SsaoSettings};
+use std::path::PathBuf;
 
-/// Bevy's SSAO effect radius in metres, fixed in its shader (`0.5 * 1.457`); its rows are
-/// compared with a reference of this radius.
+use crate::diagnostics::AoPass;
+use crate::ground_truth::{
+    ReferenceAo, ReferenceScene, ReferenceSettings, ScreenLimitSettings, render_reference,
+    screen_space_limit,
+};
+use crate::metrics::{AoImage, compare, compare_surface, write_masked_error_map};
+use crate::{
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoPreset, HbaoEstimator, HbaoSettings, SsaoPlusSettings,
+    SsaoSettings,
+};
+
+/// Bevy's SSAO effect radius in metres, fixed in its shader (`0.5 * 1.457`): XeGTAO's
+/// ground-truth radius 0.5 m times its `RADIUS_MULTIPLIER`, so its effective reach. Bevy's rows
+/// are scored at this radius and at [`REPORT_RADIUS`], the radius that multiplier was tuned
+/// against.
 pub const BEVY_SSAO_RADIUS: f32 = 0.5 * 1.457;
+
+/// The screen-space limit's constant thickness behind every visible surface, in metres.
+pub const SCREEN_LIMIT_THICKNESS: f32 = 0.25;
+
+/// Relative depth difference above which the reference and the rasteriser are taken to see
+/// different surfaces (silhouette pixels, masked out of every surface metric).
+pub const MISMATCH_TOLERANCE: f32 = 0.02;
 
 /// The occlusion radius of every configuration of ours in a report (the seed's SSAO radius), so
 /// that all of them, and the floor's "no AO", are compared with one reference.
@@ -63,6 +80,17 @@ pub enum SweepConfig {
 }
 
 impl SweepConfig {
+    /// Variant column: the HBAO estimator (`gl_ssao`, `horizon`, `cosine`), empty otherwise.
+    pub fn variant(&self) -> &'static str {
+        match self {
+            SweepConfig::Ao { settings, .. } => match settings.algorithm {
+                AoAlgorithm::Hbao(h) => h.estimator.name(),
+                _ => "",
+            },
+            _ => "",
+        }
+    }
+
     /// Algorithm column: `ssao`, `ssao_plus`, `hbao`, `bevy_ssao` or `floor`.
     pub fn algorithm(&self) -> &'static str {
         match self {
@@ -96,9 +124,14 @@ impl SweepConfig {
         }
     }
 
-    /// A one-line label: `algorithm/preset/blur`.
+    /// A one-line label: `algorithm/preset/blur`, the algorithm with its variant
+    /// (`hbao-cosine`).
     pub fn label(&self) -> String {
-        format!("{}/{}/{}", self.algorithm(), self.preset(), self.blur())
+        let algorithm = match self.variant() {
+            "" => self.algorithm().to_string(),
+            variant => format!("{}-{variant}", self.algorithm()),
+        };
+        format!("{algorithm}/{}/{}", self.preset(), self.blur())
     }
 
     /// The AO passes (the work a game pays for) this configuration records.
@@ -116,12 +149,22 @@ impl SweepConfig {
     pub fn radius(&self) -> f32 {
         match self {
             SweepConfig::Ao { settings, .. } => match settings.sanitized().0.algorithm {
-                crate::AoAlgorithm::Ssao(s) => s.radius,
-                crate::AoAlgorithm::SsaoPlus(s) => s.radius,
-                crate::AoAlgorithm::Hbao(s) => s.radius,
+                AoAlgorithm::Ssao(s) => s.radius,
+                AoAlgorithm::SsaoPlus(s) => s.radius,
+                AoAlgorithm::Hbao(s) => s.radius,
             },
             SweepConfig::BevySsao(_) => BEVY_SSAO_RADIUS,
             SweepConfig::Floor => REPORT_RADIUS,
+        }
+    }
+
+    /// Every reference radius the configuration is scored at, its own first: Bevy's SSAO at
+    /// its reach and at XeGTAO's ground-truth radius, "no AO" at both radii the report uses.
+    pub fn scored_radii(&self) -> Vec<f32> {
+        match self {
+            SweepConfig::Ao { .. } => vec![self.radius()],
+            SweepConfig::BevySsao(_) => vec![BEVY_SSAO_RADIUS, REPORT_RADIUS],
+            SweepConfig::Floor => vec![REPORT_RADIUS, BEVY_SSAO_RADIUS],
         }
     }
 
@@ -152,27 +195,51 @@ impl SweepConfig {
         }
     }
 
-    /// Every configuration of a report: each algorithm at each of `presets` and
-    /// [`REPORT_RADIUS`] with blur off and with its default blur, Bevy's SSAO at each of `bevy_levels`, and the floor.
+    /// Every configuration of a report at [`REPORT_RADIUS`], each with blur off and with its
+    /// default blur: SSAO, SSAO+ and HBAO's cosine estimator at each of `presets`, HBAO's
+    /// gl_ssao (the seed's bias and intensity) and horizon estimators at the last of `presets`;
+    /// then Bevy's SSAO at each of `bevy_levels`, and the floor.
     pub fn all(
         presets: &[AoPreset],
         bevy_levels: &[ScreenSpaceAmbientOcclusionQualityLevel],
     ) -> Vec<SweepConfig> {
         let mut configs = Vec::new();
-        for make in [
-            |p| AmbientOcclusion::ssao(SsaoSettings::default()).with_preset(p),
-            |p| AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()).with_preset(p),
+        let last = presets.last().copied();
+        let hbao = |base: HbaoSettings| {
             // At the SSAO radius, not the seed's 2 m: one reference radius for all of ours.
-            |p| {
+            move |p| {
                 AmbientOcclusion::hbao(HbaoSettings {
                     radius: REPORT_RADIUS,
-                    ..default()
+                    ..base
                 })
                 .with_preset(p)
-            },
-        ] as [fn(AoPreset) -> AmbientOcclusion; 3]
-        {
-            for &preset in presets {
+            }
+        };
+        let makers: [(Box<dyn Fn(AoPreset) -> AmbientOcclusion>, Vec<AoPreset>); 5] = [
+            (
+                Box::new(|p| AmbientOcclusion::ssao(SsaoSettings::default()).with_preset(p)),
+                presets.to_vec(),
+            ),
+            (
+                Box::new(|p| {
+                    AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()).with_preset(p)
+                }),
+                presets.to_vec(),
+            ),
+            (
+                Box::new(hbao(HbaoSettings::seed())),
+                last.into_iter().collect(),
+            ),
+            (
+                Box::new(hbao(
+                    HbaoSettings::default().with_estimator(HbaoEstimator::Horizon),
+                )),
+                last.into_iter().collect(),
+            ),
+            (Box::new(hbao(HbaoSettings::default())), presets.to_vec()),
+        ];
+        for (make, presets) in makers {
+            for preset in presets {
                 let settings = make(preset);
                 for blur in [AoBlur::None, settings.blur] {
                     configs.push(SweepConfig::Ao {
@@ -203,8 +270,9 @@ pub struct SweepPlan {
     pub error_resolution: UVec2,
     /// Timing samples per step, after warm-up.
     pub samples: usize,
-    /// Resolutions above this many pixels are timed only for the high preset (and Bevy's SSAO
-    /// and the floor): the scaling lines need them, and a 4K frame takes seconds on a CPU driver.
+    /// Resolutions above this many pixels are timed only for the high preset of SSAO, SSAO+
+    /// and HBAO's cosine estimator (and Bevy's SSAO and the floor): the scaling lines need
+    /// them, and a 4K frame takes seconds on a CPU driver.
     pub all_presets_up_to_pixels: u64,
 }
 
@@ -271,51 +339,177 @@ impl SweepPlan {
             .flat_map(|&r| (0..self.configs.len()).map(move |c| (c, r)))
             .filter(|&(c, r)| {
                 let pixels = u64::from(r.x) * u64::from(r.y);
+                // Above the limit: the high preset only, and of HBAO's estimators only the
+                // default one (gl_ssao and horizon are compared for accuracy, not scaling).
+                let config = &self.configs[c];
                 pixels <= limit
-                    || !matches!(&self.configs[c], SweepConfig::Ao { preset, .. } if *preset != AoPreset::High)
+                    || (!matches!(config, SweepConfig::Ao { preset, .. } if *preset != AoPreset::High)
+                        && matches!(config.variant(), "" | "cosine"))
             })
             .collect()
     }
 }
 
-/// Compares every captured AO image of a sweep with the ray-traced reference of its radius
-/// (one reference per distinct radius, `rays_per_pixel` cosine-weighted rays per pixel).
+/// How [`evaluate`] scores a sweep.
+#[derive(Clone, Debug)]
+pub struct EvaluateOptions {
+    /// Cosine-weighted rays per reference pixel (and per screen-limit pixel).
+    pub rays_per_pixel: u32,
+    /// The screen-space limit's thickness behind visible surfaces, in metres.
+    pub thickness: f32,
+    /// Where per-row error maps (PNG) go, if anywhere: `<dir>/maps/<scene>_<label>_r<radius>.png`.
+    pub maps_dir: Option<PathBuf>,
+}
+
+impl EvaluateOptions {
+    /// `rays_per_pixel` rays, [`SCREEN_LIMIT_THICKNESS`], no maps.
+    pub fn new(rays_per_pixel: u32) -> Self {
+        Self {
+            rays_per_pixel,
+            thickness: SCREEN_LIMIT_THICKNESS,
+            maps_dir: None,
+        }
+    }
+}
+
+/// What [`evaluate`] found: one report row per (sweep row, scored radius), and the
+/// screen-space limit of the scene at each radius.
+#[derive(Clone, Debug, Default)]
+pub struct Evaluation {
+    /// The rows.
+    pub rows: Vec<ReportRow>,
+    /// The screen-space limit against the full reference, per radius.
+    pub screen_limits: Vec<ScreenLimitRow>,
+}
+
+/// The references of one radius: the ray-traced truth and the screen-space limit.
+struct References {
+    radius: f32,
+    truth: AoImage,
+    screen_limit: AoImage,
+}
+
+/// Scores every captured AO image of a sweep against the ray-traced reference of each of its
+/// radii ([`SweepConfig::scored_radii`]) on the pixels both the reference and the rasteriser
+/// see as the same surface, and against the screen-space limit at that radius.
 pub fn evaluate(
     results: &SweepResults,
     scene: &ReferenceScene,
-    rays_per_pixel: u32,
-) -> Result<Vec<ReportRow>, String> {
-    let mut references: Vec<(f32, AoImage)> = Vec::new();
-    let mut rows = Vec::new();
-    for row in &results.rows {
-        let metrics = match (&row.ao, &results.reference_camera) {
-            (Some(ao), Some(camera)) => {
-                let radius = row.config.radius();
-                if !references.iter().any(|(r, _)| *r == radius) {
-                    let settings = ReferenceSettings {
-                        radius,
-                        rays_per_pixel,
-                        seed: 1,
-                    };
-                    let reference = render_reference(scene, camera, &settings);
-                    let image = AoImage::new(reference.width, reference.height, reference.ao)
-                        .map_err(|e| e.to_string())?;
-                    references.push((radius, image));
-                }
-                let truth = &references.iter().find(|(r, _)| *r == radius).unwrap().1;
-                let image =
-                    AoImage::new(row.width, row.height, ao.clone()).map_err(|e| e.to_string())?;
-                Some(compare(&image, truth).map_err(|e| e.to_string())?)
-            }
-            _ => None,
-        };
-        rows.push(ReportRow {
-            scene: results.scene.clone(),
-            row: row.clone(),
-            metrics,
-        });
+    options: &EvaluateOptions,
+) -> Result<Evaluation, String> {
+    let mut evaluation = Evaluation::default();
+    let camera = results.reference_camera.as_ref();
+    let mut references: Vec<References> = Vec::new();
+    let mut scored: Option<Vec<bool>> = None;
+    if let Some(dir) = &options.maps_dir {
+        std::fs::create_dir_all(dir.join("maps")).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
-    Ok(rows)
+    for row in &results.rows {
+        let radii = match (&row.ao, camera, &results.depth) {
+            (Some(_), Some(_), Some(_)) => row.config.scored_radii(),
+            _ => Vec::new(),
+        };
+        if radii.is_empty() {
+            evaluation
+                .rows
+                .push(ReportRow::unscored(&results.scene, row));
+            continue;
+        }
+        let (camera, depth, ao) = (
+            camera.unwrap(),
+            results.depth.as_ref().unwrap(),
+            row.ao.as_ref().unwrap(),
+        );
+        let image = AoImage::new(row.width, row.height, ao.clone()).map_err(|e| e.to_string())?;
+        for radius in radii {
+            if !references.iter().any(|r| r.radius == radius) {
+                let reference = render_reference(
+                    scene,
+                    camera,
+                    &ReferenceSettings {
+                        radius,
+                        rays_per_pixel: options.rays_per_pixel,
+                        seed: 1,
+                    },
+                );
+                let mask = reference.scored_mask(depth, MISMATCH_TOLERANCE);
+                let limit = screen_space_limit(
+                    &reference,
+                    camera,
+                    depth,
+                    &ScreenLimitSettings {
+                        radius,
+                        thickness: options.thickness,
+                        rays_per_pixel: options.rays_per_pixel,
+                        ..default()
+                    },
+                );
+                let refs = to_images(&reference, limit)?;
+                evaluation.screen_limits.push(ScreenLimitRow {
+                    scene: results.scene.clone(),
+                    radius,
+                    thickness: options.thickness,
+                    surface: compare_surface(&refs.1, &refs.0, &mask).map_err(|e| e.to_string())?,
+                });
+                scored.get_or_insert(mask);
+                references.push(References {
+                    radius,
+                    truth: refs.0,
+                    screen_limit: refs.1,
+                });
+            }
+            let refs = references.iter().find(|r| r.radius == radius).unwrap();
+            let mask = scored.as_deref().unwrap();
+            let surface = compare_surface(&image, &refs.truth, mask).map_err(|e| e.to_string())?;
+            let against_limit =
+                compare_surface(&image, &refs.screen_limit, mask).map_err(|e| e.to_string())?;
+            let error_map = match &options.maps_dir {
+                Some(dir) => {
+                    let name = format!(
+                        "maps/{}_{}_r{radius:.2}.png",
+                        file_safe(&results.scene),
+                        file_safe(&row.config.label())
+                    );
+                    write_masked_error_map(&image, &refs.truth, Some(mask), 0.5, dir.join(&name))
+                        .map_err(|e| format!("{name}: {e}"))?;
+                    Some(name)
+                }
+                None => None,
+            };
+            evaluation.rows.push(ReportRow {
+                scene: results.scene.clone(),
+                row: row.clone(),
+                radius: Some(radius),
+                metrics: Some(compare(&image, &refs.truth).map_err(|e| e.to_string())?),
+                surface: Some(surface),
+                rmse_vs_screen_limit: Some(against_limit.rmse_surface),
+                error_map,
+            });
+        }
+    }
+    Ok(evaluation)
+}
+
+/// The reference and the screen limit as images.
+fn to_images(reference: &ReferenceAo, limit: Vec<f32>) -> Result<(AoImage, AoImage), String> {
+    let truth = AoImage::new(reference.width, reference.height, reference.ao.clone())
+        .map_err(|e| e.to_string())?;
+    let limit =
+        AoImage::new(reference.width, reference.height, limit).map_err(|e| e.to_string())?;
+    Ok((truth, limit))
+}
+
+/// Letters, digits, `-` and `_` only (a scene name may come from a user's file name).
+fn file_safe(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '-'
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -332,14 +526,15 @@ mod tests {
             .filter(|(_, r)| *r == UVec2::new(3840, 2160))
             .map(|(c, _)| &plan.configs[*c])
             .collect();
-        // 3 algorithms x 2 blurs at High, 4 Bevy levels, the floor.
+        // SSAO, SSAO+ and cosine HBAO x 2 blurs at High, 4 Bevy levels, the floor.
         assert_eq!(at_4k.len(), 6 + 4 + 1);
         let at_810 = steps
             .iter()
             .filter(|(_, r)| *r == UVec2::new(1440, 810))
             .count();
         assert_eq!(at_810, plan.configs.len());
-        assert_eq!(plan.configs.len(), 3 * 3 * 2 + 4 + 1);
+        // SSAO, SSAO+ and cosine HBAO at 3 presets, gl_ssao and horizon HBAO at High.
+        assert_eq!(plan.configs.len(), 3 * 3 * 2 + 2 * 2 + 4 + 1);
     }
 
     #[test]
@@ -356,8 +551,12 @@ mod tests {
                 "ssao/low/box",
                 "ssao_plus/low/none",
                 "ssao_plus/low/box",
-                "hbao/low/none",
-                "hbao/low/bilateral",
+                "hbao-gl_ssao/low/none",
+                "hbao-gl_ssao/low/bilateral",
+                "hbao-horizon/low/none",
+                "hbao-horizon/low/bilateral",
+                "hbao-cosine/low/none",
+                "hbao-cosine/low/bilateral",
                 "bevy_ssao/ultra/denoise",
                 "floor/-/none"
             ]

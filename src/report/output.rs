@@ -8,7 +8,7 @@ use bevy::render::renderer::RenderAdapterInfo;
 
 use super::SweepRow;
 use crate::diagnostics::AoPass;
-use crate::metrics::Metrics;
+use crate::metrics::{Metrics, OCCLUDED_BELOW, OPEN_FROM, SurfaceMetrics};
 
 /// The adapter the timings come from.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -61,16 +61,67 @@ impl DeviceInfo {
     }
 }
 
-/// One report row: a sweep step of a scene, with its error against the reference when the step
-/// was at the error resolution.
+/// One report row: a sweep step of a scene, with its error against the reference at one radius
+/// when the step was at the error resolution.
 #[derive(Clone, Debug)]
 pub struct ReportRow {
     /// Scene name.
     pub scene: String,
     /// The measured step.
     pub row: SweepRow,
-    /// Metrics against the reference of the configuration's radius.
+    /// The reference radius the errors are measured at.
+    pub radius: Option<f32>,
+    /// Whole-image metrics against the reference (sky included).
     pub metrics: Option<Metrics>,
+    /// Errors on the scored pixels (sky and surface mismatches masked).
+    pub surface: Option<SurfaceMetrics>,
+    /// RMSE against the screen-space limit at the same radius, on the scored pixels: the
+    /// estimator's own error, the part a better estimator could remove.
+    pub rmse_vs_screen_limit: Option<f64>,
+    /// The error map's path relative to the report's folder.
+    pub error_map: Option<String>,
+}
+
+impl ReportRow {
+    /// A row with timings only.
+    pub fn unscored(scene: &str, row: &SweepRow) -> Self {
+        Self {
+            scene: scene.to_string(),
+            row: row.clone(),
+            radius: None,
+            metrics: None,
+            surface: None,
+            rmse_vs_screen_limit: None,
+            error_map: None,
+        }
+    }
+
+    /// The skill score, if scored.
+    pub fn skill(&self) -> Option<f64> {
+        self.surface.map(|s| s.skill).filter(|s| s.is_finite())
+    }
+
+    /// `algorithm/preset/blur` with the scored radius when there is one (`.../r0.73`).
+    pub fn label(&self) -> String {
+        match self.radius {
+            Some(radius) => format!("{} r{radius:.2}", self.row.config.label()),
+            None => self.row.config.label(),
+        }
+    }
+}
+
+/// The screen-space limit of a scene at one radius, scored against the full reference: what one
+/// depth layer with a constant thickness cannot know.
+#[derive(Clone, Debug)]
+pub struct ScreenLimitRow {
+    /// Scene name.
+    pub scene: String,
+    /// Ray length (the AO radius).
+    pub radius: f32,
+    /// Thickness behind visible surfaces.
+    pub thickness: f32,
+    /// The limit's errors against the reference.
+    pub surface: SurfaceMetrics,
 }
 
 /// Passes with their own report columns, in column order: every pass that does AO work.
@@ -78,7 +129,7 @@ fn pass_columns() -> impl Iterator<Item = AoPass> {
     AoPass::ALL.into_iter().filter(|pass| pass.is_ao_work())
 }
 
-/// Error columns, named as in [`Metrics::named`].
+/// Whole-image error columns, named as in [`Metrics::named`].
 const ERROR_COLUMNS: [&str; 6] = [
     "rmse",
     "bias",
@@ -87,6 +138,25 @@ const ERROR_COLUMNS: [&str; 6] = [
     "max_abs_error",
     "within_0_05",
 ];
+
+/// Surface error columns, named as in [`SurfaceMetrics::named`], then the screen-limit column.
+const SURFACE_COLUMNS: [&str; 5] = [
+    "rmse_surface",
+    "rmse_occluded",
+    "bias_occluded",
+    "false_occlusion",
+    "skill",
+];
+
+/// One line per error column, for `report.md`.
+const COLUMN_DEFINITIONS: &str = "Error columns (at the error resolution, against the ray-traced reference at the row's `radius`):\n\n\
+- `rmse`, `bias`, `ssim`, `psnr`, `max_abs_error`, `within_0_05`: the whole image, sky included (kept for comparison with earlier reports).\n\
+- Every other column is measured on the *scored* pixels only: sky and pixels where the reference and the rasteriser see different surfaces (silhouettes) are masked out.\n\
+- `rmse_surface`: RMSE over the scored pixels.\n\
+- `rmse_occluded`, `bias_occluded`: RMSE and mean signed error (negative = too dark) where the reference is below OCCLUDED.\n\
+- `false_occlusion`: mean darkening (1 - AO) where the reference is at least OPEN: occlusion drawn on open surfaces.\n\
+- `skill`: 1 - MSE / MSE of no AO (AO = 1) at the same radius on the same pixels: 1 is perfect, 0 is no better than no AO.\n\
+- `rmse_vs_screen_limit`: RMSE against the screen-space limit at the same radius: the estimator's own error, which an estimator reading one depth layer can drive to zero.\n";
 
 fn fmt(value: Option<f64>, digits: usize) -> String {
     match value {
@@ -105,25 +175,36 @@ fn metric(metrics: &Option<Metrics>, name: &str) -> Option<f64> {
 }
 
 fn csv_header() -> String {
-    let mut header = "scene,algorithm,preset,blur,width,height,pixels".to_string();
+    let mut header = "scene,algorithm,variant,preset,blur,radius,width,height,pixels".to_string();
     for pass in pass_columns() {
         let _ = write!(header, ",{0}_median_ms,{0}_p95_ms", pass.name());
     }
     header += ",total_median_ms,total_p95_ms,ns_per_pixel,samples,frame_ms";
-    for name in ERROR_COLUMNS {
+    for name in ERROR_COLUMNS.iter().chain(&SURFACE_COLUMNS) {
         let _ = write!(header, ",{name}");
     }
+    header += ",rmse_vs_screen_limit,error_map";
     header
+}
+
+fn surface_metric(r: &ReportRow, name: &str) -> Option<f64> {
+    r.surface?
+        .named()
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, v)| *v)
 }
 
 fn csv_line(r: &ReportRow) -> String {
     let row = &r.row;
     let mut line = format!(
-        "{},{},{},{},{},{},{}",
-        r.scene,
+        "{},{},{},{},{},{},{},{},{}",
+        r.scene.replace(',', ";"),
         row.config.algorithm(),
+        row.config.variant(),
         row.config.preset(),
         row.config.blur(),
+        fmt(r.radius.map(f64::from), 4),
         row.width,
         row.height,
         u64::from(row.width) * u64::from(row.height)
@@ -158,6 +239,15 @@ fn csv_line(r: &ReportRow) -> String {
     for name in ERROR_COLUMNS {
         let _ = write!(line, ",{}", fmt(metric(&r.metrics, name), 5));
     }
+    for name in SURFACE_COLUMNS {
+        let _ = write!(line, ",{}", fmt(surface_metric(r, name), 5));
+    }
+    let _ = write!(
+        line,
+        ",{},{}",
+        fmt(r.rmse_vs_screen_limit, 5),
+        r.error_map.clone().unwrap_or_default()
+    );
     line
 }
 
@@ -202,11 +292,12 @@ pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
     front
 }
 
-/// The (time, RMSE) point of each row of a scene that has both.
+/// The (time, 1 - skill) point of each row of a scene that has both: lower is better on both
+/// axes, and every row's error is relative to no AO at its own radius.
 fn error_points<'a>(rows: &'a [ReportRow], scene: &str) -> Vec<(&'a ReportRow, f64, f64)> {
     rows.iter()
         .filter(|r| r.scene == scene)
-        .filter_map(|r| Some((r, r.row.total_median_ms()?, metric(&r.metrics, "rmse")?)))
+        .filter_map(|r| Some((r, r.row.total_median_ms()?, 1.0 - r.skill()?)))
         .collect()
 }
 
@@ -224,13 +315,16 @@ pub(super) fn scaling_series(rows: &[ReportRow]) -> Vec<(String, Vec<(f64, f64)>
         let Some(ms) = r.row.total_median_ms().filter(|_| chosen) else {
             continue;
         };
-        let label = match config.algorithm() {
-            "bevy_ssao" => format!("bevy_ssao/{}", config.preset()),
-            other => other.to_string(),
+        let label = match (config.algorithm(), config.variant()) {
+            ("bevy_ssao", _) => format!("bevy_ssao/{}", config.preset()),
+            (other, "") => other.to_string(),
+            (other, variant) => format!("{other}-{variant}"),
         };
         let label = format!("{}:{label}", r.scene);
         let pixels = f64::from(r.row.width) * f64::from(r.row.height);
         match series.iter_mut().find(|(l, _)| *l == label) {
+            // A step scored at two radii is one measurement: one point.
+            Some((_, points)) if points.iter().any(|p| p.0 == pixels) => {}
             Some((_, points)) => points.push((pixels, ms)),
             None => series.push((label, vec![(pixels, ms)])),
         }
@@ -248,6 +342,7 @@ pub fn write_report(
     dir: &Path,
     device: &DeviceInfo,
     rows: &[ReportRow],
+    screen_limits: &[ScreenLimitRow],
     notes: &[String],
 ) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
@@ -260,8 +355,8 @@ pub fn write_report(
         csv += "\n";
     }
     write("results.csv", csv)?;
-    write("results.json", to_json(device, rows, notes))?;
-    write("report.md", to_markdown(device, rows, notes))?;
+    write("results.json", to_json(device, rows, screen_limits, notes))?;
+    write("report.md", to_markdown(device, rows, screen_limits, notes))?;
     let series = scaling_series(rows);
     if !series.is_empty() {
         super::charts::time_against_resolution(
@@ -275,10 +370,8 @@ pub fn write_report(
         if points.is_empty() {
             continue;
         }
-        let labelled: Vec<(String, f64, f64)> = points
-            .iter()
-            .map(|(r, t, e)| (r.row.config.label(), *t, *e))
-            .collect();
+        let labelled: Vec<(String, f64, f64)> =
+            points.iter().map(|(r, t, e)| (r.label(), *t, *e)).collect();
         super::charts::error_against_time(
             &dir.join(format!("error_vs_time_{scene}.png")),
             device,
@@ -303,7 +396,12 @@ fn json_string(s: &str) -> String {
     format!("\"{}\"", s.replace('\\', "\\\\").replace('"', "\\\""))
 }
 
-fn to_json(device: &DeviceInfo, rows: &[ReportRow], notes: &[String]) -> String {
+fn to_json(
+    device: &DeviceInfo,
+    rows: &[ReportRow],
+    screen_limits: &[ScreenLimitRow],
+    notes: &[String],
+) -> String {
     let mut json = format!(
         "{{\n  \"device\": {{\"name\": {}, \"driver\": {}, \"backend\": {}, \"kind\": {}}},\n  \"notes\": [{}],\n  \"rows\": [\n",
         json_string(&device.name),
@@ -325,7 +423,7 @@ fn to_json(device: &DeviceInfo, rows: &[ReportRow], notes: &[String]) -> String 
                 .zip(&header)
                 .enumerate()
                 .map(|(i, (value, name))| {
-                    let value = if i < 4 {
+                    let value = if i < 5 || name == "error_map" {
                         json_string(value)
                     } else if value.is_empty() {
                         "null".into()
@@ -339,11 +437,44 @@ fn to_json(device: &DeviceInfo, rows: &[ReportRow], notes: &[String]) -> String 
         })
         .collect();
     json += &lines.join(",\n");
+    json += "\n  ],\n  \"screen_limits\": [\n";
+    let limits: Vec<String> = screen_limits
+        .iter()
+        .map(|l| {
+            let metrics: Vec<String> = l
+                .surface
+                .named()
+                .iter()
+                .map(|(name, value)| {
+                    let value = fmt(Some(*value), 5);
+                    let value = if value.is_empty() {
+                        "null".into()
+                    } else {
+                        value
+                    };
+                    format!("{}: {value}", json_string(name))
+                })
+                .collect();
+            format!(
+                "    {{\"scene\": {}, \"radius\": {:.4}, \"thickness\": {}, {}}}",
+                json_string(&l.scene),
+                l.radius,
+                l.thickness,
+                metrics.join(", ")
+            )
+        })
+        .collect();
+    json += &limits.join(",\n");
     json += "\n  ]\n}\n";
     json
 }
 
-fn to_markdown(device: &DeviceInfo, rows: &[ReportRow], notes: &[String]) -> String {
+fn to_markdown(
+    device: &DeviceInfo,
+    rows: &[ReportRow],
+    screen_limits: &[ScreenLimitRow],
+    notes: &[String],
+) -> String {
     let mut md = String::from("# bevy_ao: speed against error\n\n");
     let _ = writeln!(
         md,
@@ -362,46 +493,78 @@ fn to_markdown(device: &DeviceInfo, rows: &[ReportRow], notes: &[String]) -> Str
         let _ = writeln!(md, "- {note}");
     }
     md += "\nTimes are GPU times in ms (median over the samples after warm-up; total = sum of \
-           the AO passes' medians). Errors are against the ray-traced reference at the error \
-           resolution, with the reference's radius equal to the configuration's.\n";
+           the AO passes' medians).\n\n";
+    md += &COLUMN_DEFINITIONS
+        .replace("OCCLUDED", &OCCLUDED_BELOW.to_string())
+        .replace("OPEN", &OPEN_FROM.to_string());
+    if !screen_limits.is_empty() {
+        md += "\n## The screen-space limit\n\nThe same cosine-weighted rays as the reference, \
+               marched against the rasterised depth buffer with a constant thickness behind every \
+               visible surface: the best any estimator reading one depth layer can do. Its error \
+               against the reference is what one depth layer cannot know.\n\n\
+               | scene | radius | thickness | skill | rmse_surface | rmse_occluded | bias_occluded | false_occlusion |\n\
+               |---|---:|---:|---:|---:|---:|---:|---:|\n";
+        for limit in screen_limits {
+            let m = &limit.surface;
+            let _ = writeln!(
+                md,
+                "| {} | {:.4} | {:.2} | {} | {} | {} | {} | {} |",
+                limit.scene,
+                limit.radius,
+                limit.thickness,
+                fmt(Some(m.skill), 3),
+                fmt(Some(m.rmse_surface), 4),
+                fmt(Some(m.rmse_occluded), 4),
+                fmt(Some(m.bias_occluded), 4),
+                fmt(Some(m.false_occlusion), 4),
+            );
+        }
+    }
 
     for scene in scenes(rows) {
         let _ = writeln!(md, "\n## Scene `{scene}`\n");
-        md += "| algorithm | preset | blur | size | total ms | p95 ms | ns/px | frame ms | RMSE | bias | SSIM | PSNR dB |\n";
-        md += "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+        md += "| algorithm | variant | preset | blur | radius | size | total ms | p95 ms | ns/px | frame ms | skill | rmse_surface | rmse_occluded | bias_occluded | false_occlusion | rmse_vs_screen_limit | rmse (image) |\n";
+        md += "|---|---|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
         for r in rows.iter().filter(|r| r.scene == scene) {
             let row = &r.row;
+            let surface = |name| fmt(surface_metric(r, name), 4);
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {}x{} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {}x{} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 row.config.algorithm(),
+                row.config.variant(),
                 row.config.preset(),
                 row.config.blur(),
+                fmt(r.radius.map(f64::from), 4),
                 row.width,
                 row.height,
                 fmt(row.total_median_ms(), 3),
                 fmt(row.total_p95_ms(), 3),
                 fmt(row.ns_per_pixel(), 1),
                 fmt(Some(row.frame_ms), 1),
+                fmt(r.skill(), 3),
+                surface("rmse_surface"),
+                surface("rmse_occluded"),
+                surface("bias_occluded"),
+                surface("false_occlusion"),
+                fmt(r.rmse_vs_screen_limit, 4),
                 fmt(metric(&r.metrics, "rmse"), 4),
-                fmt(metric(&r.metrics, "bias"), 4),
-                fmt(metric(&r.metrics, "ssim"), 3),
-                fmt(metric(&r.metrics, "psnr"), 1),
             );
         }
         let points = error_points(rows, &scene);
         let xy: Vec<(f64, f64)> = points.iter().map(|(_, t, e)| (*t, *e)).collect();
         let front = pareto_front(&xy);
         if !front.is_empty() {
-            md += "\nPareto front (no other setting is both faster and more accurate), fastest first: ";
+            md += "\nPareto front of skill against time (no other setting is both faster and more \
+                   skilful), fastest first: ";
             let names: Vec<String> = front
                 .iter()
                 .map(|&i| {
                     format!(
-                        "`{}` ({:.3} ms, RMSE {:.4})",
-                        points[i].0.row.config.label(),
+                        "`{}` ({:.3} ms, skill {:.3})",
+                        points[i].0.label(),
                         points[i].1,
-                        points[i].2
+                        1.0 - points[i].2
                     )
                 })
                 .collect();
@@ -470,9 +633,9 @@ mod tests {
     #[test]
     fn csv_header_and_line_have_the_same_columns() {
         use crate::report::{SweepConfig, SweepRow};
-        let row = ReportRow {
-            scene: "s".into(),
-            row: SweepRow {
+        let row = ReportRow::unscored(
+            "s",
+            &SweepRow {
                 config: SweepConfig::Floor,
                 width: 4,
                 height: 2,
@@ -483,12 +646,11 @@ mod tests {
                 frame_ms: 5.0,
                 ao: None,
             },
-            metrics: None,
-        };
+        );
         let line = csv_line(&row);
         assert_eq!(line.split(',').count(), csv_header().split(',').count());
         assert!(
-            line.starts_with("s,floor,-,none,4,2,8,2.0000,3.0000,"),
+            line.starts_with("s,floor,,-,none,,4,2,8,2.0000,3.0000,"),
             "{line}"
         );
         let json = to_json(
@@ -499,6 +661,7 @@ mod tests {
                 is_cpu: true,
             },
             &[row],
+            &[],
             &[],
         );
         assert!(json.contains("\"floor_median_ms\": 2.0000") && json.contains("\"rmse\": null"));

@@ -82,6 +82,9 @@ pub struct SweepResults {
     pub rows: Vec<SweepRow>,
     /// The sweep camera at the error resolution, for the reference.
     pub reference_camera: Option<ReferenceCamera>,
+    /// The rasterised view depth at the error resolution (0 on sky), from the first capture:
+    /// what the screen-space limit marches against and the reference is checked against.
+    pub depth: Option<Vec<f32>>,
 }
 
 /// Where a running sweep is.
@@ -278,9 +281,13 @@ fn drive_sweep(world: &mut World) {
     let frame_ms =
         TimingStats::of(step.frame_times.iter().copied()).map_or(f64::NAN, |s| s.median_ms);
     let readback = step.readback;
-    let ao = captured
+    let decoded = captured
         .filter(|_| capture)
-        .map(|data| decode_ao_readback(&data, size.x, size.y).0);
+        .map(|data| decode_ao_readback(&data, size.x, size.y));
+    let (ao, depth) = match decoded {
+        Some((ao, depth)) => (Some(ao), Some(depth)),
+        None => (None, None),
+    };
     let row = SweepRow {
         config: config.clone(),
         width: size.x,
@@ -304,7 +311,9 @@ fn drive_sweep(world: &mut World) {
     );
     if capture && world.resource::<Sweep>().results.reference_camera.is_none() {
         let reference = ReferenceCamera::from_world(world, camera).ok();
-        world.resource_mut::<Sweep>().results.reference_camera = reference;
+        let mut sweep = world.resource_mut::<Sweep>();
+        sweep.results.reference_camera = reference;
+        sweep.results.depth = depth;
     }
     if let Some(readback) = readback {
         world.despawn(readback);

@@ -3,11 +3,13 @@
 //! so Bevy links once. Needs the `tools` feature (scenes, reference, metrics): `cargo test --all-features`.
 
 mod algorithms;
+mod estimators;
 mod gltf;
 #[path = "../../examples/support/gltf.rs"]
 mod gltf_support;
 mod hard_cases;
 mod harness;
+mod hbao_model;
 mod pbr_slot;
 mod plugin;
 mod reference;

@@ -106,7 +106,7 @@ fn thin_object_halo_width_against_the_reference() {
     let mut harness = Harness::new(w, h, crate::scenes::pole_scene);
     let hbao_half_metre = bevy_ao::HbaoSettings {
         radius: 0.5,
-        ..default()
+        ..bevy_ao::HbaoSettings::seed()
     };
     let cases = [
         (
@@ -126,7 +126,7 @@ fn thin_object_halo_width_against_the_reference() {
         ),
         (
             "hbao r=2",
-            AmbientOcclusion::hbao(default()),
+            AmbientOcclusion::hbao(bevy_ao::HbaoSettings::seed()),
             HALO_BOUNDS[3],
         ),
     ];

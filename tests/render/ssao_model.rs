@@ -4,8 +4,10 @@
 //! so the GPU must match it closely.
 
 use bevy::prelude::*;
-use bevy_ao::SsaoSettings;
-use bevy_ao::kernel::{noise_tile_direction, sphere_kernel};
+use bevy_ao::kernel::{
+    hemisphere_kernel, noise_tile_direction, noise_tile_rotation, sphere_kernel,
+};
+use bevy_ao::{SsaoPlusSettings, SsaoSettings};
 
 use crate::scenes::{CREASE_FLOOR, CREASE_WALL, Pinhole};
 
@@ -36,7 +38,7 @@ impl Aabb {
 }
 
 /// The first surface a ray from `origin` hits, as a distance along `direction`.
-fn first_hit(boxes: &[Aabb], origin: Vec3, direction: Vec3) -> Option<f32> {
+pub fn first_hit(boxes: &[Aabb], origin: Vec3, direction: Vec3) -> Option<f32> {
     boxes
         .iter()
         .filter_map(|b| b.entry(origin, direction))
@@ -102,6 +104,68 @@ pub fn predicted_ssao(
     })
 }
 
+/// CPU twin of `tangent_frame` in `ao_common.wgsl`: the columns of the frame whose z is `n`.
+fn tangent_frame(n: Vec3, rotation: f32) -> Mat3 {
+    let helper = if n.x.abs() > 0.9 { Vec3::Y } else { Vec3::X };
+    let tangent0 = (helper - n * helper.dot(n)).normalize();
+    let bitangent0 = n.cross(tangent0);
+    let angle = std::f32::consts::TAU * rotation;
+    let tangent = tangent0 * angle.cos() + bitangent0 * angle.sin();
+    Mat3::from_cols(tangent, n.cross(tangent), n)
+}
+
+/// What `ssao.wgsl` with `HEMISPHERE` (SSAO+) computes at pixel (x, y) of a surface with world
+/// normal `normal`, before the intensity exponent; `None` for sky. The depth buffer is replaced
+/// by exact ray casts through the centre of the pixel a sample lands in, as the shader reads it.
+pub fn predicted_ssao_plus(
+    camera: &Pinhole,
+    boxes: &[Aabb],
+    settings: &SsaoPlusSettings,
+    normal: Vec3,
+    x: u32,
+    y: u32,
+) -> Option<f32> {
+    let eye = camera.transform.translation;
+    let view_from_world = camera.transform.compute_affine().inverse();
+    let view_z = |px: u32, py: u32| {
+        let ray = camera.pixel_ray(px, py);
+        first_hit(boxes, eye, ray).map(|t| view_from_world.transform_point3(eye + ray * t).z)
+    };
+    let ray = camera.pixel_ray(x, y);
+    let origin = view_from_world.transform_point3(eye + ray * first_hit(boxes, eye, ray)?);
+    let n = view_from_world.transform_vector3(normal).normalize();
+    let frame = tangent_frame(n, noise_tile_rotation(x, y));
+    let (mut occluded, mut valid) = (0.0f32, 0u32);
+    for point in hemisphere_kernel(settings.kernel_size as usize) {
+        let sample = origin + frame * point * settings.radius;
+        if -sample.z <= 0.0 {
+            continue;
+        }
+        let world = camera.transform.transform_point(sample);
+        let pixel = camera.project(world);
+        if pixel.x < 0.0
+            || pixel.y < 0.0
+            || pixel.x >= camera.width as f32
+            || pixel.y >= camera.height as f32
+        {
+            continue;
+        }
+        valid += 1;
+        let Some(scene_z) = view_z(pixel.x as u32, pixel.y as u32) else {
+            continue;
+        };
+        if scene_z >= sample.z + settings.bias {
+            let t = (settings.radius / (origin.z - scene_z).abs()).clamp(0.0, 1.0);
+            occluded += t * t * (3.0 - 2.0 * t);
+        }
+    }
+    Some(if valid == 0 {
+        1.0
+    } else {
+        1.0 - occluded / valid as f32
+    })
+}
+
 /// The crease scene as solids for the CPU model: the floor as a slab below y = 0, the wall.
 pub fn crease_solids() -> Vec<Aabb> {
     let (floor_center, floor_size) = CREASE_FLOOR;
@@ -128,7 +192,8 @@ pub fn depth_image(camera: &Pinhole, boxes: &[Aabb]) -> Vec<Option<f32>> {
         .collect()
 }
 
-/// CPU twin of `blur_box.wgsl`: the mean over the 4x4 block at offsets -2..=1, sky excluded.
+/// CPU twin of `blur_box.wgsl`: the weighted mean over the centred 5x5 window whose outer rows
+/// and columns weigh 1/2 (one whole noise tile), sky excluded.
 pub fn box_blur(ao: &[f32], depth: &[Option<f32>], width: u32, height: u32) -> Vec<f32> {
     let (w, h) = (width as i32, height as i32);
     (0..h)
@@ -137,21 +202,23 @@ pub fn box_blur(ao: &[f32], depth: &[Option<f32>], width: u32, height: u32) -> V
             if depth[(y * w + x) as usize].is_none() {
                 return 1.0;
             }
-            let (mut sum, mut count) = (0.0, 0.0);
-            for dy in -2..2 {
-                for dx in -2..2 {
+            let (mut sum, mut weight_sum) = (0.0, 0.0);
+            let edge = |d: i32| if d.abs() == 2 { 0.5 } else { 1.0 };
+            for dy in -2..=2 {
+                for dx in -2..=2 {
                     let (px, py) = (x + dx, y + dy);
                     if px < 0 || py < 0 || px >= w || py >= h {
                         continue;
                     }
                     let i = (py * w + px) as usize;
                     if depth[i].is_some() {
-                        sum += ao[i];
-                        count += 1.0;
+                        let weight = edge(dx) * edge(dy);
+                        sum += ao[i] * weight;
+                        weight_sum += weight;
                     }
                 }
             }
-            sum / f32::max(count, 1.0)
+            sum / f32::max(weight_sum, 1.0e-6)
         })
         .collect()
 }

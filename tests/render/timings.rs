@@ -34,7 +34,20 @@ fn timings_are_filed_per_camera_algorithm_pass_and_resolution() {
     });
     let warmup = timings(&harness).warmup_samples as u32;
     harness.render(warmup + 6);
-    for pass in [AoPass::Ssao, AoPass::BlurBox, AoPass::CopyToImage] {
+    // Timestamps arrive a few frames late, later still on a loaded machine: wait for them.
+    let passes = [AoPass::Ssao, AoPass::BlurBox, AoPass::CopyToImage];
+    for _ in 0..30 {
+        let counted = |pass| {
+            timings(&harness)
+                .stats(&key(&harness, "ssao", pass))
+                .is_some_and(|s| s.count >= 2)
+        };
+        if passes.into_iter().all(counted) {
+            break;
+        }
+        harness.render(1);
+    }
+    for pass in passes {
         let stats = timings(&harness).stats(&key(&harness, "ssao", pass));
         assert!(
             stats.is_some_and(|s| s.count >= 2 && s.median_ms > 0.0 && s.p95_ms >= s.median_ms),
@@ -141,7 +154,8 @@ fn sweep_measures_every_configuration() {
         all_presets_up_to_pixels: u64::MAX,
     };
     let steps = plan.steps().len();
-    assert_eq!(steps, 2 * (6 + 1 + 1));
+    // SSAO, SSAO+ and HBAO's three estimators, each with and without blur; Bevy; the floor.
+    assert_eq!(steps, 2 * (5 * 2 + 1 + 1));
     harness.app.world_mut().resource_mut::<Sweep>().start(plan);
     let mut frames = 0;
     let results = loop {
@@ -182,6 +196,11 @@ fn sweep_measures_every_configuration() {
             .reference_camera
             .is_some_and(|c| (c.width, c.height) == (64, 48))
     );
+    // The rasterised depth at the error resolution, for the screen-space limit: floor and wall
+    // in view, sky above them.
+    let depth = results.depth.expect("no depth captured");
+    assert_eq!(depth.len(), 64 * 48);
+    assert!(depth.contains(&0.0) && depth.iter().any(|d| *d > 1.0));
     let cameras = harness
         .app
         .world_mut()

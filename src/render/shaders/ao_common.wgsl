@@ -85,8 +85,9 @@ fn linear_depth(view_from_clip: mat4x4<f32>, uv: vec2<f32>, depth: f32) -> f32 {
 }
 
 // Surface normal from neighbouring depths (gl_ssao's ReconstructNormal): per axis, the
-// smaller of the two one-sided differences, so silhouettes do not tilt the normal. Faces the
-// camera. `center` is the local pixel's own view-space position.
+// shorter of the two one-sided differences, so silhouettes do not tilt the normal; a side
+// outside the view or on sky is never used. Faces the camera. `center` is the local pixel's
+// own view-space position.
 fn normal_from_depth(
     depth_texture: texture_depth_2d,
     view_from_clip: mat4x4<f32>,
@@ -94,53 +95,82 @@ fn normal_from_depth(
     local: vec2<i32>,
     center: vec3<f32>,
 ) -> vec3<f32> {
-    let last = vec2<i32>(rect.size) - 1;
-    let right = load_view_position(depth_texture, view_from_clip, rect, min(local + vec2(1, 0), last));
-    let left = load_view_position(depth_texture, view_from_clip, rect, max(local - vec2(1, 0), vec2(0)));
-    let down = load_view_position(depth_texture, view_from_clip, rect, min(local + vec2(0, 1), last));
-    let up = load_view_position(depth_texture, view_from_clip, rect, max(local - vec2(0, 1), vec2(0)));
-    let dx = shorter_difference(right - center, center - left);
-    let dy = shorter_difference(down - center, center - up);
-    var n = normalize(cross(dx, dy));
-    if any(n != n) {
-        // Degenerate neighbourhood (one-pixel features, sky all around): face the camera.
+    let dx = depth_difference(depth_texture, view_from_clip, rect, local, center, vec2(1, 0));
+    let dy = depth_difference(depth_texture, view_from_clip, rect, local, center, vec2(0, 1));
+    var n = cross(dx, dy);
+    // Degenerate (no valid neighbour on an axis: one-pixel features, sky or the view border all
+    // around): face the camera. A length test, not a NaN test, which some compilers fold away.
+    if !(dot(n, n) > 1.0e-30) {
         return normalize(-center);
     }
+    n = normalize(n);
     if dot(n, center) > 0.0 {
         n = -n;
     }
     return n;
 }
 
-// The shorter of two difference vectors; an infinite one (sky neighbour) never wins.
-fn shorter_difference(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
-    let a_ok = all(abs(a) < vec3(1.0e30));
-    let b_ok = all(abs(b) < vec3(1.0e30));
-    if a_ok && (!b_ok || dot(a, a) < dot(b, b)) {
-        return a;
+// The shorter valid one-sided difference of view positions along `axis` (forward minus
+// centre, or centre minus backward); zero when neither neighbour is a surface in the view.
+fn depth_difference(
+    depth_texture: texture_depth_2d,
+    view_from_clip: mat4x4<f32>,
+    rect: ScreenRect,
+    local: vec2<i32>,
+    center: vec3<f32>,
+    axis: vec2<i32>,
+) -> vec3<f32> {
+    var forward = vec3(0.0);
+    var backward = vec3(0.0);
+    let forward_ok = surface_at(depth_texture, rect, local + axis);
+    let backward_ok = surface_at(depth_texture, rect, local - axis);
+    if forward_ok {
+        forward = load_view_position(depth_texture, view_from_clip, rect, local + axis) - center;
     }
-    return b;
+    if backward_ok {
+        backward = center - load_view_position(depth_texture, view_from_clip, rect, local - axis);
+    }
+    if forward_ok && (!backward_ok || dot(forward, forward) < dot(backward, backward)) {
+        return forward;
+    }
+    return backward;
 }
 
-// View-space normal from Bevy's normal prepass (world normal stored as n * 0.5 + 0.5).
+// True when a local pixel is inside the view and not sky.
+fn surface_at(depth_texture: texture_depth_2d, rect: ScreenRect, local: vec2<i32>) -> bool {
+    return in_rect(rect, local) && !is_sky_depth(textureLoad(depth_texture, rect.origin + local, 0));
+}
+
+// View-space normal from Bevy's normal prepass (world normal stored as n * 0.5 + 0.5), turned
+// to face the camera at view-space `position` (a double-sided surface seen from its back).
 fn normal_from_prepass(
     normal_texture: texture_2d<f32>,
     view_from_world: mat4x4<f32>,
     pixel: vec2<i32>,
+    position: vec3<f32>,
 ) -> vec3<f32> {
     let world_normal = textureLoad(normal_texture, pixel, 0).xyz * 2.0 - 1.0;
-    return normalize((view_from_world * vec4(world_normal, 0.0)).xyz);
+    let n = normalize((view_from_world * vec4(world_normal, 0.0)).xyz);
+    return select(n, -n, dot(n, position) > 0.0);
 }
 
-// An orthonormal frame whose z is `normal`, its rotation about `normal` set by `random`
-// (Gram-Schmidt, as in LearnOpenGL's SSAO).
-fn tangent_frame(normal: vec3<f32>, random: vec3<f32>) -> mat3x3<f32> {
-    var tangent = random - normal * dot(random, normal);
-    if dot(tangent, tangent) < 1.0e-6 {
-        tangent = select(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), abs(normal.x) > 0.9);
-        tangent = tangent - normal * dot(tangent, normal);
+// Unit vector from a view-space point towards the camera: along -position under perspective,
+// +z under orthographic projection.
+fn view_vector(clip_from_view: mat4x4<f32>, position: vec3<f32>) -> vec3<f32> {
+    if is_orthographic(clip_from_view) {
+        return vec3(0.0, 0.0, 1.0);
     }
-    tangent = normalize(tangent);
+    return normalize(-position);
+}
+
+// An orthonormal frame whose z is `normal`, turned about `normal` by `rotation` full turns
+// (0..1), from a tangent that depends only on the normal.
+fn tangent_frame(normal: vec3<f32>, rotation: f32) -> mat3x3<f32> {
+    let helper = select(vec3(1.0, 0.0, 0.0), vec3(0.0, 1.0, 0.0), abs(normal.x) > 0.9);
+    let tangent0 = normalize(helper - normal * dot(helper, normal));
+    let bitangent0 = cross(normal, tangent0);
+    let angle = 6.28318530718 * rotation;
+    let tangent = tangent0 * cos(angle) + bitangent0 * sin(angle);
     return mat3x3(tangent, cross(normal, tangent), normal);
 }
 
@@ -180,6 +210,13 @@ fn unit_float(hash: u32) -> f32 {
 // Index 0..15 of a pixel inside the 4x4 noise tile; the box blur averages exactly one tile.
 fn noise_tile_index(pixel: vec2<u32>) -> u32 {
     return (pixel.y & 3u) * 4u + (pixel.x & 3u);
+}
+
+// A rotation in [0, 1), one of 16 evenly spaced strata per 4x4 tile (a Bayer ordering, so
+// neighbours differ most): the box blur averages every rotation exactly once.
+fn noise_tile_rotation(pixel: vec2<u32>) -> f32 {
+    var bayer = array<u32, 16>(0u, 8u, 2u, 10u, 12u, 4u, 14u, 6u, 3u, 11u, 1u, 9u, 15u, 7u, 13u, 5u);
+    return (f32(bayer[noise_tile_index(pixel)]) + 0.5) / 16.0;
 }
 
 // Three uniform values in [0, 1) that repeat every 4x4 pixels.

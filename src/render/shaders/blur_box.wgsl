@@ -1,5 +1,7 @@
-// 4x4 box blur: the average over exactly one noise tile, so the tile's pattern cancels on flat
-// surfaces. Sky pixels stay 1 and never contribute, so AO does not bleed into the sky.
+// Box blur over one noise tile, centred: a 5x5 window whose outer rows and columns weigh 1/2
+// (offsets -2 and +2 fall on the same tile residue), so every one of the tile's 16 pixels
+// counts exactly once and the tile's pattern cancels on flat surfaces without the half-pixel
+// shift of a 4x4 window. Sky pixels stay 1 and never contribute, so AO does not bleed into it.
 #import bevy_ao::pass_bindings::{
     depth_texture, input_texture, ao_output, view, params, PassPixel, surface_pixel,
 }
@@ -15,16 +17,17 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let local = here.local;
     let pixel = here.pixel;
     var sum = 0.0;
-    var count = 0.0;
-    for (var y = -2; y < 2; y++) {
-        for (var x = -2; x < 2; x++) {
+    var weight_sum = 0.0;
+    for (var y = -2; y <= 2; y++) {
+        for (var x = -2; x <= 2; x++) {
             let p = pixel + vec2(x, y);
             if !in_rect(rect, local + vec2(x, y)) || is_sky_depth(textureLoad(depth_texture, p, 0)) {
                 continue;
             }
-            sum += textureLoad(input_texture, p, 0).r;
-            count += 1.0;
+            let weight = select(1.0, 0.5, abs(x) == 2) * select(1.0, 0.5, abs(y) == 2);
+            sum += textureLoad(input_texture, p, 0).r * weight;
+            weight_sum += weight;
         }
     }
-    textureStore(ao_output, pixel, vec4(sum / max(count, 1.0)));
+    textureStore(ao_output, pixel, vec4(sum / max(weight_sum, 1.0e-6)));
 }

@@ -1,21 +1,41 @@
-// Horizon-based AO (Bavoil & Sainz 2008; seed thesis, listing 4; after NVIDIA gl_ssao's
-// hbao.frag): march NUM_DIRECTIONS screen-space directions, NUM_STEPS samples each, and
-// accumulate how far each sample rises above the tangent plane, with distance falloff.
+// Horizon-based AO. Per pixel, NUM_DIRECTIONS screen-space directions of NUM_STEPS samples each
+// look for the horizon around the surface point, and one of three estimators turns it into
+// visibility:
+// - ESTIMATOR_GL_SSAO: the seed's listing 4 (NVIDIA gl_ssao's hbao.frag), the mean of each
+//   sample's sine of elevation above the tangent plane less the bias, with falloff, as 1 - 2 AO;
+// - ESTIMATOR_HORIZON: the seed's horizon integral (Bavoil & Sainz 2008), per direction the
+//   falloff-weighted rises of the running maximum elevation above the tangent;
+// - ESTIMATOR_COSINE: GTAO's slice integral (Jimenez et al. 2016): per slice through the view
+//   vector the two horizon angles within the radius and the projected normal, integrated in
+//   closed form with the cosine weight, the quantity the ray-traced reference defines.
 #import bevy_ao::pass_bindings::{
     depth_texture, input_texture, ao_output, view, params, PassPixel, surface_pixel,
 }
 #import bevy_ao::common::{
-    in_rect, uv_of, is_sky_depth, view_position_from_depth, load_view_position,
-    noise_tile_values, shape_visibility, normal_from_depth, normal_from_prepass,
-    pixels_per_unit, is_orthographic,
+    ScreenRect, in_rect, uv_of, is_sky_depth, view_position_from_depth, load_view_position,
+    noise_tile_values, noise_tile_rotation, shape_visibility, normal_from_depth,
+    normal_from_prepass, pixels_per_unit, is_orthographic, view_vector,
 }
 
+const PI: f32 = 3.14159265359;
 const TAU: f32 = 6.28318530718;
 
-// Occlusion of sample `s` for surface point `p` with normal `n` (gl_ssao's ComputeAO): the
-// cosine of the sample's elevation above the tangent plane, less the bias, fading out
-// quadratically to zero at the radius.
-fn sample_occlusion(p: vec3<f32>, n: vec3<f32>, s: vec3<f32>, neg_inv_r2: f32) -> f32 {
+// The shaded point in view space: position, unit normal and unit vector towards the camera.
+struct Surface {
+    p: vec3<f32>,
+    n: vec3<f32>,
+    v: vec3<f32>,
+}
+
+// The local pixel `distance` pixels from the centre pixel along a unit screen direction.
+fn step_pixel(local: vec2<i32>, direction: vec2<f32>, distance: f32) -> vec2<i32> {
+    return local + vec2<i32>(round(distance * direction));
+}
+
+// Occlusion of sample `s` for surface point `p` with normal `n` (gl_ssao's ComputeAO): the sine
+// of the sample's elevation above the tangent plane less the bias, fading out quadratically to
+// zero at the radius.
+fn gl_ssao_occlusion(p: vec3<f32>, n: vec3<f32>, s: vec3<f32>, neg_inv_r2: f32) -> f32 {
     let v = s - p;
     let v_dot_v = dot(v, v);
     if v_dot_v <= 0.0 {
@@ -23,6 +43,198 @@ fn sample_occlusion(p: vec3<f32>, n: vec3<f32>, s: vec3<f32>, neg_inv_r2: f32) -
     }
     let n_dot_v = dot(n, v) * inverseSqrt(v_dot_v);
     return clamp(n_dot_v - params.bias, 0.0, 1.0) * clamp(v_dot_v * neg_inv_r2 + 1.0, 0.0, 1.0);
+}
+
+// gl_ssao's estimator: directions over the full circle, NUM_STEPS evenly spaced samples each.
+fn gl_ssao_visibility(
+    surface: Surface,
+    rect: ScreenRect,
+    local: vec2<i32>,
+    radius_pixels: f32,
+    rotation: f32,
+    offset: f32,
+) -> f32 {
+    let step_pixels = radius_pixels / f32(#{NUM_STEPS} + 1u);
+    let neg_inv_r2 = -1.0 / (params.radius * params.radius);
+    var ao = 0.0;
+    var on_screen = 0.0;
+    for (var d = 0u; d < #{NUM_DIRECTIONS}; d++) {
+        let angle = TAU * (f32(d) + rotation) / f32(#{NUM_DIRECTIONS});
+        let direction = vec2(cos(angle), sin(angle));
+        // A per-pixel start offset so the steps of neighbouring pixels interleave.
+        var ray_pixels = offset * step_pixels + 1.0;
+        for (var s = 0u; s < #{NUM_STEPS}; s++) {
+            let sample_local = step_pixel(local, direction, ray_pixels);
+            ray_pixels += step_pixels;
+            // Samples outside the view carry no information: left out of the mean. Sky samples
+            // are truly open (nothing anywhere along that line of sight).
+            if !in_rect(rect, sample_local) {
+                break;
+            }
+            on_screen += 1.0;
+            if is_sky_depth(textureLoad(depth_texture, rect.origin + sample_local, 0)) {
+                continue;
+            }
+            let sample_position =
+                load_view_position(depth_texture, view.view_from_clip, rect, sample_local);
+            ao += gl_ssao_occlusion(surface.p, surface.n, sample_position, neg_inv_r2);
+        }
+    }
+    // gl_ssao: the mean over samples (here over those on screen), normalised by the bias-free
+    // range, then "1 - 2 AO".
+    ao *= 1.0 / (1.0 - params.bias) / max(on_screen, 1.0);
+    return clamp(1.0 - ao * 2.0, 0.0, 1.0);
+}
+
+// What one direction of a slice found.
+struct Side {
+    // Cosine of the horizon's angle from the view vector: the sine of its elevation above the
+    // plane facing the camera. Starts at the tangent plane's.
+    horizon_cos: f32,
+    // The horizon estimator's falloff-weighted rises of `horizon_cos`.
+    rise: f32,
+    // Samples that fell inside the view (the rest carry no information).
+    on_screen: f32,
+}
+
+// Marches one screen direction from the surface point: samples at quadratically growing
+// distances (denser near the point, where contact occluders are), within the radius in 3D.
+fn march(
+    surface: Surface,
+    rect: ScreenRect,
+    local: vec2<i32>,
+    direction: vec2<f32>,
+    radius_pixels: f32,
+    offset: f32,
+    tangent_cos: f32,
+) -> Side {
+    var side = Side(tangent_cos, 0.0, 0.0);
+    let radius_squared = params.radius * params.radius;
+    // The last sample, relative to the surface point, while it lies inside the radius.
+    var inside = vec3(0.0);
+    var has_inside = false;
+    for (var k = 0u; k < #{NUM_STEPS}; k++) {
+        let t = (f32(k) + offset) / f32(#{NUM_STEPS});
+        let sample_local = step_pixel(local, direction, 1.0 + t * t * max(radius_pixels - 1.0, 0.0));
+        if !in_rect(rect, sample_local) {
+            break;
+        }
+        side.on_screen += 1.0;
+        let depth = textureLoad(depth_texture, rect.origin + sample_local, 0);
+        // Sky: nothing lies anywhere along that line of sight, so the sample is truly open.
+        if is_sky_depth(depth) {
+            has_inside = false;
+            continue;
+        }
+        var w = view_position_from_depth(view.view_from_clip, uv_of(rect, sample_local), depth)
+            - surface.p;
+        var w_squared = dot(w, w);
+        if w_squared <= 0.0 {
+            continue;
+        }
+        // Only occluders within the radius count, as for the reference's rays of that length.
+        if w_squared >= radius_squared {
+#ifdef ESTIMATOR_COSINE
+            // The surface left the radius between the last inside sample and this one: where
+            // the segment joining them (the surface, if they are close enough to be one)
+            // crosses the radius is the horizon a continuous march would find. Without it a
+            // wall's horizon is found up to a step short: systematically too bright.
+            let d = w - inside;
+            if has_inside && dot(d, d) < radius_squared {
+                let b = dot(inside, d);
+                let c = dot(inside, inside) - radius_squared;
+                let u = (-b + sqrt(max(b * b - dot(d, d) * c, 0.0))) / dot(d, d);
+                w = inside + d * clamp(u, 0.0, 1.0);
+                w_squared = radius_squared;
+                has_inside = false;
+            } else {
+                has_inside = false;
+                continue;
+            }
+#else
+            continue;
+#endif
+        } else {
+            inside = w;
+            has_inside = true;
+        }
+        let w_unit = w * inverseSqrt(w_squared);
+        if dot(surface.n, w_unit) < params.bias {
+            continue;
+        }
+        let c = dot(w_unit, surface.v);
+        if c > side.horizon_cos {
+#ifdef ESTIMATOR_HORIZON
+            side.rise += (1.0 - w_squared / radius_squared) * (c - side.horizon_cos);
+#endif
+            side.horizon_cos = c;
+        }
+    }
+    return side;
+}
+
+// GTAO's inner integral of the cosine-weighted visible arc from the view vector to the
+// horizon angle `h`, for a projected normal at angle `gamma` (both measured from the view
+// vector within the slice).
+fn cosine_arc(h: f32, gamma: f32) -> f32 {
+    return (cos(gamma) + 2.0 * h * sin(gamma) - cos(2.0 * h - gamma)) * 0.25;
+}
+
+// The horizon and cosine estimators: ceil(NUM_DIRECTIONS / 2) slices through the view vector,
+// each marched in both directions. Every slice is weighted by its share of samples on screen,
+// and the cosine estimator divides by the weighted unoccluded integral, so samples outside the
+// view are renormalised away and an open surface is exactly 1 whatever the slices' angles.
+fn slice_visibility(
+    surface: Surface,
+    rect: ScreenRect,
+    local: vec2<i32>,
+    radius_pixels: f32,
+    rotation: f32,
+    offset: f32,
+) -> f32 {
+    let slices = (#{NUM_DIRECTIONS} + 1u) / 2u;
+    var occluded = 0.0;
+    var unoccluded = 0.0;
+    for (var k = 0u; k < slices; k++) {
+        let phi = PI * (f32(k) + rotation) / f32(slices);
+        // Pixel rows grow downwards, view-space y upwards.
+        let direction = vec2(cos(phi), sin(phi));
+        let axis_in_view = vec3(direction.x, -direction.y, 0.0);
+        let ortho = normalize(axis_in_view - surface.v * dot(axis_in_view, surface.v));
+        let slice_normal = cross(surface.v, ortho);
+        let projected = surface.n - slice_normal * dot(surface.n, slice_normal);
+        let projected_length = length(projected);
+        let gamma = atan2(dot(projected, ortho), dot(projected, surface.v));
+        // The tangent plane bounds each side: angle gamma +- pi/2 from the view vector.
+        let forward =
+            march(surface, rect, local, direction, radius_pixels, offset, -sin(gamma));
+        let backward =
+            march(surface, rect, local, -direction, radius_pixels, offset, sin(gamma));
+#ifdef ESTIMATOR_HORIZON
+        occluded += forward.rise + backward.rise;
+        unoccluded += select(0.0, 1.0, forward.on_screen > 0.0)
+            + select(0.0, 1.0, backward.on_screen > 0.0);
+#else
+        let weight = projected_length * (forward.on_screen + backward.on_screen)
+            / f32(2u * #{NUM_STEPS});
+        // Occluded arcs: from the horizon down to the tangent, zero where nothing rose.
+        var arcs = 0.0;
+        if forward.horizon_cos > -sin(gamma) {
+            let h = acos(clamp(forward.horizon_cos, -1.0, 1.0));
+            arcs += cosine_arc(gamma + 0.5 * PI, gamma) - cosine_arc(h, gamma);
+        }
+        if backward.horizon_cos > sin(gamma) {
+            let h = -acos(clamp(backward.horizon_cos, -1.0, 1.0));
+            arcs += cosine_arc(gamma - 0.5 * PI, gamma) - cosine_arc(h, gamma);
+        }
+        occluded += weight * max(arcs, 0.0);
+        unoccluded += weight * (cos(gamma) + gamma * sin(gamma));
+#endif
+    }
+    if unoccluded <= 0.0 {
+        return 1.0;
+    }
+    return clamp(1.0 - occluded / unoccluded, 0.0, 1.0);
 }
 
 @compute @workgroup_size(8, 8, 1)
@@ -34,18 +246,24 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let rect = here.rect;
     let local = here.local;
     let pixel = here.pixel;
-    let depth = here.depth;
-    let p = view_position_from_depth(view.view_from_clip, uv_of(rect, local), depth);
+    let p = view_position_from_depth(view.view_from_clip, uv_of(rect, local), here.depth);
 #ifdef NORMALS_FROM_PREPASS
-    let n = normal_from_prepass(input_texture, view.view_from_world, pixel);
+    let n = normal_from_prepass(input_texture, view.view_from_world, pixel, p);
 #else
     let n = normal_from_depth(depth_texture, view.view_from_clip, rect, local, p);
 #endif
+    let surface = Surface(p, n, view_vector(view.clip_from_view, p));
 
     // World radius to pixels: divided by depth under perspective, constant under orthographic.
     var radius_pixels = params.radius * pixels_per_unit(view.clip_from_view, rect.size.y);
     if !is_orthographic(view.clip_from_view) {
+#ifdef ESTIMATOR_GL_SSAO
         radius_pixels /= -p.z;
+#else
+        // The sphere of the radius reaches closer to the camera than the point itself, where it
+        // looks larger: march far enough to see all of it (up to twice the point's footprint).
+        radius_pixels /= max(-p.z - params.radius, -0.5 * p.z);
+#endif
     }
     radius_pixels = min(radius_pixels, params.max_screen_radius * rect.size.y);
     // Less than a pixel: nothing to sample but the pixel itself.
@@ -53,36 +271,13 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         textureStore(ao_output, pixel, vec4(1.0));
         return;
     }
-
-    let step_pixels = radius_pixels / f32(#{NUM_STEPS} + 1u);
-    let neg_inv_r2 = -1.0 / (params.radius * params.radius);
-    let jitter = noise_tile_values(id.xy);
-    let alpha = TAU / f32(#{NUM_DIRECTIONS});
-    let center = vec2<f32>(id.xy) + 0.5;
-
-    var ao = 0.0;
-    for (var d = 0u; d < #{NUM_DIRECTIONS}; d++) {
-        let angle = alpha * (f32(d) + jitter.x);
-        let direction = vec2(cos(angle), sin(angle));
-        // A per-pixel start offset so the steps of neighbouring pixels interleave.
-        var ray_pixels = jitter.y * step_pixels + 1.0;
-        for (var s = 0u; s < #{NUM_STEPS}; s++) {
-            let sample_local = vec2<i32>(floor(center + round(ray_pixels * direction)));
-            ray_pixels += step_pixels;
-            // Samples outside the view carry no occluder; sky samples neither.
-            if !in_rect(rect, sample_local) {
-                break;
-            }
-            if is_sky_depth(textureLoad(depth_texture, rect.origin + sample_local, 0)) {
-                continue;
-            }
-            let sample_position =
-                load_view_position(depth_texture, view.view_from_clip, rect, sample_local);
-            ao += sample_occlusion(p, n, sample_position, neg_inv_r2);
-        }
-    }
-    // gl_ssao: normalise by the bias-free range, then "1 - 2 AO" and the exponent.
-    ao *= 1.0 / (1.0 - params.bias) / f32(#{NUM_DIRECTIONS} * #{NUM_STEPS});
-    let visibility = clamp(1.0 - ao * 2.0, 0.0, 1.0);
+    // Rotations stratified over the 4x4 tile (the box blur averages all 16); offsets hashed.
+    let rotation = noise_tile_rotation(id.xy);
+    let offset = noise_tile_values(id.xy).y;
+#ifdef ESTIMATOR_GL_SSAO
+    let visibility = gl_ssao_visibility(surface, rect, local, radius_pixels, rotation, offset);
+#else
+    let visibility = slice_visibility(surface, rect, local, radius_pixels, rotation, offset);
+#endif
     textureStore(ao_output, pixel, vec4(shape_visibility(visibility, params.intensity)));
 }

@@ -7,8 +7,8 @@
 }
 #import bevy_ao::common::{
     uv_of, is_sky_depth, view_position_from_depth, view_z_from_depth, project_to_uv,
-    uv_on_screen, noise_tile_direction, shape_visibility, normal_from_depth,
-    normal_from_prepass, tangent_frame,
+    uv_on_screen, noise_tile_direction, noise_tile_rotation, shape_visibility,
+    normal_from_depth, normal_from_prepass, tangent_frame,
 }
 
 @compute @workgroup_size(8, 8, 1)
@@ -22,15 +22,17 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let pixel = here.pixel;
     let depth = here.depth;
     let origin = view_position_from_depth(view.view_from_clip, uv_of(rect, local), depth);
-    let random = noise_tile_direction(id.xy);
 #ifdef HEMISPHERE
 #ifdef NORMALS_FROM_PREPASS
-    let normal = normal_from_prepass(input_texture, view.view_from_world, pixel);
+    let normal = normal_from_prepass(input_texture, view.view_from_world, pixel, origin);
 #else
     let normal = normal_from_depth(depth_texture, view.view_from_clip, rect, local, origin);
 #endif
-    // A per-pixel rotation of the hemisphere about the normal; the 4x4 blur removes the noise.
-    let frame = tangent_frame(normal, random);
+    // A per-pixel rotation of the hemisphere about the normal, stratified over the 4x4 tile so
+    // the box blur averages 16 evenly spaced rotations.
+    let frame = tangent_frame(normal, noise_tile_rotation(id.xy));
+#else
+    let random = noise_tile_direction(id.xy);
 #endif
 
     var occluded = 0.0;

@@ -1,0 +1,339 @@
+//! A CPU model of `hbao.wgsl` on box scenes. In `Sampling::Shader` it is the shader's twin: the
+//! same slices, noise, sample pixels and estimator arithmetic, with the depth buffer replaced by
+//! exact ray casts through pixel centres (which is what the rasteriser stores) and the exact
+//! face normal in place of the reconstructed one (equal on planes). In `Sampling::Continuum` it
+//! evaluates the estimator's own integral: many slices, many steps, exact sub-pixel positions,
+//! so sampling error vanishes and what remains is the estimator's definition on exact geometry.
+
+use std::f32::consts::{PI, TAU};
+
+use bevy::prelude::*;
+use bevy_ao::kernel::{noise_tile_rotation, noise_tile_values};
+use bevy_ao::{HbaoEstimator, HbaoSettings};
+
+use crate::scenes::Pinhole;
+use crate::ssao_model::{Aabb, first_hit};
+
+/// How the model samples.
+#[derive(Clone, Copy, Debug)]
+pub enum Sampling {
+    /// Exactly as the shader: its slices, steps, noise and pixel rounding.
+    Shader,
+    /// The estimator's integral: `slices` slices of `steps` steps per side at exact positions.
+    Continuum { slices: u32, steps: u32 },
+}
+
+impl Pinhole {
+    /// World-space direction of the ray through a point of the image (pixel units, centres at
+    /// +0.5).
+    pub fn ray_through(&self, px: f32, py: f32) -> Vec3 {
+        let aspect = self.width as f32 / self.height as f32;
+        let f = 1.0 / (self.fov_y / 2.0).tan();
+        let ndc = Vec2::new(
+            px / self.width as f32 * 2.0 - 1.0,
+            1.0 - py / self.height as f32 * 2.0,
+        );
+        (self.transform.rotation * Vec3::new(ndc.x * aspect / f, ndc.y / f, -1.0)).normalize()
+    }
+}
+
+/// The scene as the shader sees it: view-space positions of image points.
+struct View<'a> {
+    camera: &'a Pinhole,
+    boxes: &'a [Aabb],
+    view_from_world: bevy::math::Affine3A,
+}
+
+impl View<'_> {
+    /// View-space position of the surface seen through an image point; `None` on sky.
+    fn position(&self, px: f32, py: f32) -> Option<Vec3> {
+        let eye = self.camera.transform.translation;
+        let ray = self.camera.ray_through(px, py);
+        let hit = eye + ray * first_hit(self.boxes, eye, ray)?;
+        Some(self.view_from_world.transform_point3(hit))
+    }
+
+    fn on_screen(&self, px: f32, py: f32) -> bool {
+        px >= 0.0 && py >= 0.0 && px < self.camera.width as f32 && py < self.camera.height as f32
+    }
+}
+
+/// What one direction found, as in the shader's `Side`.
+struct Side {
+    horizon_cos: f32,
+    rise: f32,
+    on_screen: f32,
+}
+
+/// What `hbao.wgsl` writes at pixel (x, y) of a floor or wall point with world normal
+/// `normal`, after the intensity exponent; `None` on sky.
+pub fn predicted_hbao(
+    camera: &Pinhole,
+    boxes: &[Aabb],
+    settings: &HbaoSettings,
+    normal: Vec3,
+    (x, y): (u32, u32),
+    sampling: Sampling,
+) -> Option<f32> {
+    let view = View {
+        camera,
+        boxes,
+        view_from_world: camera.transform.compute_affine().inverse(),
+    };
+    let centre = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+    let p = view.position(centre.x, centre.y)?;
+    let n = view.view_from_world.transform_vector3(normal).normalize();
+    let v = (-p).normalize();
+    let f = 1.0 / (camera.fov_y / 2.0).tan();
+    let height = camera.height as f32;
+    // gl_ssao divides by the point's depth; the other estimators by the sphere's nearest depth.
+    let reach_depth = match settings.estimator {
+        HbaoEstimator::GlSsao => -p.z,
+        _ => (-p.z - settings.radius).max(-0.5 * p.z),
+    };
+    let radius_pixels =
+        (settings.radius * 0.5 * height * f / reach_depth).min(settings.max_screen_radius * height);
+    if radius_pixels < 1.0 {
+        return Some(1.0);
+    }
+    let (rotation, offset) = match sampling {
+        Sampling::Shader => (noise_tile_rotation(x, y), noise_tile_values(x, y)[1]),
+        Sampling::Continuum { .. } => (0.5, 0.5),
+    };
+    let visibility = match settings.estimator {
+        HbaoEstimator::GlSsao => gl_ssao(
+            &view,
+            settings,
+            p,
+            n,
+            (x, y),
+            radius_pixels,
+            rotation,
+            offset,
+        ),
+        _ => slices(
+            &view,
+            settings,
+            p,
+            n,
+            v,
+            centre,
+            radius_pixels,
+            rotation,
+            offset,
+            sampling,
+        ),
+    };
+    Some(if settings.intensity <= 0.0 {
+        1.0
+    } else {
+        visibility
+            .clamp(0.0, 1.0)
+            .max(1e-6)
+            .powf(settings.intensity)
+            .clamp(0.0, 1.0)
+    })
+}
+
+/// The shader's sample pixel `distance` pixels along `direction` (WGSL rounds half to even).
+fn step_pixel(x: u32, y: u32, direction: Vec2, distance: f32) -> Vec2 {
+    let offset = direction * distance;
+    let offset = Vec2::new(offset.x.round_ties_even(), offset.y.round_ties_even());
+    Vec2::new(x as f32 + offset.x + 0.5, y as f32 + offset.y + 0.5)
+}
+
+fn gl_ssao(
+    view: &View,
+    settings: &HbaoSettings,
+    p: Vec3,
+    n: Vec3,
+    (x, y): (u32, u32),
+    radius_pixels: f32,
+    rotation: f32,
+    offset: f32,
+) -> f32 {
+    let (directions, steps) = (settings.directions, settings.steps);
+    let step_pixels = radius_pixels / (steps + 1) as f32;
+    let neg_inv_r2 = -1.0 / (settings.radius * settings.radius);
+    let mut ao = 0.0;
+    let mut on_screen = 0.0f32;
+    for d in 0..directions {
+        let angle = TAU * (d as f32 + rotation) / directions as f32;
+        let direction = Vec2::new(angle.cos(), angle.sin());
+        let mut ray_pixels = offset * step_pixels + 1.0;
+        for _ in 0..steps {
+            let sample = step_pixel(x, y, direction, ray_pixels);
+            ray_pixels += step_pixels;
+            if !view.on_screen(sample.x, sample.y) {
+                break;
+            }
+            on_screen += 1.0;
+            let Some(s) = view.position(sample.x, sample.y) else {
+                continue;
+            };
+            let w = s - p;
+            let w2 = w.length_squared();
+            if w2 <= 0.0 {
+                continue;
+            }
+            let n_dot_w = n.dot(w) / w2.sqrt();
+            ao +=
+                (n_dot_w - settings.bias).clamp(0.0, 1.0) * (w2 * neg_inv_r2 + 1.0).clamp(0.0, 1.0);
+        }
+    }
+    ao *= 1.0 / (1.0 - settings.bias) / on_screen.max(1.0);
+    (1.0 - ao * 2.0).clamp(0.0, 1.0)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn march(
+    view: &View,
+    settings: &HbaoSettings,
+    p: Vec3,
+    n: Vec3,
+    v: Vec3,
+    centre: Vec2,
+    direction: Vec2,
+    radius_pixels: f32,
+    offset: f32,
+    tangent_cos: f32,
+    sampling: Sampling,
+) -> Side {
+    let mut side = Side {
+        horizon_cos: tangent_cos,
+        rise: 0.0,
+        on_screen: 0.0,
+    };
+    let radius_squared = settings.radius * settings.radius;
+    let mut inside: Option<Vec3> = None;
+    let steps = match sampling {
+        Sampling::Shader => settings.steps,
+        Sampling::Continuum { steps, .. } => steps,
+    };
+    for k in 0..steps {
+        let t = (k as f32 + offset) / steps as f32;
+        let sample = match sampling {
+            Sampling::Shader => step_pixel(
+                centre.x as u32,
+                centre.y as u32,
+                direction,
+                1.0 + t * t * (radius_pixels - 1.0).max(0.0),
+            ),
+            Sampling::Continuum { .. } => centre + direction * t * radius_pixels,
+        };
+        if !view.on_screen(sample.x, sample.y) {
+            break;
+        }
+        side.on_screen += 1.0;
+        let Some(s) = view.position(sample.x, sample.y) else {
+            inside = None;
+            continue;
+        };
+        let mut w = s - p;
+        let mut w2 = w.length_squared();
+        if w2 <= 0.0 {
+            continue;
+        }
+        if w2 >= radius_squared {
+            // The cosine estimator's crossing of the radius between two close samples.
+            let crossing = inside
+                .take()
+                .filter(|_| settings.estimator == HbaoEstimator::Cosine);
+            let Some(last) = crossing.filter(|last| (w - *last).length_squared() < radius_squared)
+            else {
+                continue;
+            };
+            let d = w - last;
+            let (b, c) = (last.dot(d), last.length_squared() - radius_squared);
+            let u = (-b + (b * b - d.length_squared() * c).max(0.0).sqrt()) / d.length_squared();
+            w = last + d * u.clamp(0.0, 1.0);
+            w2 = radius_squared;
+        } else {
+            inside = Some(w);
+        }
+        let w_unit = w / w2.sqrt();
+        if n.dot(w_unit) < settings.bias {
+            continue;
+        }
+        let c = w_unit.dot(v);
+        if c > side.horizon_cos {
+            if settings.estimator == HbaoEstimator::Horizon {
+                side.rise += (1.0 - w2 / radius_squared) * (c - side.horizon_cos);
+            }
+            side.horizon_cos = c;
+        }
+    }
+    side
+}
+
+fn cosine_arc(h: f32, gamma: f32) -> f32 {
+    (gamma.cos() + 2.0 * h * gamma.sin() - (2.0 * h - gamma).cos()) * 0.25
+}
+
+#[allow(clippy::too_many_arguments)]
+fn slices(
+    view: &View,
+    settings: &HbaoSettings,
+    p: Vec3,
+    n: Vec3,
+    v: Vec3,
+    centre: Vec2,
+    radius_pixels: f32,
+    rotation: f32,
+    offset: f32,
+    sampling: Sampling,
+) -> f32 {
+    let (slices, steps) = match sampling {
+        Sampling::Shader => (settings.directions.div_ceil(2), settings.steps),
+        Sampling::Continuum { slices, steps } => (slices, steps),
+    };
+    let (mut occluded, mut unoccluded) = (0.0, 0.0);
+    for k in 0..slices {
+        let phi = PI * (k as f32 + rotation) / slices as f32;
+        let direction = Vec2::new(phi.cos(), phi.sin());
+        let axis = Vec3::new(direction.x, -direction.y, 0.0);
+        let ortho = (axis - v * axis.dot(v)).normalize();
+        let slice_normal = v.cross(ortho);
+        let projected = n - slice_normal * n.dot(slice_normal);
+        let gamma = projected.dot(ortho).atan2(projected.dot(v));
+        let march = |direction: Vec2, tangent_cos: f32| {
+            march(
+                view,
+                settings,
+                p,
+                n,
+                v,
+                centre,
+                direction,
+                radius_pixels,
+                offset,
+                tangent_cos,
+                sampling,
+            )
+        };
+        let forward = march(direction, -gamma.sin());
+        let backward = march(-direction, gamma.sin());
+        if settings.estimator == HbaoEstimator::Horizon {
+            occluded += forward.rise + backward.rise;
+            unoccluded += f32::from(forward.on_screen > 0.0) + f32::from(backward.on_screen > 0.0);
+        } else {
+            let weight =
+                projected.length() * (forward.on_screen + backward.on_screen) / (2 * steps) as f32;
+            let mut arcs = 0.0;
+            if forward.horizon_cos > -gamma.sin() {
+                let h = forward.horizon_cos.clamp(-1.0, 1.0).acos();
+                arcs += cosine_arc(gamma + 0.5 * PI, gamma) - cosine_arc(h, gamma);
+            }
+            if backward.horizon_cos > gamma.sin() {
+                let h = -backward.horizon_cos.clamp(-1.0, 1.0).acos();
+                arcs += cosine_arc(gamma - 0.5 * PI, gamma) - cosine_arc(h, gamma);
+            }
+            occluded += weight * f32::max(arcs, 0.0);
+            unoccluded += weight * (gamma.cos() + gamma * gamma.sin());
+        }
+    }
+    if unoccluded <= 0.0 {
+        return 1.0;
+    }
+    (1.0 - occluded / unoccluded).clamp(0.0, 1.0)
+}
