@@ -2,7 +2,7 @@
 
 use bevy::prelude::*;
 use bevy_ao::ground_truth::{ReferenceCamera, ReferenceScene, ReferenceSettings, render_reference};
-use bevy_ao::metrics::{AoImage, compare};
+use bevy_ao::metrics::{AoImage, compare_surface};
 use bevy_ao::{AmbientOcclusion, AoBlur, SsaoPlusSettings, SsaoSettings};
 
 use crate::harness::Harness;
@@ -41,30 +41,33 @@ fn reference_and_rasterised_depth_agree_off_silhouettes() {
     );
 }
 
-/// Against the ray-traced truth on the crease scene (radius 0.5 for all), SSAO+ is much closer
-/// than full-sphere SSAO, whose flat surfaces read about 0.5 instead of 1; and the truth itself
-/// is 1 on open floor and darker in the crease. 256 rays per pixel: noise sigma 0.031 per pixel,
-/// negligible in region means.
+/// Skill against the ray-traced truth on the crease scene (radius 0.5 for all, sky and
+/// silhouettes masked): 1 - MSE / MSE of no AO, so "AO = 1 everywhere" scores exactly 0 and
+/// fails every bound below. The truth itself is 1 on open floor and darker in the crease. With
+/// 256 rays per pixel its noise (sigma 0.031) adds about 0.001 to every MSE, about 0.05 of no
+/// AO's 0.017, so the bounds sit 0.1 below the values measured here (cosine HBAO 0.99, SSAO+
+/// 0.67; SSAO -7.8, its flat-surface darkening of 0.40). This replaces an RMSE ordering that no
+/// AO at all passed.
 #[test]
-fn ssao_plus_is_closer_to_the_truth_than_ssao() {
+fn skill_against_the_truth_on_the_crease() {
     let (w, h) = CREASE_SIZE;
     let mut harness = Harness::new(w, h, |world, camera| {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
     });
     let mut render = |settings: AmbientOcclusion| {
-        harness.camera_mut().insert(settings);
-        harness.render(4).ao
+        harness
+            .camera_mut()
+            .insert(settings.with_blur(AoBlur::None));
+        harness.render(4)
     };
-    let ssao = render(AmbientOcclusion::ssao(SsaoSettings::default()).with_blur(AoBlur::None));
-    let ssao_plus =
-        render(AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()).with_blur(AoBlur::None));
+    let ssao = render(AmbientOcclusion::ssao(SsaoSettings::default()));
+    let ssao_plus = render(AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()));
+    let cosine = render(AmbientOcclusion::hbao(bevy_ao::HbaoSettings::default()));
     let camera = harness.camera;
     let world = harness.app.world_mut();
     let scene = ReferenceScene::from_world(world).unwrap();
     let camera = ReferenceCamera::from_world(world, camera).unwrap();
     let truth = render_reference(&scene, &camera, &ReferenceSettings::default());
-    let image = |data: Vec<f32>| AoImage::new(w, h, data).unwrap();
-    let truth_image = image(truth.ao.clone());
     let regions = scenes::crease_regions();
     let region_mean = |region: crate::harness::Region| {
         let pixels = region.pixels();
@@ -77,19 +80,26 @@ fn ssao_plus_is_closer_to_the_truth_than_ssao() {
     assert!(region_mean(regions.open_floor) > 0.99);
     assert!(region_mean(regions.crease) < 0.85);
 
-    let ssao_metrics = compare(&image(ssao), &truth_image).unwrap();
-    let plus_metrics = compare(&image(ssao_plus), &truth_image).unwrap();
+    let scored = truth.scored_mask(&cosine.depth, bevy_ao::report::MISMATCH_TOLERANCE);
+    let truth_image = AoImage::new(w, h, truth.ao.clone()).unwrap();
+    let skill = |frame: &crate::harness::Frame| {
+        let image = AoImage::new(w, h, frame.ao.clone()).unwrap();
+        compare_surface(&image, &truth_image, &scored).unwrap()
+    };
+    let (ssao, ssao_plus, cosine) = (skill(&ssao), skill(&ssao_plus), skill(&cosine));
+    println!("skill: ssao {ssao:?}\nssao+ {ssao_plus:?}\ncosine {cosine:?}");
     assert!(
-        ssao_metrics.bias < -0.3,
-        "SSAO's flat-surface darkening: {ssao_metrics:?}"
+        ssao.skill < -3.0 && ssao.false_occlusion > 0.3,
+        "SSAO: {ssao:?}"
     );
     assert!(
-        plus_metrics.rmse < 0.5 * ssao_metrics.rmse,
-        "SSAO+ rmse {} vs SSAO {}",
-        plus_metrics.rmse,
-        ssao_metrics.rmse
+        ssao_plus.skill > 0.55 && ssao_plus.false_occlusion < 0.01,
+        "SSAO+: {ssao_plus:?}"
     );
-    assert!(plus_metrics.within_0_05 > 0.8, "{plus_metrics:?}");
+    assert!(
+        cosine.skill > 0.9 && cosine.bias_occluded.abs() < 0.03 && cosine.false_occlusion < 0.01,
+        "cosine HBAO: {cosine:?}"
+    );
 }
 
 /// Screen-space AO darkens the wall around a thin pole 1.5 m in front of it, although nothing
