@@ -3,7 +3,7 @@
 //! 16-bit grey). Runs on any Vulkan adapter, including lavapipe (Mesa's CPU driver) on a machine
 //! without a GPU.
 //!
-//! `cargo run --example render_to_png --features scenes [-- OUTPUT_DIR]`
+//! `cargo run --example render_to_png --features tools [-- OUTPUT_DIR]`
 
 #[allow(dead_code)]
 #[path = "../tests/render/harness.rs"]
