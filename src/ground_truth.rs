@@ -546,13 +546,7 @@ mod tests {
 
     #[test]
     fn an_open_plane_is_fully_visible() {
-        let scene = ReferenceScene::from_triangles(quad(
-            Vec3::new(-50.0, 0.0, -50.0),
-            Vec3::new(-50.0, 0.0, 50.0),
-            Vec3::new(50.0, 0.0, 50.0),
-            Vec3::new(50.0, 0.0, -50.0),
-        ))
-        .unwrap();
+        let scene = open_plane();
         let camera = camera(
             Vec3::new(0.0, 3.0, 0.0),
             Vec3::ZERO,
@@ -568,6 +562,17 @@ mod tests {
         let reference = render_reference(&scene, &camera, &settings);
         assert!(reference.depth.iter().all(Option::is_some));
         assert!(reference.ao.iter().all(|&a| a == 1.0));
+    }
+
+    /// A 100 m square plane at y = 0.
+    fn open_plane() -> ReferenceScene {
+        ReferenceScene::from_triangles(quad(
+            Vec3::new(-50.0, 0.0, -50.0),
+            Vec3::new(-50.0, 0.0, 50.0),
+            Vec3::new(50.0, 0.0, 50.0),
+            Vec3::new(50.0, 0.0, -50.0),
+        ))
+        .unwrap()
     }
 
     /// A floor (z >= 0, y = 0) meeting a wall (z = 0, y >= 0), both 50 m across.
@@ -649,13 +654,7 @@ mod tests {
     /// margin darkens every pixel by a quarter or more.
     #[test]
     fn screen_limit_of_an_open_plane_is_one() {
-        let scene = ReferenceScene::from_triangles(quad(
-            Vec3::new(-50.0, 0.0, -50.0),
-            Vec3::new(-50.0, 0.0, 50.0),
-            Vec3::new(50.0, 0.0, 50.0),
-            Vec3::new(50.0, 0.0, -50.0),
-        ))
-        .unwrap();
+        let scene = open_plane();
         let camera = camera(Vec3::new(0.0, 3.0, 1.0), Vec3::ZERO, Vec3::Y, 0.8, 48, 32);
         let reference = render_reference(&scene, &camera, &ReferenceSettings::default());
         let limit = screen_space_limit(

@@ -24,7 +24,7 @@ use std::path::PathBuf;
 
 use crate::diagnostics::AoPass;
 use crate::ground_truth::{
-    ReferenceAo, ReferenceScene, ReferenceSettings, ScreenLimitSettings, render_reference,
+    ReferenceCamera, ReferenceScene, ReferenceSettings, ScreenLimitSettings, render_reference,
     screen_space_limit,
 };
 use crate::metrics::{AoImage, compare, compare_surface, write_masked_error_map};
@@ -382,11 +382,53 @@ pub struct Evaluation {
     pub screen_limits: Vec<ScreenLimitRow>,
 }
 
-/// The references of one radius: the ray-traced truth and the screen-space limit.
+/// The references of one radius: the ray-traced truth, the screen-space limit, and the pixels
+/// scored against them.
 struct References {
     radius: f32,
     truth: AoImage,
     screen_limit: AoImage,
+    scored: Vec<bool>,
+}
+
+impl References {
+    /// Traces the reference at `radius`, masks sky and surface mismatches, and marches the
+    /// screen-space limit against the rasterised `depth`.
+    fn new(
+        scene: &ReferenceScene,
+        camera: &ReferenceCamera,
+        depth: &[f32],
+        radius: f32,
+        options: &EvaluateOptions,
+    ) -> Result<Self, String> {
+        let reference = render_reference(
+            scene,
+            camera,
+            &ReferenceSettings {
+                radius,
+                rays_per_pixel: options.rays_per_pixel,
+                seed: 1,
+            },
+        );
+        let limit = screen_space_limit(
+            &reference,
+            camera,
+            depth,
+            &ScreenLimitSettings {
+                radius,
+                thickness: options.thickness,
+                rays_per_pixel: options.rays_per_pixel,
+                ..default()
+            },
+        );
+        let image = |data| AoImage::new(reference.width, reference.height, data);
+        Ok(Self {
+            radius,
+            truth: image(reference.ao.clone()).map_err(|e| e.to_string())?,
+            screen_limit: image(limit).map_err(|e| e.to_string())?,
+            scored: reference.scored_mask(depth, MISMATCH_TOLERANCE),
+        })
+    }
 }
 
 /// Scores every captured AO image of a sweep against the ray-traced reference of each of its
@@ -398,68 +440,34 @@ pub fn evaluate(
     options: &EvaluateOptions,
 ) -> Result<Evaluation, String> {
     let mut evaluation = Evaluation::default();
-    let camera = results.reference_camera.as_ref();
     let mut references: Vec<References> = Vec::new();
-    let mut scored: Option<Vec<bool>> = None;
     if let Some(dir) = &options.maps_dir {
         std::fs::create_dir_all(dir.join("maps")).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
     for row in &results.rows {
-        let radii = match (&row.ao, camera, &results.depth) {
-            (Some(_), Some(_), Some(_)) => row.config.scored_radii(),
-            _ => Vec::new(),
-        };
-        if radii.is_empty() {
+        let (Some(ao), Some(camera), Some(depth)) =
+            (&row.ao, &results.reference_camera, &results.depth)
+        else {
             evaluation
                 .rows
                 .push(ReportRow::unscored(&results.scene, row));
             continue;
-        }
-        let (camera, depth, ao) = (
-            camera.unwrap(),
-            results.depth.as_ref().unwrap(),
-            row.ao.as_ref().unwrap(),
-        );
+        };
         let image = AoImage::new(row.width, row.height, ao.clone()).map_err(|e| e.to_string())?;
-        for radius in radii {
+        for radius in row.config.scored_radii() {
             if !references.iter().any(|r| r.radius == radius) {
-                let reference = render_reference(
-                    scene,
-                    camera,
-                    &ReferenceSettings {
-                        radius,
-                        rays_per_pixel: options.rays_per_pixel,
-                        seed: 1,
-                    },
-                );
-                let mask = reference.scored_mask(depth, MISMATCH_TOLERANCE);
-                let limit = screen_space_limit(
-                    &reference,
-                    camera,
-                    depth,
-                    &ScreenLimitSettings {
-                        radius,
-                        thickness: options.thickness,
-                        rays_per_pixel: options.rays_per_pixel,
-                        ..default()
-                    },
-                );
-                let refs = to_images(&reference, limit)?;
+                let refs = References::new(scene, camera, depth, radius, options)?;
                 evaluation.screen_limits.push(ScreenLimitRow {
                     scene: results.scene.clone(),
                     radius,
                     thickness: options.thickness,
-                    surface: compare_surface(&refs.1, &refs.0, &mask).map_err(|e| e.to_string())?,
+                    surface: compare_surface(&refs.screen_limit, &refs.truth, &refs.scored)
+                        .map_err(|e| e.to_string())?,
                 });
-                scored.get_or_insert(mask);
-                references.push(References {
-                    radius,
-                    truth: refs.0,
-                    screen_limit: refs.1,
-                });
+                references.push(refs);
             }
             let refs = references.iter().find(|r| r.radius == radius).unwrap();
-            let mask = scored.as_deref().unwrap();
+            let mask = &refs.scored;
             let surface = compare_surface(&image, &refs.truth, mask).map_err(|e| e.to_string())?;
             let against_limit =
                 compare_surface(&image, &refs.screen_limit, mask).map_err(|e| e.to_string())?;
@@ -488,15 +496,6 @@ pub fn evaluate(
         }
     }
     Ok(evaluation)
-}
-
-/// The reference and the screen limit as images.
-fn to_images(reference: &ReferenceAo, limit: Vec<f32>) -> Result<(AoImage, AoImage), String> {
-    let truth = AoImage::new(reference.width, reference.height, reference.ao.clone())
-        .map_err(|e| e.to_string())?;
-    let limit =
-        AoImage::new(reference.width, reference.height, limit).map_err(|e| e.to_string())?;
-    Ok((truth, limit))
 }
 
 /// Letters, digits, `-` and `_` only (a scene name may come from a user's file name).

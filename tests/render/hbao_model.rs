@@ -52,10 +52,6 @@ impl View<'_> {
         let hit = eye + ray * first_hit(self.boxes, eye, ray)?;
         Some(self.view_from_world.transform_point3(hit))
     }
-
-    fn on_screen(&self, px: f32, py: f32) -> bool {
-        px >= 0.0 && py >= 0.0 && px < self.camera.width as f32 && py < self.camera.height as f32
-    }
 }
 
 /// What one direction found, as in the shader's `Side`.
@@ -164,7 +160,7 @@ fn gl_ssao(
         for _ in 0..steps {
             let sample = step_pixel(x, y, direction, ray_pixels);
             ray_pixels += step_pixels;
-            if !view.on_screen(sample.x, sample.y) {
+            if !view.camera.contains(sample) {
                 break;
             }
             on_screen += 1.0;
@@ -221,7 +217,7 @@ fn march(
             ),
             Sampling::Continuum { .. } => centre + direction * t * radius_pixels,
         };
-        if !view.on_screen(sample.x, sample.y) {
+        if !view.camera.contains(sample) {
             break;
         }
         side.on_screen += 1.0;

@@ -46,6 +46,14 @@ pub fn first_hit(boxes: &[Aabb], origin: Vec3, direction: Vec3) -> Option<f32> {
 }
 
 impl Pinhole {
+    /// Whether an image point (pixel units) lies inside the image.
+    pub fn contains(&self, pixel: Vec2) -> bool {
+        pixel.x >= 0.0
+            && pixel.y >= 0.0
+            && pixel.x < self.width as f32
+            && pixel.y < self.height as f32
+    }
+
     /// World-space direction of the ray through a pixel's centre.
     pub fn pixel_ray(&self, x: u32, y: u32) -> Vec3 {
         let aspect = self.width as f32 / self.height as f32;
@@ -80,11 +88,7 @@ pub fn predicted_ssao(
             continue;
         }
         let pixel = camera.project(sample);
-        if pixel.x < 0.0
-            || pixel.y < 0.0
-            || pixel.x >= camera.width as f32
-            || pixel.y >= camera.height as f32
-        {
+        if !camera.contains(pixel) {
             continue;
         }
         valid += 1;
@@ -143,11 +147,7 @@ pub fn predicted_ssao_plus(
         }
         let world = camera.transform.transform_point(sample);
         let pixel = camera.project(world);
-        if pixel.x < 0.0
-            || pixel.y < 0.0
-            || pixel.x >= camera.width as f32
-            || pixel.y >= camera.height as f32
-        {
+        if !camera.contains(pixel) {
             continue;
         }
         valid += 1;

@@ -205,11 +205,13 @@ fn slice_visibility(
         let projected = surface.n - slice_normal * dot(surface.n, slice_normal);
         let projected_length = length(projected);
         let gamma = atan2(dot(projected, ortho), dot(projected, surface.v));
-        // The tangent plane bounds each side: angle gamma +- pi/2 from the view vector.
+        // The tangent plane bounds each side: angle gamma +- pi/2 from the view vector, whose
+        // cosines are -sin(gamma) forward and sin(gamma) backward.
+        let tangent_sin = sin(gamma);
         let forward =
-            march(surface, rect, local, direction, radius_pixels, offset, -sin(gamma));
+            march(surface, rect, local, direction, radius_pixels, offset, -tangent_sin);
         let backward =
-            march(surface, rect, local, -direction, radius_pixels, offset, sin(gamma));
+            march(surface, rect, local, -direction, radius_pixels, offset, tangent_sin);
 #ifdef ESTIMATOR_HORIZON
         occluded += forward.rise + backward.rise;
         unoccluded += select(0.0, 1.0, forward.on_screen > 0.0)
@@ -219,16 +221,16 @@ fn slice_visibility(
             / f32(2u * #{NUM_STEPS});
         // Occluded arcs: from the horizon down to the tangent, zero where nothing rose.
         var arcs = 0.0;
-        if forward.horizon_cos > -sin(gamma) {
+        if forward.horizon_cos > -tangent_sin {
             let h = acos(clamp(forward.horizon_cos, -1.0, 1.0));
             arcs += cosine_arc(gamma + 0.5 * PI, gamma) - cosine_arc(h, gamma);
         }
-        if backward.horizon_cos > sin(gamma) {
+        if backward.horizon_cos > tangent_sin {
             let h = -acos(clamp(backward.horizon_cos, -1.0, 1.0));
             arcs += cosine_arc(gamma - 0.5 * PI, gamma) - cosine_arc(h, gamma);
         }
         occluded += weight * max(arcs, 0.0);
-        unoccluded += weight * (cos(gamma) + gamma * sin(gamma));
+        unoccluded += weight * (cos(gamma) + gamma * tangent_sin);
 #endif
     }
     if unoccluded <= 0.0 {
