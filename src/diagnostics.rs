@@ -14,7 +14,8 @@ use bevy::pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityL
 use bevy::prelude::*;
 use bevy::render::diagnostic::RenderDiagnosticsPlugin;
 
-use crate::{AmbientOcclusion, AoAlgorithm, AoBlur, AoDebugView, AoOutputImage};
+use crate::render::plan::PassPlan;
+use crate::{AmbientOcclusion, AoDebugView, AoOutputImage};
 
 /// One timed GPU pass.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Reflect)]
@@ -86,24 +87,6 @@ impl AoPass {
             _ => format!("bevy_ao/{camera}/{}", self.name()),
         }
     }
-
-    /// The pass that computes an algorithm's AO.
-    pub fn for_algorithm(algorithm: &AoAlgorithm) -> Self {
-        match algorithm {
-            AoAlgorithm::Ssao(_) => AoPass::Ssao,
-            AoAlgorithm::SsaoPlus(_) => AoPass::SsaoPlus,
-            AoAlgorithm::Hbao(_) => AoPass::Hbao,
-        }
-    }
-
-    /// The passes a blur adds after the AO pass.
-    pub fn for_blur(blur: &AoBlur) -> &'static [AoPass] {
-        match blur {
-            AoBlur::None => &[],
-            AoBlur::Box4x4 => &[AoPass::BlurBox],
-            AoBlur::Bilateral { .. } => &[AoPass::BlurBilateralX, AoPass::BlurBilateralY],
-        }
-    }
 }
 
 /// The span name of Bevy's built-in SSAO (global: Bevy records one per frame, not per camera).
@@ -131,13 +114,8 @@ pub fn camera_passes(
     has_debug_view: bool,
 ) -> Vec<AoPass> {
     let settings = settings.sanitized().0;
-    let mut passes = if floor_only {
-        vec![AoPass::Floor]
-    } else {
-        let mut passes = vec![AoPass::for_algorithm(&settings.algorithm)];
-        passes.extend_from_slice(AoPass::for_blur(&settings.blur));
-        passes
-    };
+    let plan = PassPlan::new(&settings.algorithm, &settings.blur, floor_only);
+    let mut passes: Vec<AoPass> = plan.passes().iter().map(|p| p.pass).collect();
     passes.extend(has_output_image.then_some(AoPass::CopyToImage));
     passes.extend(has_debug_view.then_some(AoPass::DebugView));
     passes
@@ -469,6 +447,7 @@ fn collect_ao_timings(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::AoBlur;
 
     #[test]
     fn span_names_are_per_camera_and_distinct() {

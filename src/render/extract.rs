@@ -6,6 +6,7 @@ use bevy::prelude::*;
 use bevy::render::extract_component::ExtractComponent;
 use bevy::render::sync_component::SyncComponent;
 
+use super::plan::PassPlan;
 use super::{ViewAoTextures, pbr_slot, prepare};
 use crate::diagnostics::AoFloorPass;
 use crate::{AmbientOcclusion, AoAlgorithm, AoBlur};
@@ -17,10 +18,10 @@ pub struct ExtractedAo {
     pub algorithm: AoAlgorithm,
     /// The sanitized blur.
     pub blur: AoBlur,
+    /// The compute passes these settings run.
+    pub(crate) plan: PassPlan,
     /// Whether the main-world camera has a normal prepass (the PBR slot must not add one).
     pub camera_has_normal_prepass: bool,
-    /// The camera runs the [`AoFloorPass`] benchmark instead of its algorithm.
-    pub floor_only: bool,
 }
 
 impl SyncComponent for AmbientOcclusion {
@@ -28,7 +29,7 @@ impl SyncComponent for AmbientOcclusion {
         ExtractedAo,
         ViewAoTextures,
         prepare::ViewAoPipelines,
-        prepare::ViewAoUniform,
+        prepare::ViewAoConstants,
         prepare::ViewAoBindGroups,
         pbr_slot::BorrowedSlot,
     );
@@ -60,10 +61,9 @@ impl ExtractComponent for AmbientOcclusion {
         let (AmbientOcclusion { algorithm, blur }, _) = settings.sanitized();
         let extracted = ExtractedAo {
             algorithm,
-            // The floor pass alone writes the AO texture: no blur, so PBR reads what it wrote.
-            blur: if floor_only { AoBlur::None } else { blur },
+            blur,
+            plan: PassPlan::new(&algorithm, &blur, floor_only),
             camera_has_normal_prepass,
-            floor_only,
         };
         Some((extracted, pbr_slot::slot_request()))
     }

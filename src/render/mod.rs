@@ -1,9 +1,11 @@
 //! Render-world wiring: extraction of camera settings, preparation of pipelines, textures and
 //! bind groups, and the passes in Bevy's `Core3d` schedule.
 
+mod constants;
 mod extract;
 pub(crate) mod passes;
 pub(crate) mod pbr_slot;
+pub(crate) mod plan;
 mod prepare;
 
 use bevy::asset::embedded_asset;
@@ -14,7 +16,7 @@ use bevy::render::renderer::RenderDevice;
 use bevy::render::{GpuResourceAppExt, Render, RenderApp, RenderSystems};
 use bevy::shader::load_shader_library;
 
-use crate::{AmbientOcclusion, AoDebugView, AoOutputImage};
+use crate::{AmbientOcclusion, AoDebugView, AoOutputImage, AoShaderChecks};
 pub(crate) use extract::ExtractedAo;
 pub(crate) use prepare::{AoPipelines, ViewAoTextures};
 
@@ -48,9 +50,13 @@ pub(crate) fn build(app: &mut App) {
 
 /// Adds render-world resources and systems once the GPU device exists (`Plugin::finish`).
 pub(crate) fn finish(app: &mut App) {
+    let checks = app.world().get_resource::<AoShaderChecks>().copied();
     let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
         return;
     };
+    if let Some(checks) = checks {
+        render_app.insert_resource(checks);
+    }
     if !pbr_slot::slot_available(render_app.world().resource::<RenderDevice>()) {
         warn!(
             "bevy_ao: this GPU has too few storage textures per shader stage for Bevy's PBR \

@@ -8,67 +8,20 @@ use bevy::prelude::*;
 use bevy::render::camera::ExtractedCamera;
 use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_resource::binding_types::{
-    texture_2d, texture_depth_2d, texture_storage_2d, uniform_buffer,
+    texture_2d, texture_depth_2d, texture_storage_2d, uniform_buffer, uniform_buffer_sized,
 };
 use bevy::render::render_resource::*;
 use bevy::render::renderer::{RenderAdapter, RenderAdapterInfo, RenderDevice, RenderQueue};
 use bevy::render::sync_world::MainEntity;
 use bevy::render::texture::{CachedTexture, FallbackImage, GpuImage, TextureCache};
-use bevy::render::view::{ViewTarget, ViewUniform, ViewUniforms};
+use bevy::render::view::{ExtractedView, ViewTarget, ViewUniform, ViewUniforms};
 use bevy::shader::ShaderDefVal;
 
+use super::constants::{self, ConstantsBuffer, ViewGeometry};
+use super::plan::{AoPassKey, AoTextureSlot, PassInput};
 use super::{AoRenderStats, ExtractedAo};
-use crate::diagnostics::AoPass;
 use crate::settings::AO_IMAGE_FORMAT;
-use crate::{
-    AoAlgorithm, AoBlur, AoDebugView, AoOutputImage, HbaoEstimator, MAX_KERNEL_SIZE, NormalSource,
-    kernel,
-};
-
-/// Shader-side parameters of every pass of a view; layout matches `AoParams` in
-/// `ao_common.wgsl`.
-#[derive(ShaderType, Clone)]
-pub(crate) struct AoParams {
-    kernel: [Vec4; MAX_KERNEL_SIZE as usize],
-    radius: f32,
-    bias: f32,
-    intensity: f32,
-    max_screen_radius: f32,
-    blur_sharpness: f32,
-    blur_radius: u32,
-}
-
-impl AoParams {
-    fn new(algorithm: &AoAlgorithm, blur: &AoBlur) -> Self {
-        let mut kernel = [Vec4::ZERO; MAX_KERNEL_SIZE as usize];
-        let points = match algorithm {
-            AoAlgorithm::Ssao(s) => kernel::sphere_kernel(s.kernel_size as usize),
-            AoAlgorithm::SsaoPlus(s) => kernel::hemisphere_kernel(s.kernel_size as usize),
-            AoAlgorithm::Hbao(_) => Vec::new(),
-        };
-        for (slot, point) in kernel.iter_mut().zip(points) {
-            *slot = point.extend(0.0);
-        }
-        let (radius, bias, intensity, max_screen_radius) = match algorithm {
-            AoAlgorithm::Ssao(s) => (s.radius, s.bias, s.intensity, 1.0),
-            AoAlgorithm::SsaoPlus(s) => (s.radius, s.bias, s.intensity, 1.0),
-            AoAlgorithm::Hbao(s) => (s.radius, s.bias, s.intensity, s.max_screen_radius),
-        };
-        let (blur_radius, blur_sharpness) = match *blur {
-            AoBlur::Bilateral { radius, sharpness } => (radius, sharpness),
-            _ => (0, 0.0),
-        };
-        Self {
-            kernel,
-            radius,
-            bias,
-            intensity,
-            max_screen_radius,
-            blur_sharpness,
-            blur_radius,
-        }
-    }
-}
+use crate::{AoDebugView, AoOutputImage, AoShaderChecks, HbaoEstimator};
 
 /// Half-float AO where the adapter can write it from a compute shader (half the bandwidth; 11
 /// mantissa bits are ample for visibility), else single float.
@@ -89,8 +42,11 @@ fn ao_texture_format(adapter: &RenderAdapter) -> TextureFormat {
 pub(crate) struct AoPipelines {
     /// Format of every AO texture on this adapter.
     pub ao_format: TextureFormat,
-    /// Layout of every AO and blur pass: depth, an input texture, the output, view, parameters.
+    /// Layout of the AO and blur passes: depth, an input texture, the output, the view and the
+    /// pass's constants.
     pass_layout: BindGroupLayoutDescriptor,
+    /// The same without constants (the box blur and the floor pass).
+    pass_layout_without_constants: BindGroupLayoutDescriptor,
     copy_layout: BindGroupLayoutDescriptor,
     debug_layout: BindGroupLayoutDescriptor,
     ssao_shader: Handle<Shader>,
@@ -104,23 +60,33 @@ pub(crate) struct AoPipelines {
     pub copy_pipeline: CachedComputePipelineId,
     /// A CPU driver (lavapipe): timing spans need eagerly resolved timestamps.
     pub cpu_adapter: bool,
+    /// Debug checks compiled into every AO shader.
+    checks: AoShaderChecks,
 }
 
 impl FromWorld for AoPipelines {
     fn from_world(world: &mut World) -> Self {
         let ao_format = ao_texture_format(world.resource::<RenderAdapter>());
-        let pass_layout = BindGroupLayoutDescriptor::new(
-            "bevy_ao_pass_layout",
-            &BindGroupLayoutEntries::sequential(
+        let pass_entries = |with_constants: bool| {
+            let entries = BindGroupLayoutEntries::sequential(
                 ShaderStages::COMPUTE,
                 (
                     texture_depth_2d(),
                     texture_2d(TextureSampleType::Float { filterable: false }),
                     texture_storage_2d(ao_format, StorageTextureAccess::WriteOnly),
                     uniform_buffer::<ViewUniform>(true),
-                    uniform_buffer::<AoParams>(false),
+                    // Each pass's own constants struct (constants.rs); sized by its shader.
+                    uniform_buffer_sized(false, None),
                 ),
-            ),
+            );
+            let count = if with_constants { 5 } else { 4 };
+            entries[..count].to_vec()
+        };
+        let pass_layout =
+            BindGroupLayoutDescriptor::new("bevy_ao_pass_layout", &pass_entries(true));
+        let pass_layout_without_constants = BindGroupLayoutDescriptor::new(
+            "bevy_ao_pass_layout_without_constants",
+            &pass_entries(false),
         );
         let copy_layout = BindGroupLayoutDescriptor::new(
             "bevy_ao_copy_layout",
@@ -153,6 +119,7 @@ impl FromWorld for AoPipelines {
         Self {
             ao_format,
             pass_layout,
+            pass_layout_without_constants,
             copy_layout,
             debug_layout,
             ssao_shader: load_embedded_asset!(world, "shaders/ssao.wgsl"),
@@ -165,6 +132,10 @@ impl FromWorld for AoPipelines {
             copy_pipeline,
             cpu_adapter: world.resource::<RenderAdapterInfo>().device_type
                 == wgpu_types::DeviceType::Cpu,
+            checks: world
+                .get_resource::<AoShaderChecks>()
+                .copied()
+                .unwrap_or_default(),
         }
     }
 }
@@ -197,54 +168,6 @@ impl AoPipelines {
     }
 }
 
-/// What changes a compute pass's shader: the pass, its loop bounds and its normal source.
-#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
-pub(crate) enum AoPassKey {
-    /// SSAO (`hemisphere` false) or SSAO+ (true) with `kernel_size` samples.
-    Kernel {
-        hemisphere: bool,
-        kernel_size: u32,
-        prepass_normals: bool,
-    },
-    /// HBAO with an estimator and `directions` x `steps` samples.
-    Hbao {
-        estimator: HbaoEstimator,
-        directions: u32,
-        steps: u32,
-        prepass_normals: bool,
-    },
-    /// The 4x4 box blur.
-    BlurBox,
-    /// One direction of the bilateral blur.
-    BlurBilateral { horizontal: bool },
-    /// The [`AoFloorPass`](crate::diagnostics::AoFloorPass) benchmark.
-    Floor,
-}
-
-impl AoPassKey {
-    fn for_algorithm(algorithm: &AoAlgorithm) -> Self {
-        let prepass = |normals: NormalSource| normals == NormalSource::Prepass;
-        match *algorithm {
-            AoAlgorithm::Ssao(s) => Self::Kernel {
-                hemisphere: false,
-                kernel_size: s.kernel_size,
-                prepass_normals: false,
-            },
-            AoAlgorithm::SsaoPlus(s) => Self::Kernel {
-                hemisphere: true,
-                kernel_size: s.kernel_size,
-                prepass_normals: prepass(s.normals),
-            },
-            AoAlgorithm::Hbao(s) => Self::Hbao {
-                estimator: s.estimator,
-                directions: s.directions,
-                steps: s.steps,
-                prepass_normals: prepass(s.normals),
-            },
-        }
-    }
-}
-
 impl SpecializedComputePipeline for AoPipelines {
     type Key = AoPassKey;
 
@@ -252,6 +175,9 @@ impl SpecializedComputePipeline for AoPipelines {
         let mut shader_defs = Vec::new();
         if self.ao_format == TextureFormat::R16Float {
             shader_defs.push("AO_TEXTURE_R16FLOAT".into());
+        }
+        if self.checks.flag_non_finite {
+            shader_defs.push("FLAG_NON_FINITE".into());
         }
         let mut flag = |on: bool, name: &str| {
             if on {
@@ -300,7 +226,10 @@ impl SpecializedComputePipeline for AoPipelines {
         };
         ComputePipelineDescriptor {
             label: Some(label.into()),
-            layout: vec![self.pass_layout.clone()],
+            layout: vec![match key.has_constants() {
+                true => self.pass_layout.clone(),
+                false => self.pass_layout_without_constants.clone(),
+            }],
             shader: shader.clone(),
             shader_defs,
             ..default()
@@ -336,28 +265,7 @@ impl SpecializedRenderPipeline for AoPipelines {
     }
 }
 
-/// The compute passes of a view, in order: the AO pass, then zero to two blur passes (or the
-/// floor pass alone).
-fn pass_sequence(extracted: &ExtractedAo) -> Vec<(AoPassKey, AoPass)> {
-    if extracted.floor_only {
-        return vec![(AoPassKey::Floor, AoPass::Floor)];
-    }
-    let mut passes = vec![(
-        AoPassKey::for_algorithm(&extracted.algorithm),
-        AoPass::for_algorithm(&extracted.algorithm),
-    )];
-    for &pass in AoPass::for_blur(&extracted.blur) {
-        let key = match pass {
-            AoPass::BlurBox => AoPassKey::BlurBox,
-            AoPass::BlurBilateralX => AoPassKey::BlurBilateral { horizontal: true },
-            _ => AoPassKey::BlurBilateral { horizontal: false },
-        };
-        passes.push((key, pass));
-    }
-    passes
-}
-
-/// Cached pipeline ids of one view: its compute passes with their span names, and the debug
+/// Cached pipeline ids of one view: one per planned pass with its span name, and the debug
 /// view.
 #[derive(Component)]
 pub struct ViewAoPipelines {
@@ -380,11 +288,13 @@ pub(crate) fn prepare_ao_pipelines(
     )>,
 ) {
     for (entity, camera, extracted, target, debug_view) in &views {
-        let passes = pass_sequence(extracted)
-            .into_iter()
-            .map(|(key, pass)| {
-                let id = compute.specialize(&pipeline_cache, &pipelines, key);
-                (id, pass.span_name(camera.id()))
+        let passes = extracted
+            .plan
+            .passes()
+            .iter()
+            .map(|planned| {
+                let id = compute.specialize(&pipeline_cache, &pipelines, planned.key);
+                (id, planned.pass.span_name(camera.id()))
             })
             .collect();
         let debug_view = debug_view.then(|| {
@@ -407,17 +317,25 @@ pub(crate) fn prepare_ao_pipelines(
 pub struct ViewAoTextures {
     /// Written by the AO pass (and by the bilateral blur's second direction).
     pub ao: CachedTexture,
-    /// The blur's other texture, only while a blur is on.
+    /// The blurs' other texture, only while the plan uses it.
     pub scratch: Option<CachedTexture>,
-    /// What PBR, the copy and the debug view read: `scratch` after the box blur, else `ao`.
+    /// What PBR, the copy and the debug view read: where the plan's last pass wrote.
     pub output: CachedTexture,
 }
 
-/// Per-view parameter buffer, rewritten only when the settings change.
-#[derive(Component)]
-pub struct ViewAoUniform {
-    buffer: UniformBuffer<AoParams>,
-    written_for: (AoAlgorithm, AoBlur),
+impl ViewAoTextures {
+    fn slot(&self, slot: AoTextureSlot) -> Option<&TextureView> {
+        match slot {
+            AoTextureSlot::Ao => Some(&self.ao.default_view),
+            AoTextureSlot::Scratch => self.scratch.as_ref().map(|t| &t.default_view),
+        }
+    }
+}
+
+/// Per-view constants, one entry per planned pass (`None` for passes without constants).
+#[derive(Component, Default)]
+pub struct ViewAoConstants {
+    buffers: Vec<Option<ConstantsBuffer>>,
 }
 
 pub(crate) fn prepare_ao_textures(
@@ -430,13 +348,14 @@ pub(crate) fn prepare_ao_textures(
     mut views: Query<(
         Entity,
         &ExtractedCamera,
+        &ExtractedView,
         &ExtractedAo,
-        Option<&mut ViewAoUniform>,
+        Option<&mut ViewAoConstants>,
     )>,
 ) {
     *stats = AoRenderStats::default();
     let texel_bytes = u64::from(pipelines.ao_format.block_copy_size(None).unwrap_or(4));
-    for (entity, camera, extracted, uniform) in &mut views {
+    for (entity, camera, view, extracted, constants) in &mut views {
         // Target-sized, like the prepass textures: PBR reads AO at framebuffer coordinates, and
         // a viewport's pixels sit at its offset inside the target.
         let Some(size) = camera.physical_target_size else {
@@ -457,40 +376,42 @@ pub(crate) fn prepare_ao_textures(
                 },
             )
         };
+        let plan = &extracted.plan;
         let ao = texture("bevy_ao_texture");
-        let scratch = (extracted.blur != AoBlur::None).then(|| texture("bevy_ao_blur_texture"));
-        let output = match (&extracted.blur, &scratch) {
-            (AoBlur::Box4x4, Some(scratch)) => scratch.clone(),
+        let scratch = plan.uses_scratch().then(|| texture("bevy_ao_blur_texture"));
+        let output = match (plan.output(), &scratch) {
+            (AoTextureSlot::Scratch, Some(scratch)) => scratch.clone(),
             _ => ao.clone(),
         };
-        let textures = 1 + u64::from(scratch.is_some());
         stats.views += 1;
-        stats.ao_texture_bytes += textures * u64::from(size.x) * u64::from(size.y) * texel_bytes;
+        stats.ao_texture_bytes +=
+            plan.texture_count() * u64::from(size.x) * u64::from(size.y) * texel_bytes;
 
-        let mut entity_commands = commands.entity(entity);
-        entity_commands.insert(ViewAoTextures {
-            ao,
-            scratch,
-            output,
-        });
-        let settings = (extracted.algorithm, extracted.blur);
-        match uniform {
-            Some(uniform) if uniform.written_for == settings => {}
-            Some(mut uniform) => {
-                uniform.buffer.set(AoParams::new(&settings.0, &settings.1));
-                uniform.buffer.write_buffer(&device, &queue);
-                uniform.written_for = settings;
-            }
-            None => {
-                let mut buffer = UniformBuffer::from(AoParams::new(&settings.0, &settings.1));
-                buffer.set_label(Some("bevy_ao_params"));
-                buffer.write_buffer(&device, &queue);
-                entity_commands.insert(ViewAoUniform {
-                    buffer,
-                    written_for: settings,
-                });
-            }
-        }
+        let geometry = ViewGeometry {
+            clip_from_view: view.clip_from_view,
+            height: view.viewport.w as f32,
+        };
+        let mut previous = constants
+            .map(|mut c| std::mem::take(&mut c.buffers))
+            .unwrap_or_default()
+            .into_iter();
+        let buffers = plan
+            .passes()
+            .iter()
+            .map(|planned| {
+                let old = previous.next().flatten();
+                constants::encode(planned.key, &extracted.algorithm, &extracted.blur, geometry)
+                    .map(|bytes| ConstantsBuffer::update(old, bytes, &device, &queue))
+            })
+            .collect();
+        commands.entity(entity).insert((
+            ViewAoTextures {
+                ao,
+                scratch,
+                output,
+            },
+            ViewAoConstants { buffers },
+        ));
     }
 }
 
@@ -518,7 +439,7 @@ pub(crate) fn prepare_ao_bind_groups(
         &ExtractedCamera,
         &ExtractedAo,
         &ViewAoTextures,
-        &ViewAoUniform,
+        &ViewAoConstants,
         &ViewPrepassTextures,
         Option<&AoOutputImage>,
         Has<AoDebugView>,
@@ -527,52 +448,56 @@ pub(crate) fn prepare_ao_bind_groups(
     let Some(view_binding) = view_uniforms.uniforms.binding() else {
         return;
     };
-    let pass_layout = pipeline_cache.get_bind_group_layout(&pipelines.pass_layout);
-    for (entity, camera, extracted, textures, uniform, prepass, output_image, debug_view) in &views
+    let with_constants = pipeline_cache.get_bind_group_layout(&pipelines.pass_layout);
+    let without_constants =
+        pipeline_cache.get_bind_group_layout(&pipelines.pass_layout_without_constants);
+    for (entity, camera, extracted, textures, constants, prepass, output_image, debug_view) in
+        &views
     {
         // Stale bind groups must not outlive a frame in which they cannot be rebuilt.
         let mut entity_commands = commands.entity(entity);
-        let (Some(depth), Some(params)) = (prepass.depth_view(), uniform.buffer.binding()) else {
+        let Some(depth) = prepass.depth_view() else {
             entity_commands.remove::<ViewAoBindGroups>();
             continue;
         };
-        let pass_bind_group = |input: &TextureView, output: &TextureView| {
-            device.create_bind_group(
-                "bevy_ao_pass_bind_group",
-                &pass_layout,
-                &BindGroupEntries::sequential((
-                    depth,
-                    input,
-                    output,
-                    view_binding.clone(),
-                    params.clone(),
-                )),
-            )
+        let passes = extracted
+            .plan
+            .passes()
+            .iter()
+            .zip(&constants.buffers)
+            .map(|(planned, constants)| {
+                let input = match planned.input {
+                    PassInput::Nothing => Some(&fallback.d2.texture_view),
+                    // None while the normal prepass is being added to the camera.
+                    PassInput::PrepassNormals => prepass.normal_view(),
+                    PassInput::Texture(slot) => textures.slot(slot),
+                }?;
+                let output = textures.slot(planned.output)?;
+                let view = view_binding.clone();
+                Some(match constants {
+                    Some(constants) => device.create_bind_group(
+                        "bevy_ao_pass_bind_group",
+                        &with_constants,
+                        &BindGroupEntries::sequential((
+                            depth,
+                            input,
+                            output,
+                            view,
+                            constants.buffer.as_entire_binding(),
+                        )),
+                    ),
+                    None => device.create_bind_group(
+                        "bevy_ao_pass_bind_group",
+                        &without_constants,
+                        &BindGroupEntries::sequential((depth, input, output, view)),
+                    ),
+                })
+            })
+            .collect::<Option<Vec<_>>>();
+        let Some(passes) = passes else {
+            entity_commands.remove::<ViewAoBindGroups>();
+            continue;
         };
-        // The AO pass's input slot holds the prepass normals when the algorithm reads them.
-        let normals = match extracted.algorithm.reads_prepass_normals() && !extracted.floor_only {
-            true => match prepass.normal_view() {
-                Some(normals) => normals,
-                None => {
-                    // The normal prepass is being added to the camera this frame.
-                    entity_commands.remove::<ViewAoBindGroups>();
-                    continue;
-                }
-            },
-            false => &fallback.d2.texture_view,
-        };
-        let ao = &textures.ao.default_view;
-        let mut passes = vec![pass_bind_group(normals, ao)];
-        if let Some(scratch) = &textures.scratch {
-            let scratch = &scratch.default_view;
-            match extracted.blur {
-                AoBlur::Box4x4 => passes.push(pass_bind_group(ao, scratch)),
-                AoBlur::Bilateral { .. } => {
-                    passes.extend([pass_bind_group(ao, scratch), pass_bind_group(scratch, ao)])
-                }
-                AoBlur::None => {}
-            }
-        }
         let output = &textures.output.default_view;
         let copy_to_image = output_image.and_then(|image| {
             pipelines.copy_bind_group(

@@ -163,6 +163,10 @@ impl Harness {
                 ..default()
             })
         };
+        // NaN or infinite AO shows as NON_FINITE_SENTINEL in readbacks instead of a clamped 0.
+        app.insert_resource(bevy_ao::AoShaderChecks {
+            flag_non_finite: true,
+        });
         app.add_plugins((
             plugins,
             RenderDiagnosticsPlugin,

@@ -1,24 +1,6 @@
-// Helpers shared by every AO shader: parameters, screen/view-space conversions, normals and
-// per-pixel noise.
+// Helpers shared by every AO shader: screen/view-space conversions, normals, per-pixel noise
+// and the final shaping of visibility.
 #define_import_path bevy_ao::common
-
-// Parameters of every AO and blur pass of a view; layout matches `AoParams` in prepare.rs.
-struct AoParams {
-    // xyz: kernel point (SSAO: unit ball; SSAO+: unit hemisphere around +z); w unused.
-    kernel: array<vec4<f32>, 256>,
-    // World-space radius of the algorithm.
-    radius: f32,
-    // SSAO/SSAO+: depth bias in world units; HBAO: angle bias.
-    bias: f32,
-    // Exponent applied to the final visibility.
-    intensity: f32,
-    // HBAO: largest screen radius as a fraction of the view height.
-    max_screen_radius: f32,
-    // Bilateral blur: depth sharpness per world unit.
-    blur_sharpness: f32,
-    // Bilateral blur: half-width in pixels.
-    blur_radius: u32,
-}
 
 // Texture UV (0,0 top-left) to normalized device coordinates (y up).
 fn ndc_from_uv(uv: vec2<f32>) -> vec2<f32> {
@@ -174,11 +156,6 @@ fn tangent_frame(normal: vec3<f32>, rotation: f32) -> mat3x3<f32> {
     return mat3x3(tangent, cross(normal, tangent), normal);
 }
 
-// Pixels per world unit at view depth 1 (perspective) or at any depth (orthographic).
-fn pixels_per_unit(clip_from_view: mat4x4<f32>, height: f32) -> f32 {
-    return 0.5 * height * clip_from_view[1][1];
-}
-
 // True for an orthographic projection (Bevy's convention: clip_from_view[3][3] == 1).
 fn is_orthographic(clip_from_view: mat4x4<f32>) -> bool {
     return clip_from_view[3][3] == 1.0;
@@ -234,8 +211,20 @@ fn noise_tile_direction(pixel: vec2<u32>) -> vec3<f32> {
     return vec3(s * cos(phi), s * sin(phi), z);
 }
 
-// Final shaping shared by all algorithms: exponent, kept finite and in [0, 1].
+// True for NaN and infinities, by their exponent bits: a `v != v` test may be folded away.
+fn is_non_finite(value: f32) -> bool {
+    return (bitcast<u32>(value) & 0x7f800000u) == 0x7f800000u;
+}
+
+// Final shaping shared by all algorithms: exponent, kept finite and in [0, 1]. With
+// FLAG_NON_FINITE (`AoShaderChecks`) a non-finite visibility is written as -1 instead, where a
+// clamp would hide it as a plausible 0 or 1.
 fn shape_visibility(visibility: f32, intensity: f32) -> f32 {
+#ifdef FLAG_NON_FINITE
+    if is_non_finite(visibility) {
+        return -1.0;
+    }
+#endif
     let v = clamp(visibility, 0.0, 1.0);
     // pow(0, 0) is undefined in WGSL; intensity 0 means "no AO".
     if intensity <= 0.0 {

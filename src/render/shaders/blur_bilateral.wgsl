@@ -2,9 +2,21 @@
 // Gaussian weights in screen space times a falloff in linear view depth, so AO does not bleed
 // across depth discontinuities. Sky pixels stay 1 and never contribute.
 #import bevy_ao::pass_bindings::{
-    depth_texture, input_texture, ao_output, view, params, PassPixel, surface_pixel,
+    depth_texture, input_texture, ao_output, view, PassPixel, surface_pixel,
 }
 #import bevy_ao::common::{in_rect, uv_of, is_sky_depth, linear_depth}
+
+// `BilateralConstants` in constants.rs.
+struct BilateralConstants {
+    // Half-width in pixels.
+    radius: i32,
+    // gl_ssao's Gaussian: weight exp2(-r^2 falloff), sigma (radius + 1) / 2.
+    falloff: f32,
+    // Weight exp2(-(sharpness * depth difference in metres)^2).
+    sharpness: f32,
+}
+
+@group(0) @binding(4) var<uniform> constants: BilateralConstants;
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -22,10 +34,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 #else
     let axis = vec2(0, 1);
 #endif
-    // gl_ssao: sigma = (radius + 1) / 2, weights exp2(-r^2 falloff - (sharpness ddepth)^2).
-    let radius = i32(params.blur_radius);
-    let sigma = f32(radius + 1) * 0.5;
-    let falloff = 1.0 / (2.0 * sigma * sigma);
+    let radius = constants.radius;
+    let falloff = constants.falloff;
     var sum = 0.0;
     var weight_sum = 0.0;
     for (var r = -radius; r <= radius; r++) {
@@ -39,7 +49,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             continue;
         }
         let sample_depth = linear_depth(view.view_from_clip, uv_of(rect, sample_local), sample_depth_value);
-        let depth_difference = (sample_depth - center_depth) * params.blur_sharpness;
+        let depth_difference = (sample_depth - center_depth) * constants.sharpness;
         let fr = f32(r);
         let weight = exp2(-fr * fr * falloff - depth_difference * depth_difference);
         sum += textureLoad(input_texture, p, 0).r * weight;

@@ -3,7 +3,7 @@
 // counts exactly once and the tile's pattern cancels on flat surfaces without the half-pixel
 // shift of a 4x4 window. Sky pixels stay 1 and never contribute, so AO does not bleed into it.
 #import bevy_ao::pass_bindings::{
-    depth_texture, input_texture, ao_output, view, params, PassPixel, surface_pixel,
+    depth_texture, input_texture, ao_output, PassPixel, surface_pixel,
 }
 #import bevy_ao::common::{in_rect, is_sky_depth}
 

@@ -9,13 +9,34 @@
 //   vector the two horizon angles within the radius and the projected normal, integrated in
 //   closed form with the cosine weight, the quantity the ray-traced reference defines.
 #import bevy_ao::pass_bindings::{
-    depth_texture, input_texture, ao_output, view, params, PassPixel, surface_pixel,
+    depth_texture, input_texture, ao_output, view, PassPixel, surface_pixel,
 }
 #import bevy_ao::common::{
     ScreenRect, in_rect, uv_of, is_sky_depth, view_position_from_depth, load_view_position,
     noise_tile_values, noise_tile_rotation, shape_visibility, normal_from_depth,
-    normal_from_prepass, pixels_per_unit, is_orthographic, view_vector,
+    normal_from_prepass, view_vector,
 }
+
+// `HbaoConstants` in constants.rs, built on the CPU per view.
+struct HbaoConstants {
+    // Radius in metres, and its square.
+    radius: f32,
+    radius_squared: f32,
+    // The sine of the smallest elevation above the tangent plane that occludes (N·V bias).
+    sine_bias: f32,
+    // gl_ssao's normalisation of the biased sines, 1 / (1 - sine_bias).
+    gl_ssao_scale: f32,
+    // Exponent applied to the visibility.
+    intensity: f32,
+    // Pixels per metre at view depth 1 (perspective) or at any depth (orthographic).
+    pixels_per_metre: f32,
+    // Largest screen radius in pixels.
+    max_radius_pixels: f32,
+    // 1 under an orthographic projection.
+    orthographic: u32,
+}
+
+@group(0) @binding(4) var<uniform> constants: HbaoConstants;
 
 const PI: f32 = 3.14159265359;
 const TAU: f32 = 6.28318530718;
@@ -35,14 +56,15 @@ fn step_pixel(local: vec2<i32>, direction: vec2<f32>, distance: f32) -> vec2<i32
 // Occlusion of sample `s` for surface point `p` with normal `n` (gl_ssao's ComputeAO): the sine
 // of the sample's elevation above the tangent plane less the bias, fading out quadratically to
 // zero at the radius.
-fn gl_ssao_occlusion(p: vec3<f32>, n: vec3<f32>, s: vec3<f32>, neg_inv_r2: f32) -> f32 {
+fn gl_ssao_occlusion(p: vec3<f32>, n: vec3<f32>, s: vec3<f32>) -> f32 {
     let v = s - p;
     let v_dot_v = dot(v, v);
     if v_dot_v <= 0.0 {
         return 0.0;
     }
     let n_dot_v = dot(n, v) * inverseSqrt(v_dot_v);
-    return clamp(n_dot_v - params.bias, 0.0, 1.0) * clamp(v_dot_v * neg_inv_r2 + 1.0, 0.0, 1.0);
+    let falloff = 1.0 - v_dot_v / constants.radius_squared;
+    return clamp(n_dot_v - constants.sine_bias, 0.0, 1.0) * clamp(falloff, 0.0, 1.0);
 }
 
 // gl_ssao's estimator: directions over the full circle, NUM_STEPS evenly spaced samples each.
@@ -55,7 +77,6 @@ fn gl_ssao_visibility(
     offset: f32,
 ) -> f32 {
     let step_pixels = radius_pixels / f32(#{NUM_STEPS} + 1u);
-    let neg_inv_r2 = -1.0 / (params.radius * params.radius);
     var ao = 0.0;
     var on_screen = 0.0;
     for (var d = 0u; d < #{NUM_DIRECTIONS}; d++) {
@@ -77,12 +98,12 @@ fn gl_ssao_visibility(
             }
             let sample_position =
                 load_view_position(depth_texture, view.view_from_clip, rect, sample_local);
-            ao += gl_ssao_occlusion(surface.p, surface.n, sample_position, neg_inv_r2);
+            ao += gl_ssao_occlusion(surface.p, surface.n, sample_position);
         }
     }
     // gl_ssao: the mean over samples (here over those on screen), normalised by the bias-free
     // range, then "1 - 2 AO".
-    ao *= 1.0 / (1.0 - params.bias) / max(on_screen, 1.0);
+    ao *= constants.gl_ssao_scale / max(on_screen, 1.0);
     return clamp(1.0 - ao * 2.0, 0.0, 1.0);
 }
 
@@ -109,7 +130,7 @@ fn march(
     tangent_cos: f32,
 ) -> Side {
     var side = Side(tangent_cos, 0.0, 0.0);
-    let radius_squared = params.radius * params.radius;
+    let radius_squared = constants.radius_squared;
     // The last sample, relative to the surface point, while it lies inside the radius.
     var inside = vec3(0.0);
     var has_inside = false;
@@ -159,7 +180,7 @@ fn march(
             has_inside = true;
         }
         let w_unit = w * inverseSqrt(w_squared);
-        if dot(surface.n, w_unit) < params.bias {
+        if dot(surface.n, w_unit) < constants.sine_bias {
             continue;
         }
         let c = dot(w_unit, surface.v);
@@ -257,17 +278,17 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let surface = Surface(p, n, view_vector(view.clip_from_view, p));
 
     // World radius to pixels: divided by depth under perspective, constant under orthographic.
-    var radius_pixels = params.radius * pixels_per_unit(view.clip_from_view, rect.size.y);
-    if !is_orthographic(view.clip_from_view) {
+    var radius_pixels = constants.radius * constants.pixels_per_metre;
+    if constants.orthographic == 0u {
 #ifdef ESTIMATOR_GL_SSAO
         radius_pixels /= -p.z;
 #else
         // The sphere of the radius reaches closer to the camera than the point itself, where it
         // looks larger: march far enough to see all of it (up to twice the point's footprint).
-        radius_pixels /= max(-p.z - params.radius, -0.5 * p.z);
+        radius_pixels /= max(-p.z - constants.radius, -0.5 * p.z);
 #endif
     }
-    radius_pixels = min(radius_pixels, params.max_screen_radius * rect.size.y);
+    radius_pixels = min(radius_pixels, constants.max_radius_pixels);
     // Less than a pixel: nothing to sample but the pixel itself.
     if radius_pixels < 1.0 {
         textureStore(ao_output, pixel, vec4(1.0));
@@ -281,5 +302,5 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 #else
     let visibility = slice_visibility(surface, rect, local, radius_pixels, rotation, offset);
 #endif
-    textureStore(ao_output, pixel, vec4(shape_visibility(visibility, params.intensity)));
+    textureStore(ao_output, pixel, vec4(shape_visibility(visibility, constants.intensity)));
 }

@@ -1,8 +1,9 @@
-// The bind group every AO and blur compute pass shares (`pass_layout` in prepare.rs).
+// The bind group every AO and blur compute pass shares (`pass_layout` in prepare.rs). Binding 4
+// holds each pass's own constants struct, declared by the pass's shader (constants.rs).
 #define_import_path bevy_ao::pass_bindings
 
 #import bevy_render::view::View
-#import bevy_ao::common::{AoParams, ScreenRect, screen_rect, in_rect, is_sky_depth}
+#import bevy_ao::common::{ScreenRect, screen_rect, in_rect, is_sky_depth}
 
 // Depth prepass of the view (reversed Z), sized to the render target.
 @group(0) @binding(0) var depth_texture: texture_depth_2d;
@@ -18,8 +19,6 @@
 #endif
 // The view's matrices and viewport.
 @group(0) @binding(3) var<uniform> view: View;
-// Algorithm and blur parameters, kernel included.
-@group(0) @binding(4) var<uniform> params: AoParams;
 
 // The pixel an invocation works on: the view's rectangle, the pixel inside it and in the
 // target-sized textures, and its depth.

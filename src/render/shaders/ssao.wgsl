@@ -3,13 +3,27 @@
 // With HEMISPHERE: SSAO+ (seed, listing 3), the kernel is a hemisphere around the surface
 // normal and a range check fades occluders much farther away in depth than the radius.
 #import bevy_ao::pass_bindings::{
-    depth_texture, input_texture, ao_output, view, params, PassPixel, surface_pixel,
+    depth_texture, input_texture, ao_output, view, PassPixel, surface_pixel,
 }
 #import bevy_ao::common::{
     uv_of, is_sky_depth, view_position_from_depth, view_z_from_depth, project_to_uv,
     uv_on_screen, noise_tile_direction, noise_tile_rotation, shape_visibility,
     normal_from_depth, normal_from_prepass, tangent_frame,
 }
+
+// `KernelConstants` in constants.rs.
+struct KernelConstants {
+    // xyz: kernel point (SSAO: unit ball; SSAO+: unit hemisphere around +z); w unused.
+    kernel: array<vec4<f32>, 256>,
+    // Radius of the kernel in metres.
+    radius: f32,
+    // How far (metres) a sample must lie behind the depth buffer to count as occluded.
+    depth_bias: f32,
+    // Exponent applied to the visibility.
+    intensity: f32,
+}
+
+@group(0) @binding(4) var<uniform> constants: KernelConstants;
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -39,13 +53,13 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var valid = 0.0;
     for (var i = 0u; i < #{KERNEL_SIZE}; i++) {
 #ifdef HEMISPHERE
-        let offset = frame * params.kernel[i].xyz;
+        let offset = frame * constants.kernel[i].xyz;
 #else
         // Reflecting the kernel through a random plane per pixel is orthogonal, so the kernel
         // stays a uniform ball while banding turns into noise the 4x4 blur removes.
-        let offset = reflect(params.kernel[i].xyz, random);
+        let offset = reflect(constants.kernel[i].xyz, random);
 #endif
-        let sample_position = origin + offset * params.radius;
+        let sample_position = origin + offset * constants.radius;
         let projected = project_to_uv(view.clip_from_view, sample_position);
         if projected.z <= 0.0 || !uv_on_screen(projected.xy) {
             continue;
@@ -57,11 +71,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             continue;
         }
         let scene_z = view_z_from_depth(view.view_from_clip, uv_of(rect, sample_local), scene_depth);
-        var occlusion = select(0.0, 1.0, scene_z >= sample_position.z + params.bias);
+        var occlusion = select(0.0, 1.0, scene_z >= sample_position.z + constants.depth_bias);
 #ifdef HEMISPHERE
         // Range check: an occluder far in front of the surface (a foreground object) is not in
         // the hemisphere and must not darken it.
-        occlusion *= smoothstep(0.0, 1.0, params.radius / abs(origin.z - scene_z));
+        occlusion *= smoothstep(0.0, 1.0, constants.radius / abs(origin.z - scene_z));
 #endif
         occluded += occlusion;
     }
@@ -69,5 +83,5 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if valid > 0.0 {
         visibility = 1.0 - occluded / valid;
     }
-    textureStore(ao_output, pixel, vec4(shape_visibility(visibility, params.intensity)));
+    textureStore(ao_output, pixel, vec4(shape_visibility(visibility, constants.intensity)));
 }

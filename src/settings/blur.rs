@@ -1,0 +1,63 @@
+//! The optional blur after the AO pass.
+
+use bevy::prelude::*;
+
+use super::ranges::{self, clamp_count, clamp_value};
+
+/// The optional blur after the AO pass; any algorithm can use any blur.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq, Default)]
+#[reflect(Default, Debug, PartialEq, Clone)]
+pub enum AoBlur {
+    /// The raw AO, noise included.
+    None,
+    /// Average of one 4x4 noise tile, centred on the pixel (a 5x5 window whose outer rows and
+    /// columns weigh 1/2): removes the noise pattern exactly on flat surfaces, blurs across
+    /// edges (the classic SSAO blur).
+    #[default]
+    Box4x4,
+    /// Depth-aware separable cross-bilateral blur (gl_ssao): Gaussian in screen space, weights
+    /// falling off with the view-depth difference so edges stay sharp.
+    Bilateral {
+        /// Half-width in pixels, 1 to [`MAX_BLUR_RADIUS`](crate::MAX_BLUR_RADIUS).
+        radius: u32,
+        /// How fast weights drop with depth difference (per world unit); the seed uses 40.
+        sharpness: f32,
+    },
+}
+
+impl AoBlur {
+    /// The seed's HBAO blur: radius 4 pixels, sharpness 40.
+    pub fn bilateral() -> Self {
+        Self::Bilateral {
+            radius: 4,
+            sharpness: 40.0,
+        }
+    }
+
+    /// A short, stable name for logs, spans and reports.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::None => "none",
+            Self::Box4x4 => "box",
+            Self::Bilateral { .. } => "bilateral",
+        }
+    }
+
+    pub(super) fn sanitized(&self) -> (Self, Vec<String>) {
+        let mut messages = Vec::new();
+        let blur = match *self {
+            Self::Bilateral { radius, sharpness } => Self::Bilateral {
+                radius: clamp_count(radius, ranges::BLUR_RADIUS, "blur radius", &mut messages),
+                sharpness: clamp_value(
+                    sharpness,
+                    40.0,
+                    ranges::BLUR_SHARPNESS,
+                    "blur sharpness",
+                    &mut messages,
+                ),
+            },
+            other => other,
+        };
+        (blur, messages)
+    }
+}

@@ -1,0 +1,274 @@
+//! The public, main-world settings: which algorithm a camera runs and with which parameters.
+//!
+//! One [`AmbientOcclusion`] component per camera holds exactly one [`AoAlgorithm`], so a camera
+//! can never run two algorithms at once, and switching algorithm at run time means assigning a
+//! new enum value to one field. The per-algorithm settings sit side by side in `algorithms.rs`;
+//! each one's `Default` is the seed thesis's setup, and [`AoPreset`] picks cheaper or richer
+//! sample counts. Every valid range is in [`ranges`].
+
+mod algorithms;
+mod blur;
+pub mod ranges;
+#[cfg(test)]
+mod tests;
+
+use algorithms::kernel_size_for;
+pub use algorithms::{HbaoEstimator, HbaoSettings, SsaoPlusSettings, SsaoSettings};
+pub use blur::AoBlur;
+
+use bevy::core_pipeline::prepass::DepthPrepass;
+use bevy::prelude::*;
+use bevy::render::extract_component::ExtractComponent;
+
+/// Largest kernel (sample) count of SSAO and SSAO+; larger requests are clamped.
+pub const MAX_KERNEL_SIZE: u32 = *ranges::KERNEL_SIZE.end();
+/// Largest number of HBAO directions.
+pub const MAX_DIRECTIONS: u32 = *ranges::DIRECTIONS.end();
+/// Largest number of HBAO steps per direction.
+pub const MAX_STEPS: u32 = *ranges::STEPS.end();
+/// Smallest world-space radius accepted; smaller (or zero) radii are clamped to it.
+pub const MIN_RADIUS: f32 = *ranges::RADIUS.start();
+/// Largest world-space radius accepted; larger radii are clamped to it.
+pub const MAX_RADIUS: f32 = *ranges::RADIUS.end();
+/// Largest intensity exponent accepted.
+pub const MAX_INTENSITY: f32 = *ranges::INTENSITY.end();
+/// Largest bilateral blur radius in pixels.
+pub const MAX_BLUR_RADIUS: u32 = *ranges::BLUR_RADIUS.end();
+/// Format of [`AoOutputImage`] images: AO and view depth.
+pub(crate) const AO_IMAGE_FORMAT: bevy::render::render_resource::TextureFormat =
+    bevy::render::render_resource::TextureFormat::Rg32Float;
+
+/// Screen-space ambient occlusion for a 3D camera, computed by this crate's passes after the
+/// depth prepass and applied by Bevy's PBR lighting to indirect (ambient and environment) light.
+///
+/// Requires [`AmbientOcclusionPlugin`](crate::AmbientOcclusionPlugin). The camera must use
+/// `Msaa::Off`; with MSAA the camera renders without AO and one warning is logged.
+///
+/// Requires a depth prepass. A normal prepass is added only while the chosen algorithm reads
+/// prepass normals (see [`AoAlgorithm::reads_prepass_normals`]) and removed again after.
+#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
+#[require(DepthPrepass)]
+pub struct AmbientOcclusion {
+    /// The algorithm and its parameters.
+    pub algorithm: AoAlgorithm,
+    /// The optional blur pass after the AO pass.
+    pub blur: AoBlur,
+}
+
+impl Default for AmbientOcclusion {
+    /// The seed's SSAO with the 4x4 box blur that matches its noise tile.
+    fn default() -> Self {
+        Self::ssao(SsaoSettings::default())
+    }
+}
+
+impl AmbientOcclusion {
+    /// Full-sphere SSAO with the 4x4 box blur.
+    pub fn ssao(settings: SsaoSettings) -> Self {
+        Self {
+            algorithm: AoAlgorithm::Ssao(settings),
+            blur: AoBlur::Box4x4,
+        }
+    }
+
+    /// Normal-oriented hemisphere SSAO+ with the 4x4 box blur.
+    pub fn ssao_plus(settings: SsaoPlusSettings) -> Self {
+        Self {
+            algorithm: AoAlgorithm::SsaoPlus(settings),
+            blur: AoBlur::Box4x4,
+        }
+    }
+
+    /// HBAO with the seed's depth-aware blur (radius 4, sharpness 40).
+    pub fn hbao(settings: HbaoSettings) -> Self {
+        Self {
+            algorithm: AoAlgorithm::Hbao(settings),
+            blur: AoBlur::bilateral(),
+        }
+    }
+
+    /// The same settings with another blur.
+    pub fn with_blur(mut self, blur: AoBlur) -> Self {
+        self.blur = blur;
+        self
+    }
+
+    /// The same settings with the algorithm's sample counts at a preset.
+    pub fn with_preset(mut self, preset: AoPreset) -> Self {
+        self.algorithm = self.algorithm.with_preset(preset);
+        self
+    }
+
+    /// A copy with every parameter in its valid range, and one message per clamped parameter.
+    pub fn sanitized(&self) -> (Self, Vec<String>) {
+        let (algorithm, mut messages) = self.algorithm.sanitized();
+        let (blur, blur_messages) = self.blur.sanitized();
+        messages.extend(blur_messages);
+        (Self { algorithm, blur }, messages)
+    }
+}
+
+/// Sample-count presets shared by all algorithms.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[reflect(Default, Debug, PartialEq, Clone)]
+pub enum AoPreset {
+    /// About a quarter of the seed's samples.
+    Low,
+    /// About half of the seed's samples.
+    Medium,
+    /// The seed's sample counts (the `Default` of each settings type).
+    #[default]
+    High,
+}
+
+impl AoPreset {
+    /// All presets, cheapest first.
+    pub const ALL: [Self; 3] = [Self::Low, Self::Medium, Self::High];
+}
+
+/// The screen-space AO algorithm of a camera, each variant carrying its own parameters.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Default, Debug, PartialEq, Clone)]
+pub enum AoAlgorithm {
+    /// Crytek-style SSAO: random points in a full sphere around the surface point. Reads only
+    /// depth. A flat, open surface comes out about 50 % occluded by construction.
+    Ssao(SsaoSettings),
+    /// SSAO+: the kernel is a hemisphere oriented along the surface normal, with a range check,
+    /// so open flat surfaces are unoccluded. Reads depth and a normal (see [`NormalSource`]).
+    SsaoPlus(SsaoPlusSettings),
+    /// Horizon-based AO: marches a few directions in screen space for the horizon around the
+    /// surface point and turns it into visibility with one of three [`HbaoEstimator`]s. Reads
+    /// depth (and a normal).
+    Hbao(HbaoSettings),
+}
+
+impl Default for AoAlgorithm {
+    fn default() -> Self {
+        Self::Ssao(SsaoSettings::default())
+    }
+}
+
+impl AoAlgorithm {
+    /// A short, stable name for logs, spans and reports.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Ssao(_) => "ssao",
+            Self::SsaoPlus(_) => "ssao_plus",
+            Self::Hbao(_) => "hbao",
+        }
+    }
+
+    /// Where the algorithm's normals come from, if it reads any.
+    pub fn normal_source(&self) -> Option<NormalSource> {
+        match self {
+            Self::Ssao(_) => None,
+            Self::SsaoPlus(s) => Some(s.normals),
+            Self::Hbao(s) => Some(s.normals),
+        }
+    }
+
+    /// Whether the algorithm reads Bevy's normal prepass (the plugin then adds `NormalPrepass`
+    /// to the camera, and removes it again when an algorithm that doesn't is chosen).
+    pub fn reads_prepass_normals(&self) -> bool {
+        self.normal_source() == Some(NormalSource::Prepass)
+    }
+
+    /// The same algorithm with the preset's sample counts, other parameters unchanged.
+    pub fn with_preset(self, preset: AoPreset) -> Self {
+        match self {
+            Self::Ssao(s) => Self::Ssao(SsaoSettings {
+                kernel_size: kernel_size_for(preset),
+                ..s
+            }),
+            Self::SsaoPlus(s) => Self::SsaoPlus(SsaoPlusSettings {
+                kernel_size: kernel_size_for(preset),
+                ..s
+            }),
+            Self::Hbao(s) => {
+                let (directions, steps) = HbaoSettings::counts_for(s.estimator, preset);
+                Self::Hbao(HbaoSettings {
+                    directions,
+                    steps,
+                    ..s
+                })
+            }
+        }
+    }
+
+    /// A copy with every parameter in its valid range, and one message per clamped parameter.
+    pub fn sanitized(&self) -> (Self, Vec<String>) {
+        let mut messages = Vec::new();
+        let algorithm = match self {
+            Self::Ssao(s) => Self::Ssao(s.sanitized(&mut messages)),
+            Self::SsaoPlus(s) => Self::SsaoPlus(s.sanitized(&mut messages)),
+            Self::Hbao(s) => Self::Hbao(s.sanitized(&mut messages)),
+        };
+        (algorithm, messages)
+    }
+}
+
+/// Where an algorithm gets surface normals from.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[reflect(Default, Debug, PartialEq, Clone)]
+pub enum NormalSource {
+    /// Bevy's normal prepass: exact (normal-mapped) normals, at the cost of the prepass writing
+    /// a normal texture (4 bytes per pixel) for this camera.
+    #[default]
+    Prepass,
+    /// Reconstructed from neighbouring depth values: no extra prepass output, but flat-shaded
+    /// and less reliable on one-pixel features.
+    FromDepth,
+}
+
+/// Debug checks compiled into the AO shaders, for tests and tools. Insert it into the app before
+/// [`AmbientOcclusionPlugin`](crate::AmbientOcclusionPlugin) finishes building; it applies to
+/// every camera and cannot change afterwards.
+#[derive(Resource, Reflect, Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[reflect(Resource, Default, Debug, PartialEq, Clone)]
+pub struct AoShaderChecks {
+    /// Writes [`NON_FINITE_SENTINEL`] where an AO pass computed a NaN or infinite visibility,
+    /// instead of clamping it into [0, 1] (where a NaN becomes a plausible-looking 0 or 1).
+    pub flag_non_finite: bool,
+}
+
+/// The AO value [`AoShaderChecks::flag_non_finite`] writes for a non-finite visibility: outside
+/// [0, 1], so a test that reads the AO back sees it.
+pub const NON_FINITE_SENTINEL: f32 = -1.0;
+
+/// Shows the AO texture as the camera's image (grey, 1 = unoccluded) instead of the lit scene.
+#[derive(Component, ExtractComponent, Reflect, Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
+pub struct AoDebugView;
+
+/// Copies the camera's final AO, as `f32` visibility, and its view depth into this image every
+/// frame, for readback (tests, tools) or display: an `Rg32Float` image with r = AO and g = view
+/// depth (distance along the camera's forward axis, 0 on sky). Create it with
+/// [`AoOutputImage::new_image`]; its size must equal the camera's physical viewport size.
+#[derive(Component, ExtractComponent, Reflect, Clone, Debug, PartialEq)]
+#[reflect(Component, Debug, PartialEq, Clone)]
+pub struct AoOutputImage(pub Handle<Image>);
+
+impl AoOutputImage {
+    /// An `Rg32Float` image of the given size that the AO copy pass can write and that
+    /// `bevy::render::gpu_readback::Readback::texture` can read (8 bytes per pixel).
+    pub fn new_image(width: u32, height: u32) -> Image {
+        use bevy::asset::RenderAssetUsages;
+        use bevy::render::render_resource::{Extent3d, TextureDimension, TextureUsages};
+        let mut image = Image::new_fill(
+            Extent3d {
+                width: width.max(1),
+                height: height.max(1),
+                depth_or_array_layers: 1,
+            },
+            TextureDimension::D2,
+            bytemuck::cast_slice(&[1.0f32, 0.0]),
+            AO_IMAGE_FORMAT,
+            RenderAssetUsages::RENDER_WORLD,
+        );
+        image.texture_descriptor.usage |= TextureUsages::STORAGE_BINDING
+            | TextureUsages::COPY_SRC
+            | TextureUsages::TEXTURE_BINDING;
+        image
+    }
+}

@@ -1,0 +1,302 @@
+//! Unit and property tests of the settings: defaults, presets and sanitizing.
+
+mod unit {
+    use crate::settings::*;
+
+    #[test]
+    fn defaults_are_the_seed_values() {
+        let s = SsaoSettings::default();
+        assert_eq!(
+            (s.kernel_size, s.radius, s.bias, s.intensity),
+            (64, 0.5, 0.025, 1.0)
+        );
+        let p = SsaoPlusSettings::default();
+        assert_eq!(
+            (p.kernel_size, p.radius, p.bias, p.intensity),
+            (64, 0.5, 0.025, 1.0)
+        );
+        let h = HbaoSettings::seed();
+        assert_eq!((h.radius, h.bias, h.intensity), (2.0, 0.1, 1.5));
+        assert_eq!((h.directions, h.steps), (8, 4));
+        assert_eq!(h.estimator, HbaoEstimator::GlSsao);
+        assert_eq!(HbaoSettings::default().estimator, HbaoEstimator::Cosine);
+        assert_eq!(
+            AoBlur::bilateral(),
+            AoBlur::Bilateral {
+                radius: 4,
+                sharpness: 40.0
+            }
+        );
+        for algorithm in [
+            AoAlgorithm::Ssao(s),
+            AoAlgorithm::SsaoPlus(p),
+            AoAlgorithm::Hbao(h),
+            AoAlgorithm::Hbao(HbaoSettings::default()),
+        ] {
+            assert!(
+                algorithm.sanitized().1.is_empty(),
+                "{algorithm:?} defaults must be valid"
+            );
+            assert_eq!(
+                algorithm.with_preset(AoPreset::High),
+                algorithm,
+                "High is the seed"
+            );
+        }
+    }
+
+    #[test]
+    fn presets_grow_in_samples() {
+        let counts = |a: AoAlgorithm| match a {
+            AoAlgorithm::Ssao(s) => s.kernel_size,
+            AoAlgorithm::SsaoPlus(s) => s.kernel_size,
+            AoAlgorithm::Hbao(s) => s.directions * s.steps,
+        };
+        for base in [
+            AoAlgorithm::default(),
+            AoAlgorithm::SsaoPlus(default()),
+            AoAlgorithm::Hbao(default()),
+        ] {
+            let [low, medium, high] = AoPreset::ALL.map(|p| counts(base.with_preset(p)));
+            assert!(
+                low < medium && medium < high,
+                "{base:?}: {low} {medium} {high}"
+            );
+        }
+    }
+
+    #[test]
+    fn bad_values_are_clamped_with_one_message_each() {
+        let bad = SsaoSettings {
+            kernel_size: 0,
+            radius: f32::NAN,
+            bias: -1.0,
+            intensity: f32::INFINITY,
+        };
+        let (algorithm, messages) = AoAlgorithm::Ssao(bad).sanitized();
+        let AoAlgorithm::Ssao(s) = algorithm else {
+            unreachable!()
+        };
+        assert_eq!(s.kernel_size, 1);
+        assert_eq!(s.radius, 0.5);
+        assert_eq!(s.bias, 0.0);
+        assert_eq!(s.intensity, MAX_INTENSITY);
+        assert_eq!(messages.len(), 4, "{messages:?}");
+    }
+
+    #[test]
+    fn hbao_and_blur_extremes_are_clamped() {
+        let settings = AmbientOcclusion {
+            algorithm: AoAlgorithm::Hbao(HbaoSettings {
+                estimator: HbaoEstimator::Horizon,
+                directions: 0,
+                steps: 1000,
+                radius: f32::INFINITY,
+                bias: 2.0,
+                intensity: -1.0,
+                max_screen_radius: 0.0,
+                normals: NormalSource::FromDepth,
+            }),
+            blur: AoBlur::Bilateral {
+                radius: 0,
+                sharpness: f32::NAN,
+            },
+        };
+        let (clamped, messages) = settings.sanitized();
+        assert_eq!(messages.len(), 8, "{messages:?}");
+        let AoAlgorithm::Hbao(h) = clamped.algorithm else {
+            unreachable!()
+        };
+        assert_eq!((h.directions, h.steps), (1, MAX_STEPS));
+        assert_eq!((h.radius, h.bias, h.intensity), (MAX_RADIUS, 0.99, 0.0));
+        assert_eq!(
+            clamped.blur,
+            AoBlur::Bilateral {
+                radius: 1,
+                sharpness: 40.0
+            }
+        );
+        assert!(clamped.sanitized().1.is_empty(), "sanitizing is idempotent");
+    }
+
+    #[test]
+    fn radius_extremes_are_clamped_and_bias_follows_radius() {
+        let (a, _) = AoAlgorithm::SsaoPlus(SsaoPlusSettings {
+            radius: 0.0,
+            ..default()
+        })
+        .sanitized();
+        let AoAlgorithm::SsaoPlus(s) = a else {
+            unreachable!()
+        };
+        assert_eq!(s.radius, MIN_RADIUS);
+        assert!(s.bias <= s.radius);
+    }
+
+    #[test]
+    fn only_prepass_normal_sources_need_the_normal_prepass() {
+        assert!(!AoAlgorithm::default().reads_prepass_normals());
+        assert!(AoAlgorithm::SsaoPlus(default()).reads_prepass_normals());
+        assert!(!AoAlgorithm::Hbao(default()).reads_prepass_normals());
+        let from_depth = SsaoPlusSettings {
+            normals: NormalSource::FromDepth,
+            ..default()
+        };
+        assert!(!AoAlgorithm::SsaoPlus(from_depth).reads_prepass_normals());
+    }
+}
+
+mod properties {
+    use crate::kernel::SplitMix64;
+    use crate::settings::*;
+
+    /// Any f32 bit pattern: NaNs, infinities, subnormals, negatives and huge values included.
+    fn any_f32(rng: &mut SplitMix64) -> f32 {
+        match rng.next_u64() % 4 {
+            0 => f32::from_bits(rng.next_u64() as u32),
+            1 => [
+                f32::NAN,
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+                0.0,
+                -0.0,
+                1e-6,
+                1e6,
+            ][rng.next_u64() as usize % 7],
+            _ => (rng.next_f32() - 0.25) * 4.0,
+        }
+    }
+
+    fn any_count(rng: &mut SplitMix64) -> u32 {
+        match rng.next_u64() % 3 {
+            0 => rng.next_u64() as u32,
+            _ => (rng.next_u64() % 300) as u32,
+        }
+    }
+
+    fn any_settings(rng: &mut SplitMix64) -> AmbientOcclusion {
+        let normals = [NormalSource::Prepass, NormalSource::FromDepth][rng.next_u64() as usize % 2];
+        let algorithm = match rng.next_u64() % 3 {
+            0 => AoAlgorithm::Ssao(SsaoSettings {
+                kernel_size: any_count(rng),
+                radius: any_f32(rng),
+                bias: any_f32(rng),
+                intensity: any_f32(rng),
+            }),
+            1 => AoAlgorithm::SsaoPlus(SsaoPlusSettings {
+                kernel_size: any_count(rng),
+                radius: any_f32(rng),
+                bias: any_f32(rng),
+                intensity: any_f32(rng),
+                normals,
+            }),
+            _ => AoAlgorithm::Hbao(HbaoSettings {
+                estimator: HbaoEstimator::ALL[rng.next_u64() as usize % 3],
+                directions: any_count(rng),
+                steps: any_count(rng),
+                radius: any_f32(rng),
+                bias: any_f32(rng),
+                intensity: any_f32(rng),
+                max_screen_radius: any_f32(rng),
+                normals,
+            }),
+        };
+        let blur = match rng.next_u64() % 3 {
+            0 => AoBlur::None,
+            1 => AoBlur::Box4x4,
+            _ => AoBlur::Bilateral {
+                radius: any_count(rng),
+                sharpness: any_f32(rng),
+            },
+        };
+        AmbientOcclusion { algorithm, blur }
+    }
+
+    /// For 20,000 random settings: every sanitized parameter is finite and in its documented
+    /// range, sanitizing twice changes nothing and reports nothing, and valid input passes
+    /// through untouched without a message.
+    #[test]
+    fn sanitized_settings_are_always_in_range_and_idempotent() {
+        let mut rng = SplitMix64::new(2024);
+        for _ in 0..20_000 {
+            let input = any_settings(&mut rng);
+            let (clean, messages) = input.sanitized();
+            let in_range = |v: f32, lo: f32, hi: f32| v.is_finite() && (lo..=hi).contains(&v);
+            match clean.algorithm {
+                AoAlgorithm::Ssao(s) => {
+                    assert!((1..=MAX_KERNEL_SIZE).contains(&s.kernel_size));
+                    assert!(in_range(s.radius, MIN_RADIUS, MAX_RADIUS));
+                    assert!(in_range(s.bias, 0.0, s.radius));
+                    assert!(in_range(s.intensity, 0.0, MAX_INTENSITY));
+                }
+                AoAlgorithm::SsaoPlus(s) => {
+                    assert!((1..=MAX_KERNEL_SIZE).contains(&s.kernel_size));
+                    assert!(in_range(s.radius, MIN_RADIUS, MAX_RADIUS));
+                    assert!(in_range(s.bias, 0.0, s.radius));
+                    assert!(in_range(s.intensity, 0.0, MAX_INTENSITY));
+                }
+                AoAlgorithm::Hbao(s) => {
+                    assert!((1..=MAX_DIRECTIONS).contains(&s.directions));
+                    assert!((1..=MAX_STEPS).contains(&s.steps));
+                    assert!(in_range(s.radius, MIN_RADIUS, MAX_RADIUS));
+                    assert!(in_range(s.bias, 0.0, 0.99));
+                    assert!(in_range(s.intensity, 0.0, MAX_INTENSITY));
+                    assert!(in_range(s.max_screen_radius, 0.001, 1.0));
+                }
+            }
+            if let AoBlur::Bilateral { radius, sharpness } = clean.blur {
+                assert!((1..=MAX_BLUR_RADIUS).contains(&radius));
+                assert!(in_range(sharpness, 0.0, 1.0e4));
+            }
+            let (again, again_messages) = clean.sanitized();
+            assert_eq!(again, clean);
+            assert!(again_messages.is_empty(), "{again_messages:?}");
+            // Bit-identical input and output (NaN != NaN, so compare debug strings) means no
+            // message; any change means at least one.
+            let unchanged = format!("{input:?}") == format!("{clean:?}");
+            assert_eq!(
+                messages.is_empty(),
+                unchanged,
+                "{input:?} -> {clean:?}: {messages:?}"
+            );
+        }
+    }
+
+    /// Presets keep every other parameter and produce valid settings. A preset that also reset
+    /// the radius, bias, intensity or estimator (say, by building from `default()`) fails:
+    /// putting the original sample counts back must give the original settings.
+    #[test]
+    fn presets_change_only_sample_counts() {
+        let mut rng = SplitMix64::new(7);
+        for _ in 0..1000 {
+            let (clean, _) = any_settings(&mut rng).sanitized();
+            for preset in AoPreset::ALL {
+                let with = clean.algorithm.with_preset(preset);
+                assert!(with.sanitized().1.is_empty());
+                let restored = match (with, clean.algorithm) {
+                    (AoAlgorithm::Ssao(a), AoAlgorithm::Ssao(b)) => {
+                        AoAlgorithm::Ssao(SsaoSettings {
+                            kernel_size: b.kernel_size,
+                            ..a
+                        })
+                    }
+                    (AoAlgorithm::SsaoPlus(a), AoAlgorithm::SsaoPlus(b)) => {
+                        AoAlgorithm::SsaoPlus(SsaoPlusSettings {
+                            kernel_size: b.kernel_size,
+                            ..a
+                        })
+                    }
+                    (AoAlgorithm::Hbao(a), AoAlgorithm::Hbao(b)) => {
+                        AoAlgorithm::Hbao(HbaoSettings {
+                            directions: b.directions,
+                            steps: b.steps,
+                            ..a
+                        })
+                    }
+                    (a, b) => panic!("a preset changed the algorithm: {b:?} -> {a:?}"),
+                };
+                assert_eq!(restored, clean.algorithm, "{preset:?}");
+            }
+        }
+    }
+}
