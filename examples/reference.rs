@@ -5,17 +5,11 @@
 //!
 //! `cargo run --example reference --features tools [-- OUTPUT_DIR [RAYS_PER_PIXEL]]`
 
-#[allow(dead_code)]
-#[path = "../tests/render/harness.rs"]
-mod harness;
-#[allow(dead_code, unused_imports)]
-#[path = "../tests/render/scenes.rs"]
-mod scenes;
-
 use std::path::PathBuf;
 use std::time::Instant;
 
 use bevy_ao::ground_truth::{ReferenceCamera, ReferenceScene, ReferenceSettings, render_reference};
+use bevy_ao::harness::{self, fixtures as scenes};
 use bevy_ao::metrics::{AoImage, compare, write_error_map};
 use bevy_ao::{AmbientOcclusion, AoBlur, HbaoSettings, SsaoPlusSettings, SsaoSettings};
 

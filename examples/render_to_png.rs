@@ -5,15 +5,9 @@
 //!
 //! `cargo run --example render_to_png --features tools [-- OUTPUT_DIR]`
 
-#[allow(dead_code)]
-#[path = "../tests/render/harness.rs"]
-mod harness;
-#[allow(dead_code, unused_imports)]
-#[path = "../tests/render/scenes.rs"]
-mod scenes;
-
 use std::path::PathBuf;
 
+use bevy_ao::harness::{self, fixtures as scenes};
 use bevy_ao::{AmbientOcclusion, HbaoSettings, SsaoPlusSettings, SsaoSettings};
 
 const WIDTH: u32 = 640;
@@ -69,11 +63,5 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 }
 
 fn linear_to_srgb8(c: f32) -> u8 {
-    let c = c.clamp(0.0, 1.0);
-    let s = if c <= 0.003_130_8 {
-        c * 12.92
-    } else {
-        1.055 * c.powf(1.0 / 2.4) - 0.055
-    };
-    (s * 255.0).round() as u8
+    (bevy::color::Srgba::gamma_function_inverse(c.clamp(0.0, 1.0)) * 255.0).round() as u8
 }

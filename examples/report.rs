@@ -13,15 +13,11 @@
 //! full run times the seed's six resolutions on the showcase scene. `--gltf` adds a scene of
 //! your own, seen from `--camera` (eye, then target; default 0,2,5 looking at the origin).
 
-#[path = "support/gltf.rs"]
-mod gltf;
-#[allow(dead_code)]
-#[path = "../tests/render/harness.rs"]
-mod harness;
-
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
+
+use bevy_ao::harness::{self, gltf};
 
 use bevy::prelude::*;
 use bevy_ao::ground_truth::ReferenceScene;

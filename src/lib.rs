@@ -26,9 +26,11 @@
 pub mod diagnostics;
 #[cfg(feature = "ground-truth")]
 pub mod ground_truth;
+#[cfg(feature = "harness")]
+pub mod harness;
 pub mod kernel;
 #[cfg(feature = "metrics")]
-pub mod metrics;
+pub use ao_metrics as metrics;
 mod render;
 #[cfg(feature = "report")]
 pub mod report;

@@ -11,10 +11,12 @@
 mod charts;
 mod output;
 mod sweep;
+mod table;
 
 pub use output::{DeviceInfo, ReportRow, ScreenLimitRow, fit_exponent, pareto_front, write_report};
 pub use sweep::{
     Sweep, SweepPlugin, SweepProgress, SweepResults, SweepRow, decode_ao_readback, target_image,
+    unpadded_rows,
 };
 
 use bevy::pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityLevel};
@@ -124,14 +126,18 @@ impl SweepConfig {
         }
     }
 
+    /// The algorithm with its variant, if any (`ssao`, `hbao-cosine`).
+    pub fn series_name(&self) -> String {
+        match self.variant() {
+            "" => self.algorithm().to_string(),
+            variant => format!("{}-{variant}", self.algorithm()),
+        }
+    }
+
     /// A one-line label: `algorithm/preset/blur`, the algorithm with its variant
     /// (`hbao-cosine`).
     pub fn label(&self) -> String {
-        let algorithm = match self.variant() {
-            "" => self.algorithm().to_string(),
-            variant => format!("{}-{variant}", self.algorithm()),
-        };
-        format!("{algorithm}/{}/{}", self.preset(), self.blur())
+        format!("{}/{}/{}", self.series_name(), self.preset(), self.blur())
     }
 
     /// The AO passes (the work a game pays for) this configuration records.
@@ -343,8 +349,16 @@ impl SweepPlan {
                 // default one (gl_ssao and horizon are compared for accuracy, not scaling).
                 let config = &self.configs[c];
                 pixels <= limit
-                    || (!matches!(config, SweepConfig::Ao { preset, .. } if *preset != AoPreset::High)
-                        && matches!(config.variant(), "" | "cosine"))
+                    || match config {
+                        SweepConfig::Ao { settings, preset } => {
+                            *preset == AoPreset::High
+                                && !matches!(
+                                    settings.algorithm,
+                                    AoAlgorithm::Hbao(h) if h.estimator != HbaoEstimator::Cosine
+                                )
+                        }
+                        _ => true,
+                    }
             })
             .collect()
     }

@@ -6,8 +6,10 @@ use std::path::Path;
 use bevy::prelude::*;
 use bevy::render::renderer::RenderAdapterInfo;
 
-use super::SweepRow;
-use crate::diagnostics::AoPass;
+use super::table;
+use super::{SweepConfig, SweepRow};
+use crate::AoBlur;
+use crate::AoPreset;
 use crate::metrics::{Metrics, OCCLUDED_BELOW, OPEN_FROM, SurfaceMetrics};
 
 /// The adapter the timings come from.
@@ -124,30 +126,6 @@ pub struct ScreenLimitRow {
     pub surface: SurfaceMetrics,
 }
 
-/// Passes with their own report columns, in column order: every pass that does AO work.
-fn pass_columns() -> impl Iterator<Item = AoPass> {
-    AoPass::ALL.into_iter().filter(|pass| pass.is_ao_work())
-}
-
-/// Whole-image error columns, named as in [`Metrics::named`].
-const ERROR_COLUMNS: [&str; 6] = [
-    "rmse",
-    "bias",
-    "ssim",
-    "psnr",
-    "max_abs_error",
-    "within_0_05",
-];
-
-/// Surface error columns, named as in [`SurfaceMetrics::named`], then the screen-limit column.
-const SURFACE_COLUMNS: [&str; 5] = [
-    "rmse_surface",
-    "rmse_occluded",
-    "bias_occluded",
-    "false_occlusion",
-    "skill",
-];
-
 /// One line per error column, for `report.md`.
 const COLUMN_DEFINITIONS: &str = "Error columns (at the error resolution, against the ray-traced reference at the row's `radius`):\n\n\
 - `rmse`, `bias`, `ssim`, `psnr`, `max_abs_error`, `within_0_05`: the whole image, sky included (kept for comparison with earlier reports).\n\
@@ -163,92 +141,6 @@ fn fmt(value: Option<f64>, digits: usize) -> String {
         Some(v) if v.is_finite() => format!("{v:.digits$}"),
         _ => String::new(),
     }
-}
-
-fn metric(metrics: &Option<Metrics>, name: &str) -> Option<f64> {
-    metrics
-        .as_ref()?
-        .named()
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, v)| *v)
-}
-
-fn csv_header() -> String {
-    let mut header = "scene,algorithm,variant,preset,blur,radius,width,height,pixels".to_string();
-    for pass in pass_columns() {
-        let _ = write!(header, ",{0}_median_ms,{0}_p95_ms", pass.name());
-    }
-    header += ",total_median_ms,total_p95_ms,ns_per_pixel,samples,frame_ms";
-    for name in ERROR_COLUMNS.iter().chain(&SURFACE_COLUMNS) {
-        let _ = write!(header, ",{name}");
-    }
-    header += ",rmse_vs_screen_limit,error_map";
-    header
-}
-
-fn surface_metric(r: &ReportRow, name: &str) -> Option<f64> {
-    r.surface?
-        .named()
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(_, v)| *v)
-}
-
-fn csv_line(r: &ReportRow) -> String {
-    let row = &r.row;
-    let mut line = format!(
-        "{},{},{},{},{},{},{},{},{}",
-        r.scene.replace(',', ";"),
-        row.config.algorithm(),
-        row.config.variant(),
-        row.config.preset(),
-        row.config.blur(),
-        fmt(r.radius.map(f64::from), 4),
-        row.width,
-        row.height,
-        u64::from(row.width) * u64::from(row.height)
-    );
-    for pass in pass_columns() {
-        let stats = row
-            .passes
-            .iter()
-            .find(|(p, _)| *p == pass)
-            .and_then(|(_, s)| *s);
-        let _ = write!(
-            line,
-            ",{},{}",
-            fmt(stats.map(|s| s.median_ms), 4),
-            fmt(stats.map(|s| s.p95_ms), 4)
-        );
-    }
-    let samples = row
-        .passes
-        .iter()
-        .filter_map(|(_, s)| s.map(|s| s.count))
-        .min();
-    let _ = write!(
-        line,
-        ",{},{},{},{},{}",
-        fmt(row.total_median_ms(), 4),
-        fmt(row.total_p95_ms(), 4),
-        fmt(row.ns_per_pixel(), 2),
-        samples.map_or(String::new(), |s| s.to_string()),
-        fmt(Some(row.frame_ms), 2)
-    );
-    for name in ERROR_COLUMNS {
-        let _ = write!(line, ",{}", fmt(metric(&r.metrics, name), 5));
-    }
-    for name in SURFACE_COLUMNS {
-        let _ = write!(line, ",{}", fmt(surface_metric(r, name), 5));
-    }
-    let _ = write!(
-        line,
-        ",{},{}",
-        fmt(r.rmse_vs_screen_limit, 5),
-        r.error_map.clone().unwrap_or_default()
-    );
-    line
 }
 
 /// Least-squares slope of log(time) against log(pixels): 1 means time grows linearly with the
@@ -308,17 +200,18 @@ pub(super) fn scaling_series(rows: &[ReportRow]) -> Vec<(String, Vec<(f64, f64)>
     let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     for r in rows {
         let config = &r.row.config;
-        let chosen = match config.algorithm() {
-            "bevy_ssao" | "floor" => true,
-            _ => config.preset() == "high" && config.blur() == "none",
+        let chosen = match config {
+            SweepConfig::BevySsao(_) | SweepConfig::Floor => true,
+            SweepConfig::Ao { settings, preset } => {
+                *preset == AoPreset::High && settings.blur == AoBlur::None
+            }
         };
         let Some(ms) = r.row.total_median_ms().filter(|_| chosen) else {
             continue;
         };
-        let label = match (config.algorithm(), config.variant()) {
-            ("bevy_ssao", _) => format!("bevy_ssao/{}", config.preset()),
-            (other, "") => other.to_string(),
-            (other, variant) => format!("{other}-{variant}"),
+        let label = match config {
+            SweepConfig::BevySsao(_) => format!("bevy_ssao/{}", config.preset()),
+            _ => config.series_name(),
         };
         let label = format!("{}:{label}", r.scene);
         let pixels = f64::from(r.row.width) * f64::from(r.row.height);
@@ -349,13 +242,11 @@ pub fn write_report(
     let write = |name: &str, text: String| {
         std::fs::write(dir.join(name), text).map_err(|e| format!("{name}: {e}"))
     };
-    let mut csv = csv_header() + "\n";
-    for r in rows {
-        csv += &csv_line(r);
-        csv += "\n";
-    }
-    write("results.csv", csv)?;
-    write("results.json", to_json(device, rows, screen_limits, notes))?;
+    table::write_csv(&dir.join("results.csv"), rows)?;
+    write(
+        "results.json",
+        table::to_json(device, rows, screen_limits, notes),
+    )?;
     write("report.md", to_markdown(device, rows, screen_limits, notes))?;
     let series = scaling_series(rows);
     if !series.is_empty() {
@@ -390,83 +281,6 @@ fn scenes(rows: &[ReportRow]) -> Vec<String> {
         }
     }
     scenes
-}
-
-fn json_string(s: &str) -> String {
-    format!("\"{}\"", s.replace('\\', "\\\\").replace('"', "\\\""))
-}
-
-fn to_json(
-    device: &DeviceInfo,
-    rows: &[ReportRow],
-    screen_limits: &[ScreenLimitRow],
-    notes: &[String],
-) -> String {
-    let mut json = format!(
-        "{{\n  \"device\": {{\"name\": {}, \"driver\": {}, \"backend\": {}, \"kind\": {}}},\n  \"notes\": [{}],\n  \"rows\": [\n",
-        json_string(&device.name),
-        json_string(&device.driver),
-        json_string(&device.backend),
-        json_string(device.kind()),
-        notes
-            .iter()
-            .map(|n| json_string(n))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    let header: Vec<String> = csv_header().split(',').map(str::to_string).collect();
-    let lines: Vec<String> = rows
-        .iter()
-        .map(|r| {
-            let fields: Vec<String> = csv_line(r)
-                .split(',')
-                .zip(&header)
-                .enumerate()
-                .map(|(i, (value, name))| {
-                    let value = if i < 5 || name == "error_map" {
-                        json_string(value)
-                    } else if value.is_empty() {
-                        "null".into()
-                    } else {
-                        value.to_string()
-                    };
-                    format!("{}: {value}", json_string(name))
-                })
-                .collect();
-            format!("    {{{}}}", fields.join(", "))
-        })
-        .collect();
-    json += &lines.join(",\n");
-    json += "\n  ],\n  \"screen_limits\": [\n";
-    let limits: Vec<String> = screen_limits
-        .iter()
-        .map(|l| {
-            let metrics: Vec<String> = l
-                .surface
-                .named()
-                .iter()
-                .map(|(name, value)| {
-                    let value = fmt(Some(*value), 5);
-                    let value = if value.is_empty() {
-                        "null".into()
-                    } else {
-                        value
-                    };
-                    format!("{}: {value}", json_string(name))
-                })
-                .collect();
-            format!(
-                "    {{\"scene\": {}, \"radius\": {:.4}, \"thickness\": {}, {}}}",
-                json_string(&l.scene),
-                l.radius,
-                l.thickness,
-                metrics.join(", ")
-            )
-        })
-        .collect();
-    json += &limits.join(",\n");
-    json += "\n  ]\n}\n";
-    json
 }
 
 fn to_markdown(
@@ -527,7 +341,7 @@ fn to_markdown(
         md += "|---|---|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
         for r in rows.iter().filter(|r| r.scene == scene) {
             let row = &r.row;
-            let surface = |name| fmt(surface_metric(r, name), 4);
+            let surface = |name| fmt(table::surface_metric(r, name), 4);
             let _ = writeln!(
                 md,
                 "| {} | {} | {} | {} | {} | {}x{} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
@@ -548,7 +362,7 @@ fn to_markdown(
                 surface("bias_occluded"),
                 surface("false_occlusion"),
                 fmt(r.rmse_vs_screen_limit, 4),
-                fmt(metric(&r.metrics, "rmse"), 4),
+                fmt(table::metric(r, "rmse"), 4),
             );
         }
         let points = error_points(rows, &scene);
@@ -628,42 +442,5 @@ mod tests {
         ];
         assert_eq!(pareto_front(&points), [3, 0, 5, 4]);
         assert!(pareto_front(&[(f64::NAN, 1.0)]).is_empty());
-    }
-
-    #[test]
-    fn csv_header_and_line_have_the_same_columns() {
-        use crate::report::{SweepConfig, SweepRow};
-        let row = ReportRow::unscored(
-            "s",
-            &SweepRow {
-                config: SweepConfig::Floor,
-                width: 4,
-                height: 2,
-                passes: vec![(
-                    AoPass::Floor,
-                    crate::diagnostics::TimingStats::of([1.0, 3.0]),
-                )],
-                frame_ms: 5.0,
-                ao: None,
-            },
-        );
-        let line = csv_line(&row);
-        assert_eq!(line.split(',').count(), csv_header().split(',').count());
-        assert!(
-            line.starts_with("s,floor,,-,none,,4,2,8,2.0000,3.0000,"),
-            "{line}"
-        );
-        let json = to_json(
-            &DeviceInfo {
-                name: "x".into(),
-                driver: "d".into(),
-                backend: "Vulkan".into(),
-                is_cpu: true,
-            },
-            &[row],
-            &[],
-            &[],
-        );
-        assert!(json.contains("\"floor_median_ms\": 2.0000") && json.contains("\"rmse\": null"));
     }
 }

@@ -165,24 +165,33 @@ pub fn target_image(size: UVec2) -> Image {
     Image::new_target_texture(size.x, size.y, TextureFormat::Rgba8UnormSrgb, None)
 }
 
-/// Decodes an `Rg32Float` [`AoOutputImage`] readback into (AO, view depth); rows of a readback
-/// are padded to 256 bytes.
-pub fn decode_ao_readback(data: &[u8], width: u32, height: u32) -> (Vec<f32>, Vec<f32>) {
-    let row_bytes = width as usize * 8;
+/// The rows of a texture readback, without their padding: rows of a readback are padded to
+/// 256 bytes (a single row is not).
+pub fn unpadded_rows(
+    data: &[u8],
+    width: u32,
+    height: u32,
+    bytes_per_pixel: u32,
+) -> impl Iterator<Item = &[u8]> {
+    let row_bytes = (width * bytes_per_pixel) as usize;
     let stride = if height > 1 {
         row_bytes.div_ceil(256) * 256
     } else {
         row_bytes
     };
-    let mut ao = Vec::with_capacity((width * height) as usize);
-    let mut depth = Vec::with_capacity((width * height) as usize);
-    for y in 0..height as usize {
-        for texel in data[y * stride..y * stride + row_bytes].chunks_exact(8) {
-            ao.push(f32::from_le_bytes([texel[0], texel[1], texel[2], texel[3]]));
-            depth.push(f32::from_le_bytes([texel[4], texel[5], texel[6], texel[7]]));
-        }
-    }
-    (ao, depth)
+    (0..height as usize).map(move |y| &data[y * stride..y * stride + row_bytes])
+}
+
+/// Decodes an `Rg32Float` [`AoOutputImage`] readback into (AO, view depth).
+pub fn decode_ao_readback(data: &[u8], width: u32, height: u32) -> (Vec<f32>, Vec<f32>) {
+    let texels: Vec<[f32; 2]> = unpadded_rows(data, width, height, 8)
+        .flat_map(|row| row.chunks_exact(8))
+        .map(|t| {
+            let value = |i: usize| f32::from_le_bytes([t[i], t[i + 1], t[i + 2], t[i + 3]]);
+            [value(0), value(4)]
+        })
+        .collect();
+    texels.iter().map(|&[ao, depth]| (ao, depth)).unzip()
 }
 
 fn drive_sweep(world: &mut World) {

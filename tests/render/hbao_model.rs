@@ -23,20 +23,6 @@ pub enum Sampling {
     Continuum { slices: u32, steps: u32 },
 }
 
-impl Pinhole {
-    /// World-space direction of the ray through a point of the image (pixel units, centres at
-    /// +0.5).
-    pub fn ray_through(&self, px: f32, py: f32) -> Vec3 {
-        let aspect = self.width as f32 / self.height as f32;
-        let f = 1.0 / (self.fov_y / 2.0).tan();
-        let ndc = Vec2::new(
-            px / self.width as f32 * 2.0 - 1.0,
-            1.0 - py / self.height as f32 * 2.0,
-        );
-        (self.transform.rotation * Vec3::new(ndc.x * aspect / f, ndc.y / f, -1.0)).normalize()
-    }
-}
-
 /// The scene as the shader sees it: view-space positions of image points.
 struct View<'a> {
     camera: &'a Pinhole,

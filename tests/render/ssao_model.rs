@@ -45,27 +45,6 @@ pub fn first_hit(boxes: &[Aabb], origin: Vec3, direction: Vec3) -> Option<f32> {
         .min_by(f32::total_cmp)
 }
 
-impl Pinhole {
-    /// Whether an image point (pixel units) lies inside the image.
-    pub fn contains(&self, pixel: Vec2) -> bool {
-        pixel.x >= 0.0
-            && pixel.y >= 0.0
-            && pixel.x < self.width as f32
-            && pixel.y < self.height as f32
-    }
-
-    /// World-space direction of the ray through a pixel's centre.
-    pub fn pixel_ray(&self, x: u32, y: u32) -> Vec3 {
-        let aspect = self.width as f32 / self.height as f32;
-        let f = 1.0 / (self.fov_y / 2.0).tan();
-        let ndc = Vec2::new(
-            (x as f32 + 0.5) / self.width as f32 * 2.0 - 1.0,
-            1.0 - (y as f32 + 0.5) / self.height as f32 * 2.0,
-        );
-        (self.transform.rotation * Vec3::new(ndc.x * aspect / f, ndc.y / f, -1.0)).normalize()
-    }
-}
-
 /// What `ssao.wgsl` computes at a pixel, before the intensity exponent; `None` for sky.
 pub fn predicted_ssao(
     camera: &Pinhole,

@@ -1,11 +1,11 @@
 //! `ao-metrics A B [--size WxH] [--error-map OUT.png] [--json]`: compares AO image A (under
-//! test) with B (reference) and prints every metric of `bevy_ao::metrics`, one per line.
+//! test) with B (reference) and prints every metric of `ao_metrics`, one per line.
 //! PNG files (8 or 16 bit grey) are read as images; other files as raw little-endian `f32`,
 //! which needs `--size`.
 
 use std::process::ExitCode;
 
-use bevy_ao::metrics::{AoImage, compare, write_error_map};
+use ao_metrics::{AoImage, compare, write_error_map};
 
 const USAGE: &str = "usage: ao-metrics A B [--size WxH] [--error-map OUT.png] [--json]";
 

@@ -1,4 +1,5 @@
-//! Image metrics on float AO images, and PNG exports (feature `metrics`).
+//! Image metrics on float AO images, and PNG exports. No game engine: `bevy_ao` re-exports this
+//! crate as `bevy_ao::metrics` (feature `metrics`), and the `ao-metrics` tool builds on it alone.
 //!
 //! Every metric works on `f32` values in [0, 1] (1 = unoccluded), so errors that 8-bit images
 //! would hide stay visible. One line each, `a` the image under test and `b` the reference:
@@ -133,13 +134,6 @@ impl AoImage {
         image::ImageBuffer::<image::Luma<u16>, _>::from_raw(self.width, self.height, data)
             .expect("length checked at construction")
             .save(path)?;
-        Ok(())
-    }
-
-    /// Writes raw little-endian `f32` values.
-    pub fn write_raw_f32(&self, path: impl AsRef<Path>) -> Result<(), MetricsError> {
-        let bytes: Vec<u8> = self.data.iter().flat_map(|v| v.to_le_bytes()).collect();
-        std::fs::write(path, bytes)?;
         Ok(())
     }
 }
@@ -510,7 +504,23 @@ pub fn laplacian_variance(image: &AoImage) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::SplitMix64;
+
+    /// SplitMix64 (Steele et al. 2014): reproducible noise for the tests.
+    struct SplitMix64(u64);
+
+    impl SplitMix64 {
+        fn new(seed: u64) -> Self {
+            Self(seed)
+        }
+
+        fn next_f32(&mut self) -> f32 {
+            self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
+        }
+    }
 
     /// A smooth 64x64 test pattern in [0.2, 0.8] with structure at several scales.
     fn pattern() -> AoImage {

@@ -1,4 +1,4 @@
-//! A user's glTF scene in the examples: spawn it, and know when it has loaded.
+//! A user's glTF scene in the examples and the report: spawn it, and know when it has loaded.
 
 use std::path::Path;
 
@@ -9,7 +9,6 @@ use bevy::prelude::*;
 /// The asset settings the examples use: a path outside `assets/` is refused unless a load asks
 /// for it explicitly, as [`spawn`] does for the file the user names. (The headless harness sets
 /// the same mode.)
-#[allow(dead_code)] // the headless apps get it from the harness
 pub fn asset_plugin() -> AssetPlugin {
     AssetPlugin {
         unapproved_path_mode: UnapprovedPathMode::Deny,
@@ -43,7 +42,6 @@ pub fn spawn(world: &mut World, path: &Path) -> Result<Handle<WorldAsset>, Strin
 
 /// `Ok(true)` once the scene and everything it references has loaded, an error if loading
 /// failed.
-#[allow(dead_code)] // the showcase asks the asset server directly
 pub fn loaded(world: &World, handle: &Handle<WorldAsset>) -> Result<bool, String> {
     load_status(world.resource::<AssetServer>(), handle)
 }

@@ -1,9 +1,15 @@
 //! A headless Bevy app that renders a procedural scene into an image on whatever Vulkan adapter
-//! exists (lavapipe in CI) and reads back the lit image and the AO texture.
+//! exists (lavapipe in CI) and reads back the lit image and the AO texture (feature `harness`),
+//! with the scenes of known geometry the tests, the examples and the report share.
+
+pub mod fixtures;
+pub mod gltf;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
+use crate::report::{decode_ao_readback, unpadded_rows};
+use crate::{AmbientOcclusionPlugin, AoDiagnosticsPlugin, AoOutputImage};
 use bevy::app::PluginsState;
 use bevy::camera::RenderTarget;
 use bevy::core_pipeline::tonemapping::Tonemapping;
@@ -18,7 +24,6 @@ use bevy::render::settings::{Backends, RenderCreation, WgpuSettings};
 use bevy::render::{RenderApp, RenderPlugin};
 use bevy::window::ExitCondition;
 use bevy::winit::WinitPlugin;
-use bevy_ao::{AmbientOcclusionPlugin, AoDiagnosticsPlugin, AoOutputImage};
 
 /// Renders run one at a time: each app drives the whole (CPU) GPU, and parallel apps would
 /// only contend for the same two cores.
@@ -40,7 +45,9 @@ struct Captured {
 /// One rendered frame: the lit image (linear RGB) and the AO texture, row-major, top row first.
 #[derive(Clone, Debug)]
 pub struct Frame {
+    /// Width in pixels.
     pub width: u32,
+    /// Height in pixels.
     pub height: u32,
     /// Linear-light RGB of the camera's image.
     pub lit: Vec<[f32; 3]>,
@@ -91,18 +98,24 @@ pub fn luminance(c: [f32; 3]) -> f32 {
 /// A rectangle of pixels, `[x0, x1) x [y0, y1)`.
 #[derive(Clone, Copy, Debug)]
 pub struct Region {
+    /// First column.
     pub x0: u32,
+    /// First row.
     pub y0: u32,
+    /// One past the last column.
     pub x1: u32,
+    /// One past the last row.
     pub y1: u32,
 }
 
 impl Region {
+    /// `[x0, x1) x [y0, y1)`; panics when empty (a test's mistake).
     pub fn new(x0: u32, y0: u32, x1: u32, y1: u32) -> Self {
         assert!(x0 < x1 && y0 < y1, "empty region");
         Self { x0, y0, x1, y1 }
     }
 
+    /// Every pixel, row by row.
     pub fn pixels(&self) -> Vec<(u32, u32)> {
         (self.y0..self.y1)
             .flat_map(|y| (self.x0..self.x1).map(move |x| (x, y)))
@@ -112,7 +125,9 @@ impl Region {
 
 /// A headless app with one camera that renders into an image.
 pub struct Harness {
+    /// The app; `update` through [`Harness::update`] to catch render errors.
     pub app: App,
+    /// The camera (rendering into an image, with an [`AoOutputImage`]).
     pub camera: Entity,
     width: u32,
     height: u32,
@@ -164,7 +179,7 @@ impl Harness {
             })
         };
         // NaN or infinite AO shows as NON_FINITE_SENTINEL in readbacks instead of a clamped 0.
-        app.insert_resource(bevy_ao::AoShaderChecks {
+        app.insert_resource(crate::AoShaderChecks {
             flag_non_finite: true,
         });
         app.add_plugins((
@@ -173,7 +188,7 @@ impl Harness {
             AmbientOcclusionPlugin,
             AoDiagnosticsPlugin,
             // Idle unless a report or a test starts a sweep.
-            bevy_ao::report::SweepPlugin,
+            crate::report::SweepPlugin,
         ));
         // Plugins may finish building asynchronously (the render device is created on a task).
         while app.plugins_state() == PluginsState::Adding {
@@ -233,7 +248,6 @@ impl Harness {
 
     /// Like [`Harness::new`], but a machine without a usable GPU adapter (Bevy panics while
     /// building its render plugin) gives an error that says what to install.
-    #[allow(dead_code)] // used by the examples
     pub fn try_new(
         width: u32,
         height: u32,
@@ -295,11 +309,8 @@ impl Harness {
             self.app.update();
         }
         let captured = self.captured.lock().unwrap();
-        let (ao, depth) = bevy_ao::report::decode_ao_readback(
-            captured.ao.as_ref().unwrap(),
-            self.width,
-            self.height,
-        );
+        let (ao, depth) =
+            decode_ao_readback(captured.ao.as_ref().unwrap(), self.width, self.height);
         Frame {
             width: self.width,
             height: self.height,
@@ -310,12 +321,12 @@ impl Harness {
     }
 
     /// What the plugin prepared in the render world in the last frame.
-    pub fn render_stats(&self) -> bevy_ao::AoRenderStats {
+    pub fn render_stats(&self) -> crate::AoRenderStats {
         *self
             .app
             .sub_app(RenderApp)
             .world()
-            .resource::<bevy_ao::AoRenderStats>()
+            .resource::<crate::AoRenderStats>()
     }
 
     /// The render world, to inspect what the render app holds.
@@ -324,49 +335,21 @@ impl Harness {
     }
 
     /// The latest GPU time in ms of one of the camera's passes, if it was recorded.
-    pub fn gpu_time(&self, pass: bevy_ao::AoPass) -> Option<f64> {
+    pub fn gpu_time(&self, pass: crate::AoPass) -> Option<f64> {
         let store = self.app.world().resource::<DiagnosticsStore>();
         store
-            .get(&bevy_ao::diagnostics::gpu_time_path(pass, self.camera))
+            .get(&crate::diagnostics::gpu_time_path(pass, self.camera))
             .and_then(|d| d.measurement())
             .map(|m| m.value)
     }
 }
 
-/// Bytes per texture row in a readback: rows are padded to 256 bytes.
-fn padded_row_bytes(width: u32, bytes_per_pixel: u32) -> usize {
-    (width * bytes_per_pixel).div_ceil(256) as usize * 256
-}
-
-fn rows(data: &[u8], width: u32, height: u32, bytes_per_pixel: u32) -> impl Iterator<Item = &[u8]> {
-    let stride = if height > 1 {
-        padded_row_bytes(width, bytes_per_pixel)
-    } else {
-        (width * bytes_per_pixel) as usize
-    };
-    let row_bytes = (width * bytes_per_pixel) as usize;
-    (0..height as usize).map(move |y| &data[y * stride..y * stride + row_bytes])
-}
-
-fn srgb_to_linear(c: u8) -> f32 {
-    let c = c as f32 / 255.0;
-    if c <= 0.04045 {
-        c / 12.92
-    } else {
-        ((c + 0.055) / 1.055).powf(2.4)
-    }
-}
-
 fn decode_srgba8(data: &[u8], width: u32, height: u32) -> Vec<[f32; 3]> {
-    rows(data, width, height, 4)
+    let linear = |c: u8| Srgba::gamma_function(f32::from(c) / 255.0);
+    unpadded_rows(data, width, height, 4)
         .flat_map(|row| {
-            row.chunks_exact(4).map(|p| {
-                [
-                    srgb_to_linear(p[0]),
-                    srgb_to_linear(p[1]),
-                    srgb_to_linear(p[2]),
-                ]
-            })
+            row.chunks_exact(4)
+                .map(move |p| [linear(p[0]), linear(p[1]), linear(p[2])])
         })
         .collect()
 }

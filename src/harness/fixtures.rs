@@ -2,9 +2,9 @@
 
 use bevy::prelude::*;
 
-use crate::harness::Region;
+use super::Region;
 
-pub use bevy_ao::scenes::{
+pub use crate::scenes::{
     ALBEDO, BenchScene, CREASE_FLOOR, CREASE_WALL, spawn_box, spawn_floor_patch, spawn_sun,
 };
 
@@ -19,14 +19,43 @@ pub fn spawn_floor(world: &mut World, size: f32) {
 /// A camera's pose and projection, to map world points to pixels.
 #[derive(Clone, Copy, Debug)]
 pub struct Pinhole {
+    /// The camera's pose (looking along its -z).
     pub transform: Transform,
+    /// Image width in pixels.
     pub width: u32,
+    /// Image height in pixels.
     pub height: u32,
     /// Vertical field of view in radians.
     pub fov_y: f32,
 }
 
 impl Pinhole {
+    /// Whether an image point (pixel units) lies inside the image.
+    pub fn contains(&self, pixel: Vec2) -> bool {
+        pixel.x >= 0.0
+            && pixel.y >= 0.0
+            && pixel.x < self.width as f32
+            && pixel.y < self.height as f32
+    }
+
+    /// World-space direction of the ray through a pixel's centre.
+    pub fn pixel_ray(&self, x: u32, y: u32) -> Vec3 {
+        self.ray_through(x as f32 + 0.5, y as f32 + 0.5)
+    }
+
+    /// World-space direction of the ray through a point of the image (pixel units, centres at
+    /// +0.5).
+    pub fn ray_through(&self, px: f32, py: f32) -> Vec3 {
+        let aspect = self.width as f32 / self.height as f32;
+        let f = 1.0 / (self.fov_y / 2.0).tan();
+        let ndc = Vec2::new(
+            px / self.width as f32 * 2.0 - 1.0,
+            1.0 - py / self.height as f32 * 2.0,
+        );
+        (self.transform.rotation * Vec3::new(ndc.x * aspect / f, ndc.y / f, -1.0)).normalize()
+    }
+
+    /// A camera at `eye` looking at `target` with Bevy's default field of view.
     pub fn looking_at(eye: Vec3, target: Vec3, width: u32, height: u32) -> Self {
         Self {
             transform: Transform::from_translation(eye).looking_at(target, Vec3::Y),
@@ -121,6 +150,7 @@ pub struct CreaseRegions {
     pub sky: Region,
 }
 
+/// The crease scene's regions in its own image.
 pub fn crease_regions() -> CreaseRegions {
     let camera = crease_camera();
     CreaseRegions {
@@ -281,7 +311,6 @@ pub fn pole_scene(world: &mut World, camera: Entity) {
 }
 
 /// A [`BenchScene`] at its own viewpoint with ambient light, as a harness scene.
-#[allow(dead_code)] // used by the examples
 pub fn bench_scene(scene: BenchScene) -> impl FnOnce(&mut World, Entity) {
     move |world, camera| {
         scene.spawn(world);
