@@ -506,8 +506,21 @@ mod tests {
                 .unwrap()
                 .contains(",ssao,8,8,3.5000,5.0000,4")
         );
+        let other = TimingKey {
+            camera: Entity::from_raw_u32(2).unwrap(),
+            ..key.clone()
+        };
+        for v in [1.0, 1.0, 1.0, 7.0] {
+            timings.record(other.clone(), now, v);
+        }
         timings.clear_camera(key.camera);
         assert!(timings.stats(&key).is_none());
+        assert_eq!(timings.stats(&other).map(|s| s.median_ms), Some(7.0));
+        timings.clear();
+        assert_eq!(timings.iter().count(), 0);
+        // A cleared series warms up again.
+        timings.record(other.clone(), now, 9.0);
+        assert!(timings.stats(&other).is_none());
     }
 
     #[test]

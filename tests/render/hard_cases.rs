@@ -37,6 +37,8 @@ fn second_camera(target: RenderTarget, transform: Transform) -> impl Bundle {
     )
 }
 
+/// AO in [0, 1]: with the harness's `AoShaderChecks`, a NaN or infinite visibility is written
+/// as `NON_FINITE_SENTINEL` (-1), which this rejects (a clamp would have made it 0).
 fn assert_valid(ao: &[f32], context: &str) {
     for (i, v) in ao.iter().enumerate() {
         assert!(
@@ -47,26 +49,62 @@ fn assert_valid(ao: &[f32], context: &str) {
 }
 
 /// 1x1, 2x3 and an odd 1023x767 (not a multiple of the 8x8 workgroup): every algorithm and
-/// blur renders finite AO in [0, 1] with no render error.
+/// blur renders without a render error or a NaN (the harness's sentinel shows as -1). At
+/// 1023x767 the AO is the 320x240 frame's, resolution-independent as a world-space radius makes
+/// it: the crease within 0.06 of it (16 noise rotations per tile at both sizes; measured within
+/// 0.03), and the bottom-right 8x8 block (open floor, the last partial workgroup) within 0.05 of
+/// the block left of it. Bugs caught: a dispatch rounded down (the last partial workgroups never
+/// written), or a radius in pixels rather than metres.
 #[test]
 fn tiny_and_odd_viewports_render_valid_ao() {
+    let mut at_crease_size = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+    });
+    let mut crease_means = Vec::new();
+    for settings in every_algorithm() {
+        at_crease_size.camera_mut().insert(settings);
+        let frame = at_crease_size.render(4);
+        crease_means.push(frame.ao_mean(scenes::crease_regions().crease));
+    }
+    drop(at_crease_size);
     for (w, h) in [(1, 1), (2, 3), (1023, 767)] {
         let mut harness = Harness::new(w, h, |world, camera| {
             scenes::crease_scene(world, camera, 1500.0, 0.0);
         });
-        for settings in every_algorithm() {
+        for (settings, crease_mean) in every_algorithm().into_iter().zip(&crease_means) {
             for blur in [AoBlur::None, AoBlur::Box4x4, AoBlur::bilateral()] {
                 harness.camera_mut().insert(settings.with_blur(blur));
                 let frame = harness.render(3);
                 let context = format!("{w}x{h} {} {}", settings.algorithm.name(), blur.name());
                 assert_valid(&frame.ao, &context);
+                if w < 1000 || blur != settings.blur {
+                    continue;
+                }
+                let camera = scenes::Pinhole {
+                    width: w,
+                    height: h,
+                    ..scenes::crease_camera()
+                };
+                let crease = frame.ao_mean(camera.floor_region(-0.6, 0.6, -1.99, -1.85, 0.0));
+                assert!(
+                    (crease - crease_mean).abs() < 0.06,
+                    "{context}: crease {crease} vs {crease_mean} at 320x240"
+                );
+                let corner = frame.ao_mean(Region::new(w - 8, h - 8, w, h));
+                let beside = frame.ao_mean(Region::new(w - 16, h - 8, w - 8, h));
+                assert!(
+                    (corner - beside).abs() < 0.05,
+                    "{context}: last workgroup {corner} vs its neighbour {beside}"
+                );
             }
         }
     }
 }
 
 /// The viewport changes size every frame for 300 frames: no render error, and the AO memory
-/// stays that of one target-sized texture pair.
+/// stays exactly that of the first frame: two target-sized textures (HBAO and its bilateral
+/// blur) of 2 or 4 bytes per pixel, whatever the viewport. Bug caught: textures sized to the
+/// viewport, reallocated on every resize (or a scratch texture per size).
 #[test]
 fn resizing_the_viewport_every_frame_is_safe() {
     let (w, h) = (96, 64);
@@ -76,6 +114,13 @@ fn resizing_the_viewport_every_frame_is_safe() {
             .entity_mut(camera)
             .insert(AmbientOcclusion::hbao(HbaoSettings::default()));
     });
+    harness.update();
+    let first = harness.render_stats().ao_texture_bytes;
+    let texel = first / (2 * u64::from(w * h));
+    assert!(
+        first == 2 * u64::from(w * h) * texel && (texel == 2 || texel == 4),
+        "{first} bytes for two {w}x{h} textures"
+    );
     for frame in 0..300u32 {
         let size = UVec2::new(8 + (frame * 13) % (w - 8), 4 + (frame * 7) % (h - 4));
         harness.camera_mut().get_mut::<Camera>().unwrap().viewport = Some(Viewport {
@@ -85,9 +130,9 @@ fn resizing_the_viewport_every_frame_is_safe() {
         });
         harness.update();
         let stats = harness.render_stats();
-        assert!(
-            stats.ao_texture_bytes <= 2 * u64::from(w * h) * 4,
-            "{stats:?}"
+        assert_eq!(
+            stats.ao_texture_bytes, first,
+            "frame {frame}, viewport {size}"
         );
     }
 }
@@ -161,17 +206,7 @@ fn split_screen_cameras_each_get_their_own_algorithm() {
     );
     assert!(left_ratio < 0.9, "left (SSAO) lit ratio {left_ratio}");
 
-    let decode = |bytes: &[u8]| -> Vec<f32> {
-        let stride = (half.x as usize * 8).div_ceil(256) * 256;
-        (0..half.y as usize)
-            .flat_map(|y| {
-                let row = &bytes[y * stride..y * stride + half.x as usize * 8];
-                row.chunks_exact(8)
-                    .map(|p| f32::from_le_bytes([p[0], p[1], p[2], p[3]]))
-                    .collect::<Vec<_>>()
-            })
-            .collect()
-    };
+    let decode = |bytes: &[u8]| bevy_ao::report::decode_ao_readback(bytes, half.x, half.y).0;
     let images = captured.lock().unwrap().clone();
     let [Some(left_ao), Some(right_ao)] = images.map(|b| b.map(|b| decode(&b))) else {
         panic!("no AO readback from one of the cameras");
@@ -234,9 +269,13 @@ fn orthographic_cameras_give_sensible_ao() {
     }
 }
 
-/// The open floor seen from 1e2, 1e3 and 1e4 units (Bevy's reversed, infinite far plane):
-/// AO stays finite and in [0, 1] and shows no banding (row means within 0.02 of each other);
-/// SSAO+ and HBAO stay unoccluded.
+/// The open floor seen from 1e2, 1e3 and 1e4 m (Bevy's reversed, infinite far plane), with a
+/// radius that scales with the height (a fifth of it) so that every algorithm samples as many
+/// pixels as at 1 m: HBAO marches (its radius is 10 to 20 % of the view height on screen, not
+/// under a pixel), and depth precision, not an early return, is what is tested. No NaN, no
+/// banding (row means within 0.02 of each other; 0.12 for SSAO, whose 50 % open-floor level
+/// varies with the view angle), and SSAO+ and HBAO stay unoccluded (>= 0.95): depth rounding at
+/// 1e4 m would make the floor occlude itself.
 #[test]
 fn far_depths_stay_finite_and_unbanded() {
     for height in [1.0e2f32, 1.0e3, 1.0e4] {
@@ -250,7 +289,24 @@ fn far_depths_stay_finite_and_unbanded() {
                 },
             ));
         });
-        for settings in every_algorithm() {
+        let radius = 0.2 * height;
+        let scaled = [
+            AmbientOcclusion::ssao(SsaoSettings {
+                radius,
+                bias: 0.05 * radius,
+                ..default()
+            }),
+            AmbientOcclusion::ssao_plus(SsaoPlusSettings {
+                radius,
+                bias: 0.05 * radius,
+                ..default()
+            }),
+            AmbientOcclusion::hbao(HbaoSettings {
+                radius,
+                ..default()
+            }),
+        ];
+        for settings in scaled {
             harness
                 .camera_mut()
                 .insert(settings.with_blur(AoBlur::None));
@@ -263,17 +319,10 @@ fn far_depths_stay_finite_and_unbanded() {
             let (lo, hi) = rows
                 .iter()
                 .fold((f32::MAX, f32::MIN), |(lo, hi), &v| (lo.min(v), hi.max(v)));
-            assert!(
-                hi - lo
-                    < 0.02
-                        + if matches!(settings.algorithm, AoAlgorithm::Ssao(_)) {
-                            0.1
-                        } else {
-                            0.0
-                        },
-                "{name}: row means span {lo}..{hi}"
-            );
-            if !matches!(settings.algorithm, AoAlgorithm::Ssao(_)) {
+            let is_ssao = matches!(settings.algorithm, AoAlgorithm::Ssao(_));
+            let band = if is_ssao { 0.12 } else { 0.02 };
+            assert!(hi - lo < band, "{name}: row means span {lo}..{hi}");
+            if !is_ssao {
                 assert!(lo > 0.95, "{name}: open floor {lo}");
             }
         }

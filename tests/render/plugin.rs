@@ -39,8 +39,9 @@ fn debug_view_shows_the_ao_texture() {
     );
 }
 
-/// NaN, infinite, negative and zero parameters render like their documented clamps: finite
-/// AO in [0, 1], identical to the sanitized settings, and no panic.
+/// NaN, infinite, negative and zero parameters render like their documented clamps: identical
+/// to the sanitized settings (which darken the crease: kernel 1, the default radius, bias 0 and
+/// intensity 16), no NaN (the harness's sentinel would show as -1) and no panic.
 #[test]
 fn invalid_parameters_render_as_their_clamped_values() {
     let bad = SsaoSettings {
@@ -55,11 +56,15 @@ fn invalid_parameters_render_as_their_clamped_values() {
     });
     let with_bad = harness.render(4);
     assert!(
-        with_bad
-            .ao
-            .iter()
-            .all(|v| v.is_finite() && (0.0..=1.0).contains(v)),
+        with_bad.ao.iter().all(|v| (0.0..=1.0).contains(v)),
         "non-finite or out-of-range AO"
+    );
+    // Bug caught: NaN settings reaching the shader (a NaN radius makes every pixel NaN, which
+    // the sentinel shows as -1) or clamped to something that no longer occludes.
+    let crease = with_bad.ao_mean(scenes::crease_regions().crease);
+    assert!(
+        crease < 0.5,
+        "clamped settings do not occlude the crease: {crease}"
     );
     let (clamped, messages) = AmbientOcclusion::ssao(bad).sanitized();
     assert_eq!(messages.len(), 4);
@@ -67,8 +72,11 @@ fn invalid_parameters_render_as_their_clamped_values() {
     let with_clamped = harness.render(4);
     assert_eq!(with_bad.ao, with_clamped.ao);
 
-    // Radius zero (clamped to MIN_RADIUS): every sample stays within the pixel, so nothing
-    // is occluded by more than the bias allows.
+    // Radius zero, clamped to MIN_RADIUS (0.1 mm, a hundredth of a pixel here) with the bias
+    // clamped to the radius: every sample reads its own pixel's depth, so it is occluded only
+    // if its offset is below -radius, which no kernel point is. Exactly 1 everywhere. Bug
+    // caught: a radius of 0 reaching the shader (0 / 0 in the range check) or a bias not
+    // clamped to the radius (the default 2.5 cm bias would be a different clamp).
     harness
         .camera_mut()
         .insert(AmbientOcclusion::ssao(SsaoSettings {
@@ -76,11 +84,8 @@ fn invalid_parameters_render_as_their_clamped_values() {
             ..default()
         }));
     let tiny = harness.render(4);
-    assert!(
-        tiny.ao
-            .iter()
-            .all(|v| v.is_finite() && (0.0..=1.0).contains(v))
-    );
+    let darkest = tiny.ao.iter().copied().fold(1.0, f32::min);
+    assert_eq!(darkest, 1.0, "radius 0 occludes something");
 }
 
 /// MSAA is refused with a warning: the camera renders without AO, nothing is allocated, and

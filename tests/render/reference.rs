@@ -106,10 +106,11 @@ fn skill_against_the_truth_on_the_crease() {
 /// lies within the 0.5 m radius there: the truth is 1 on the wall. The halo is the widest run
 /// of wall pixels beside the pole that are more than 0.1 darker than the algorithm's own level
 /// on open wall (30+ pixels from the pole; for SSAO about 0.5 by design, for the others the
-/// truth's 1), along the middle row. Bounds are the widths measured here (lavapipe) plus one
-/// pixel, so that a regression fails: SSAO (no range check) and HBAO at the seed's 2 m radius
-/// (its falloff still weighs a 1.5 m gap by 0.44) show halos; SSAO+'s range check and HBAO at
-/// 0.5 m do not.
+/// truth's 1), along the middle row. SSAO (no range check) and HBAO at the seed's 2 m radius
+/// (its falloff still weighs a 1.5 m gap by 0.44) must show a halo, at most the width measured
+/// here (lavapipe) plus one pixel; SSAO+'s range check and HBAO at 0.5 m must show none. Bugs
+/// caught: a range check that stops working (SSAO+ haloes), a radius test dropped from HBAO
+/// (HBAO at 0.5 m haloes), and no AO at all (no halo where one must be).
 #[test]
 fn thin_object_halo_width_against_the_reference() {
     let (w, h) = crate::scenes::POLE_SIZE;
@@ -173,12 +174,14 @@ fn thin_object_halo_width_against_the_reference() {
             .take_while(|&x| is_wall(x) && dark(x))
             .count();
         let halo = left.max(right);
+        let expected = if bound > 1 { 1..=bound } else { 0..=0 };
         assert!(
-            halo <= bound,
-            "{name}: halo {halo} px (left {left}, right {right}, open wall {open_level}), documented {bound}"
+            expected.contains(&halo),
+            "{name}: halo {halo} px (left {left}, right {right}, open wall {open_level}), expected {expected:?}"
         );
     }
 }
 
-/// Measured halo widths in pixels (SSAO, SSAO+, HBAO at 0.5 m, HBAO at 2 m) plus one.
+/// Measured halo widths in pixels (SSAO, SSAO+, HBAO at 0.5 m, HBAO at 2 m) plus one: 1 means
+/// "no halo" (measured 0).
 const HALO_BOUNDS: [usize; 4] = [2, 1, 1, 3];

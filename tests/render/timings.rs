@@ -2,7 +2,10 @@
 
 use bevy::pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityLevel};
 use bevy::prelude::*;
-use bevy_ao::diagnostics::TimingKey;
+use std::time::Duration;
+
+use bevy::diagnostic::DiagnosticsStore;
+use bevy_ao::diagnostics::{TimingKey, TimingStats, gpu_time_path};
 use bevy_ao::{AmbientOcclusion, AoBlur, AoFloorPass, AoPass, AoTimings, HbaoSettings};
 
 use crate::harness::Harness;
@@ -47,13 +50,35 @@ fn timings_are_filed_per_camera_algorithm_pass_and_resolution() {
         }
         harness.render(1);
     }
+    // Each series is exactly the newest GPU times Bevy measured for its own span. Bugs caught:
+    // a measurement filed twice (or never), a pass filed under another pass's span.
+    let store = harness.app.world().resource::<DiagnosticsStore>();
+    let mut series_of = Vec::new();
     for pass in passes {
-        let stats = timings(&harness).stats(&key(&harness, "ssao", pass));
+        let key = key(&harness, "ssao", pass);
+        let series: Vec<f64> = timings(&harness)
+            .recent(&key, Duration::from_secs(3600))
+            .into_iter()
+            .map(|(_, ms)| ms)
+            .collect();
+        let measured: Vec<f64> = store
+            .get(&gpu_time_path(pass, harness.camera))
+            .map(|d| d.values().copied().collect())
+            .unwrap_or_default();
         assert!(
-            stats.is_some_and(|s| s.count >= 2 && s.median_ms > 0.0 && s.p95_ms >= s.median_ms),
-            "{pass:?}: {stats:?}"
+            series.len() >= 2 && measured.ends_with(&series),
+            "{pass:?}: series {series:?} is not the newest of Bevy's {measured:?}"
         );
+        assert_eq!(
+            timings(&harness).stats(&key),
+            TimingStats::of(series.iter().copied())
+        );
+        series_of.push(series);
     }
+    assert_ne!(
+        series_of[0], series_of[2],
+        "SSAO and the copy share one span"
+    );
     let csv = timings(&harness).to_csv();
     assert_eq!(csv.lines().count(), 4, "{csv}");
     assert!(
