@@ -154,7 +154,15 @@ fn bevy_ssao_is_read_back_and_timed_as_the_peer() {
         crease < open - 0.05 && open > 0.6,
         "crease {crease}, open {open}"
     );
-    let stats = timings(&harness).stats(&key(&harness, "Bevy SSAO Medium", AoPass::BevySsao));
+    // Timestamps arrive a few frames late, later still on a loaded machine: wait for them.
+    let bevy_key = key(&harness, "Bevy SSAO Medium", AoPass::BevySsao);
+    for _ in 0..30 {
+        if timings(&harness).stats(&bevy_key).is_some() {
+            break;
+        }
+        harness.render(1);
+    }
+    let stats = timings(&harness).stats(&bevy_key);
     assert!(stats.is_some_and(|s| s.median_ms > 0.0), "{stats:?}");
 }
 
