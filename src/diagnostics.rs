@@ -15,7 +15,7 @@ use bevy::prelude::*;
 use bevy::render::diagnostic::RenderDiagnosticsPlugin;
 
 use crate::render::plan::PassPlan;
-use crate::{AmbientOcclusion, AoDebugView, AoOutputImage};
+use crate::{AmbientOcclusion, AoAlgorithm, AoDebugView, AoOutputImage};
 
 /// One timed GPU pass.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Reflect)]
@@ -121,6 +121,21 @@ pub fn camera_passes(
     passes
 }
 
+/// The configuration a camera's timings are filed under: the algorithm (with HBAO's
+/// estimator), its sample counts and the blur, e.g. `hbao-cosine 8x12 bilateral`.
+pub fn configuration_label(settings: &AmbientOcclusion) -> String {
+    let settings = settings.sanitized().0;
+    let (algorithm, counts) = match settings.algorithm {
+        AoAlgorithm::Ssao(s) => ("ssao".to_string(), s.kernel_size.to_string()),
+        AoAlgorithm::SsaoPlus(s) => ("ssao_plus".to_string(), s.kernel_size.to_string()),
+        AoAlgorithm::Hbao(h) => (
+            format!("hbao-{}", h.estimator.name()),
+            format!("{}x{}", h.directions, h.steps),
+        ),
+    };
+    format!("{algorithm} {counts} {}", settings.blur.name())
+}
+
 /// What a camera's timings are filed under.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct TimingKey {
@@ -128,6 +143,9 @@ pub struct TimingKey {
     pub camera: Entity,
     /// What the camera ran: an algorithm's name, `floor`, or `Bevy SSAO <quality>`.
     pub algorithm: String,
+    /// How it ran: the sample counts and the blur ([`configuration_label`]); for Bevy's SSAO
+    /// and the floor pass, the same as `algorithm`.
+    pub configuration: String,
     /// The timed pass.
     pub pass: AoPass,
     /// Physical viewport width in pixels.
@@ -181,16 +199,21 @@ struct Series {
 
 /// GPU times per (camera, algorithm, pass, resolution), collected by [`AoDiagnosticsPlugin`].
 ///
-/// A series starts over when its camera's AO settings change, and drops its first
-/// [`warmup_samples`](Self::warmup_samples): the first frames after a change pay for texture
-/// allocation, and Bevy delivers GPU times a few frames late, so the first samples under a new
-/// key may still belong to the old one.
+/// One series per (camera, algorithm, configuration, pass, resolution): switching settings
+/// keeps what was measured under the old ones. After every change of a camera's settings its
+/// series drop their next [`warmup_samples`](Self::warmup_samples) (the first frames after a
+/// change pay for texture allocation, and Bevy delivers GPU times a few frames late, so the
+/// first samples under a key may still belong to the previous one). At most
+/// [`max_series`](Self::max_series) series are kept (the least recently fed goes first);
+/// [`clear`](Self::clear) and [`clear_camera`](Self::clear_camera) forget on request.
 #[derive(Resource, Debug, Clone)]
 pub struct AoTimings {
     /// Samples dropped at the start of every series.
     pub warmup_samples: usize,
     /// Samples kept per series (the oldest fall out).
     pub window: usize,
+    /// Series kept in all (the one fed least recently falls out).
+    pub max_series: usize,
     series: BTreeMap<TimingKey, Series>,
     /// Newest measurement already taken per diagnostic path.
     seen: HashMap<DiagnosticPath, Instant>,
@@ -201,6 +224,7 @@ impl Default for AoTimings {
         Self {
             warmup_samples: 6,
             window: 240,
+            max_series: 256,
             series: BTreeMap::new(),
             seen: HashMap::new(),
         }
@@ -252,6 +276,14 @@ impl AoTimings {
         self.series.retain(|key, _| key.camera != camera);
     }
 
+    /// Makes a camera's series drop their next warm-up samples again (its settings changed).
+    pub fn rewarm_camera(&mut self, camera: Entity) {
+        let warmup = self.warmup_samples;
+        for (_, series) in self.series.iter_mut().filter(|(k, _)| k.camera == camera) {
+            series.skip = warmup;
+        }
+    }
+
     /// Forgets every series.
     pub fn clear(&mut self) {
         self.series.clear();
@@ -260,6 +292,16 @@ impl AoTimings {
     /// Adds one sample (dropped while its series warms up).
     pub fn record(&mut self, key: TimingKey, time: Instant, ms: f64) {
         let (warmup, window) = (self.warmup_samples, self.window.max(1));
+        if !self.series.contains_key(&key) && self.series.len() >= self.max_series.max(1) {
+            let stalest = self
+                .series
+                .iter()
+                .min_by_key(|(_, s)| s.samples.back().map(|(time, _)| *time))
+                .map(|(k, _)| k.clone());
+            if let Some(stalest) = stalest {
+                self.series.remove(&stalest);
+            }
+        }
         let series = self.series.entry(key).or_insert_with(|| Series {
             skip: warmup,
             samples: VecDeque::new(),
@@ -276,11 +318,12 @@ impl AoTimings {
 
     /// Each series as (column, value, whether the value is text), in [`to_csv`](Self::to_csv)
     /// column order.
-    fn rows(&self) -> impl Iterator<Item = [(&'static str, String, bool); 8]> {
+    fn rows(&self) -> impl Iterator<Item = [(&'static str, String, bool); 9]> {
         self.iter().map(|(key, stats)| {
             [
                 ("camera", key.camera.to_string(), true),
                 ("algorithm", key.algorithm.clone(), true),
+                ("configuration", key.configuration.clone(), true),
                 ("pass", key.pass.name().to_string(), true),
                 ("width", key.width.to_string(), false),
                 ("height", key.height.to_string(), false),
@@ -291,9 +334,12 @@ impl AoTimings {
         })
     }
 
-    /// One line per series: camera, algorithm, pass, width, height, median_ms, p95_ms, count.
+    /// One line per series: camera, algorithm, configuration, pass, width, height, median_ms,
+    /// p95_ms, count.
     pub fn to_csv(&self) -> String {
-        let mut csv = String::from("camera,algorithm,pass,width,height,median_ms,p95_ms,count\n");
+        let mut csv = String::from(
+            "camera,algorithm,configuration,pass,width,height,median_ms,p95_ms,count\n",
+        );
         for row in self.rows() {
             let values: Vec<String> = row.into_iter().map(|(_, value, _)| value).collect();
             csv += &values.join(",");
@@ -368,20 +414,21 @@ impl Plugin for AoDiagnosticsPlugin {
     }
 }
 
-/// Files each camera's new GPU times under its current algorithm, pass and resolution.
+/// Files each camera's new GPU times under its current algorithm, configuration, pass and
+/// resolution.
 fn collect_ao_timings(
     store: Option<Res<DiagnosticsStore>>,
     mut timings: ResMut<AoTimings>,
     ours: Query<(
         Entity,
-        &Camera,
+        Ref<Camera>,
         Ref<AmbientOcclusion>,
         Has<AoFloorPass>,
         Has<AoOutputImage>,
         Has<AoDebugView>,
     )>,
     bevy_ssao: Query<
-        (Entity, &Camera, Ref<ScreenSpaceAmbientOcclusion>),
+        (Entity, Ref<Camera>, Ref<ScreenSpaceAmbientOcclusion>),
         Without<AmbientOcclusion>,
     >,
     mut warned_shared_span: Local<bool>,
@@ -389,34 +436,37 @@ fn collect_ao_timings(
     let Some(store) = store else {
         return;
     };
-    let mut wanted: Vec<(Entity, String, AoPass, UVec2)> = Vec::new();
+    let mut wanted: Vec<(Entity, String, String, AoPass, UVec2)> = Vec::new();
     for (camera, view, settings, floor, output, debug) in &ours {
-        if settings.is_changed() {
-            timings.clear_camera(camera);
+        // Late samples of the old settings (or viewport) must not land in a series.
+        if settings.is_changed() || view.is_changed() {
+            timings.rewarm_camera(camera);
         }
         let (Some(size), true) = (view.physical_viewport_size(), view.is_active) else {
             continue;
         };
-        let label = if floor {
-            "floor".to_string()
+        let (label, configuration) = if floor {
+            ("floor".to_string(), "floor".to_string())
         } else {
-            settings.sanitized().0.algorithm.name().to_string()
+            let name = settings.sanitized().0.algorithm.name().to_string();
+            (name, configuration_label(&settings))
         };
         for pass in camera_passes(&settings, floor, output, debug) {
-            wanted.push((camera, label.clone(), pass, size));
+            wanted.push((camera, label.clone(), configuration.clone(), pass, size));
         }
     }
     // Bevy's span is global: it can be attributed only while one camera uses Bevy's SSAO.
     let active: Vec<_> = bevy_ssao.iter().filter(|(_, c, _)| c.is_active).collect();
-    for (camera, _, settings) in &active {
-        if settings.is_changed() {
-            timings.clear_camera(*camera);
+    for (camera, view, settings) in &active {
+        if settings.is_changed() || view.is_changed() {
+            timings.rewarm_camera(*camera);
         }
     }
     match active.as_slice() {
         [(camera, view, settings)] => {
             if let Some(size) = view.physical_viewport_size() {
-                wanted.push((*camera, bevy_ssao_label(settings), AoPass::BevySsao, size));
+                let label = bevy_ssao_label(settings);
+                wanted.push((*camera, label.clone(), label, AoPass::BevySsao, size));
             }
         }
         [] => {}
@@ -429,12 +479,13 @@ fn collect_ao_timings(
         }
         _ => {}
     }
-    for (camera, algorithm, pass, size) in wanted {
+    for (camera, algorithm, configuration, pass, size) in wanted {
         let path = gpu_time_path(pass, camera);
         for (time, ms) in timings.take_new(&store, &path) {
             let key = TimingKey {
                 camera,
                 algorithm: algorithm.clone(),
+                configuration: configuration.clone(),
                 pass,
                 width: size.x,
                 height: size.y,
@@ -477,6 +528,57 @@ mod tests {
         assert!(TimingStats::of([f64::NAN]).is_none());
     }
 
+    /// Bugs caught: a switch of settings throwing away what was measured, late samples of the
+    /// old settings filed under the new ones, or memory growing with every configuration tried.
+    #[test]
+    fn series_survive_switches_rewarm_and_stay_bounded() {
+        let mut timings = AoTimings {
+            warmup_samples: 1,
+            max_series: 3,
+            ..default()
+        };
+        let camera = Entity::from_raw_u32(1).unwrap();
+        let key = |configuration: &str| TimingKey {
+            camera,
+            algorithm: "hbao".into(),
+            configuration: configuration.into(),
+            pass: AoPass::Hbao,
+            width: 8,
+            height: 8,
+        };
+        let start = Instant::now();
+        let at = |ms: u64| start + Duration::from_millis(ms);
+        for (i, name) in ["a", "b", "c"].into_iter().enumerate() {
+            let t = 10 * i as u64;
+            timings.record(key(name), at(t), 100.0);
+            timings.record(key(name), at(t + 1), i as f64);
+        }
+        assert_eq!(timings.iter().count(), 3);
+        timings.rewarm_camera(camera);
+        timings.record(key("a"), at(40), 100.0);
+        timings.record(key("a"), at(41), 7.0);
+        assert_eq!(timings.recent(&key("a"), Duration::from_secs(60)).len(), 2);
+        assert_eq!(timings.stats(&key("a")).unwrap().median_ms, 3.5);
+        // A fourth series evicts the least recently fed one ("b").
+        timings.record(key("d"), at(50), 1.0);
+        let names: Vec<String> = timings
+            .iter()
+            .map(|(k, _)| k.configuration.clone())
+            .collect();
+        assert_eq!(names, ["a", "c"], "d is still warming up");
+        assert!(timings.series.contains_key(&key("d")));
+    }
+
+    #[test]
+    fn configuration_labels_name_counts_and_blur() {
+        let hbao = AmbientOcclusion::hbao(default());
+        assert_eq!(configuration_label(&hbao), "hbao-cosine 8x12 bilateral");
+        let low = AmbientOcclusion::ssao(default())
+            .with_preset(crate::AoPreset::Low)
+            .with_blur(AoBlur::None);
+        assert_eq!(configuration_label(&low), "ssao 16 none");
+    }
+
     #[test]
     fn warm_up_is_dropped_and_the_window_slides() {
         let mut timings = AoTimings {
@@ -487,6 +589,7 @@ mod tests {
         let key = TimingKey {
             camera: Entity::from_raw_u32(1).unwrap(),
             algorithm: "SSAO".into(),
+            configuration: "ssao 64 box".into(),
             pass: AoPass::Ssao,
             width: 8,
             height: 8,
@@ -504,7 +607,7 @@ mod tests {
                 .lines()
                 .nth(1)
                 .unwrap()
-                .contains(",ssao,8,8,3.5000,5.0000,4")
+                .contains(",ssao 64 box,ssao,8,8,3.5000,5.0000,4")
         );
         let other = TimingKey {
             camera: Entity::from_raw_u32(2).unwrap(),

@@ -4,17 +4,22 @@ use bevy::pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityL
 use bevy::prelude::*;
 use std::time::Duration;
 
+use bevy::camera::Viewport;
 use bevy::diagnostic::DiagnosticsStore;
-use bevy_ao::diagnostics::{TimingKey, TimingStats, gpu_time_path};
+use bevy_ao::AoPreset;
+use bevy_ao::diagnostics::{TimingKey, TimingStats, configuration_label, gpu_time_path};
 use bevy_ao::{AmbientOcclusion, AoBlur, AoFloorPass, AoPass, AoTimings, HbaoSettings};
 
 use crate::harness::Harness;
 use crate::scenes::{self, CREASE_SIZE};
 
-fn key(harness: &Harness, algorithm: &str, pass: AoPass) -> TimingKey {
+/// The key of one of the harness camera's passes at the crease scene's size; `configuration`
+/// is [`configuration_label`] of its settings, or the algorithm for Bevy's SSAO and the floor.
+fn key(harness: &Harness, algorithm: &str, configuration: &str, pass: AoPass) -> TimingKey {
     TimingKey {
         camera: harness.camera,
         algorithm: algorithm.into(),
+        configuration: configuration.into(),
         pass,
         width: CREASE_SIZE.0,
         height: CREASE_SIZE.1,
@@ -25,15 +30,15 @@ fn timings(harness: &Harness) -> &AoTimings {
     harness.app.world().resource::<AoTimings>()
 }
 
-/// Each pass the camera runs gets its own series, under the camera's algorithm and viewport
-/// size, past the warm-up; a change of algorithm starts the camera's series over.
+/// Each pass the camera runs gets its own series, under the camera's algorithm, configuration
+/// and viewport size, past the warm-up; a change of algorithm adds series and keeps the old.
 #[test]
 fn timings_are_filed_per_camera_algorithm_pass_and_resolution() {
+    let ssao = AmbientOcclusion::default().with_blur(AoBlur::Box4x4);
+    let ssao_configuration = configuration_label(&ssao);
     let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
-        world
-            .entity_mut(camera)
-            .insert(AmbientOcclusion::default().with_blur(AoBlur::Box4x4));
+        world.entity_mut(camera).insert(ssao);
     });
     let warmup = timings(&harness).warmup_samples as u32;
     harness.render(warmup + 6);
@@ -42,7 +47,7 @@ fn timings_are_filed_per_camera_algorithm_pass_and_resolution() {
     for _ in 0..30 {
         let counted = |pass| {
             timings(&harness)
-                .stats(&key(&harness, "ssao", pass))
+                .stats(&key(&harness, "ssao", &ssao_configuration, pass))
                 .is_some_and(|s| s.count >= 2)
         };
         if passes.into_iter().all(counted) {
@@ -55,7 +60,7 @@ fn timings_are_filed_per_camera_algorithm_pass_and_resolution() {
     let store = harness.app.world().resource::<DiagnosticsStore>();
     let mut series_of = Vec::new();
     for pass in passes {
-        let key = key(&harness, "ssao", pass);
+        let key = key(&harness, "ssao", &ssao_configuration, pass);
         let series: Vec<f64> = timings(&harness)
             .recent(&key, Duration::from_secs(3600))
             .into_iter()
@@ -87,20 +92,71 @@ fn timings_are_filed_per_camera_algorithm_pass_and_resolution() {
             .contains("\"pass\": \"blur_box\"")
     );
 
-    harness
-        .camera_mut()
-        .insert(AmbientOcclusion::hbao(HbaoSettings::default()).with_blur(AoBlur::None));
-    harness.render(warmup + 6);
-    let keys: Vec<_> = timings(&harness).keys_of(harness.camera).cloned().collect();
+    let hbao = AmbientOcclusion::hbao(HbaoSettings::default()).with_blur(AoBlur::None);
+    harness.camera_mut().insert(hbao);
+    let hbao_key = key(&harness, "hbao", &configuration_label(&hbao), AoPass::Hbao);
+    for _ in 0..(warmup + 30) {
+        if timings(&harness).stats(&hbao_key).is_some() {
+            break;
+        }
+        harness.render(1);
+    }
+    assert!(timings(&harness).stats(&hbao_key).is_some());
+    let ssao_key = key(&harness, "ssao", &ssao_configuration, AoPass::Ssao);
     assert!(
-        keys.iter().all(|k| k.algorithm == "hbao"),
-        "old series survived the change: {keys:?}"
+        timings(&harness).stats(&ssao_key).is_some(),
+        "the change threw away what was measured before it"
     );
-    assert!(
-        timings(&harness)
-            .stats(&key(&harness, "hbao", AoPass::Hbao))
-            .is_some()
-    );
+}
+
+/// Three configurations at two viewport sizes, each run in turn: `AoTimings` then holds six
+/// series of the AO pass, one per (configuration, resolution). Bug caught: a switch of
+/// settings or viewport forgetting the series just measured.
+#[test]
+fn timings_keep_every_configuration_and_resolution() {
+    let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+    });
+    let warmup = timings(&harness).warmup_samples as u32;
+    let configurations = [
+        AmbientOcclusion::hbao(HbaoSettings::default()),
+        AmbientOcclusion::hbao(HbaoSettings::default()).with_preset(AoPreset::Low),
+        AmbientOcclusion::hbao(HbaoSettings::default()).with_blur(AoBlur::None),
+    ];
+    let sizes = [
+        UVec2::new(CREASE_SIZE.0, CREASE_SIZE.1),
+        UVec2::new(160, 120),
+    ];
+    for size in sizes {
+        harness.camera_mut().get_mut::<Camera>().unwrap().viewport = Some(Viewport {
+            physical_size: size,
+            ..default()
+        });
+        for settings in configurations {
+            harness.camera_mut().insert(settings);
+            let wanted = TimingKey {
+                camera: harness.camera,
+                algorithm: "hbao".into(),
+                configuration: configuration_label(&settings),
+                pass: AoPass::Hbao,
+                width: size.x,
+                height: size.y,
+            };
+            for _ in 0..(warmup + 40) {
+                harness.render(1);
+                if timings(&harness).stats(&wanted).is_some() {
+                    break;
+                }
+            }
+            assert!(timings(&harness).stats(&wanted).is_some(), "{wanted:?}");
+        }
+    }
+    let series: Vec<_> = timings(&harness)
+        .iter()
+        .filter(|(k, _)| k.pass == AoPass::Hbao)
+        .map(|(k, _)| (k.configuration.clone(), k.width))
+        .collect();
+    assert_eq!(series.len(), 6, "{series:?}");
 }
 
 /// The floor pass replaces the algorithm: AO is exactly 1 on every pixel (its image is "no
@@ -155,7 +211,12 @@ fn bevy_ssao_is_read_back_and_timed_as_the_peer() {
         "crease {crease}, open {open}"
     );
     // Timestamps arrive a few frames late, later still on a loaded machine: wait for them.
-    let bevy_key = key(&harness, "Bevy SSAO Medium", AoPass::BevySsao);
+    let bevy_key = key(
+        &harness,
+        "Bevy SSAO Medium",
+        "Bevy SSAO Medium",
+        AoPass::BevySsao,
+    );
     for _ in 0..30 {
         if timings(&harness).stats(&bevy_key).is_some() {
             break;
