@@ -12,13 +12,14 @@
 //! App::new()
 //!     .add_plugins((DefaultPlugins, AmbientOcclusionPlugin))
 //!     .add_systems(Startup, |mut commands: Commands| {
-//!         commands.spawn((Camera3d::default(), Msaa::Off, AmbientOcclusion::default()));
+//!         commands.spawn((Camera3d::default(), AmbientOcclusion::default()));
 //!     })
 //!     .run();
 //! ```
 //!
-//! The camera must use `Msaa::Off`. Change the component at run time to switch algorithm or
-//! parameters; remove it to return to Bevy's plain output. Out-of-range parameters are
+//! Any MSAA setting works (the passes read sample 0 of the multisampled prepasses). Change the
+//! component at run time to switch algorithm or parameters; remove it to return to Bevy's plain
+//! output. Out-of-range parameters are
 //! clamped with one warning per change (see [`AmbientOcclusion::sanitized`]).
 
 #![warn(missing_docs)]
@@ -137,28 +138,21 @@ fn warn_about_invalid_settings(
     }
 }
 
-/// Logs one warning when a camera's setup keeps AO from running or conflicts with Bevy's SSAO.
+/// Logs one warning when a camera also has Bevy's own SSAO.
 fn warn_about_camera_setup(
     cameras: Query<
-        (Entity, &Msaa, Has<ScreenSpaceAmbientOcclusion>),
+        Entity,
         (
             With<AmbientOcclusion>,
-            Or<(Added<AmbientOcclusion>, Changed<Msaa>)>,
+            With<ScreenSpaceAmbientOcclusion>,
+            Or<(Added<AmbientOcclusion>, Added<ScreenSpaceAmbientOcclusion>)>,
         ),
     >,
 ) {
-    for (entity, msaa, has_bevy_ssao) in &cameras {
-        if *msaa != Msaa::Off {
-            warn!(
-                "bevy_ao: camera {entity} has Msaa::{msaa:?}; ambient occlusion needs Msaa::Off \
-                 and is skipped for this camera"
-            );
-        }
-        if has_bevy_ssao {
-            warn!(
-                "bevy_ao: camera {entity} also has Bevy's ScreenSpaceAmbientOcclusion; \
-                 bevy_ao's AO replaces it on this camera"
-            );
-        }
+    for entity in &cameras {
+        warn!(
+            "bevy_ao: camera {entity} also has Bevy's ScreenSpaceAmbientOcclusion; bevy_ao's AO \
+             replaces it on this camera"
+        );
     }
 }

@@ -123,6 +123,15 @@ impl Region {
     }
 }
 
+/// How the harness's app compiles render pipelines.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PipelineCompilation {
+    /// Before the frame that needs them: every frame is complete (the tests' default).
+    Synchronous,
+    /// In the background, as Bevy does by default: early frames lack what is still compiling.
+    Asynchronous,
+}
+
 /// A headless app with one camera that renders into an image.
 pub struct Harness {
     /// The app; `update` through [`Harness::update`] to catch render errors.
@@ -139,6 +148,16 @@ impl Harness {
     /// An app rendering `width` x `height` pixels; `scene` spawns meshes and lights, and gets the
     /// camera entity to add components to (its transform is up to the scene).
     pub fn new(width: u32, height: u32, scene: impl FnOnce(&mut World, Entity)) -> Self {
+        Self::with_pipelines(width, height, PipelineCompilation::Synchronous, scene)
+    }
+
+    /// Like [`Harness::new`], with pipelines compiled as `compilation` says.
+    pub fn with_pipelines(
+        width: u32,
+        height: u32,
+        compilation: PipelineCompilation,
+        scene: impl FnOnce(&mut World, Entity),
+    ) -> Self {
         let gpu = gpu_lock();
         let mut app = App::new();
         let plugins = DefaultPlugins
@@ -154,7 +173,7 @@ impl Harness {
                     backends: Some(Backends::VULKAN),
                     ..default()
                 })),
-                synchronous_pipeline_compilation: true,
+                synchronous_pipeline_compilation: compilation == PipelineCompilation::Synchronous,
                 ..default()
             })
             // The user's glTF files live anywhere (examples/support/gltf.rs loads them).
@@ -284,6 +303,21 @@ impl Harness {
         self.update();
         *self.captured.lock().unwrap() = Captured::default();
         self.render(0)
+    }
+
+    /// One update, and the frame whose readbacks arrived during it, if both did.
+    pub fn next_readback(&mut self) -> Option<Frame> {
+        *self.captured.lock().unwrap() = Captured::default();
+        self.update();
+        let captured = self.captured.lock().unwrap();
+        let (ao, depth) = decode_ao_readback(captured.ao.as_ref()?, self.width, self.height);
+        Some(Frame {
+            width: self.width,
+            height: self.height,
+            lit: decode_srgba8(captured.lit.as_ref()?, self.width, self.height),
+            ao,
+            depth,
+        })
     }
 
     /// Runs `frames` updates and returns the last frame read back. Readbacks lag a frame or two

@@ -20,6 +20,9 @@ pub struct ExtractedAo {
     pub blur: AoBlur,
     /// The compute passes these settings run.
     pub(crate) plan: PassPlan,
+    /// MSAA samples per pixel of the camera (1 without MSAA): the prepass textures the passes
+    /// read are multisampled above 1.
+    pub samples: u32,
     /// Whether the main-world camera has a normal prepass (the PBR slot must not add one).
     pub camera_has_normal_prepass: bool,
 }
@@ -53,9 +56,7 @@ impl ExtractComponent for AmbientOcclusion {
             Self::QueryData,
         >,
     ) -> Option<Self::Out> {
-        // MSAA is refused (warned once by `warn_about_camera_setup`): the AO shaders read a
-        // single-sampled depth prepass.
-        if !camera.is_active || *msaa != Msaa::Off {
+        if !camera.is_active {
             return None;
         }
         let (AmbientOcclusion { algorithm, blur }, _) = settings.sanitized();
@@ -64,6 +65,7 @@ impl ExtractComponent for AmbientOcclusion {
             blur,
             plan: PassPlan::new(&algorithm, &blur, floor_only),
             camera_has_normal_prepass,
+            samples: msaa.samples(),
         };
         Some((extracted, pbr_slot::slot_request()))
     }

@@ -9,7 +9,7 @@ use bevy::render::view::{ViewTarget, ViewUniformOffset};
 
 use super::AoPipelines;
 use super::pbr_slot::BevySsaoCopy;
-use super::prepare::{ViewAoBindGroups, ViewAoPipelines};
+use super::prepare::{CopyBinding, ViewAoBindGroups, ViewAoPipelines};
 use bevy::render::sync_world::MainEntity;
 
 use crate::diagnostics::AoPass;
@@ -130,9 +130,9 @@ pub(crate) fn copy_to_output_image_pass(
     ctx: RenderContext,
 ) {
     let (camera, main_entity, bind_groups, view_offset) = view.into_inner();
-    if let Some(bind_group) = &bind_groups.copy_to_image {
+    if let Some(copy) = &bind_groups.copy_to_image {
         let view = (camera, main_entity, view_offset);
-        record_copy(view, bind_group, &pipelines, &pipeline_cache, ctx);
+        record_copy(view, copy, &pipelines, &pipeline_cache, ctx);
     }
 }
 
@@ -156,14 +156,14 @@ pub(crate) fn copy_bevy_ssao_to_output_image_pass(
 /// The copy into an [`AoOutputImage`](crate::AoOutputImage), whichever AO its bind group reads.
 fn record_copy(
     (camera, main_entity, view_offset): (&ExtractedCamera, &MainEntity, &ViewUniformOffset),
-    bind_group: &BindGroup,
+    copy: &CopyBinding,
     pipelines: &AoPipelines,
     pipeline_cache: &PipelineCache,
     mut ctx: RenderContext,
 ) {
     let (Some(size), Some(pipeline)) = (
         camera.physical_viewport_size,
-        pipeline_cache.get_compute_pipeline(pipelines.copy_pipeline),
+        pipeline_cache.get_compute_pipeline(copy.pipeline),
     ) else {
         return;
     };
@@ -172,7 +172,7 @@ fn record_copy(
     let pass = ViewportPass {
         span_name: AoPass::CopyToImage.span_name(main_entity.id()),
         pipeline,
-        bind_group,
+        bind_group: &copy.bind_group,
         view_offset: view_offset.offset,
         size,
         resolve_timestamps_eagerly: pipelines.cpu_adapter,

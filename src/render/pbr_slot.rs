@@ -43,12 +43,13 @@ use bevy::pbr::{
 use bevy::prelude::*;
 use bevy::render::camera::ExtractedCamera;
 use bevy::render::render_asset::RenderAssets;
-use bevy::render::render_resource::{BindGroup, PipelineCache};
+use bevy::render::render_resource::PipelineCache;
 use bevy::render::renderer::RenderDevice;
 use bevy::render::texture::{CachedTexture, GpuImage};
 use bevy::render::view::ViewUniforms;
 use bevy::render::{Render, RenderSystems};
 
+use super::prepare::CopyBinding;
 use super::{AoPipelines, ExtractedAo, ViewAoTextures};
 use crate::AoOutputImage;
 
@@ -191,7 +192,7 @@ fn return_resources(
 /// On a view that runs Bevy's own SSAO and has an [`AoOutputImage`]: the bind group that copies
 /// Bevy's AO into that image, so tools compare Bevy's SSAO with ours pixel for pixel.
 #[derive(Component)]
-pub(crate) struct BevySsaoCopy(pub BindGroup);
+pub(crate) struct BevySsaoCopy(pub CopyBinding);
 
 /// Builds each Bevy-SSAO view's [`BevySsaoCopy`] from Bevy's final (denoised) AO texture, the
 /// one pub field of its resources.
@@ -227,17 +228,18 @@ fn prepare_bevy_ssao_copy(
         let ao = &resources
             .screen_space_ambient_occlusion_texture
             .default_view;
-        if let Some(bind_group) = pipelines.copy_bind_group(
+        // Bevy's SSAO refuses MSAA: its depth is single-sampled.
+        if let Some(copy) = pipelines.copy_binding(
             &device,
             &pipeline_cache,
             &images,
             camera,
             output_image,
-            depth,
+            (depth, false),
             ao,
             view_binding.clone(),
         ) {
-            commands.entity(view).insert(BevySsaoCopy(bind_group));
+            commands.entity(view).insert(BevySsaoCopy(copy));
         }
     }
 }

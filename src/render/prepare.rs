@@ -8,7 +8,8 @@ use bevy::prelude::*;
 use bevy::render::camera::ExtractedCamera;
 use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_resource::binding_types::{
-    texture_2d, texture_depth_2d, texture_storage_2d, uniform_buffer, uniform_buffer_sized,
+    texture_2d, texture_2d_multisampled, texture_depth_2d, texture_depth_2d_multisampled,
+    texture_storage_2d, uniform_buffer, uniform_buffer_sized,
 };
 use bevy::render::render_resource::*;
 use bevy::render::renderer::{RenderAdapter, RenderAdapterInfo, RenderDevice, RenderQueue};
@@ -18,7 +19,7 @@ use bevy::render::view::{ExtractedView, ViewTarget, ViewUniform, ViewUniforms};
 use bevy::shader::ShaderDefVal;
 
 use super::constants::{self, ConstantsBuffer, ViewGeometry};
-use super::plan::{AoPassKey, AoTextureSlot, PassInput};
+use super::plan::{AoPassKey, AoTextureSlot, PassInput, PlannedPass};
 use super::{AoRenderStats, ExtractedAo};
 use crate::settings::AO_IMAGE_FORMAT;
 use crate::{AoDebugView, AoOutputImage, AoShaderChecks, HbaoEstimator};
@@ -42,12 +43,8 @@ fn ao_texture_format(adapter: &RenderAdapter) -> TextureFormat {
 pub(crate) struct AoPipelines {
     /// Format of every AO texture on this adapter.
     pub ao_format: TextureFormat,
-    /// Layout of the AO and blur passes: depth, an input texture, the output, the view and the
-    /// pass's constants.
-    pass_layout: BindGroupLayoutDescriptor,
-    /// The same without constants (the box blur and the floor pass).
-    pass_layout_without_constants: BindGroupLayoutDescriptor,
-    copy_layout: BindGroupLayoutDescriptor,
+    /// The copy's layouts: single-sampled depth, and multisampled (MSAA cameras).
+    copy_layouts: [BindGroupLayoutDescriptor; 2],
     debug_layout: BindGroupLayoutDescriptor,
     ssao_shader: Handle<Shader>,
     hbao_shader: Handle<Shader>,
@@ -56,50 +53,58 @@ pub(crate) struct AoPipelines {
     floor_shader: Handle<Shader>,
     debug_shader: Handle<Shader>,
     fullscreen: FullscreenShader,
-    /// AO and depth to [`AoOutputImage`] copy; one pipeline for all views.
-    pub copy_pipeline: CachedComputePipelineId,
+    /// AO and depth to [`AoOutputImage`] copies, single-sampled and multisampled depth.
+    copy_pipelines: [CachedComputePipelineId; 2],
     /// A CPU driver (lavapipe): timing spans need eagerly resolved timestamps.
     pub cpu_adapter: bool,
     /// Debug checks compiled into every AO shader.
     checks: AoShaderChecks,
 }
 
+/// What a compute pass's pipeline is specialized on: the pass, and which of its textures are
+/// multisampled (the depth and normal prepasses of an MSAA camera).
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub(crate) struct AoPipelineKey {
+    pass: AoPassKey,
+    multisampled_depth: bool,
+    multisampled_input: bool,
+}
+
+impl AoPipelineKey {
+    /// The key of a planned pass on a camera with `samples` MSAA samples per pixel.
+    pub(crate) fn new(planned: &PlannedPass, samples: u32) -> Self {
+        Self {
+            pass: planned.key,
+            multisampled_depth: samples > 1,
+            multisampled_input: samples > 1 && planned.input == PassInput::PrepassNormals,
+        }
+    }
+}
+
+fn depth_entry(multisampled: bool) -> BindGroupLayoutEntryBuilder {
+    match multisampled {
+        true => texture_depth_2d_multisampled(),
+        false => texture_depth_2d(),
+    }
+}
+
 impl FromWorld for AoPipelines {
     fn from_world(world: &mut World) -> Self {
         let ao_format = ao_texture_format(world.resource::<RenderAdapter>());
-        let pass_entries = |with_constants: bool| {
-            let entries = BindGroupLayoutEntries::sequential(
-                ShaderStages::COMPUTE,
-                (
-                    texture_depth_2d(),
-                    texture_2d(TextureSampleType::Float { filterable: false }),
-                    texture_storage_2d(ao_format, StorageTextureAccess::WriteOnly),
-                    uniform_buffer::<ViewUniform>(true),
-                    // Each pass's own constants struct (constants.rs); sized by its shader.
-                    uniform_buffer_sized(false, None),
+        let copy_layouts = [false, true].map(|multisampled| {
+            BindGroupLayoutDescriptor::new(
+                "bevy_ao_copy_layout",
+                &BindGroupLayoutEntries::sequential(
+                    ShaderStages::COMPUTE,
+                    (
+                        depth_entry(multisampled),
+                        texture_2d(TextureSampleType::Float { filterable: false }),
+                        texture_storage_2d(AO_IMAGE_FORMAT, StorageTextureAccess::WriteOnly),
+                        uniform_buffer::<ViewUniform>(true),
+                    ),
                 ),
-            );
-            let count = if with_constants { 5 } else { 4 };
-            entries[..count].to_vec()
-        };
-        let pass_layout =
-            BindGroupLayoutDescriptor::new("bevy_ao_pass_layout", &pass_entries(true));
-        let pass_layout_without_constants = BindGroupLayoutDescriptor::new(
-            "bevy_ao_pass_layout_without_constants",
-            &pass_entries(false),
-        );
-        let copy_layout = BindGroupLayoutDescriptor::new(
-            "bevy_ao_copy_layout",
-            &BindGroupLayoutEntries::sequential(
-                ShaderStages::COMPUTE,
-                (
-                    texture_depth_2d(),
-                    texture_2d(TextureSampleType::Float { filterable: false }),
-                    texture_storage_2d(AO_IMAGE_FORMAT, StorageTextureAccess::WriteOnly),
-                    uniform_buffer::<ViewUniform>(true),
-                ),
-            ),
-        );
+            )
+        });
         let debug_layout = BindGroupLayoutDescriptor::new(
             "bevy_ao_debug_view_layout",
             &BindGroupLayoutEntries::single(
@@ -107,20 +112,24 @@ impl FromWorld for AoPipelines {
                 texture_2d(TextureSampleType::Float { filterable: false }),
             ),
         );
-        let copy_pipeline =
+        let copy_shader = load_embedded_asset!(world, "shaders/copy_to_image.wgsl");
+        let copy_pipelines = [0, 1].map(|multisampled| {
             world
                 .resource::<PipelineCache>()
                 .queue_compute_pipeline(ComputePipelineDescriptor {
                     label: Some("bevy_ao_copy_to_image_pipeline".into()),
-                    layout: vec![copy_layout.clone()],
-                    shader: load_embedded_asset!(world, "shaders/copy_to_image.wgsl"),
+                    layout: vec![copy_layouts[multisampled].clone()],
+                    shader: copy_shader.clone(),
+                    shader_defs: match multisampled {
+                        1 => vec!["MULTISAMPLED_DEPTH".into()],
+                        _ => Vec::new(),
+                    },
                     ..default()
-                });
+                })
+        });
         Self {
             ao_format,
-            pass_layout,
-            pass_layout_without_constants,
-            copy_layout,
+            copy_layouts,
             debug_layout,
             ssao_shader: load_embedded_asset!(world, "shaders/ssao.wgsl"),
             hbao_shader: load_embedded_asset!(world, "shaders/hbao.wgsl"),
@@ -129,7 +138,7 @@ impl FromWorld for AoPipelines {
             floor_shader: load_embedded_asset!(world, "shaders/floor.wgsl"),
             debug_shader: load_embedded_asset!(world, "shaders/debug_view.wgsl"),
             fullscreen: world.resource::<FullscreenShader>().clone(),
-            copy_pipeline,
+            copy_pipelines,
             cpu_adapter: world.resource::<RenderAdapterInfo>().device_type
                 == wgpu_types::DeviceType::Cpu,
             checks: world
@@ -140,39 +149,78 @@ impl FromWorld for AoPipelines {
     }
 }
 
+/// A view's copy into its [`AoOutputImage`]: the bind group and the pipeline that reads it.
+pub struct CopyBinding {
+    pub bind_group: BindGroup,
+    pub pipeline: CachedComputePipelineId,
+}
+
 impl AoPipelines {
-    /// The bind group that copies `ao` (any single-channel float texture) and the view depth
-    /// into an [`AoOutputImage`]; `None` until the image exists or while its size differs from
-    /// the viewport's.
-    pub(crate) fn copy_bind_group(
+    /// The layout of a compute pass: depth, an input texture, the output, the view and, when the
+    /// pass has them, its constants.
+    pub(crate) fn pass_layout(&self, key: AoPipelineKey) -> BindGroupLayoutDescriptor {
+        let input = match key.multisampled_input {
+            true => texture_2d_multisampled(TextureSampleType::Float { filterable: false }),
+            false => texture_2d(TextureSampleType::Float { filterable: false }),
+        };
+        let entries = BindGroupLayoutEntries::sequential(
+            ShaderStages::COMPUTE,
+            (
+                depth_entry(key.multisampled_depth),
+                input,
+                texture_storage_2d(self.ao_format, StorageTextureAccess::WriteOnly),
+                uniform_buffer::<ViewUniform>(true),
+                // Each pass's own constants struct (constants.rs); sized by its shader.
+                uniform_buffer_sized(false, None),
+            ),
+        );
+        let count = if key.pass.has_constants() { 5 } else { 4 };
+        BindGroupLayoutDescriptor::new("bevy_ao_pass_layout", &entries[..count])
+    }
+
+    /// The copy of `ao` (any single-channel float texture) and the view depth into an
+    /// [`AoOutputImage`]; `None` until the image exists or while its size differs from the
+    /// viewport's.
+    pub(crate) fn copy_binding(
         &self,
         device: &RenderDevice,
         pipeline_cache: &PipelineCache,
         images: &RenderAssets<GpuImage>,
         camera: &ExtractedCamera,
         output_image: &AoOutputImage,
-        depth: &TextureView,
+        (depth, multisampled): (&TextureView, bool),
         ao: &TextureView,
         view: BindingResource,
-    ) -> Option<BindGroup> {
+    ) -> Option<CopyBinding> {
         let image = images.get(&output_image.0)?;
         let size = image.texture_descriptor.size;
         if camera.physical_viewport_size != Some(UVec2::new(size.width, size.height)) {
             return None;
         }
-        Some(device.create_bind_group(
-            "bevy_ao_copy_bind_group",
-            &pipeline_cache.get_bind_group_layout(&self.copy_layout),
-            &BindGroupEntries::sequential((depth, ao, &image.texture_view, view)),
-        ))
+        let index = usize::from(multisampled);
+        Some(CopyBinding {
+            bind_group: device.create_bind_group(
+                "bevy_ao_copy_bind_group",
+                &pipeline_cache.get_bind_group_layout(&self.copy_layouts[index]),
+                &BindGroupEntries::sequential((depth, ao, &image.texture_view, view)),
+            ),
+            pipeline: self.copy_pipelines[index],
+        })
     }
 }
 
 impl SpecializedComputePipeline for AoPipelines {
-    type Key = AoPassKey;
+    type Key = AoPipelineKey;
 
-    fn specialize(&self, key: Self::Key) -> ComputePipelineDescriptor {
+    fn specialize(&self, pipeline_key: Self::Key) -> ComputePipelineDescriptor {
+        let key = pipeline_key.pass;
         let mut shader_defs = Vec::new();
+        if pipeline_key.multisampled_depth {
+            shader_defs.push("MULTISAMPLED_DEPTH".into());
+        }
+        if pipeline_key.multisampled_input {
+            shader_defs.push("MULTISAMPLED_INPUT".into());
+        }
         if self.ao_format == TextureFormat::R16Float {
             shader_defs.push("AO_TEXTURE_R16FLOAT".into());
         }
@@ -226,10 +274,7 @@ impl SpecializedComputePipeline for AoPipelines {
         };
         ComputePipelineDescriptor {
             label: Some(label.into()),
-            layout: vec![match key.has_constants() {
-                true => self.pass_layout.clone(),
-                false => self.pass_layout_without_constants.clone(),
-            }],
+            layout: vec![self.pass_layout(pipeline_key)],
             shader: shader.clone(),
             shader_defs,
             ..default()
@@ -293,7 +338,8 @@ pub(crate) fn prepare_ao_pipelines(
             .passes()
             .iter()
             .map(|planned| {
-                let id = compute.specialize(&pipeline_cache, &pipelines, planned.key);
+                let key = AoPipelineKey::new(planned, extracted.samples);
+                let id = compute.specialize(&pipeline_cache, &pipelines, key);
                 (id, planned.pass.span_name(camera.id()))
             })
             .collect();
@@ -371,7 +417,10 @@ pub(crate) fn prepare_ao_textures(
                     sample_count: 1,
                     dimension: TextureDimension::D2,
                     format: pipelines.ao_format,
-                    usage: TextureUsages::STORAGE_BINDING | TextureUsages::TEXTURE_BINDING,
+                    // COPY_DST: filled with 1 from the CPU while the passes cannot run.
+                    usage: TextureUsages::STORAGE_BINDING
+                        | TextureUsages::TEXTURE_BINDING
+                        | TextureUsages::COPY_DST,
                     view_formats: &[],
                 },
             )
@@ -421,14 +470,58 @@ pub struct ViewAoBindGroups {
     /// One per compute pass, in [`ViewAoPipelines::passes`] order.
     pub passes: Vec<BindGroup>,
     /// Present when the view has an [`AoOutputImage`] of the right size.
-    pub copy_to_image: Option<BindGroup>,
+    pub copy_to_image: Option<CopyBinding>,
     /// Present when the view has [`AoDebugView`].
     pub debug_view: Option<BindGroup>,
+}
+
+/// Writes 1 (unoccluded) over a view's viewport in `texture`, from the CPU: it needs no pipeline,
+/// so it works while every pipeline is still compiling.
+fn fill_with_unoccluded(
+    queue: &RenderQueue,
+    texture: &CachedTexture,
+    camera: &ExtractedCamera,
+    format: TextureFormat,
+) {
+    let Some(viewport) = camera
+        .viewport
+        .as_ref()
+        .map(|v| (v.physical_position, v.physical_size))
+        .or_else(|| camera.physical_target_size.map(|size| (UVec2::ZERO, size)))
+    else {
+        return;
+    };
+    let (origin, size) = viewport;
+    let one: &[u8] = match format {
+        TextureFormat::R16Float => &[0x00, 0x3c],
+        _ => &[0x00, 0x00, 0x80, 0x3f],
+    };
+    let data = one.repeat((size.x * size.y) as usize);
+    queue.write_texture(
+        TexelCopyTextureInfo {
+            texture: &texture.texture,
+            mip_level: 0,
+            origin: Origin3d {
+                x: origin.x,
+                y: origin.y,
+                z: 0,
+            },
+            aspect: TextureAspect::All,
+        },
+        &data,
+        TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(size.x * one.len() as u32),
+            rows_per_image: None,
+        },
+        size.to_extents(),
+    );
 }
 
 pub(crate) fn prepare_ao_bind_groups(
     mut commands: Commands,
     device: Res<RenderDevice>,
+    queue: Res<RenderQueue>,
     pipeline_cache: Res<PipelineCache>,
     pipelines: Res<AoPipelines>,
     view_uniforms: Res<ViewUniforms>,
@@ -443,21 +536,40 @@ pub(crate) fn prepare_ao_bind_groups(
         &ViewPrepassTextures,
         Option<&AoOutputImage>,
         Has<AoDebugView>,
+        &ViewAoPipelines,
     )>,
 ) {
     let Some(view_binding) = view_uniforms.uniforms.binding() else {
         return;
     };
-    let with_constants = pipeline_cache.get_bind_group_layout(&pipelines.pass_layout);
-    let without_constants =
-        pipeline_cache.get_bind_group_layout(&pipelines.pass_layout_without_constants);
-    for (entity, camera, extracted, textures, constants, prepass, output_image, debug_view) in
-        &views
+    for (
+        entity,
+        camera,
+        extracted,
+        textures,
+        constants,
+        prepass,
+        output_image,
+        debug_view,
+        view_pipelines,
+    ) in &views
     {
+        // Until every pass can run (pipelines compiling, a prepass texture not there yet) the
+        // texture PBR reads holds 1: never zeroed, uninitialised or another setting's AO.
+        let compiled = view_pipelines
+            .passes
+            .iter()
+            .all(|(id, _)| pipeline_cache.get_compute_pipeline(*id).is_some());
+        let fill_if_not_run = |ran: bool| {
+            if !ran {
+                fill_with_unoccluded(&queue, &textures.output, camera, pipelines.ao_format);
+            }
+        };
         // Stale bind groups must not outlive a frame in which they cannot be rebuilt.
         let mut entity_commands = commands.entity(entity);
         let Some(depth) = prepass.depth_view() else {
             entity_commands.remove::<ViewAoBindGroups>();
+            fill_if_not_run(false);
             continue;
         };
         let passes = extracted
@@ -474,10 +586,13 @@ pub(crate) fn prepare_ao_bind_groups(
                 }?;
                 let output = textures.slot(planned.output)?;
                 let view = view_binding.clone();
+                let layout = pipeline_cache.get_bind_group_layout(
+                    &pipelines.pass_layout(AoPipelineKey::new(planned, extracted.samples)),
+                );
                 Some(match constants {
                     Some(constants) => device.create_bind_group(
                         "bevy_ao_pass_bind_group",
-                        &with_constants,
+                        &layout,
                         &BindGroupEntries::sequential((
                             depth,
                             input,
@@ -488,7 +603,7 @@ pub(crate) fn prepare_ao_bind_groups(
                     ),
                     None => device.create_bind_group(
                         "bevy_ao_pass_bind_group",
-                        &without_constants,
+                        &layout,
                         &BindGroupEntries::sequential((depth, input, output, view)),
                     ),
                 })
@@ -496,17 +611,19 @@ pub(crate) fn prepare_ao_bind_groups(
             .collect::<Option<Vec<_>>>();
         let Some(passes) = passes else {
             entity_commands.remove::<ViewAoBindGroups>();
+            fill_if_not_run(false);
             continue;
         };
+        fill_if_not_run(compiled);
         let output = &textures.output.default_view;
         let copy_to_image = output_image.and_then(|image| {
-            pipelines.copy_bind_group(
+            pipelines.copy_binding(
                 &device,
                 &pipeline_cache,
                 &images,
                 camera,
                 image,
-                depth,
+                (depth, extracted.samples > 1),
                 output,
                 view_binding.clone(),
             )

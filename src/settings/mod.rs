@@ -41,8 +41,9 @@ pub(crate) const AO_IMAGE_FORMAT: bevy::render::render_resource::TextureFormat =
 /// Screen-space ambient occlusion for a 3D camera, computed by this crate's passes after the
 /// depth prepass and applied by Bevy's PBR lighting to indirect (ambient and environment) light.
 ///
-/// Requires [`AmbientOcclusionPlugin`](crate::AmbientOcclusionPlugin). The camera must use
-/// `Msaa::Off`; with MSAA the camera renders without AO and one warning is logged.
+/// Requires [`AmbientOcclusionPlugin`](crate::AmbientOcclusionPlugin). Works with any MSAA
+/// setting: under MSAA the passes read sample 0 of the multisampled depth (and normal)
+/// prepass, compute AO once per pixel, and PBR applies it to all of the pixel's samples.
 ///
 /// Requires a depth prepass. A normal prepass is added only while the chosen algorithm reads
 /// prepass normals (see [`AoAlgorithm::reads_prepass_normals`]) and removed again after.

@@ -1,9 +1,11 @@
 //! The plugin's user-facing behaviour: debug view, bad input, unsupported camera setups.
 
 use bevy::prelude::*;
-use bevy_ao::{AmbientOcclusion, AoDebugView, SsaoSettings};
+use bevy::render::render_resource::TextureFormat;
+use bevy::render::renderer::RenderAdapter;
+use bevy_ao::{AmbientOcclusion, AoDebugView, HbaoSettings, SsaoPlusSettings, SsaoSettings};
 
-use crate::harness::Harness;
+use crate::harness::{Frame, Harness, PipelineCompilation};
 use crate::scenes::{self, CREASE_SIZE};
 
 /// The debug view replaces the camera's image with the AO texture: every pixel's grey level is
@@ -88,22 +90,78 @@ fn invalid_parameters_render_as_their_clamped_values() {
     assert_eq!(darkest, 1.0, "radius 0 occludes something");
 }
 
-/// MSAA is refused with a warning: the camera renders without AO, nothing is allocated, and
-/// switching MSAA off brings the AO back.
+/// MSAA 2x, 4x and 8x (Bevy's `Camera3d` defaults to 4x): the lit ratio (AO on / AO off) in
+/// the crease and on open floor is within 0.02 of the same camera's with `Msaa::Off`, for SSAO+
+/// with prepass normals and HBAO with depth normals, and the AO read back equals the
+/// single-sampled AO within 0.02 there too. Interior regions only: at silhouettes sample 0 may
+/// be either surface. Counts the adapter cannot render (lavapipe: 2x and 8x; WebGPU guarantees
+/// only 4x) are skipped and named; the shaders do not depend on the count. Bugs caught: MSAA cameras silently without AO (a ratio of 1 in the
+/// crease), a multisampled prepass read at the wrong sample, or a pipeline compiled for
+/// single-sampled textures (a wgpu validation error).
 #[test]
-fn msaa_cameras_render_without_ao() {
+fn msaa_cameras_get_the_same_ao() {
     let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
-        world
-            .entity_mut(camera)
-            .insert((AmbientOcclusion::default(), Msaa::Sample4));
     });
-    harness.render(4);
-    assert_eq!(harness.render_stats().views, 0);
-    harness.camera_mut().insert(Msaa::Off);
-    let frame = harness.render(4);
-    assert_eq!(harness.render_stats().views, 1);
-    assert!(frame.ao_mean(scenes::crease_regions().crease) < 0.55);
+    let regions = scenes::crease_regions();
+    let cases = [
+        AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()),
+        AmbientOcclusion::hbao(HbaoSettings::default()),
+    ];
+    let measure = |harness: &mut Harness, msaa: Msaa, settings: AmbientOcclusion| {
+        harness
+            .camera_mut()
+            .insert(msaa)
+            .remove::<AmbientOcclusion>();
+        let plain = harness.render(4);
+        harness.camera_mut().insert(settings);
+        let lit = harness.render(4);
+        [regions.crease, regions.open_floor].map(|region| {
+            (
+                lit.lit_mean(region) / plain.lit_mean(region),
+                lit.ao_mean(region),
+            )
+        })
+    };
+    let adapter = harness
+        .render_world_mut()
+        .resource::<RenderAdapter>()
+        .clone();
+    let supported = |msaa: Msaa| {
+        [TextureFormat::Rgba8UnormSrgb, TextureFormat::Depth32Float]
+            .iter()
+            .all(|&format| {
+                let features = adapter.get_texture_format_features(format);
+                features.flags.sample_count_supported(msaa.samples())
+            })
+    };
+    let counts: Vec<Msaa> = [Msaa::Sample2, Msaa::Sample4, Msaa::Sample8]
+        .into_iter()
+        .filter(|&msaa| supported(msaa))
+        .collect();
+    assert!(counts.contains(&Msaa::Sample4), "WebGPU guarantees 4x");
+    eprintln!("MSAA sample counts tested on this adapter: {counts:?}");
+    for settings in cases {
+        let name = settings.algorithm.name();
+        let single = measure(&mut harness, Msaa::Off, settings);
+        assert!(
+            single[0].0 < 0.9,
+            "{name}: no AO in the crease without MSAA"
+        );
+        for &msaa in &counts {
+            let multi = measure(&mut harness, msaa, settings);
+            assert_eq!(harness.render_stats().views, 1, "{name} {msaa:?}");
+            for (region, ((ratio, ao), (ratio_off, ao_off))) in ["crease", "open floor"]
+                .iter()
+                .zip(multi.iter().zip(&single))
+            {
+                assert!(
+                    (ratio - ratio_off).abs() < 0.02 && (ao - ao_off).abs() < 0.02,
+                    "{name} {msaa:?} {region}: lit ratio {ratio} vs {ratio_off}, AO {ao} vs {ao_off}"
+                );
+            }
+        }
+    }
 }
 
 /// An inactive camera does no AO work; reactivating it resumes.
@@ -122,4 +180,104 @@ fn inactive_cameras_do_no_ao_work() {
     harness.camera_mut().get_mut::<Camera>().unwrap().is_active = true;
     harness.render(4);
     assert_eq!(harness.render_stats().views, 1);
+}
+
+/// With asynchronous pipeline compilation (Bevy's default), AO switched on at run time renders
+/// for a while before its new pipelines exist. In those frames every drawn pixel must be lit as
+/// without AO (within 0.01), and the AO copy must read exactly 1; after, the settled AO. The
+/// camera first runs without AO long enough for its old AO textures to leave Bevy's texture
+/// cache, so the texture PBR reads is a new one. Bug caught: PBR reading the AO texture before
+/// any pass wrote it (wgpu zero-initialises it: no ambient light on those frames).
+#[test]
+fn no_dark_frames_while_pipelines_compile() {
+    // A specialization no other test compiles first in this app: 7 directions x 11 steps.
+    let settings = AmbientOcclusion::hbao(HbaoSettings {
+        directions: 7,
+        steps: 11,
+        ..default()
+    });
+    let scene = |world: &mut World, camera: Entity| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+    };
+    let settled = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
+        scene(world, camera);
+        world.entity_mut(camera).insert(settings);
+    })
+    .render(4);
+    let mut harness = Harness::with_pipelines(
+        CREASE_SIZE.0,
+        CREASE_SIZE.1,
+        PipelineCompilation::Asynchronous,
+        |world, camera| {
+            scene(world, camera);
+            world
+                .entity_mut(camera)
+                .insert(AmbientOcclusion::hbao(HbaoSettings::default()));
+        },
+    );
+    let luminance = |frame: &Frame| -> Vec<f32> {
+        frame
+            .lit
+            .iter()
+            .map(|c| crate::harness::luminance(*c))
+            .collect()
+    };
+    // Every pipeline of the default HBAO and of Bevy's PBR with and without AO compiled.
+    let wait_until_stable = |harness: &mut Harness| -> Frame {
+        let mut previous: Option<Frame> = None;
+        for _ in 0..400 {
+            if let Some(frame) = harness.next_readback() {
+                let drawn = luminance(&frame).iter().sum::<f32>() > 0.0;
+                if drawn && previous.as_ref().is_some_and(|p| p.lit == frame.lit) {
+                    return frame;
+                }
+                previous = Some(frame);
+            }
+        }
+        panic!("the image never settled");
+    };
+    // The AO image keeps this while no copy runs (the camera without AO).
+    let old_ao = wait_until_stable(&mut harness).ao;
+    harness.camera_mut().remove::<AmbientOcclusion>();
+    for _ in 0..10 {
+        harness.update();
+    }
+    let plain = wait_until_stable(&mut harness);
+    let (plain_lit, settled_lit) = (luminance(&plain), luminance(&settled));
+    harness.camera_mut().insert(settings);
+    let (mut filled_frames, mut frames, mut is_settled) = (0, 0, false);
+    for _ in 0..400 {
+        let Some(frame) = harness.next_readback() else {
+            continue;
+        };
+        frames += 1;
+        for (i, lit) in luminance(&frame).into_iter().enumerate() {
+            let as_plain = (lit - plain_lit[i]).abs() < 0.01;
+            let as_settled = (lit - settled_lit[i]).abs() < 0.01;
+            assert!(
+                as_plain || as_settled,
+                "frame {frames}, pixel {i}: lit {lit}, without AO {}, with AO {}",
+                plain_lit[i],
+                settled_lit[i]
+            );
+        }
+        let copied = frame.ao != old_ao;
+        is_settled = frame.ao == settled.ao;
+        if copied && !is_settled {
+            assert!(
+                frame.ao.iter().all(|&v| v == 1.0),
+                "frame {frames}: AO before the first AO pass is not 1"
+            );
+            filled_frames += 1;
+        }
+        if is_settled {
+            break;
+        }
+    }
+    eprintln!("{frames} frames read back, {filled_frames} with AO 1 while compiling");
+    assert!(is_settled, "the AO never settled in {frames} frames");
+    assert!(
+        filled_frames > 0,
+        "no frame caught the AO pipelines compiling: the test proved nothing"
+    );
 }

@@ -50,90 +50,9 @@ fn uv_of(rect: ScreenRect, local: vec2<i32>) -> vec2<f32> {
     return (vec2<f32>(local) + 0.5) / rect.size;
 }
 
-// View-space position of a local pixel's centre, read from a depth texture.
-fn load_view_position(
-    depth_texture: texture_depth_2d,
-    view_from_clip: mat4x4<f32>,
-    rect: ScreenRect,
-    local: vec2<i32>,
-) -> vec3<f32> {
-    let depth = textureLoad(depth_texture, rect.origin + local, 0);
-    return view_position_from_depth(view_from_clip, uv_of(rect, local), depth);
-}
-
 // Positive linear view depth of a depth-buffer value (0 for sky is never passed here).
 fn linear_depth(view_from_clip: mat4x4<f32>, uv: vec2<f32>, depth: f32) -> f32 {
     return -view_z_from_depth(view_from_clip, uv, depth);
-}
-
-// Surface normal from neighbouring depths (gl_ssao's ReconstructNormal): per axis, the
-// shorter of the two one-sided differences, so silhouettes do not tilt the normal; a side
-// outside the view or on sky is never used. Faces the camera. `center` is the local pixel's
-// own view-space position.
-fn normal_from_depth(
-    depth_texture: texture_depth_2d,
-    view_from_clip: mat4x4<f32>,
-    rect: ScreenRect,
-    local: vec2<i32>,
-    center: vec3<f32>,
-) -> vec3<f32> {
-    let dx = depth_difference(depth_texture, view_from_clip, rect, local, center, vec2(1, 0));
-    let dy = depth_difference(depth_texture, view_from_clip, rect, local, center, vec2(0, 1));
-    var n = cross(dx, dy);
-    // Degenerate (no valid neighbour on an axis: one-pixel features, sky or the view border all
-    // around): face the camera. A length test, not a NaN test, which some compilers fold away.
-    if !(dot(n, n) > 1.0e-30) {
-        return normalize(-center);
-    }
-    n = normalize(n);
-    if dot(n, center) > 0.0 {
-        n = -n;
-    }
-    return n;
-}
-
-// The shorter valid one-sided difference of view positions along `axis` (forward minus
-// centre, or centre minus backward); zero when neither neighbour is a surface in the view.
-fn depth_difference(
-    depth_texture: texture_depth_2d,
-    view_from_clip: mat4x4<f32>,
-    rect: ScreenRect,
-    local: vec2<i32>,
-    center: vec3<f32>,
-    axis: vec2<i32>,
-) -> vec3<f32> {
-    var forward = vec3(0.0);
-    var backward = vec3(0.0);
-    let forward_ok = surface_at(depth_texture, rect, local + axis);
-    let backward_ok = surface_at(depth_texture, rect, local - axis);
-    if forward_ok {
-        forward = load_view_position(depth_texture, view_from_clip, rect, local + axis) - center;
-    }
-    if backward_ok {
-        backward = center - load_view_position(depth_texture, view_from_clip, rect, local - axis);
-    }
-    if forward_ok && (!backward_ok || dot(forward, forward) < dot(backward, backward)) {
-        return forward;
-    }
-    return backward;
-}
-
-// True when a local pixel is inside the view and not sky.
-fn surface_at(depth_texture: texture_depth_2d, rect: ScreenRect, local: vec2<i32>) -> bool {
-    return in_rect(rect, local) && !is_sky_depth(textureLoad(depth_texture, rect.origin + local, 0));
-}
-
-// View-space normal from Bevy's normal prepass (world normal stored as n * 0.5 + 0.5), turned
-// to face the camera at view-space `position` (a double-sided surface seen from its back).
-fn normal_from_prepass(
-    normal_texture: texture_2d<f32>,
-    view_from_world: mat4x4<f32>,
-    pixel: vec2<i32>,
-    position: vec3<f32>,
-) -> vec3<f32> {
-    let world_normal = textureLoad(normal_texture, pixel, 0).xyz * 2.0 - 1.0;
-    let n = normalize((view_from_world * vec4(world_normal, 0.0)).xyz);
-    return select(n, -n, dot(n, position) > 0.0);
 }
 
 // Unit vector from a view-space point towards the camera: along -position under perspective,

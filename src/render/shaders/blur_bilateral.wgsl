@@ -2,7 +2,7 @@
 // Gaussian weights in screen space times a falloff in linear view depth, so AO does not bleed
 // across depth discontinuities. Sky pixels stay 1 and never contribute.
 #import bevy_ao::pass_bindings::{
-    depth_texture, input_texture, ao_output, view, PassPixel, surface_pixel,
+    ao_output, view, PassPixel, surface_pixel, load_depth, load_input,
 }
 #import bevy_ao::common::{in_rect, uv_of, is_sky_depth, linear_depth}
 
@@ -44,7 +44,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             continue;
         }
         let p = rect.origin + sample_local;
-        let sample_depth_value = textureLoad(depth_texture, p, 0);
+        let sample_depth_value = load_depth(p);
         if is_sky_depth(sample_depth_value) {
             continue;
         }
@@ -52,7 +52,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let depth_difference = (sample_depth - center_depth) * constants.sharpness;
         let fr = f32(r);
         let weight = exp2(-fr * fr * falloff - depth_difference * depth_difference);
-        sum += textureLoad(input_texture, p, 0).r * weight;
+        sum += load_input(p).r * weight;
         weight_sum += weight;
     }
     textureStore(ao_output, pixel, vec4(sum / max(weight_sum, 1.0e-6)));

@@ -3,7 +3,7 @@
 // counts exactly once and the tile's pattern cancels on flat surfaces without the half-pixel
 // shift of a 4x4 window. Sky pixels stay 1 and never contribute, so AO does not bleed into it.
 #import bevy_ao::pass_bindings::{
-    depth_texture, input_texture, ao_output, PassPixel, surface_pixel,
+    ao_output, PassPixel, surface_pixel, load_depth, load_input,
 }
 #import bevy_ao::common::{in_rect, is_sky_depth}
 
@@ -21,11 +21,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     for (var y = -2; y <= 2; y++) {
         for (var x = -2; x <= 2; x++) {
             let p = pixel + vec2(x, y);
-            if !in_rect(rect, local + vec2(x, y)) || is_sky_depth(textureLoad(depth_texture, p, 0)) {
+            if !in_rect(rect, local + vec2(x, y)) || is_sky_depth(load_depth(p)) {
                 continue;
             }
             let weight = select(1.0, 0.5, abs(x) == 2) * select(1.0, 0.5, abs(y) == 2);
-            sum += textureLoad(input_texture, p, 0).r * weight;
+            sum += load_input(p).r * weight;
             weight_sum += weight;
         }
     }

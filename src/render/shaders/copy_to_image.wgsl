@@ -3,8 +3,12 @@
 #import bevy_render::view::View
 #import bevy_ao::common::{screen_rect, in_rect, uv_of, is_sky_depth, linear_depth}
 
-// Depth prepass of the view (reversed Z).
+// Depth prepass of the view (reversed Z); sample 0 under MSAA, as the AO passes read.
+#ifdef MULTISAMPLED_DEPTH
+@group(0) @binding(0) var depth_texture: texture_depth_multisampled_2d;
+#else
 @group(0) @binding(0) var depth_texture: texture_depth_2d;
+#endif
 // AO texture of the view.
 @group(0) @binding(1) var ao_texture: texture_2d<f32>;
 // Destination image, the size of the view's viewport.

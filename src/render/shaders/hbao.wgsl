@@ -9,12 +9,12 @@
 //   vector the two horizon angles within the radius and the projected normal, integrated in
 //   closed form with the cosine weight, the quantity the ray-traced reference defines.
 #import bevy_ao::pass_bindings::{
-    depth_texture, input_texture, ao_output, view, PassPixel, surface_pixel,
+    ao_output, view, PassPixel, surface_pixel, load_depth, load_view_position,
+    normal_from_depth, normal_from_prepass,
 }
 #import bevy_ao::common::{
-    ScreenRect, in_rect, uv_of, is_sky_depth, view_position_from_depth, load_view_position,
-    noise_tile_values, noise_tile_rotation, shape_visibility, normal_from_depth,
-    normal_from_prepass, view_vector,
+    ScreenRect, in_rect, uv_of, is_sky_depth, view_position_from_depth, noise_tile_values,
+    noise_tile_rotation, shape_visibility, view_vector,
 }
 
 // `HbaoConstants` in constants.rs, built on the CPU per view.
@@ -93,11 +93,11 @@ fn gl_ssao_visibility(
                 break;
             }
             on_screen += 1.0;
-            if is_sky_depth(textureLoad(depth_texture, rect.origin + sample_local, 0)) {
+            if is_sky_depth(load_depth(rect.origin + sample_local)) {
                 continue;
             }
             let sample_position =
-                load_view_position(depth_texture, view.view_from_clip, rect, sample_local);
+                load_view_position(rect, sample_local);
             ao += gl_ssao_occlusion(surface.p, surface.n, sample_position);
         }
     }
@@ -141,7 +141,7 @@ fn march(
             break;
         }
         side.on_screen += 1.0;
-        let depth = textureLoad(depth_texture, rect.origin + sample_local, 0);
+        let depth = load_depth(rect.origin + sample_local);
         // Sky: nothing lies anywhere along that line of sight, so the sample is truly open.
         if is_sky_depth(depth) {
             has_inside = false;
@@ -271,9 +271,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let pixel = here.pixel;
     let p = view_position_from_depth(view.view_from_clip, uv_of(rect, local), here.depth);
 #ifdef NORMALS_FROM_PREPASS
-    let n = normal_from_prepass(input_texture, view.view_from_world, pixel, p);
+    let n = normal_from_prepass(pixel, p);
 #else
-    let n = normal_from_depth(depth_texture, view.view_from_clip, rect, local, p);
+    let n = normal_from_depth(rect, local, p);
 #endif
     let surface = Surface(p, n, view_vector(view.clip_from_view, p));
 

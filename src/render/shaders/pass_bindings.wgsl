@@ -3,13 +3,25 @@
 #define_import_path bevy_ao::pass_bindings
 
 #import bevy_render::view::View
-#import bevy_ao::common::{ScreenRect, screen_rect, in_rect, is_sky_depth}
+#import bevy_ao::common::{
+    ScreenRect, screen_rect, in_rect, is_sky_depth, uv_of, view_position_from_depth,
+}
 
-// Depth prepass of the view (reversed Z), sized to the render target.
+// Depth prepass of the view (reversed Z), sized to the render target. Under MSAA it is
+// multisampled and every pass reads sample 0: AO is computed once per pixel, and PBR applies
+// it to all of the pixel's samples.
+#ifdef MULTISAMPLED_DEPTH
+@group(0) @binding(0) var depth_texture: texture_depth_multisampled_2d;
+#else
 @group(0) @binding(0) var depth_texture: texture_depth_2d;
-// The pass's input: prepass normals (world, n * 0.5 + 0.5) or a dummy for the AO passes, the
-// AO to blur for the blur passes.
+#endif
+// The pass's input: prepass normals (world, n * 0.5 + 0.5; multisampled under MSAA, sample 0
+// read, as for depth) or a dummy for the AO passes, the AO to blur for the blur passes.
+#ifdef MULTISAMPLED_INPUT
+@group(0) @binding(1) var input_texture: texture_multisampled_2d<f32>;
+#else
 @group(0) @binding(1) var input_texture: texture_2d<f32>;
+#endif
 // The pass's output, visibility in [0, 1], sized to the render target; a view writes only its
 // viewport.
 #ifdef AO_TEXTURE_R16FLOAT
@@ -19,6 +31,80 @@
 #endif
 // The view's matrices and viewport.
 @group(0) @binding(3) var<uniform> view: View;
+
+// The depth-buffer value of a target pixel (sample 0 under MSAA; the last argument is the
+// sample index of a multisampled texture and the mip level of a plain one).
+fn load_depth(pixel: vec2<i32>) -> f32 {
+    return textureLoad(depth_texture, pixel, 0);
+}
+
+// The input texture at a target pixel (sample 0 under MSAA).
+fn load_input(pixel: vec2<i32>) -> vec4<f32> {
+    return textureLoad(input_texture, pixel, 0);
+}
+
+// View-space position of a local pixel's centre, read from the depth prepass.
+fn load_view_position(rect: ScreenRect, local: vec2<i32>) -> vec3<f32> {
+    let depth = load_depth(rect.origin + local);
+    return view_position_from_depth(view.view_from_clip, uv_of(rect, local), depth);
+}
+
+// Surface normal from neighbouring depths (gl_ssao's ReconstructNormal): per axis, the
+// shorter of the two one-sided differences, so silhouettes do not tilt the normal; a side
+// outside the view or on sky is never used. Faces the camera. `center` is the local pixel's
+// own view-space position.
+fn normal_from_depth(rect: ScreenRect, local: vec2<i32>, center: vec3<f32>) -> vec3<f32> {
+    let dx = depth_difference(rect, local, center, vec2(1, 0));
+    let dy = depth_difference(rect, local, center, vec2(0, 1));
+    var n = cross(dx, dy);
+    // Degenerate (no valid neighbour on an axis: one-pixel features, sky or the view border all
+    // around): face the camera. A length test, not a NaN test, which some compilers fold away.
+    if !(dot(n, n) > 1.0e-30) {
+        return normalize(-center);
+    }
+    n = normalize(n);
+    if dot(n, center) > 0.0 {
+        n = -n;
+    }
+    return n;
+}
+
+// The shorter valid one-sided difference of view positions along `axis` (forward minus
+// centre, or centre minus backward); zero when neither neighbour is a surface in the view.
+fn depth_difference(
+    rect: ScreenRect,
+    local: vec2<i32>,
+    center: vec3<f32>,
+    axis: vec2<i32>,
+) -> vec3<f32> {
+    var forward = vec3(0.0);
+    var backward = vec3(0.0);
+    let forward_ok = surface_at(rect, local + axis);
+    let backward_ok = surface_at(rect, local - axis);
+    if forward_ok {
+        forward = load_view_position(rect, local + axis) - center;
+    }
+    if backward_ok {
+        backward = center - load_view_position(rect, local - axis);
+    }
+    if forward_ok && (!backward_ok || dot(forward, forward) < dot(backward, backward)) {
+        return forward;
+    }
+    return backward;
+}
+
+// True when a local pixel is inside the view and not sky.
+fn surface_at(rect: ScreenRect, local: vec2<i32>) -> bool {
+    return in_rect(rect, local) && !is_sky_depth(load_depth(rect.origin + local));
+}
+
+// View-space normal from Bevy's normal prepass (world normal stored as n * 0.5 + 0.5), turned
+// to face the camera at view-space `position` (a double-sided surface seen from its back).
+fn normal_from_prepass(pixel: vec2<i32>, position: vec3<f32>) -> vec3<f32> {
+    let world_normal = load_input(pixel).xyz * 2.0 - 1.0;
+    let n = normalize((view.view_from_world * vec4(world_normal, 0.0)).xyz);
+    return select(n, -n, dot(n, position) > 0.0);
+}
 
 // The pixel an invocation works on: the view's rectangle, the pixel inside it and in the
 // target-sized textures, and its depth.
@@ -38,7 +124,7 @@ fn surface_pixel(id: vec3<u32>, here: ptr<function, PassPixel>) -> bool {
         return false;
     }
     let pixel = rect.origin + local;
-    let depth = textureLoad(depth_texture, pixel, 0);
+    let depth = load_depth(pixel);
     if is_sky_depth(depth) {
         textureStore(ao_output, pixel, vec4(1.0));
         return false;

@@ -3,12 +3,12 @@
 // With HEMISPHERE: SSAO+ (seed, listing 3), the kernel is a hemisphere around the surface
 // normal and a range check fades occluders much farther away in depth than the radius.
 #import bevy_ao::pass_bindings::{
-    depth_texture, input_texture, ao_output, view, PassPixel, surface_pixel,
+    ao_output, view, PassPixel, surface_pixel, load_depth, normal_from_depth, normal_from_prepass,
 }
 #import bevy_ao::common::{
     uv_of, is_sky_depth, view_position_from_depth, view_z_from_depth, project_to_uv,
     uv_on_screen, noise_tile_direction, noise_tile_rotation, shape_visibility,
-    normal_from_depth, normal_from_prepass, tangent_frame,
+    tangent_frame,
 }
 
 // `KernelConstants` in constants.rs.
@@ -38,9 +38,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let origin = view_position_from_depth(view.view_from_clip, uv_of(rect, local), depth);
 #ifdef HEMISPHERE
 #ifdef NORMALS_FROM_PREPASS
-    let normal = normal_from_prepass(input_texture, view.view_from_world, pixel, origin);
+    let normal = normal_from_prepass(pixel, origin);
 #else
-    let normal = normal_from_depth(depth_texture, view.view_from_clip, rect, local, origin);
+    let normal = normal_from_depth(rect, local, origin);
 #endif
     // A per-pixel rotation of the hemisphere about the normal, stratified over the 4x4 tile so
     // the box blur averages 16 evenly spaced rotations.
@@ -66,7 +66,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         }
         valid += 1.0;
         let sample_local = vec2<i32>(projected.xy * rect.size);
-        let scene_depth = textureLoad(depth_texture, rect.origin + sample_local, 0);
+        let scene_depth = load_depth(rect.origin + sample_local);
         if is_sky_depth(scene_depth) {
             continue;
         }
