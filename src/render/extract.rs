@@ -3,6 +3,7 @@
 use bevy::core_pipeline::prepass::NormalPrepass;
 use bevy::ecs::query::QueryItem;
 use bevy::prelude::*;
+use bevy::render::camera::TemporalJitter;
 use bevy::render::extract_component::ExtractComponent;
 use bevy::render::sync_component::SyncComponent;
 
@@ -20,6 +21,8 @@ pub struct ExtractedAo {
     pub blur: AoBlur,
     /// The compute passes these settings run.
     pub(crate) plan: PassPlan,
+    /// The camera has `TemporalJitter` (TAA): the noise changes every frame.
+    pub temporal_noise: bool,
     /// MSAA samples per pixel of the camera (1 without MSAA): the prepass textures the passes
     /// read are multisampled above 1.
     pub samples: u32,
@@ -45,12 +48,13 @@ impl ExtractComponent for AmbientOcclusion {
         &'static Msaa,
         Has<NormalPrepass>,
         Has<AoFloorPass>,
+        Has<TemporalJitter>,
     );
     type QueryFilter = With<Camera3d>;
     type Out = (ExtractedAo, bevy::pbr::ScreenSpaceAmbientOcclusion);
 
     fn extract_component(
-        (settings, camera, msaa, camera_has_normal_prepass, floor_only): QueryItem<
+        (settings, camera, msaa, camera_has_normal_prepass, floor_only, temporal_noise): QueryItem<
             '_,
             '_,
             Self::QueryData,
@@ -66,6 +70,7 @@ impl ExtractComponent for AmbientOcclusion {
             plan: PassPlan::new(&algorithm, &blur, floor_only),
             camera_has_normal_prepass,
             samples: msaa.samples(),
+            temporal_noise,
         };
         Some((extracted, pbr_slot::slot_request()))
     }

@@ -68,15 +68,23 @@ pub(crate) struct AoPipelineKey {
     pass: AoPassKey,
     multisampled_depth: bool,
     multisampled_input: bool,
+    /// The AO pass of a TAA camera: its noise changes every frame.
+    temporal_noise: bool,
 }
 
 impl AoPipelineKey {
-    /// The key of a planned pass on a camera with `samples` MSAA samples per pixel.
-    pub(crate) fn new(planned: &PlannedPass, samples: u32) -> Self {
+    /// The key of a planned pass on a view.
+    pub(crate) fn new(planned: &PlannedPass, view: &ExtractedAo) -> Self {
+        let samples = view.samples;
         Self {
             pass: planned.key,
             multisampled_depth: samples > 1,
             multisampled_input: samples > 1 && planned.input == PassInput::PrepassNormals,
+            temporal_noise: view.temporal_noise
+                && matches!(
+                    planned.key,
+                    AoPassKey::Kernel { .. } | AoPassKey::Hbao { .. }
+                ),
         }
     }
 }
@@ -221,6 +229,9 @@ impl SpecializedComputePipeline for AoPipelines {
         if pipeline_key.multisampled_input {
             shader_defs.push("MULTISAMPLED_INPUT".into());
         }
+        if pipeline_key.temporal_noise {
+            shader_defs.push("TEMPORAL_NOISE".into());
+        }
         if self.ao_format == TextureFormat::R16Float {
             shader_defs.push("AO_TEXTURE_R16FLOAT".into());
         }
@@ -338,7 +349,7 @@ pub(crate) fn prepare_ao_pipelines(
             .passes()
             .iter()
             .map(|planned| {
-                let key = AoPipelineKey::new(planned, extracted.samples);
+                let key = AoPipelineKey::new(planned, extracted);
                 let id = compute.specialize(&pipeline_cache, &pipelines, key);
                 (id, planned.pass.span_name(camera.id()))
             })
@@ -587,7 +598,7 @@ pub(crate) fn prepare_ao_bind_groups(
                 let output = textures.slot(planned.output)?;
                 let view = view_binding.clone();
                 let layout = pipeline_cache.get_bind_group_layout(
-                    &pipelines.pass_layout(AoPipelineKey::new(planned, extracted.samples)),
+                    &pipelines.pass_layout(AoPipelineKey::new(planned, extracted)),
                 );
                 Some(match constants {
                     Some(constants) => device.create_bind_group(

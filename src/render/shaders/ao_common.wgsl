@@ -115,15 +115,37 @@ fn noise_tile_rotation(pixel: vec2<u32>) -> f32 {
     return (f32(bayer[noise_tile_index(pixel)]) + 0.5) / 16.0;
 }
 
-// Three uniform values in [0, 1) that repeat every 4x4 pixels.
-fn noise_tile_values(pixel: vec2<u32>) -> vec3<f32> {
-    let h = pcg_hash(noise_tile_index(pixel) + 0x9e3779b9u);
+// The noise's shift this frame: zero without TEMPORAL_NOISE (a fixed pattern, as the blurs
+// and the CPU twins expect); under TAA the R2 sequence (Roberts 2018) of the view's frame
+// count, so each frame's rotations and offsets fall between the earlier frames' and TAA's
+// history averages them. Frame counts wrap at 4096 to keep the products exact enough.
+fn temporal_shift(frame_count: u32) -> vec2<f32> {
+#ifdef TEMPORAL_NOISE
+    let n = f32(frame_count % 4096u);
+    return fract(vec2(0.7548776662, 0.5698402910) * n);
+#else
+    return vec2(0.0);
+#endif
+}
+
+// A hash salt that changes every frame under TEMPORAL_NOISE, 0 otherwise.
+fn temporal_salt(frame_count: u32) -> u32 {
+#ifdef TEMPORAL_NOISE
+    return (frame_count % 4096u) * 16u;
+#else
+    return 0u;
+#endif
+}
+
+// Three uniform values in [0, 1) that repeat every 4x4 pixels (for one `salt`).
+fn noise_tile_values(pixel: vec2<u32>, salt: u32) -> vec3<f32> {
+    let h = pcg_hash(noise_tile_index(pixel) + salt + 0x9e3779b9u);
     return vec3(unit_float(h), unit_float(pcg_hash(h)), unit_float(pcg_hash(h ^ 0x85ebca6bu)));
 }
 
-// A unit vector, uniform on the sphere, that repeats every 4x4 pixels.
-fn noise_tile_direction(pixel: vec2<u32>) -> vec3<f32> {
-    let r = noise_tile_values(pixel);
+// A unit vector, uniform on the sphere, that repeats every 4x4 pixels (for one `salt`).
+fn noise_tile_direction(pixel: vec2<u32>, salt: u32) -> vec3<f32> {
+    let r = noise_tile_values(pixel, salt);
     let z = r.x * 2.0 - 1.0;
     let phi = r.y * 6.28318530718;
     let s = sqrt(max(0.0, 1.0 - z * z));

@@ -14,7 +14,7 @@
 }
 #import bevy_ao::common::{
     ScreenRect, in_rect, uv_of, is_sky_depth, view_position_from_depth, noise_tile_values,
-    noise_tile_rotation, shape_visibility, view_vector,
+    noise_tile_rotation, shape_visibility, view_vector, temporal_shift,
 }
 
 // `HbaoConstants` in constants.rs, built on the CPU per view.
@@ -295,8 +295,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     // Rotations stratified over the 4x4 tile (the box blur averages all 16); offsets hashed.
-    let rotation = noise_tile_rotation(id.xy);
-    let offset = noise_tile_values(id.xy).y;
+    let shift = temporal_shift(view.frame_count);
+    let rotation = fract(noise_tile_rotation(id.xy) + shift.x);
+    let offset = fract(noise_tile_values(id.xy, 0u).y + shift.y);
 #ifdef ESTIMATOR_GL_SSAO
     let visibility = gl_ssao_visibility(surface, rect, local, radius_pixels, rotation, offset);
 #else

@@ -7,7 +7,8 @@
 }
 #import bevy_ao::common::{
     uv_of, is_sky_depth, view_position_from_depth, view_z_from_depth, project_to_uv,
-    uv_on_screen, noise_tile_direction, noise_tile_rotation, shape_visibility,
+    uv_on_screen, noise_tile_direction, noise_tile_rotation, shape_visibility, temporal_shift,
+    temporal_salt,
     tangent_frame,
 }
 
@@ -44,9 +45,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 #endif
     // A per-pixel rotation of the hemisphere about the normal, stratified over the 4x4 tile so
     // the box blur averages 16 evenly spaced rotations.
-    let frame = tangent_frame(normal, noise_tile_rotation(id.xy));
+    let rotation = fract(noise_tile_rotation(id.xy) + temporal_shift(view.frame_count).x);
+    let frame = tangent_frame(normal, rotation);
 #else
-    let random = noise_tile_direction(id.xy);
+    let random = noise_tile_direction(id.xy, temporal_salt(view.frame_count));
 #endif
 
     var occluded = 0.0;
