@@ -71,7 +71,8 @@ impl Default for MenuState {
             open: true,
             source: AoSource::Plugin,
             ao_enabled: true,
-            ours: AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()),
+            // The most accurate estimator (see the report), with its bilateral blur.
+            ours: AmbientOcclusion::hbao(HbaoSettings::default()),
             stashed: Vec::new(),
             last_bilateral: AoBlur::bilateral(),
             bevy_quality: ScreenSpaceAmbientOcclusionQualityLevel::High,
@@ -80,9 +81,11 @@ impl Default for MenuState {
             screenshot_name: "showcase".into(),
             sun_yaw_degrees: 30.0,
             sun_pitch_degrees: -55.0,
-            sun_illuminance: 2000.0,
+            // A low sun and strong sky light: in the sun's shadows and in contact regions
+            // ambient light dominates, which is the light AO darkens.
+            sun_illuminance: 1200.0,
             sun_colour: [1.0, 0.96, 0.9],
-            ambient_brightness: 1500.0,
+            ambient_brightness: 4000.0,
             base_colour: [ALBEDO; 3],
             roughness: 1.0,
         }
@@ -437,6 +440,7 @@ mod tests {
     #[test]
     fn switching_algorithm_keeps_each_ones_parameters() {
         let mut menu = MenuState::default();
+        choose(&mut menu, "SSAO+");
         choose(&mut menu, "HBAO");
         *radius(&mut menu) = 2.5;
         choose(&mut menu, "SSAO");

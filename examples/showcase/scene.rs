@@ -1,7 +1,8 @@
 //! The scene side: cameras, the fly camera, the view image, and the menu's state applied to the
 //! cameras, the light and the materials.
 
-use bevy::camera::{RenderTarget, Viewport};
+use bevy::camera::{Hdr, RenderTarget, Viewport};
+use bevy::core_pipeline::tonemapping::Tonemapping;
 use bevy::input::mouse::AccumulatedMouseMotion;
 use bevy::pbr::ScreenSpaceAmbientOcclusion;
 use bevy::prelude::*;
@@ -72,16 +73,22 @@ pub fn setup(world: &mut World) {
         }
         None => {
             BenchScene::Showcase.spawn(world);
+            paint_showcase(world);
             BenchScene::Showcase.camera_pose()
         }
     };
-    // The scene's own sun becomes the menu's light.
+    // The scene's own sun becomes the menu's light, casting shadows: in them only ambient
+    // light remains, which is what AO darkens.
     let suns: Vec<Entity> = world
         .query_filtered::<Entity, With<DirectionalLight>>()
         .iter(world)
         .collect();
     for sun in suns {
-        world.entity_mut(sun).insert(Sun);
+        let mut sun = world.entity_mut(sun);
+        sun.insert(Sun);
+        if let Some(mut light) = sun.get_mut::<DirectionalLight>() {
+            light.shadow_maps_enabled = true;
+        }
     }
     let (yaw, pitch, _) = pose.rotation.to_euler(EulerRot::YXZ);
     let target = new_target(world, UVec2::new(16, 16));
@@ -89,8 +96,11 @@ pub fn setup(world: &mut World) {
         brightness: MenuState::default().ambient_brightness,
         ..default()
     };
+    // HDR with Bevy's default tonemapping, as a game's camera.
     world.spawn((
         Camera3d::default(),
+        Hdr,
+        Tonemapping::TonyMcMapface,
         RenderTarget::Image(target.clone().into()),
         Msaa::Off,
         pose,
@@ -107,6 +117,8 @@ pub fn setup(world: &mut World) {
             clear_color: ClearColorConfig::None,
             ..default()
         },
+        Hdr,
+        Tonemapping::TonyMcMapface,
         RenderTarget::Image(target.clone().into()),
         Msaa::Off,
         pose,
@@ -128,6 +140,34 @@ pub fn setup(world: &mut World) {
         size: UVec2::new(16, 16),
         texture: egui::TextureId::default(),
     });
+}
+
+/// Gives the built-in scene's meshes colours of their own (the shared scenes are grey, for the
+/// report's metrics): floor, wall, steps, sphere, columns and cloth tell apart at a glance.
+fn paint_showcase(world: &mut World) {
+    const PALETTE: [[f32; 3]; 6] = [
+        [0.50, 0.42, 0.32],
+        [0.55, 0.22, 0.14],
+        [0.18, 0.30, 0.50],
+        [0.33, 0.45, 0.28],
+        [0.62, 0.58, 0.50],
+        [0.45, 0.30, 0.45],
+    ];
+    let meshes: Vec<Entity> = world
+        .query_filtered::<Entity, With<MeshMaterial3d<StandardMaterial>>>()
+        .iter(world)
+        .collect();
+    for (index, entity) in meshes.into_iter().enumerate() {
+        let [r, g, b] = PALETTE[index % PALETTE.len()];
+        let material = world
+            .resource_mut::<Assets<StandardMaterial>>()
+            .add(StandardMaterial {
+                base_color: Color::linear_rgb(r, g, b),
+                perceptual_roughness: 0.8,
+                ..default()
+            });
+        world.entity_mut(entity).insert(MeshMaterial3d(material));
+    }
 }
 
 pub fn new_target(world: &mut World, size: UVec2) -> Handle<Image> {
@@ -223,6 +263,10 @@ pub fn apply_menu(
     let mut wanted = menu.scene_settings();
     if let Some(view) = screenshot.view_override() {
         wanted.view = view;
+    }
+    if screenshot.ao_off_override() {
+        wanted.ours = None;
+        wanted.bevy = None;
     }
     let previous = applied.clone();
     let changed = |f: &dyn Fn(&SceneSettings) -> bool| previous.as_ref().is_none_or(f);
@@ -474,6 +518,7 @@ mod tests {
             }
             apply_and_check(&mut app, |m| m.choose(source, algorithm), label);
             let state = app.world().resource::<MenuState>().clone();
+            apply_and_check(&mut app, |m| m.choose_blur(AoBlur::None), "no blur");
             apply_and_check(
                 &mut app,
                 |m| m.choose_blur(AoBlur::bilateral()),

@@ -7,7 +7,8 @@ use bevy_egui::EguiContexts;
 use crate::menu::{MenuState, ViewMode};
 use crate::scene::{ViewImage, shortcut_pressed};
 
-/// P's screenshot sequence: lit image, then AO only, both of the view image.
+/// P's screenshot sequence, of the view image: lit, AO only, then lit with AO off (the same
+/// view without AO, for a side-by-side comparison).
 #[derive(Resource, Default)]
 pub struct ScreenshotJob {
     pub name: Option<String>,
@@ -18,11 +19,16 @@ impl ScreenshotJob {
     /// The view the sequence needs on screen right now.
     pub fn view_override(&self) -> Option<ViewMode> {
         self.name.as_ref()?;
-        Some(if self.frame < 4 {
-            ViewMode::Lit
-        } else {
-            ViewMode::AoOnly
+        Some(match self.frame {
+            0..4 => ViewMode::Lit,
+            4..8 => ViewMode::AoOnly,
+            _ => ViewMode::Lit,
         })
+    }
+
+    /// Whether the sequence needs AO off right now (its last image).
+    pub fn ao_off_override(&self) -> bool {
+        self.name.is_some() && self.frame >= 8
     }
 }
 
@@ -53,8 +59,13 @@ pub fn take_screenshots(
                 .spawn(Screenshot::image(view.handle.clone()))
                 .observe(save_to_disk(format!("{name}_ao.png")));
         }
-        8 => {
-            info!("showcase: saved {name}_lit.png and {name}_ao.png");
+        11 => {
+            commands
+                .spawn(Screenshot::image(view.handle.clone()))
+                .observe(save_to_disk(format!("{name}_lit_without_ao.png")));
+        }
+        12 => {
+            info!("showcase: saved {name}_lit.png, {name}_ao.png and {name}_lit_without_ao.png");
             job.name = None;
             return;
         }

@@ -16,6 +16,13 @@ pub struct SmokeTest {
     pub frame: u32,
 }
 
+/// The most the lit image may keep of its linear brightness in the contact region with AO on.
+/// There HBAO reads about 0.79 and ambient light is most of the light (low sun, strong sky), so
+/// the lit image keeps about 0.85 (measured on lavapipe); a 10 % drop is plainly visible, and
+/// the bound fails a showcase lit mostly by the sun (the earlier 2000 lux sun with a weak
+/// ambient kept 0.96 there: AO invisible).
+const CONTACT_DARKENING: f32 = 0.9;
+
 /// Frames before the first capture: pipelines compile in the background on lavapipe.
 pub const SMOKE_WARMUP_FRAMES: u32 = 60;
 
@@ -100,8 +107,11 @@ pub fn check_smoke_screenshots(
             "menu region {x0},{y0}..{x1},{y1}: mean difference from the scene {menu_difference:.3}"
         ));
     }
+    let without_ao = open("view_lit_without_ao.png")?;
     let (camera, transform) = camera.ok_or("no camera")?;
-    let mean_around = |world: Vec3| -> Result<f32, String> {
+    let mean_in = |image: &image::ImageBuffer<image::Luma<f32>, Vec<f32>>,
+                   world: Vec3|
+     -> Result<f32, String> {
         let p = camera
             .world_to_viewport(transform, world)
             .map_err(|e| format!("{world} is off screen: {e:?}"))?;
@@ -110,9 +120,9 @@ pub fn check_smoke_screenshots(
             for dx in -2..=2 {
                 let x = (p.x * scale) as i32 + dx;
                 let y = (p.y * scale) as i32 + dy;
-                sum += ao.get_pixel(
-                    x.clamp(0, ao.width() as i32 - 1) as u32,
-                    y.clamp(0, ao.height() as i32 - 1) as u32,
+                sum += image.get_pixel(
+                    x.clamp(0, image.width() as i32 - 1) as u32,
+                    y.clamp(0, image.height() as i32 - 1) as u32,
                 )[0];
             }
         }
@@ -120,16 +130,31 @@ pub fn check_smoke_screenshots(
     };
     // Floor right against the wall, between the sphere and the columns; open floor near the
     // camera, more than a radius from everything.
-    let crease = mean_around(Vec3::new(1.1, 0.0, -1.97))?;
-    let open_floor = mean_around(Vec3::new(0.2, 0.0, 1.8))?;
-    // SSAO+ (the default) gives 0.81 on floor within 15 cm of a wall and 1.0 on open floor in
+    let (crease_point, open_point) = (Vec3::new(1.1, 0.0, -1.97), Vec3::new(0.2, 0.0, 1.8));
+    let crease = mean_in(&ao, crease_point)?;
+    let open_floor = mean_in(&ao, open_point)?;
+    // HBAO (the default) gives about 0.75 on floor within 15 cm of a wall and 1.0 on open floor in
     // the render tests' crease scene; the 5x5 probe also catches some wall.
     if !(crease < open_floor - 0.1 && open_floor > 0.8) {
         return Err(format!(
             "AO view: crease {crease:.3}, open floor {open_floor:.3}"
         ));
     }
+    // The lit image with AO against the same frame without: contact regions must be plainly
+    // darker, open floor not.
+    // Ratios of linear light: the screenshots are sRGB-encoded.
+    let linear = |encoded: f32| bevy::color::Srgba::gamma_function(encoded);
+    let contact =
+        linear(mean_in(&lit, crease_point)?) / linear(mean_in(&without_ao, crease_point)?);
+    let open = linear(mean_in(&lit, open_point)?) / linear(mean_in(&without_ao, open_point)?);
+    if !(contact < CONTACT_DARKENING && open > 0.97) {
+        return Err(format!(
+            "lit with AO / without: contact {contact:.3} (must be below {CONTACT_DARKENING}), \
+             open floor {open:.3}"
+        ));
+    }
     Ok(format!(
-        "menu differs from the scene by {menu_difference:.3}; AO crease {crease:.3}, open floor {open_floor:.3}"
+        "menu differs from the scene by {menu_difference:.3}; AO crease {crease:.3}, open floor \
+         {open_floor:.3}; lit with AO / without: contact {contact:.3}, open floor {open:.3}"
     ))
 }
