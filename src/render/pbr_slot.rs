@@ -195,7 +195,10 @@ fn return_resources(
 pub(crate) struct BevySsaoCopy(pub CopyBinding);
 
 /// Builds each Bevy-SSAO view's [`BevySsaoCopy`] from Bevy's final (denoised) AO texture, the
-/// one pub field of its resources.
+/// one pub field of its resources. Refused, with one warning, for a viewport that is not the
+/// whole render target: Bevy 0.19.1's SSAO then reads its depth from the wrong place (its
+/// depth preprocessing maps `pixel / viewport size` over the target-sized prepass), so there
+/// is no right AO to copy.
 fn prepare_bevy_ssao_copy(
     mut commands: Commands,
     device: Res<RenderDevice>,
@@ -214,6 +217,7 @@ fn prepare_bevy_ssao_copy(
         ),
         Without<ExtractedAo>,
     >,
+    mut warned_viewport: Local<bool>,
 ) {
     for view in &stale {
         commands.entity(view).remove::<BevySsaoCopy>();
@@ -222,6 +226,20 @@ fn prepare_bevy_ssao_copy(
         return;
     };
     for (view, camera, resources, prepass, output_image) in &views {
+        let whole_target = camera.viewport.as_ref().is_none_or(|v| {
+            v.physical_position == UVec2::ZERO
+                && Some(v.physical_size) == camera.physical_target_size
+        });
+        if !whole_target {
+            if !*warned_viewport {
+                *warned_viewport = true;
+                warn!(
+                    "bevy_ao: Bevy's SSAO on a viewport smaller than its render target computes \
+                     its AO from the wrong depth (Bevy 0.19.1); its AoOutputImage is not written"
+                );
+            }
+            continue;
+        }
         let Some(depth) = prepass.depth_view() else {
             continue;
         };

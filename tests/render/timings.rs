@@ -303,3 +303,73 @@ fn sweep_measures_every_configuration() {
         .count();
     assert_eq!(cameras, 1, "the sweep camera outlived the sweep");
 }
+
+/// Bevy's SSAO on a viewport smaller than its target (the right half): Bevy 0.19.1 computes it
+/// from the wrong depth there, so its `AoOutputImage` is refused (one warning) rather than
+/// filled with AO of the wrong place: the image keeps its initial content (AO 1, depth 0),
+/// while the same camera on the whole target gets Bevy's AO. Bug caught: a readback that
+/// silently copies misplaced AO into the report.
+#[test]
+fn bevy_ssao_on_a_partial_viewport_is_not_read_back() {
+    use std::sync::{Arc, Mutex};
+
+    use bevy::camera::Viewport;
+    use bevy::render::gpu_readback::{Readback, ReadbackComplete};
+    use bevy_ao::AoOutputImage;
+
+    let (w, h) = CREASE_SIZE;
+    let half = UVec2::new(w / 2, h);
+    let captured: Arc<Mutex<Option<Vec<u8>>>> = Arc::default();
+    let mut harness = Harness::new(w, h, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+        let image = world
+            .resource_mut::<Assets<Image>>()
+            .add(AoOutputImage::new_image(half.x, half.y));
+        world.entity_mut(camera).insert((
+            ScreenSpaceAmbientOcclusion::default(),
+            AoOutputImage(image.clone()),
+        ));
+        world.get_mut::<Camera>(camera).unwrap().viewport = Some(Viewport {
+            physical_position: UVec2::new(half.x, 0),
+            physical_size: half,
+            ..default()
+        });
+        let sink = captured.clone();
+        world
+            .spawn(Readback::texture(image))
+            .observe(move |event: On<ReadbackComplete>| {
+                *sink.lock().unwrap() = Some(event.data.clone());
+            });
+    });
+    harness.render(8);
+    let bytes = captured.lock().unwrap().clone().expect("no readback");
+    let (ao, depth) = bevy_ao::report::decode_ao_readback(&bytes, half.x, half.y);
+    assert!(
+        ao.iter().all(|&v| v == 1.0) && depth.iter().all(|&d| d == 0.0),
+        "Bevy's misplaced AO was copied"
+    );
+    // The same camera on the whole target, with an image of that size, is read back.
+    let full = harness
+        .app
+        .world_mut()
+        .resource_mut::<Assets<Image>>()
+        .add(AoOutputImage::new_image(w, h));
+    harness.camera_mut().get_mut::<Camera>().unwrap().viewport = None;
+    harness.camera_mut().insert(AoOutputImage(full.clone()));
+    let whole: Arc<Mutex<Option<Vec<u8>>>> = Arc::default();
+    let sink = whole.clone();
+    harness
+        .app
+        .world_mut()
+        .spawn(Readback::texture(full))
+        .observe(move |event: On<ReadbackComplete>| {
+            *sink.lock().unwrap() = Some(event.data.clone());
+        });
+    harness.render(8);
+    let bytes = whole.lock().unwrap().clone().expect("no readback");
+    let (_, depth) = bevy_ao::report::decode_ao_readback(&bytes, w, h);
+    assert!(
+        depth.iter().any(|&d| d > 0.0),
+        "no copy on the whole target"
+    );
+}
