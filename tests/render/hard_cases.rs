@@ -7,11 +7,11 @@ use bevy::core_pipeline::tonemapping::Tonemapping;
 use bevy::prelude::*;
 use bevy::render::gpu_readback::{Readback, ReadbackComplete};
 use bevy_ao::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, AoOutputImage, HbaoSettings, SsaoPlusSettings,
-    SsaoSettings,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoOutputImage, HbaoEstimator, HbaoSettings,
+    SsaoPlusSettings, SsaoSettings,
 };
 
-use crate::harness::{Harness, Region};
+use crate::harness::{Frame, Harness, Region};
 use crate::scenes::{self, CREASE_SIZE};
 
 fn every_algorithm() -> [AmbientOcclusion; 3] {
@@ -686,5 +686,88 @@ fn field_of_view_keeps_ao_in_world_units() {
             "{}: crease AO {means:?} across fields of view",
             settings.algorithm.name()
         );
+    }
+}
+
+/// The floor of a narrow slot, seen straight from above: two 1 m tall walls 20 cm apart. From
+/// the slot's floor the wall tops rise to within 6 degrees of the view vector, where HBAO's
+/// horizon cosines approach 1 and `acos` needs its clamp; at a 2 m radius every estimator sees
+/// them. Every algorithm renders no NaN (the sentinel would show as -1), and HBAO's cosine
+/// estimator at 2 m is within 0.1 of the ray-traced reference at 2 m (measured 0.167 against
+/// 0.103; horizon 0.211, gl_ssao 0.042). The walls themselves are edge-on, invisible in the depth buffer: SSAO+ at 0.5 m
+/// cannot see the slot (one depth layer; issue "Beyond one depth layer"), so it is only
+/// required to be finite. Bugs caught: an unclamped `acos` of a horizon cosine (NaN), a slot
+/// read as open by the cosine estimator.
+#[test]
+fn the_floor_of_a_narrow_slot_is_dark_and_finite() {
+    use bevy_ao::ground_truth::{
+        ReferenceCamera, ReferenceScene, ReferenceSettings, render_reference,
+    };
+    let (w, h) = (128, 128);
+    let mut harness = Harness::new(w, h, |world, camera| {
+        scenes::spawn_floor(world, 40.0);
+        for side in [-1.0, 1.0] {
+            scenes::spawn_box(
+                world,
+                Vec3::new(side * 0.35, 0.5, 0.0),
+                Vec3::new(0.5, 1.0, 6.0),
+            );
+        }
+        world.entity_mut(camera).insert((
+            Transform::from_xyz(0.0, 3.0, 0.0).looking_at(Vec3::ZERO, Vec3::NEG_Z),
+            AmbientLight {
+                brightness: 1500.0,
+                ..default()
+            },
+        ));
+    });
+    harness.render(2);
+    let world = harness.app.world_mut();
+    let scene = ReferenceScene::from_world(world).unwrap();
+    let camera = ReferenceCamera::from_world(world, harness.camera).unwrap();
+    let truth = render_reference(
+        &scene,
+        &camera,
+        &ReferenceSettings {
+            radius: 2.0,
+            ..default()
+        },
+    );
+    // The slot floor: the middle 4 columns (a 20 cm slot at 3 m is about 10 pixels wide).
+    let slot = Region::new(w / 2 - 2, h / 4, w / 2 + 2, h * 3 / 4);
+    let truth_mean = Frame::mean(&truth.ao, w, slot);
+    let at_two_metres = |estimator| {
+        AmbientOcclusion::hbao(HbaoSettings {
+            radius: 2.0,
+            ..HbaoSettings::default().with_estimator(estimator)
+        })
+    };
+    let cases = [
+        ("hbao cosine 2 m", at_two_metres(HbaoEstimator::Cosine)),
+        ("hbao horizon 2 m", at_two_metres(HbaoEstimator::Horizon)),
+        (
+            "hbao gl_ssao 2 m",
+            AmbientOcclusion::hbao(HbaoSettings::seed()),
+        ),
+        (
+            "ssao_plus",
+            AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()),
+        ),
+        ("ssao", AmbientOcclusion::ssao(SsaoSettings::default())),
+    ];
+    for (name, settings) in cases {
+        harness
+            .camera_mut()
+            .insert(settings.with_blur(AoBlur::None));
+        let frame = harness.render(4);
+        assert_valid(&frame.ao, name);
+        let mean = frame.ao_mean(slot);
+        eprintln!("slot floor: {name} {mean:.3}, reference at 2 m {truth_mean:.3}");
+        if name == "hbao cosine 2 m" {
+            assert!(
+                (mean - truth_mean).abs() < 0.1,
+                "{name}: {mean} vs the reference's {truth_mean}"
+            );
+        }
     }
 }
