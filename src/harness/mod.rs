@@ -309,6 +309,11 @@ impl Harness {
     pub fn next_readback(&mut self) -> Option<Frame> {
         *self.captured.lock().unwrap() = Captured::default();
         self.update();
+        self.captured_frame()
+    }
+
+    /// The frame the last completed readbacks hold, once both the lit image and the AO arrived.
+    fn captured_frame(&self) -> Option<Frame> {
         let captured = self.captured.lock().unwrap();
         let (ao, depth) = decode_ao_readback(captured.ao.as_ref()?, self.width, self.height);
         Some(Frame {
@@ -342,16 +347,8 @@ impl Harness {
             );
             self.app.update();
         }
-        let captured = self.captured.lock().unwrap();
-        let (ao, depth) =
-            decode_ao_readback(captured.ao.as_ref().unwrap(), self.width, self.height);
-        Frame {
-            width: self.width,
-            height: self.height,
-            lit: decode_srgba8(captured.lit.as_ref().unwrap(), self.width, self.height),
-            ao,
-            depth,
-        }
+        self.captured_frame()
+            .expect("the loop above waited for both readbacks")
     }
 
     /// What the plugin prepared in the render world in the last frame.

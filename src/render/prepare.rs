@@ -121,17 +121,17 @@ impl FromWorld for AoPipelines {
             ),
         );
         let copy_shader = load_embedded_asset!(world, "shaders/copy_to_image.wgsl");
-        let copy_pipelines = [0, 1].map(|multisampled| {
+        let copy_pipelines = [false, true].map(|multisampled| {
             world
                 .resource::<PipelineCache>()
                 .queue_compute_pipeline(ComputePipelineDescriptor {
                     label: Some("bevy_ao_copy_to_image_pipeline".into()),
-                    layout: vec![copy_layouts[multisampled].clone()],
+                    layout: vec![copy_layouts[usize::from(multisampled)].clone()],
                     shader: copy_shader.clone(),
-                    shader_defs: match multisampled {
-                        1 => vec!["MULTISAMPLED_DEPTH".into()],
-                        _ => Vec::new(),
-                    },
+                    shader_defs: multisampled
+                        .then(|| "MULTISAMPLED_DEPTH".into())
+                        .into_iter()
+                        .collect(),
                     ..default()
                 })
         });
@@ -494,7 +494,7 @@ fn fill_with_unoccluded(
     camera: &ExtractedCamera,
     format: TextureFormat,
 ) {
-    let Some(viewport) = camera
+    let Some((origin, size)) = camera
         .viewport
         .as_ref()
         .map(|v| (v.physical_position, v.physical_size))
@@ -502,7 +502,6 @@ fn fill_with_unoccluded(
     else {
         return;
     };
-    let (origin, size) = viewport;
     let one: &[u8] = match format {
         TextureFormat::R16Float => &[0x00, 0x3c],
         _ => &[0x00, 0x00, 0x80, 0x3f],
