@@ -16,6 +16,7 @@ struct BilateralConstants {
     sharpness: f32,
 }
 
+// This pass's constants (binding 4 of the shared pass layout).
 @group(0) @binding(4) var<uniform> constants: BilateralConstants;
 
 @compute @workgroup_size(8, 8, 1)

@@ -36,6 +36,7 @@ struct HbaoConstants {
     orthographic: u32,
 }
 
+// This pass's constants (binding 4 of the shared pass layout).
 @group(0) @binding(4) var<uniform> constants: HbaoConstants;
 
 const PI: f32 = 3.14159265359;

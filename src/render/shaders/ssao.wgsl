@@ -24,6 +24,7 @@ struct KernelConstants {
     intensity: f32,
 }
 
+// This pass's constants (binding 4 of the shared pass layout).
 @group(0) @binding(4) var<uniform> constants: KernelConstants;
 
 @compute @workgroup_size(8, 8, 1)
