@@ -421,25 +421,35 @@ fn collect_ao_timings(
     mut timings: ResMut<AoTimings>,
     ours: Query<(
         Entity,
-        Ref<Camera>,
+        &Camera,
         Ref<AmbientOcclusion>,
         Has<AoFloorPass>,
         Has<AoOutputImage>,
         Has<AoDebugView>,
     )>,
     bevy_ssao: Query<
-        (Entity, Ref<Camera>, Ref<ScreenSpaceAmbientOcclusion>),
+        (Entity, &Camera, Ref<ScreenSpaceAmbientOcclusion>),
         Without<AmbientOcclusion>,
     >,
     mut warned_shared_span: Local<bool>,
+    mut viewport_sizes: Local<HashMap<Entity, Option<UVec2>>>,
 ) {
     let Some(store) = store else {
         return;
     };
+    viewport_sizes.retain(|camera, _| ours.contains(*camera) || bevy_ssao.contains(*camera));
+    // Whether a camera's viewport size differs from the last frame's (not any change to its
+    // `Camera`, which a game may touch every frame).
+    let mut resized = |camera: Entity, view: &Camera| {
+        let size = view.physical_viewport_size();
+        viewport_sizes
+            .insert(camera, size)
+            .is_some_and(|old| old != size)
+    };
     let mut wanted: Vec<(Entity, String, String, AoPass, UVec2)> = Vec::new();
     for (camera, view, settings, floor, output, debug) in &ours {
         // Late samples of the old settings (or viewport) must not land in a series.
-        if settings.is_changed() || view.is_changed() {
+        if settings.is_changed() || resized(camera, view) {
             timings.rewarm_camera(camera);
         }
         let (Some(size), true) = (view.physical_viewport_size(), view.is_active) else {
@@ -458,7 +468,7 @@ fn collect_ao_timings(
     // Bevy's span is global: it can be attributed only while one camera uses Bevy's SSAO.
     let active: Vec<_> = bevy_ssao.iter().filter(|(_, c, _)| c.is_active).collect();
     for (camera, view, settings) in &active {
-        if settings.is_changed() || view.is_changed() {
+        if settings.is_changed() || resized(*camera, view) {
             timings.rewarm_camera(*camera);
         }
     }

@@ -109,6 +109,36 @@ fn timings_are_filed_per_camera_algorithm_pass_and_resolution() {
     );
 }
 
+/// A game that writes to its camera's `Camera` every frame (here: `is_active = true`) still gets
+/// timings. Bug caught: re-warming a camera's series on any change to `Camera` instead of on a
+/// change of its viewport size, so that its series never leave warm-up.
+#[test]
+fn a_camera_touched_every_frame_still_gets_timings() {
+    let settings = AmbientOcclusion::hbao(HbaoSettings::default());
+    let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+        world.entity_mut(camera).insert(settings);
+    });
+    let wanted = key(
+        &harness,
+        "hbao",
+        &configuration_label(&settings),
+        AoPass::Hbao,
+    );
+    let warmup = timings(&harness).warmup_samples as u32;
+    for _ in 0..(warmup + 40) {
+        harness.camera_mut().get_mut::<Camera>().unwrap().is_active = true;
+        harness.render(1);
+        if timings(&harness).stats(&wanted).is_some() {
+            break;
+        }
+    }
+    assert!(
+        timings(&harness).stats(&wanted).is_some(),
+        "{wanted:?} never left warm-up"
+    );
+}
+
 /// Three configurations at two viewport sizes, each run in turn: `AoTimings` then holds six
 /// series of the AO pass, one per (configuration, resolution). Bug caught: a switch of
 /// settings or viewport forgetting the series just measured.
