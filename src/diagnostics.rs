@@ -15,7 +15,7 @@ use bevy::prelude::*;
 use bevy::render::diagnostic::RenderDiagnosticsPlugin;
 
 use crate::render::plan::PassPlan;
-use crate::{AmbientOcclusion, AoAlgorithm, AoDebugView, AoOutputImage};
+use crate::{AmbientOcclusion, AoAlgorithm, AoDebugView, AoOutputImage, AoResolution};
 
 /// One timed GPU pass.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Reflect)]
@@ -34,6 +34,8 @@ pub enum AoPass {
     BlurBilateralX,
     /// The bilateral blur's vertical pass.
     BlurBilateralY,
+    /// The depth-aware upsample from half resolution.
+    Upsample,
     /// The copy into an [`AoOutputImage`].
     CopyToImage,
     /// The [`AoDebugView`] pass.
@@ -44,7 +46,7 @@ pub enum AoPass {
 
 impl AoPass {
     /// Every pass, in the order a frame runs them.
-    pub const ALL: [AoPass; 10] = [
+    pub const ALL: [AoPass; 11] = [
         AoPass::Floor,
         AoPass::Ssao,
         AoPass::SsaoPlus,
@@ -52,6 +54,7 @@ impl AoPass {
         AoPass::BlurBox,
         AoPass::BlurBilateralX,
         AoPass::BlurBilateralY,
+        AoPass::Upsample,
         AoPass::BevySsao,
         AoPass::CopyToImage,
         AoPass::DebugView,
@@ -67,6 +70,7 @@ impl AoPass {
             AoPass::BlurBox => "blur_box",
             AoPass::BlurBilateralX => "blur_bilateral_x",
             AoPass::BlurBilateralY => "blur_bilateral_y",
+            AoPass::Upsample => "upsample",
             AoPass::CopyToImage => "copy_to_image",
             AoPass::DebugView => "debug_view",
             AoPass::BevySsao => "bevy_ssao",
@@ -114,7 +118,7 @@ pub fn camera_passes(
     has_debug_view: bool,
 ) -> Vec<AoPass> {
     let settings = settings.sanitized().0;
-    let plan = PassPlan::new(&settings.algorithm, &settings.blur, floor_only);
+    let plan = PassPlan::new(&settings, floor_only);
     let mut passes: Vec<AoPass> = plan.passes().iter().map(|p| p.pass).collect();
     passes.extend(has_output_image.then_some(AoPass::CopyToImage));
     passes.extend(has_debug_view.then_some(AoPass::DebugView));
@@ -122,7 +126,8 @@ pub fn camera_passes(
 }
 
 /// The configuration a camera's timings are filed under: the algorithm (with HBAO's
-/// estimator), its sample counts and the blur, e.g. `hbao-cosine 8x12 bilateral`.
+/// estimator), its sample counts, the blur and a half resolution, e.g.
+/// `hbao-cosine 8x12 bilateral` or `ssao 16 none half`.
 pub fn configuration_label(settings: &AmbientOcclusion) -> String {
     let settings = settings.sanitized().0;
     let (algorithm, counts) = match settings.algorithm {
@@ -133,7 +138,11 @@ pub fn configuration_label(settings: &AmbientOcclusion) -> String {
             format!("{}x{}", h.directions, h.steps),
         ),
     };
-    format!("{algorithm} {counts} {}", settings.blur.name())
+    let resolution = match settings.resolution {
+        AoResolution::Full => "",
+        AoResolution::Half => " half",
+    };
+    format!("{algorithm} {counts} {}{resolution}", settings.blur.name())
 }
 
 /// What a camera's timings are filed under.
@@ -587,6 +596,8 @@ mod tests {
             .with_preset(crate::AoPreset::Low)
             .with_blur(AoBlur::None);
         assert_eq!(configuration_label(&low), "ssao 16 none");
+        let half = low.with_resolution(AoResolution::Half);
+        assert_eq!(configuration_label(&half), "ssao 16 none half");
     }
 
     #[test]

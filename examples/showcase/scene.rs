@@ -572,6 +572,8 @@ mod tests {
         let mut app = app();
         apply_and_check(&mut app, |m| m.ao_enabled = false, "AO off");
         apply_and_check(&mut app, |m| m.ao_enabled = true, "AO on");
+        let half = |m: &mut MenuState| m.ours.resolution = bevy_ao::AoResolution::Half;
+        apply_and_check(&mut app, half, "half resolution");
         apply_and_check(&mut app, |m| m.choose(AoSource::Bevy, None), "Bevy's SSAO");
         for level in BEVY_LEVELS {
             if level != app.world().resource::<MenuState>().bevy_quality {

@@ -6,7 +6,7 @@ use bevy::prelude::*;
 use bevy_ao::diagnostics::AoPass;
 use bevy_ao::harness::gltf;
 use bevy_ao::report::{SEED_RESOLUTIONS, Sweep};
-use bevy_ao::{AoTimings, HbaoEstimator, NormalSource};
+use bevy_ao::{AoResolution, AoTimings, HbaoEstimator, NormalSource};
 use bevy_egui::EguiContexts;
 use bevy_egui::egui::{self, Color32, Pos2, Rect};
 
@@ -205,6 +205,11 @@ pub fn parameter_ui(ui: &mut egui::Ui, state: &mut MenuState) {
                 state.choose_blur(blur);
             }
         }
+    });
+    ui.horizontal(|ui| {
+        ui.label("resolution");
+        ui.selectable_value(&mut state.ours.resolution, AoResolution::Full, "full");
+        ui.selectable_value(&mut state.ours.resolution, AoResolution::Half, "half");
     });
     let (radius, sharpness) = menu::bilateral_controls();
     count_ui(ui, state, &radius);

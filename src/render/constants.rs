@@ -8,7 +8,7 @@ use bevy::render::render_resource::encase::internal::WriteInto;
 use bevy::render::render_resource::{Buffer, BufferDescriptor, BufferUsages, ShaderType};
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 
-use super::plan::AoPassKey;
+use super::plan::{AoPassKey, PlannedPass};
 use crate::{AoAlgorithm, AoBlur, MAX_KERNEL_SIZE, kernel};
 
 /// `KernelConstants` in `ssao.wgsl`: SSAO and SSAO+.
@@ -47,11 +47,11 @@ pub(crate) struct HbaoConstants {
 /// `BilateralConstants` in `blur_bilateral.wgsl`.
 #[derive(ShaderType)]
 pub(crate) struct BilateralConstants {
-    /// Half-width in pixels.
+    /// Half-width in texels of the AO's grid (the setting's pixels, halved at half resolution).
     radius: i32,
     /// gl_ssao's Gaussian: weight `exp2(-r^2 falloff)`, sigma `(radius + 1) / 2`.
     falloff: f32,
-    /// Weight `exp2(-(sharpness * depth difference in metres)^2)`.
+    /// Weight `exp2(-(sharpness * depth difference / centre depth)^2)`.
     sharpness: f32,
 }
 
@@ -73,12 +73,12 @@ impl ViewGeometry {
 
 /// The bytes of a pass's constants, or `None` for a pass without any.
 pub(crate) fn encode(
-    key: AoPassKey,
+    planned: &PlannedPass,
     algorithm: &AoAlgorithm,
     blur: &AoBlur,
     view: ViewGeometry,
 ) -> Option<Vec<u8>> {
-    match (key, algorithm, *blur) {
+    match (planned.key, algorithm, *blur) {
         (AoPassKey::Kernel { .. }, _, _) => Some(bytes(&kernel_constants(algorithm))),
         (AoPassKey::Hbao { .. }, AoAlgorithm::Hbao(s), _) => {
             let sine_bias = s.bias;
@@ -94,6 +94,11 @@ pub(crate) fn encode(
             }))
         }
         (AoPassKey::BlurBilateral { .. }, _, AoBlur::Bilateral { radius, sharpness }) => {
+            // The radius is in pixels: on the half-resolution grid, half as many texels.
+            let radius = match planned.half_resolution {
+                true => radius.div_ceil(2),
+                false => radius,
+            };
             let sigma = (radius as f32 + 1.0) * 0.5;
             Some(bytes(&BilateralConstants {
                 radius: radius as i32,

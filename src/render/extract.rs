@@ -63,11 +63,14 @@ impl ExtractComponent for AmbientOcclusion {
         if !camera.is_active {
             return None;
         }
-        let (AmbientOcclusion { algorithm, blur }, _) = settings.sanitized();
+        let (sanitized, _) = settings.sanitized();
+        let AmbientOcclusion {
+            algorithm, blur, ..
+        } = sanitized;
         let extracted = ExtractedAo {
             algorithm,
             blur,
-            plan: PassPlan::new(&algorithm, &blur, floor_only),
+            plan: PassPlan::new(&sanitized, floor_only),
             camera_has_normal_prepass,
             samples: msaa.samples(),
             temporal_noise,

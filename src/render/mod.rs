@@ -12,7 +12,8 @@ use bevy::asset::embedded_asset;
 use bevy::core_pipeline::schedule::{Core3d, Core3dSystems};
 use bevy::prelude::*;
 use bevy::render::extract_component::ExtractComponentPlugin;
-use bevy::render::renderer::RenderDevice;
+use bevy::render::render_resource::{TextureFormat, TextureUsages};
+use bevy::render::renderer::{RenderAdapter, RenderDevice};
 use bevy::render::{GpuResourceAppExt, Render, RenderApp, RenderSystems};
 use bevy::shader::load_shader_library;
 
@@ -30,6 +31,35 @@ pub struct AoRenderStats {
     pub ao_texture_bytes: u64,
 }
 
+/// The format of every AO texture on an adapter: half float where a compute shader can write it
+/// (half the bandwidth of single float; 11 mantissa bits are ample for visibility), else single
+/// float.
+pub fn ao_texture_format(adapter: &RenderAdapter) -> TextureFormat {
+    let r16_storage = adapter
+        .get_texture_format_features(TextureFormat::R16Float)
+        .allowed_usages
+        .contains(TextureUsages::STORAGE_BINDING);
+    if r16_storage {
+        TextureFormat::R16Float
+    } else {
+        TextureFormat::R32Float
+    }
+}
+
+/// Bytes of the AO textures the plugin holds for a camera with these settings (what
+/// [`AoRenderStats::ao_texture_bytes`] counts), for a viewport of `viewport` pixels in a render
+/// target of `target` pixels, in `format` ([`ao_texture_format`]).
+pub fn ao_texture_bytes(
+    settings: &AmbientOcclusion,
+    viewport: UVec2,
+    target: UVec2,
+    format: TextureFormat,
+) -> u64 {
+    let plan = plan::PassPlan::new(&settings.sanitized().0, false);
+    let texel_bytes = u64::from(format.block_copy_size(None).unwrap_or(4));
+    plan.texture_bytes(viewport, target, texel_bytes)
+}
+
 /// Registers shaders and extraction (called from `Plugin::build`).
 pub(crate) fn build(app: &mut App) {
     load_shader_library!(app, "shaders/ao_common.wgsl");
@@ -41,6 +71,7 @@ pub(crate) fn build(app: &mut App) {
     embedded_asset!(app, "shaders/copy_to_image.wgsl");
     embedded_asset!(app, "shaders/debug_view.wgsl");
     embedded_asset!(app, "shaders/floor.wgsl");
+    embedded_asset!(app, "shaders/upsample.wgsl");
     app.add_plugins((
         ExtractComponentPlugin::<AmbientOcclusion>::default(),
         ExtractComponentPlugin::<AoDebugView>::default(),

@@ -41,11 +41,7 @@ pub(crate) fn ambient_occlusion_pass(
     let Some(compiled) = pipelines
         .passes
         .iter()
-        .map(|(id, span)| {
-            pipeline_cache
-                .get_compute_pipeline(*id)
-                .map(|p| (p, span.clone()))
-        })
+        .map(|p| pipeline_cache.get_compute_pipeline(p.id).map(|c| (c, p)))
         .collect::<Option<Vec<_>>>()
     else {
         return;
@@ -53,13 +49,17 @@ pub(crate) fn ambient_occlusion_pass(
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
     let encoder = ctx.command_encoder();
-    for ((pipeline, span_name), bind_group) in compiled.into_iter().zip(&bind_groups.passes) {
+    for ((pipeline, planned), bind_group) in compiled.into_iter().zip(&bind_groups.passes) {
         let pass = ViewportPass {
-            span_name,
+            span_name: planned.span_name.clone(),
             pipeline,
             bind_group,
             view_offset: view_offset.offset,
-            size,
+            // One invocation per texel of the pass's grid.
+            size: match planned.half_resolution {
+                true => super::plan::half_size(size),
+                false => size,
+            },
             resolve_timestamps_eagerly: ao_pipelines.cpu_adapter,
         };
         pass.record(encoder, &diagnostics);

@@ -2,16 +2,28 @@
 //! writes. Pipelines, textures, bind groups, constants and timing spans are all derived from it,
 //! so a new pass is one new entry here.
 
-use crate::diagnostics::AoPass;
-use crate::{AoAlgorithm, AoBlur, HbaoEstimator, NormalSource};
+use bevy::math::UVec2;
 
-/// One of a view's AO textures (both target-sized, in the adapter's AO format).
+use crate::diagnostics::AoPass;
+use crate::{AmbientOcclusion, AoAlgorithm, AoBlur, AoResolution, HbaoEstimator, NormalSource};
+
+/// The half-resolution grid of a viewport: half its size in each axis, rounded up (texel g
+/// takes the depth of pixel 2g).
+pub(crate) fn half_size(size: UVec2) -> UVec2 {
+    (size + 1) / 2
+}
+
+/// One of a view's AO textures, in the adapter's AO format. At full resolution every texture is
+/// target-sized; at half resolution `Ao` and `Scratch` are half the viewport and `Full` is
+/// target-sized.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum AoTextureSlot {
     /// Written by the AO pass.
     Ao,
     /// The blurs' other texture, allocated only when a planned pass uses it.
     Scratch,
+    /// The upsample's full-resolution output (half-resolution plans only).
+    Full,
 }
 
 /// What a pass reads through its input binding.
@@ -45,6 +57,8 @@ pub(crate) enum AoPassKey {
     BlurBox,
     /// One direction of the bilateral blur.
     BlurBilateral { horizontal: bool },
+    /// The joint bilateral upsample from half resolution.
+    Upsample,
     /// The [`AoFloorPass`](crate::diagnostics::AoFloorPass) benchmark.
     Floor,
 }
@@ -52,7 +66,7 @@ pub(crate) enum AoPassKey {
 impl AoPassKey {
     /// Whether the pass's shader reads a constants struct (binding 4).
     pub(crate) fn has_constants(self) -> bool {
-        !matches!(self, Self::BlurBox | Self::Floor)
+        !matches!(self, Self::BlurBox | Self::Floor | Self::Upsample)
     }
 }
 
@@ -67,6 +81,8 @@ pub(crate) struct PlannedPass {
     pub input: PassInput,
     /// What it writes.
     pub output: AoTextureSlot,
+    /// Whether it runs on the half-resolution grid (one invocation per 2x2 pixels).
+    pub half_resolution: bool,
 }
 
 /// A camera's compute passes, in the order they run.
@@ -76,16 +92,20 @@ pub(crate) struct PassPlan {
 }
 
 impl PassPlan {
-    /// The passes of sanitized settings: the AO pass, then zero to two blur passes; or the
-    /// floor pass alone.
-    pub(crate) fn new(algorithm: &AoAlgorithm, blur: &AoBlur, floor_only: bool) -> Self {
-        use AoTextureSlot::{Ao, Scratch};
+    /// The passes of sanitized settings: the AO pass, then zero to two blur passes, then at
+    /// half resolution the upsample; or the floor pass alone (at full resolution).
+    pub(crate) fn new(settings: &AmbientOcclusion, floor_only: bool) -> Self {
+        use AoTextureSlot::{Ao, Full, Scratch};
+        let AmbientOcclusion {
+            algorithm, blur, ..
+        } = settings;
         if floor_only {
             let floor = PlannedPass {
                 pass: AoPass::Floor,
                 key: AoPassKey::Floor,
                 input: PassInput::Nothing,
                 output: Ao,
+                half_resolution: false,
             };
             return Self {
                 passes: vec![floor],
@@ -123,17 +143,20 @@ impl PassPlan {
             true => PassInput::PrepassNormals,
             false => PassInput::Nothing,
         };
+        let half_resolution = settings.resolution == AoResolution::Half;
         let mut passes = vec![PlannedPass {
             pass,
             key,
             input,
             output: Ao,
+            half_resolution,
         }];
         let blur_pass = |pass, key, from, to| PlannedPass {
             pass,
             key,
             input: PassInput::Texture(from),
             output: to,
+            half_resolution,
         };
         match blur {
             AoBlur::None => {}
@@ -154,6 +177,13 @@ impl PassPlan {
                     Ao,
                 ),
             ]),
+        }
+        if half_resolution {
+            let last = passes.last().map_or(Ao, |p| p.output);
+            passes.push(PlannedPass {
+                half_resolution: false,
+                ..blur_pass(AoPass::Upsample, AoPassKey::Upsample, last, Full)
+            });
         }
         Self { passes }
     }
@@ -176,9 +206,36 @@ impl PassPlan {
         })
     }
 
-    /// The AO textures the plan allocates.
-    pub(crate) fn texture_count(&self) -> u64 {
-        1 + u64::from(self.uses_scratch())
+    /// Whether the AO is computed at half resolution (and upsampled into `Full`).
+    pub(crate) fn half_resolution(&self) -> bool {
+        self.output() == AoTextureSlot::Full
+    }
+
+    /// The textures the plan allocates, each with whether it is half-resolution.
+    pub(crate) fn textures(&self) -> Vec<(AoTextureSlot, bool)> {
+        let half = self.half_resolution();
+        let mut slots = vec![(AoTextureSlot::Ao, half)];
+        slots.extend(
+            self.uses_scratch()
+                .then_some((AoTextureSlot::Scratch, half)),
+        );
+        slots.extend(half.then_some((AoTextureSlot::Full, false)));
+        slots
+    }
+
+    /// Bytes of the plan's textures for a viewport of `viewport` pixels in a target of
+    /// `target` pixels, `texel_bytes` per texel: half-resolution textures cover half the
+    /// viewport in each axis (rounded up), the others the target.
+    pub(crate) fn texture_bytes(&self, viewport: UVec2, target: UVec2, texel_bytes: u64) -> u64 {
+        let texels = |size: UVec2| u64::from(size.x) * u64::from(size.y);
+        self.textures()
+            .iter()
+            .map(|&(_, half)| match half {
+                true => texels(half_size(viewport)),
+                false => texels(target),
+            })
+            .sum::<u64>()
+            * texel_bytes
     }
 }
 
@@ -186,6 +243,15 @@ impl PassPlan {
 mod tests {
     use super::*;
     use crate::{HbaoSettings, SsaoPlusSettings, SsaoSettings};
+
+    fn plan(algorithm: AoAlgorithm, blur: AoBlur, floor_only: bool) -> PassPlan {
+        let settings = AmbientOcclusion {
+            algorithm,
+            blur,
+            resolution: AoResolution::Full,
+        };
+        PassPlan::new(&settings, floor_only)
+    }
 
     fn passes(plan: &PassPlan) -> Vec<AoPass> {
         plan.passes().iter().map(|p| p.pass).collect()
@@ -199,7 +265,7 @@ mod tests {
             AoAlgorithm::Hbao(HbaoSettings::default()),
         ] {
             for blur in [AoBlur::None, AoBlur::Box4x4, AoBlur::bilateral()] {
-                let plan = PassPlan::new(&algorithm, &blur, false);
+                let plan = plan(algorithm, blur, false);
                 for pair in plan.passes().windows(2) {
                     assert_eq!(pair[1].input, PassInput::Texture(pair[0].output));
                 }
@@ -213,17 +279,54 @@ mod tests {
     #[test]
     fn output_is_where_the_last_pass_wrote() {
         let ssao = AoAlgorithm::Ssao(SsaoSettings::default());
-        let box_plan = PassPlan::new(&ssao, &AoBlur::Box4x4, false);
+        let box_plan = plan(ssao, AoBlur::Box4x4, false);
         assert_eq!(box_plan.output(), AoTextureSlot::Scratch);
         assert_eq!(passes(&box_plan), [AoPass::Ssao, AoPass::BlurBox]);
-        let bilateral = PassPlan::new(&ssao, &AoBlur::bilateral(), false);
+        let bilateral = plan(ssao, AoBlur::bilateral(), false);
         assert_eq!(bilateral.output(), AoTextureSlot::Ao);
         assert_eq!(
             passes(&bilateral),
             [AoPass::Ssao, AoPass::BlurBilateralX, AoPass::BlurBilateralY]
         );
-        let floor = PassPlan::new(&ssao, &AoBlur::Box4x4, true);
+        let floor = plan(ssao, AoBlur::Box4x4, true);
         assert_eq!(passes(&floor), [AoPass::Floor]);
-        assert_eq!(floor.texture_count(), 1);
+        assert_eq!(floor.textures(), [(AoTextureSlot::Ao, false)]);
+    }
+
+    #[test]
+    fn half_resolution_ends_in_the_upsample_into_a_full_texture() {
+        for blur in [AoBlur::None, AoBlur::Box4x4, AoBlur::bilateral()] {
+            let settings = AmbientOcclusion::hbao(HbaoSettings::default())
+                .with_blur(blur)
+                .with_resolution(AoResolution::Half);
+            let plan = PassPlan::new(&settings, false);
+            let (upsample, rest) = plan.passes().split_last().unwrap();
+            assert_eq!(upsample.pass, AoPass::Upsample);
+            assert!(!upsample.half_resolution);
+            assert!(rest.iter().all(|p| p.half_resolution));
+            assert_eq!(
+                upsample.input,
+                PassInput::Texture(rest.last().unwrap().output)
+            );
+            assert_eq!(plan.output(), AoTextureSlot::Full);
+            for pair in plan.passes().windows(2) {
+                assert_eq!(pair[1].input, PassInput::Texture(pair[0].output));
+            }
+        }
+    }
+
+    #[test]
+    fn texture_bytes_count_half_textures_at_a_quarter_of_the_viewport() {
+        let half =
+            AmbientOcclusion::hbao(HbaoSettings::default()).with_resolution(AoResolution::Half);
+        let plan = PassPlan::new(&half, false);
+        // Ao and Scratch 641/2 x 361/2 rounded up (321 x 181), Full the 1280 x 720 target.
+        let bytes = plan.texture_bytes(UVec2::new(641, 361), UVec2::new(1280, 720), 2);
+        assert_eq!(bytes, (2 * 321 * 181 + 1280 * 720) * 2);
+        let full = PassPlan::new(&AmbientOcclusion::hbao(HbaoSettings::default()), false);
+        assert_eq!(
+            full.texture_bytes(UVec2::new(641, 361), UVec2::new(1280, 720), 2),
+            2 * 1280 * 720 * 2
+        );
     }
 }

@@ -24,20 +24,6 @@ use super::{AoRenderStats, ExtractedAo};
 use crate::settings::AO_IMAGE_FORMAT;
 use crate::{AoDebugView, AoOutputImage, AoShaderChecks, HbaoEstimator};
 
-/// Half-float AO where the adapter can write it from a compute shader (half the bandwidth; 11
-/// mantissa bits are ample for visibility), else single float.
-fn ao_texture_format(adapter: &RenderAdapter) -> TextureFormat {
-    let r16_storage = adapter
-        .get_texture_format_features(TextureFormat::R16Float)
-        .allowed_usages
-        .contains(TextureUsages::STORAGE_BINDING);
-    if r16_storage {
-        TextureFormat::R16Float
-    } else {
-        TextureFormat::R32Float
-    }
-}
-
 /// Layouts, shaders and fixed pipelines shared by every view.
 #[derive(Resource)]
 pub(crate) struct AoPipelines {
@@ -51,6 +37,7 @@ pub(crate) struct AoPipelines {
     blur_box_shader: Handle<Shader>,
     blur_bilateral_shader: Handle<Shader>,
     floor_shader: Handle<Shader>,
+    upsample_shader: Handle<Shader>,
     debug_shader: Handle<Shader>,
     fullscreen: FullscreenShader,
     /// AO and depth to [`AoOutputImage`] copies, single-sampled and multisampled depth.
@@ -70,6 +57,8 @@ pub(crate) struct AoPipelineKey {
     multisampled_input: bool,
     /// The AO pass of a TAA camera: its noise changes every frame.
     temporal_noise: bool,
+    /// The pass runs on the half-resolution grid.
+    half_resolution: bool,
 }
 
 impl AoPipelineKey {
@@ -85,6 +74,7 @@ impl AoPipelineKey {
                     planned.key,
                     AoPassKey::Kernel { .. } | AoPassKey::Hbao { .. }
                 ),
+            half_resolution: planned.half_resolution,
         }
     }
 }
@@ -98,7 +88,7 @@ fn depth_entry(multisampled: bool) -> BindGroupLayoutEntryBuilder {
 
 impl FromWorld for AoPipelines {
     fn from_world(world: &mut World) -> Self {
-        let ao_format = ao_texture_format(world.resource::<RenderAdapter>());
+        let ao_format = super::ao_texture_format(world.resource::<RenderAdapter>());
         let copy_layouts = [false, true].map(|multisampled| {
             BindGroupLayoutDescriptor::new(
                 "bevy_ao_copy_layout",
@@ -144,6 +134,7 @@ impl FromWorld for AoPipelines {
             blur_box_shader: load_embedded_asset!(world, "shaders/blur_box.wgsl"),
             blur_bilateral_shader: load_embedded_asset!(world, "shaders/blur_bilateral.wgsl"),
             floor_shader: load_embedded_asset!(world, "shaders/floor.wgsl"),
+            upsample_shader: load_embedded_asset!(world, "shaders/upsample.wgsl"),
             debug_shader: load_embedded_asset!(world, "shaders/debug_view.wgsl"),
             fullscreen: world.resource::<FullscreenShader>().clone(),
             copy_pipelines,
@@ -232,6 +223,9 @@ impl SpecializedComputePipeline for AoPipelines {
         if pipeline_key.temporal_noise {
             shader_defs.push("TEMPORAL_NOISE".into());
         }
+        if pipeline_key.half_resolution {
+            shader_defs.push("HALF_RESOLUTION".into());
+        }
         if self.ao_format == TextureFormat::R16Float {
             shader_defs.push("AO_TEXTURE_R16FLOAT".into());
         }
@@ -275,6 +269,7 @@ impl SpecializedComputePipeline for AoPipelines {
             }
             AoPassKey::BlurBox => ("bevy_ao_blur_box_pipeline", &self.blur_box_shader),
             AoPassKey::Floor => ("bevy_ao_floor_pipeline", &self.floor_shader),
+            AoPassKey::Upsample => ("bevy_ao_upsample_pipeline", &self.upsample_shader),
             AoPassKey::BlurBilateral { horizontal } => {
                 flag(horizontal, "BLUR_HORIZONTAL");
                 (
@@ -321,11 +316,19 @@ impl SpecializedRenderPipeline for AoPipelines {
     }
 }
 
-/// Cached pipeline ids of one view: one per planned pass with its span name, and the debug
-/// view.
+/// One planned pass's pipeline on a view.
+pub struct PassPipeline {
+    pub id: CachedComputePipelineId,
+    /// Its timing span.
+    pub span_name: String,
+    /// It runs on the half-resolution grid (its dispatch covers half the viewport).
+    pub half_resolution: bool,
+}
+
+/// Cached pipeline ids of one view: one per planned pass, and the debug view.
 #[derive(Component)]
 pub struct ViewAoPipelines {
-    pub passes: Vec<(CachedComputePipelineId, String)>,
+    pub passes: Vec<PassPipeline>,
     pub debug_view: Option<CachedRenderPipelineId>,
 }
 
@@ -350,8 +353,11 @@ pub(crate) fn prepare_ao_pipelines(
             .iter()
             .map(|planned| {
                 let key = AoPipelineKey::new(planned, extracted);
-                let id = compute.specialize(&pipeline_cache, &pipelines, key);
-                (id, planned.pass.span_name(camera.id()))
+                PassPipeline {
+                    id: compute.specialize(&pipeline_cache, &pipelines, key),
+                    span_name: planned.pass.span_name(camera.id()),
+                    half_resolution: planned.half_resolution,
+                }
             })
             .collect();
         let debug_view = debug_view.then(|| {
@@ -376,6 +382,8 @@ pub struct ViewAoTextures {
     pub ao: CachedTexture,
     /// The blurs' other texture, only while the plan uses it.
     pub scratch: Option<CachedTexture>,
+    /// The upsample's full-resolution output, only at half resolution.
+    pub full: Option<CachedTexture>,
     /// What PBR, the copy and the debug view read: where the plan's last pass wrote.
     pub output: CachedTexture,
 }
@@ -385,6 +393,7 @@ impl ViewAoTextures {
         match slot {
             AoTextureSlot::Ao => Some(&self.ao.default_view),
             AoTextureSlot::Scratch => self.scratch.as_ref().map(|t| &t.default_view),
+            AoTextureSlot::Full => self.full.as_ref().map(|t| &t.default_view),
         }
     }
 }
@@ -415,10 +424,20 @@ pub(crate) fn prepare_ao_textures(
     for (entity, camera, view, extracted, constants) in &mut views {
         // Target-sized, like the prepass textures: PBR reads AO at framebuffer coordinates, and
         // a viewport's pixels sit at its offset inside the target.
-        let Some(size) = camera.physical_target_size else {
+        let (Some(target), Some(viewport)) =
+            (camera.physical_target_size, camera.physical_viewport_size)
+        else {
             continue;
         };
-        let mut texture = |label| {
+        let plan = &extracted.plan;
+        // Full-resolution textures are target-sized, like the prepass textures: PBR reads AO at
+        // framebuffer coordinates, and a viewport's pixels sit at its offset inside the target.
+        // Half-resolution ones cover only the viewport: no other pass reads them.
+        let mut texture = |label, half: bool| {
+            let size = match half {
+                true => super::plan::half_size(viewport),
+                false => target,
+            };
             texture_cache.get(
                 &device,
                 TextureDescriptor {
@@ -436,16 +455,20 @@ pub(crate) fn prepare_ao_textures(
                 },
             )
         };
-        let plan = &extracted.plan;
-        let ao = texture("bevy_ao_texture");
-        let scratch = plan.uses_scratch().then(|| texture("bevy_ao_blur_texture"));
-        let output = match (plan.output(), &scratch) {
-            (AoTextureSlot::Scratch, Some(scratch)) => scratch.clone(),
-            _ => ao.clone(),
-        };
+        let half = plan.half_resolution();
+        let ao = texture("bevy_ao_texture", half);
+        let scratch = plan
+            .uses_scratch()
+            .then(|| texture("bevy_ao_blur_texture", half));
+        let full = half.then(|| texture("bevy_ao_full_resolution_texture", false));
+        let output = match plan.output() {
+            AoTextureSlot::Ao => &ao,
+            AoTextureSlot::Scratch => scratch.as_ref().unwrap_or(&ao),
+            AoTextureSlot::Full => full.as_ref().unwrap_or(&ao),
+        }
+        .clone();
         stats.views += 1;
-        stats.ao_texture_bytes +=
-            plan.texture_count() * u64::from(size.x) * u64::from(size.y) * texel_bytes;
+        stats.ao_texture_bytes += plan.texture_bytes(viewport, target, texel_bytes);
 
         let geometry = ViewGeometry {
             clip_from_view: view.clip_from_view,
@@ -460,7 +483,7 @@ pub(crate) fn prepare_ao_textures(
             .iter()
             .map(|planned| {
                 let old = previous.next().flatten();
-                constants::encode(planned.key, &extracted.algorithm, &extracted.blur, geometry)
+                constants::encode(planned, &extracted.algorithm, &extracted.blur, geometry)
                     .map(|bytes| ConstantsBuffer::update(old, bytes, &device, &queue))
             })
             .collect();
@@ -468,6 +491,7 @@ pub(crate) fn prepare_ao_textures(
             ViewAoTextures {
                 ao,
                 scratch,
+                full,
                 output,
             },
             ViewAoConstants { buffers },
@@ -569,7 +593,7 @@ pub(crate) fn prepare_ao_bind_groups(
         let compiled = view_pipelines
             .passes
             .iter()
-            .all(|(id, _)| pipeline_cache.get_compute_pipeline(*id).is_some());
+            .all(|p| pipeline_cache.get_compute_pipeline(p.id).is_some());
         let fill_if_not_run = |ran: bool| {
             if !ran {
                 fill_with_unoccluded(&queue, &textures.output, camera, pipelines.ao_format);

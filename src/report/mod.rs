@@ -31,9 +31,10 @@ use crate::ground_truth::{
 };
 use crate::metrics::{AoImage, compare, compare_surface, write_masked_error_map};
 use crate::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, AoPreset, HbaoEstimator, HbaoSettings, SsaoPlusSettings,
-    SsaoSettings,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoPreset, AoResolution, HbaoEstimator, HbaoSettings,
+    SsaoPlusSettings, SsaoSettings,
 };
+use bevy::render::render_resource::TextureFormat;
 
 /// Bevy's SSAO effect radius in metres, fixed in its shader (`0.5 * 1.457`): XeGTAO's
 /// ground-truth radius 0.5 m times its `RADIUS_MULTIPLIER`, so its effective reach. Bevy's rows
@@ -61,6 +62,9 @@ pub const SEED_RESOLUTIONS: [UVec2; 6] = [
     UVec2::new(2560, 1440),
     UVec2::new(3840, 2160),
 ];
+
+/// The resolution at which the report compares every configuration's time (1080p).
+pub const COMPARISON_RESOLUTION: UVec2 = UVec2::new(1920, 1080);
 
 /// The small resolution of quick runs and of the error comparison.
 pub const QUICK_RESOLUTION: UVec2 = UVec2::new(320, 180);
@@ -126,12 +130,41 @@ impl SweepConfig {
         }
     }
 
-    /// The algorithm with its variant, if any (`ssao`, `hbao-cosine`).
+    /// Resolution column: `full`, or `half` for ours at [`AoResolution::Half`].
+    pub fn resolution(&self) -> &'static str {
+        match self {
+            SweepConfig::Ao { settings, .. } => settings.resolution.name(),
+            _ => AoResolution::Full.name(),
+        }
+    }
+
+    /// The algorithm with its variant, if any, and `-half` at half resolution (`ssao`,
+    /// `hbao-cosine`, `hbao-cosine-half`).
     pub fn series_name(&self) -> String {
-        match self.variant() {
+        let name = match self.variant() {
             "" => self.algorithm().to_string(),
             variant => format!("{}-{variant}", self.algorithm()),
+        };
+        match self.resolution() {
+            "half" => format!("{name}-half"),
+            _ => name,
         }
+    }
+
+    /// Bytes of this crate's AO textures per viewport pixel for a full-target camera of `size`
+    /// with AO textures in `format`; `None` for Bevy's SSAO (not this crate's textures).
+    pub fn bytes_per_pixel(&self, size: UVec2, format: TextureFormat) -> Option<f64> {
+        let bytes = match self {
+            SweepConfig::Ao { settings, .. } => {
+                crate::ao_texture_bytes(settings, size, size, format)
+            }
+            // One target-sized texture, nothing else.
+            SweepConfig::Floor => {
+                u64::from(format.block_copy_size(None)?) * u64::from(size.x) * u64::from(size.y)
+            }
+            SweepConfig::BevySsao(_) => return None,
+        };
+        Some(bytes as f64 / (f64::from(size.x) * f64::from(size.y)))
     }
 
     /// A one-line label: `algorithm/preset/blur`, the algorithm with its variant
@@ -203,8 +236,9 @@ impl SweepConfig {
 
     /// Every configuration of a report at [`REPORT_RADIUS`], each with blur off and with its
     /// default blur: SSAO, SSAO+ and HBAO's cosine estimator at each of `presets`, HBAO's
-    /// gl_ssao (the seed's bias and intensity) and horizon estimators at the last of `presets`;
-    /// then Bevy's SSAO at each of `bevy_levels`, and the floor.
+    /// gl_ssao (the seed's bias and intensity) and horizon estimators at the last of `presets`,
+    /// the cosine estimator at half resolution at each of `presets`; then Bevy's SSAO at each of
+    /// `bevy_levels`, and the floor.
     pub fn all(
         presets: &[AoPreset],
         bevy_levels: &[ScreenSpaceAmbientOcclusionQualityLevel],
@@ -255,6 +289,17 @@ impl SweepConfig {
                 }
             }
         }
+        // The cosine estimator again at half resolution: the fast path.
+        for preset in presets {
+            let settings =
+                hbao(HbaoSettings::default())(*preset).with_resolution(AoResolution::Half);
+            for blur in [AoBlur::None, settings.blur] {
+                configs.push(SweepConfig::Ao {
+                    settings: settings.with_blur(blur),
+                    preset: *preset,
+                });
+            }
+        }
         configs.extend(bevy_levels.iter().map(|q| SweepConfig::BevySsao(*q)));
         configs.push(SweepConfig::Floor);
         configs
@@ -303,7 +348,7 @@ impl SweepPlan {
     }
 
     /// Every preset and Bevy quality level at the seed's six resolutions (low and medium presets
-    /// up to 1440x810).
+    /// up to 1920x1080, where the report compares every configuration).
     pub fn full(scene: impl Into<String>, camera_pose: Transform) -> Self {
         Self {
             scene: scene.into(),
@@ -321,7 +366,8 @@ impl SweepPlan {
             error_resolution: QUICK_RESOLUTION,
             // A 4K frame takes seconds on lavapipe; 5 samples keep the full run under an hour.
             samples: 5,
-            all_presets_up_to_pixels: 1440 * 810,
+            all_presets_up_to_pixels: COMPARISON_RESOLUTION.x as u64
+                * COMPARISON_RESOLUTION.y as u64,
         }
     }
 
@@ -539,15 +585,16 @@ mod tests {
             .filter(|(_, r)| *r == UVec2::new(3840, 2160))
             .map(|(c, _)| &plan.configs[*c])
             .collect();
-        // SSAO, SSAO+ and cosine HBAO x 2 blurs at High, 4 Bevy levels, the floor.
-        assert_eq!(at_4k.len(), 6 + 4 + 1);
-        let at_810 = steps
-            .iter()
-            .filter(|(_, r)| *r == UVec2::new(1440, 810))
-            .count();
-        assert_eq!(at_810, plan.configs.len());
-        // SSAO, SSAO+ and cosine HBAO at 3 presets, gl_ssao and horizon HBAO at High.
-        assert_eq!(plan.configs.len(), 3 * 3 * 2 + 2 * 2 + 4 + 1);
+        // SSAO, SSAO+ and cosine HBAO at full and half resolution x 2 blurs at High, 4 Bevy
+        // levels, the floor.
+        assert_eq!(at_4k.len(), 8 + 4 + 1);
+        for size in [UVec2::new(1440, 810), COMPARISON_RESOLUTION] {
+            let count = steps.iter().filter(|(_, r)| *r == size).count();
+            assert_eq!(count, plan.configs.len(), "at {size}");
+        }
+        // SSAO, SSAO+, cosine HBAO and half-resolution cosine HBAO at 3 presets, gl_ssao and
+        // horizon HBAO at High.
+        assert_eq!(plan.configs.len(), 4 * 3 * 2 + 2 * 2 + 4 + 1);
     }
 
     #[test]
@@ -570,6 +617,8 @@ mod tests {
                 "hbao-horizon/low/bilateral",
                 "hbao-cosine/low/none",
                 "hbao-cosine/low/bilateral",
+                "hbao-cosine-half/low/none",
+                "hbao-cosine-half/low/bilateral",
                 "bevy_ssao/ultra/denoise",
                 "floor/-/none"
             ]

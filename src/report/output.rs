@@ -3,6 +3,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use bevy::pbr::ScreenSpaceAmbientOcclusionQualityLevel;
 use bevy::prelude::*;
 use bevy::render::renderer::RenderAdapterInfo;
 
@@ -193,6 +194,122 @@ fn error_points<'a>(rows: &'a [ReportRow], scene: &str) -> Vec<(&'a ReportRow, f
         .collect()
 }
 
+/// One scored configuration of a scene at the comparison resolution: its error row (at the
+/// error resolution) and its time there.
+struct Compared<'a> {
+    scored: &'a ReportRow,
+    ms: f64,
+    bytes_per_pixel: Option<f64>,
+}
+
+/// Every scored row of a scene with the time of the same configuration at `size`, fastest
+/// first; empty when the scene was not timed at `size`.
+fn compared_at<'a>(rows: &'a [ReportRow], scene: &str, size: UVec2) -> Vec<Compared<'a>> {
+    let timed = |config: &SweepConfig| {
+        rows.iter().find(|r| {
+            r.scene == scene
+                && r.row.config == *config
+                && UVec2::new(r.row.width, r.row.height) == size
+        })
+    };
+    let mut compared: Vec<Compared> = rows
+        .iter()
+        .filter(|r| r.scene == scene && r.skill().is_some())
+        .filter_map(|scored| {
+            let at_size = timed(&scored.row.config)?;
+            Some(Compared {
+                scored,
+                ms: at_size.row.total_median_ms()?,
+                bytes_per_pixel: at_size.row.bytes_per_pixel,
+            })
+        })
+        .collect();
+    compared.sort_by(|a, b| a.ms.total_cmp(&b.ms));
+    compared
+}
+
+/// The `report.md` section comparing every configuration at `size`: times (also as multiples of
+/// Bevy's SSAO High and of the floor), skill and memory, the Pareto front, and its chart.
+fn comparison_section(md: &mut String, rows: &[ReportRow], scene: &str, size: UVec2) {
+    let compared = compared_at(rows, scene, size);
+    if compared.is_empty() {
+        return;
+    }
+    let time_of = |wanted: &dyn Fn(&SweepConfig) -> bool| {
+        compared
+            .iter()
+            .find(|c| wanted(&c.scored.row.config))
+            .map(|c| c.ms)
+    };
+    let bevy_high =
+        time_of(&|c| *c == SweepConfig::BevySsao(ScreenSpaceAmbientOcclusionQualityLevel::High));
+    let floor = time_of(&|c| *c == SweepConfig::Floor);
+    let ratio = |ms: f64, of: Option<f64>| fmt(of.map(|of| ms / of), 3);
+    let _ = writeln!(
+        md,
+        "\n## Scene `{scene}` at {}x{}\n\nSkill from the error resolution's image, time at {}x{} \
+         (sum of the AO passes' medians), fastest first. `x bevy high` and `x floor`: the time as \
+         a multiple of Bevy's SSAO High and of the floor pass in the same run. `B/px`: bytes of \
+         this crate's AO textures per pixel.\n\n\
+         | configuration | resolution | radius | ms | x bevy high | x floor | skill | B/px |\n\
+         |---|---|---:|---:|---:|---:|---:|---:|",
+        size.x, size.y, size.x, size.y
+    );
+    for c in &compared {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {:.3} | {} | {} | {} | {} |",
+            c.scored.row.config.label(),
+            c.scored.row.config.resolution(),
+            fmt(c.scored.radius.map(f64::from), 4),
+            c.ms,
+            ratio(c.ms, bevy_high),
+            ratio(c.ms, floor),
+            fmt(c.scored.skill(), 3),
+            fmt(c.bytes_per_pixel, 2),
+        );
+    }
+    let xy: Vec<(f64, f64)> = compared
+        .iter()
+        .map(|c| (c.ms, 1.0 - c.scored.skill().unwrap_or(f64::NAN)))
+        .collect();
+    let names: Vec<String> = pareto_front(&xy)
+        .iter()
+        .map(|&i| {
+            let c = &compared[i];
+            format!(
+                "`{}` ({:.3} ms, skill {:.3})",
+                c.scored.label(),
+                c.ms,
+                1.0 - xy[i].1
+            )
+        })
+        .collect();
+    if !names.is_empty() {
+        let _ = writeln!(
+            md,
+            "\nPareto front at {}x{}, fastest first: {}.",
+            size.x,
+            size.y,
+            names.join(", ")
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\n![Error against time at {w}x{h}, {scene}](error_vs_time_{scene}_{w}x{h}.png)",
+        w = size.x,
+        h = size.y
+    );
+}
+
+/// The (label, time at `size`, 1 - skill) points of [`compared_at`], for its chart.
+fn comparison_points(rows: &[ReportRow], scene: &str, size: UVec2) -> Vec<(String, f64, f64)> {
+    compared_at(rows, scene, size)
+        .iter()
+        .filter_map(|c| Some((c.scored.label(), c.ms, 1.0 - c.scored.skill()?)))
+        .collect()
+}
+
 /// Per algorithm line of the scaling chart and exponent table: the label, and (pixels, ms) at
 /// each resolution of the first scene with more than one resolution. Our algorithms at the
 /// high preset without blur, Bevy's SSAO at each level, and the floor.
@@ -269,6 +386,16 @@ pub fn write_report(
             &scene,
             &labelled,
         )?;
+        let size = super::COMPARISON_RESOLUTION;
+        let compared = comparison_points(rows, &scene, size);
+        if !compared.is_empty() {
+            super::charts::error_against_time(
+                &dir.join(format!("error_vs_time_{scene}_{}x{}.png", size.x, size.y)),
+                device,
+                &format!("{scene} at {}x{}", size.x, size.y),
+                &compared,
+            )?;
+        }
     }
     Ok(())
 }
@@ -337,18 +464,19 @@ fn to_markdown(
 
     for scene in scenes(rows) {
         let _ = writeln!(md, "\n## Scene `{scene}`\n");
-        md += "| algorithm | variant | preset | blur | radius | size | total ms | p95 ms | ns/px | frame ms | skill | rmse_surface | rmse_occluded | bias_occluded | false_occlusion | rmse_vs_screen_limit | rmse (image) |\n";
-        md += "|---|---|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+        md += "| algorithm | variant | preset | blur | resolution | radius | size | total ms | p95 ms | ns/px | frame ms | B/px | skill | rmse_surface | rmse_occluded | bias_occluded | false_occlusion | rmse_vs_screen_limit | rmse (image) |\n";
+        md += "|---|---|---|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
         for r in rows.iter().filter(|r| r.scene == scene) {
             let row = &r.row;
             let surface = |name| fmt(table::surface_metric(r, name), 4);
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {} | {} | {}x{} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {}x{} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 row.config.algorithm(),
                 row.config.variant(),
                 row.config.preset(),
                 row.config.blur(),
+                row.config.resolution(),
                 fmt(r.radius.map(f64::from), 4),
                 row.width,
                 row.height,
@@ -356,6 +484,7 @@ fn to_markdown(
                 fmt(row.total_p95_ms(), 3),
                 fmt(row.ns_per_pixel(), 1),
                 fmt(Some(row.frame_ms), 1),
+                fmt(row.bytes_per_pixel, 2),
                 fmt(r.skill(), 3),
                 surface("rmse_surface"),
                 surface("rmse_occluded"),
@@ -385,6 +514,9 @@ fn to_markdown(
             md += &names.join(", ");
             md += ".\n";
         }
+    }
+    for scene in scenes(rows) {
+        comparison_section(&mut md, rows, &scene, super::COMPARISON_RESOLUTION);
     }
     let series = scaling_series(rows);
     if !series.is_empty() {
@@ -419,6 +551,7 @@ fn to_markdown(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::diagnostics::{AoPass, TimingStats};
 
     #[test]
     fn exponent_of_power_laws() {
@@ -428,6 +561,72 @@ mod tests {
         assert!((fit_exponent(&sqrt).unwrap() - 0.5).abs() < 1e-9);
         assert_eq!(fit_exponent(&[(1e4, 1.0)]), None);
         assert_eq!(fit_exponent(&[(1e4, 1.0), (1e4, 2.0)]), None);
+    }
+
+    /// Bug guarded: a comparison that pairs a configuration's skill with another one's time, or
+    /// divides by the wrong peer. Three configurations, each scored at 320x180 and timed at
+    /// 1920x1080; the 1080p times are 10, 40 and 2 ms, so ours is 0.25x Bevy's High and 5x
+    /// the floor, and the 320x180 times (100, 1, 1 ms) must not leak in.
+    #[test]
+    fn the_comparison_pairs_each_skill_with_its_own_time_at_1080p() {
+        use crate::{AmbientOcclusion, HbaoSettings};
+        let ours = SweepConfig::Ao {
+            settings: AmbientOcclusion::hbao(HbaoSettings::default()),
+            preset: AoPreset::High,
+        };
+        let bevy = SweepConfig::BevySsao(ScreenSpaceAmbientOcclusionQualityLevel::High);
+        let row = |config: &SweepConfig, size: UVec2, ms: f64, skill: Option<f64>| ReportRow {
+            radius: skill.map(|_| 0.5),
+            surface: skill.map(|skill| SurfaceMetrics {
+                pixels: 1,
+                rmse_surface: 0.1,
+                rmse_occluded: 0.1,
+                bias_occluded: 0.0,
+                occluded_share: 0.5,
+                false_occlusion: 0.0,
+                skill,
+            }),
+            ..ReportRow::unscored(
+                "s",
+                &SweepRow {
+                    config: config.clone(),
+                    width: size.x,
+                    height: size.y,
+                    passes: vec![(AoPass::Hbao, TimingStats::of([ms]))],
+                    frame_ms: ms,
+                    ao: None,
+                    bytes_per_pixel: Some(4.0),
+                    ao_format: None,
+                },
+            )
+        };
+        let (small, large) = (UVec2::new(320, 180), super::super::COMPARISON_RESOLUTION);
+        let rows = [
+            row(&ours, small, 100.0, Some(0.8)),
+            row(&bevy, small, 1.0, Some(0.3)),
+            row(&SweepConfig::Floor, small, 1.0, Some(0.0)),
+            row(&ours, large, 10.0, None),
+            row(&bevy, large, 40.0, None),
+            row(&SweepConfig::Floor, large, 2.0, None),
+        ];
+        let compared = compared_at(&rows, "s", large);
+        let times: Vec<(f64, Option<f64>)> =
+            compared.iter().map(|c| (c.ms, c.scored.skill())).collect();
+        assert_eq!(
+            times,
+            [(2.0, Some(0.0)), (10.0, Some(0.8)), (40.0, Some(0.3))]
+        );
+        let mut md = String::new();
+        comparison_section(&mut md, &rows, "s", large);
+        let line = md
+            .lines()
+            .find(|l| l.starts_with("| hbao-cosine/high"))
+            .unwrap();
+        assert_eq!(
+            line,
+            "| hbao-cosine/high/bilateral | full | 0.5000 | 10.000 | 0.250 | 5.000 | 0.800 | 4.00 |"
+        );
+        assert!(compared_at(&rows, "s", UVec2::new(640, 360)).is_empty());
     }
 
     #[test]

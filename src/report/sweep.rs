@@ -9,6 +9,7 @@ use bevy::core_pipeline::tonemapping::Tonemapping;
 use bevy::prelude::*;
 use bevy::render::gpu_readback::{Readback, ReadbackComplete};
 use bevy::render::render_resource::TextureFormat;
+use bevy::render::renderer::RenderAdapter;
 
 use super::{SweepConfig, SweepPlan};
 use crate::diagnostics::{AoPass, AoTimings, TimingStats};
@@ -50,6 +51,10 @@ pub struct SweepRow {
     pub frame_ms: f64,
     /// AO per pixel at the error resolution, row-major, top row first.
     pub ao: Option<Vec<f32>>,
+    /// Bytes of this crate's AO textures per pixel ([`SweepConfig::bytes_per_pixel`]).
+    pub bytes_per_pixel: Option<f64>,
+    /// The format of this crate's AO textures on the device (`None` for Bevy's SSAO).
+    pub ao_format: Option<TextureFormat>,
 }
 
 impl SweepRow {
@@ -297,6 +302,10 @@ fn drive_sweep(world: &mut World) {
         Some((ao, depth)) => (Some(ao), Some(depth)),
         None => (None, None),
     };
+    let ao_format = world
+        .get_resource::<RenderAdapter>()
+        .map(crate::ao_texture_format)
+        .filter(|_| !matches!(config, SweepConfig::BevySsao(_)));
     let row = SweepRow {
         config: config.clone(),
         width: size.x,
@@ -304,6 +313,8 @@ fn drive_sweep(world: &mut World) {
         passes,
         frame_ms,
         ao,
+        bytes_per_pixel: ao_format.and_then(|f| config.bytes_per_pixel(size, f)),
+        ao_format,
     };
     let total = row.total_median_ms().unwrap_or(f64::NAN);
     let step_count = sweep.steps.len();

@@ -111,6 +111,7 @@ pub(super) fn columns() -> Vec<Column> {
         column("variant", text(|r| r.row.config.variant().into())),
         column("preset", text(|r| r.row.config.preset())),
         column("blur", text(|r| r.row.config.blur().into())),
+        column("resolution", text(|r| r.row.config.resolution().into())),
         column("radius", |r| Cell::number(r.radius.map(f64::from), 4)),
         column("width", |r| Cell::Integer(Some(r.row.width.into()))),
         column("height", |r| Cell::Integer(Some(r.row.height.into()))),
@@ -137,6 +138,13 @@ pub(super) fn columns() -> Vec<Column> {
             Cell::Integer(counts.min().map(|c| c as u64))
         }),
         column("frame_ms", |r| Cell::number(Some(r.row.frame_ms), 2)),
+        column("bytes_per_pixel", |r| {
+            Cell::number(r.row.bytes_per_pixel, 3)
+        }),
+        column(
+            "ao_format",
+            text(|r| r.row.ao_format.map_or(String::new(), |f| format!("{f:?}"))),
+        ),
     ]);
     for name in ERROR_COLUMNS {
         columns.push(column(name, move |r| Cell::number(metric(r, name), 5)));
@@ -272,6 +280,8 @@ mod tests {
                 passes: vec![(AoPass::Floor, TimingStats::of([1.0, 3.0]))],
                 frame_ms: 5.0,
                 ao: None,
+                bytes_per_pixel: Some(2.0),
+                ao_format: Some(bevy::render::render_resource::TextureFormat::R16Float),
             },
         )
     }

@@ -16,11 +16,16 @@ pub enum AoBlur {
     #[default]
     Box4x4,
     /// Depth-aware separable cross-bilateral blur (gl_ssao): Gaussian in screen space, weights
-    /// falling off with the view-depth difference so edges stay sharp.
+    /// falling off with the view-depth difference relative to the pixel's depth, so edges stay
+    /// sharp and slanted floors stay blurred at every distance.
     Bilateral {
-        /// Half-width in pixels, 1 to [`MAX_BLUR_RADIUS`](crate::MAX_BLUR_RADIUS).
+        /// Half-width in pixels, 1 to [`MAX_BLUR_RADIUS`](crate::MAX_BLUR_RADIUS); at
+        /// [`AoResolution::Half`](crate::AoResolution::Half) half as many texels (rounded up),
+        /// so the blur covers the same part of the screen.
         radius: u32,
-        /// How fast weights drop with depth difference (per world unit); the seed uses 40.
+        /// How fast weights drop with the relative depth difference: a neighbour `1 /
+        /// sharpness` of the pixel's depth nearer or farther weighs half. 40 (a 2.5 %
+        /// difference) is the seed's per-metre 40 at a view depth of 1 m.
         sharpness: f32,
     },
 }

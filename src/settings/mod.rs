@@ -55,6 +55,8 @@ pub struct AmbientOcclusion {
     pub algorithm: AoAlgorithm,
     /// The optional blur pass after the AO pass.
     pub blur: AoBlur,
+    /// The resolution AO is computed (and blurred) at.
+    pub resolution: AoResolution,
 }
 
 impl Default for AmbientOcclusion {
@@ -70,6 +72,7 @@ impl AmbientOcclusion {
         Self {
             algorithm: AoAlgorithm::Ssao(settings),
             blur: AoBlur::Box4x4,
+            resolution: AoResolution::Full,
         }
     }
 
@@ -78,6 +81,7 @@ impl AmbientOcclusion {
         Self {
             algorithm: AoAlgorithm::SsaoPlus(settings),
             blur: AoBlur::Box4x4,
+            resolution: AoResolution::Full,
         }
     }
 
@@ -86,12 +90,19 @@ impl AmbientOcclusion {
         Self {
             algorithm: AoAlgorithm::Hbao(settings),
             blur: AoBlur::bilateral(),
+            resolution: AoResolution::Full,
         }
     }
 
     /// The same settings with another blur.
     pub fn with_blur(mut self, blur: AoBlur) -> Self {
         self.blur = blur;
+        self
+    }
+
+    /// The same settings at another resolution.
+    pub fn with_resolution(mut self, resolution: AoResolution) -> Self {
+        self.resolution = resolution;
         self
     }
 
@@ -106,7 +117,40 @@ impl AmbientOcclusion {
         let (algorithm, mut messages) = self.algorithm.sanitized();
         let (blur, blur_messages) = self.blur.sanitized();
         messages.extend(blur_messages);
-        (Self { algorithm, blur }, messages)
+        let resolution = self.resolution;
+        (
+            Self {
+                algorithm,
+                blur,
+                resolution,
+            },
+            messages,
+        )
+    }
+}
+
+/// The resolution a camera's AO is computed at.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[reflect(Default, Debug, PartialEq, Clone)]
+pub enum AoResolution {
+    /// One AO value per pixel.
+    #[default]
+    Full,
+    /// One AO value per 2x2 pixels (every other pixel's depth in each axis), blurred at that
+    /// resolution, then a depth-aware (joint bilateral) upsample to the pixels PBR shades: about
+    /// a quarter of the AO pass's work, softer contact shadows, no bleeding across depth edges.
+    /// The box blur averages one 4x4 tile of half-resolution texels (8x8 pixels); the bilateral
+    /// blur's radius stays in pixels (2 texels for radius 4).
+    Half,
+}
+
+impl AoResolution {
+    /// A short, stable name for logs, spans and reports.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Full => "full",
+            Self::Half => "half",
+        }
     }
 }
 

@@ -19,7 +19,7 @@ pub const SINE_BIAS: RangeInclusive<f32> = 0.0..=0.99;
 pub const MAX_SCREEN_RADIUS: RangeInclusive<f32> = 0.001..=1.0;
 /// Bilateral blur half-width in pixels.
 pub const BLUR_RADIUS: RangeInclusive<u32> = 1..=16;
-/// Bilateral blur sharpness per metre of depth difference.
+/// Bilateral blur sharpness per relative depth difference (difference / pixel depth).
 pub const BLUR_SHARPNESS: RangeInclusive<f32> = 0.0..=1.0e4;
 
 /// The range of SSAO's and SSAO+'s depth bias (metres): up to the radius, beyond which every

@@ -101,6 +101,7 @@ mod unit {
                 radius: 0,
                 sharpness: f32::NAN,
             },
+            resolution: AoResolution::Half,
         };
         let (clamped, messages) = settings.sanitized();
         assert_eq!(messages.len(), 8, "{messages:?}");
@@ -209,7 +210,12 @@ mod properties {
                 sharpness: any_f32(rng),
             },
         };
-        AmbientOcclusion { algorithm, blur }
+        let resolution = [AoResolution::Full, AoResolution::Half][rng.next_u64() as usize % 2];
+        AmbientOcclusion {
+            algorithm,
+            blur,
+            resolution,
+        }
     }
 
     /// For 20,000 random settings: every sanitized parameter is finite and in its documented

@@ -1,15 +1,15 @@
 //! All three algorithms and both blurs on analytic scenes: what must hold for each.
 
 use bevy_ao::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, HbaoSettings, NormalSource, SsaoPlusSettings,
-    SsaoSettings,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoResolution, HbaoSettings, NormalSource,
+    SsaoPlusSettings, SsaoSettings,
 };
 
 use bevy::prelude::Vec3;
 
 use crate::harness::{Frame, Harness, Region};
 use crate::scenes::{self, CREASE_SIZE, EDGE_SIZE, FLOOR_SIZE, GAP_SIZE, GRAZING_SIZE};
-use crate::ssao_model::{Aabb, bilateral_blur, box_blur, depth_image};
+use crate::ssao_model::{Aabb, bilateral_blur, box_blur, depth_image, half_grid, upsample};
 
 /// SSAO+ and HBAO with each normal source: the algorithms that must leave open floor alone.
 fn hemisphere_algorithms() -> Vec<(&'static str, AoAlgorithm)> {
@@ -46,6 +46,7 @@ fn unblurred(algorithm: AoAlgorithm) -> AmbientOcclusion {
     AmbientOcclusion {
         algorithm,
         blur: AoBlur::None,
+        ..Default::default()
     }
 }
 
@@ -287,5 +288,182 @@ fn blurs_match_their_cpu_twins_and_the_bilateral_blur_keeps_depth_edges() {
     assert!(
         box_bleed > 0.02,
         "box blur shows no bleed ({box_bleed}): the test is blind"
+    );
+}
+
+/// Half resolution. Texel g of the half grid takes pixel 2g, and the upsample passes it through
+/// unchanged there (bilinear weight 1, depth difference 0), so the half-resolution AO and its
+/// blurs are read back at the even pixels. Every blur must equal its CPU twin on the half grid,
+/// and every pixel the CPU twin of the upsample of those texels (depths from the GPU's own
+/// prepass, so silhouettes agree). SSAO with 4 samples takes one of five values per texel, so a
+/// depth-blind upsample or blur visibly mixes the pillar's (5 m) and the wall's (12 m) noise:
+/// checked, so the twins' agreement is not that of two functions that ignore depth.
+#[test]
+fn half_resolution_blurs_and_upsample_match_their_cpu_twins_and_keep_depth_edges() {
+    let (w, h) = EDGE_SIZE;
+    let (gw, gh) = (w.div_ceil(2), h.div_ceil(2));
+    let mut harness = Harness::new(w, h, scenes::edge_scene);
+    let ssao = AmbientOcclusion::ssao(SsaoSettings {
+        kernel_size: 4,
+        ..SsaoSettings::default()
+    })
+    .with_resolution(AoResolution::Half);
+    let mut render = |blur| {
+        harness.camera_mut().insert(ssao.with_blur(blur));
+        harness.render(4)
+    };
+    let frames = [
+        render(AoBlur::None),
+        render(AoBlur::Box4x4),
+        render(AoBlur::bilateral()),
+    ];
+    let depth: Vec<Option<f32>> = frames[0]
+        .depth
+        .iter()
+        .map(|&d| (d > 0.0).then_some(d))
+        .collect();
+    let half_depth = half_grid(&depth, w, h);
+    let texels: Vec<Vec<f32>> = frames.iter().map(|f| half_grid(&f.ao, w, h)).collect();
+    let max_error = |a: &[f32], b: &[f32]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f32::max)
+    };
+    // R16Float AO: 2^-11 relative per stored value, through up to three passes.
+    const TOLERANCE: f32 = 3e-3;
+    for (frame, half) in frames.iter().zip(&texels) {
+        let cpu = upsample(half, &depth, w, h, 20.0);
+        let error = max_error(&frame.ao, &cpu);
+        assert!(
+            error < TOLERANCE,
+            "upsample differs from its twin by {error}"
+        );
+    }
+    let blind = max_error(&frames[0].ao, &upsample(&texels[0], &depth, w, h, 0.0));
+    println!("raw AO: a depth-blind upsample differs by {blind:.4}");
+    assert!(
+        blind > 0.05,
+        "a depth-blind upsample agrees ({blind}): the test is blind"
+    );
+    let cpu_box = box_blur(&texels[0], &half_depth, gw, gh);
+    let error = max_error(&texels[1], &cpu_box);
+    assert!(
+        error < TOLERANCE,
+        "half-resolution box blur differs by {error}"
+    );
+    // The default radius of 4 pixels is 2 half-resolution texels.
+    let cpu_bilateral = bilateral_blur(&texels[0], &half_depth, gw, gh, 2, 40.0);
+    let error = max_error(&texels[2], &cpu_bilateral);
+    assert!(
+        error < TOLERANCE,
+        "half-resolution bilateral blur differs by {error}"
+    );
+    println!("half-resolution bilateral blur: twin {error:.4}");
+    let blind = max_error(
+        &texels[2],
+        &bilateral_blur(&texels[0], &half_depth, gw, gh, 2, 0.0),
+    );
+    assert!(
+        blind > 0.05,
+        "a depth-blind blur agrees ({blind}): the test is blind"
+    );
+}
+
+/// Half resolution against full on the crease, HBAO's cosine estimator with the bilateral blur
+/// at 0.5 m. The open floor (beyond the radius of the wall) must stay exactly 1: the upsample
+/// blends only ones there. In the crease the half-resolution texel a pixel reads lies at most
+/// one pixel away in each axis, so the crease's mean may differ from full resolution's by at
+/// most the mean change of the full-resolution AO over one pixel in each axis, plus 0.01 for
+/// the different noise residue (the same 4x4 tile spread over twice the pixels).
+#[test]
+fn half_resolution_keeps_the_crease_and_the_open_floor() {
+    let (w, h) = CREASE_SIZE;
+    let mut harness = Harness::new(w, h, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+    });
+    let regions = scenes::crease_regions();
+    let hbao = AmbientOcclusion::hbao(HbaoSettings {
+        radius: 0.5,
+        ..HbaoSettings::default()
+    });
+    harness.camera_mut().insert(hbao);
+    let full = harness.render(4);
+    harness
+        .camera_mut()
+        .insert(hbao.with_resolution(AoResolution::Half));
+    let half = harness.render(4);
+
+    let open: Vec<f32> = regions
+        .open_floor
+        .pixels()
+        .iter()
+        .map(|&(x, y)| half.ao_at(x, y))
+        .filter(|&v| v != 1.0)
+        .collect();
+    assert!(
+        open.is_empty(),
+        "open floor below 1 at half resolution: {open:?}"
+    );
+
+    let crease = regions.crease.pixels();
+    let slope: f32 = crease
+        .iter()
+        .map(|&(x, y)| {
+            (full.ao_at(x + 1, y) - full.ao_at(x, y)).abs()
+                + (full.ao_at(x, y + 1) - full.ao_at(x, y)).abs()
+        })
+        .sum::<f32>()
+        / crease.len() as f32;
+    let tolerance = slope + 0.01;
+    let (full_mean, half_mean) = (full.ao_mean(regions.crease), half.ao_mean(regions.crease));
+    println!("crease: full {full_mean:.4}, half {half_mean:.4}, tolerance {tolerance:.4}");
+    assert!(full_mean < 0.8, "no crease to compare ({full_mean})");
+    assert!(
+        (half_mean - full_mean).abs() <= tolerance,
+        "crease at half resolution {half_mean} against {full_mean} at full (tolerance {tolerance})"
+    );
+}
+
+/// The bilateral blur's depth weights are relative to the pixel's depth, so a floor seen at one
+/// angle is blurred alike near and far. The grazing floor (3 to 9 m away, seen at 3 to 10
+/// degrees) changes depth by 3.5 % to 11 % per pixel: at the default sharpness 40 a
+/// neighbouring row 3.5 % away weighs exp2(-1.96) = 0.26, where a per-metre 40 (10 cm at 3 m)
+/// gave 1e-5. Along a row the floor's depth is constant, so only the vertical pass tells the
+/// two apart: the blur of 4-sample SSAO's noise (one of five values per pixel) must match its
+/// relative CPU twin there (the per-metre weights differed from it by 0.047) and cut the
+/// noise's variance by a third at least.
+#[test]
+fn bilateral_blur_smooths_a_slanted_floor_far_from_the_camera() {
+    let (w, h) = GRAZING_SIZE;
+    let mut harness = Harness::new(w, h, scenes::grazing_floor_scene);
+    let region = scenes::grazing_floor_region();
+    let ssao = AmbientOcclusion::ssao(SsaoSettings {
+        kernel_size: 4,
+        ..SsaoSettings::default()
+    });
+    harness.camera_mut().insert(ssao.with_blur(AoBlur::None));
+    let raw = harness.render(4);
+    harness
+        .camera_mut()
+        .insert(ssao.with_blur(AoBlur::bilateral()));
+    let blurred = harness.render(4);
+    let depth: Vec<Option<f32>> = raw.depth.iter().map(|&d| (d > 0.0).then_some(d)).collect();
+    let cpu = bilateral_blur(&raw.ao, &depth, w, h, 4, 40.0);
+    let twin_error = region
+        .pixels()
+        .iter()
+        .map(|&(x, y)| (blurred.ao_at(x, y) - cpu[(y * w + x) as usize]).abs())
+        .fold(0.0, f32::max);
+    let (before, after) = (variance(&raw, region), variance(&blurred, region));
+    println!("grazing floor: variance {before:.5} raw, {after:.5} blurred, twin {twin_error:.4}");
+    assert!(
+        twin_error < 3e-3,
+        "bilateral blur differs from its twin by {twin_error}"
+    );
+    assert!(before > 1e-2, "no noise to blur ({before})");
+    assert!(
+        after * 1.5 < before,
+        "the blur left the noise of a slanted floor: variance {before} to {after}"
     );
 }

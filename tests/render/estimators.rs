@@ -263,6 +263,7 @@ fn hbao_estimators_and_ssao_plus_match_their_cpu_twins() {
         harness.camera_mut().insert(AmbientOcclusion {
             algorithm: AoAlgorithm::Hbao(hbao),
             blur: AoBlur::None,
+            ..Default::default()
         });
         let frame = harness.render(4);
         let (mean_abs, worst_band) = twin_errors(&frame, |x, y| {
@@ -277,6 +278,7 @@ fn hbao_estimators_and_ssao_plus_match_their_cpu_twins() {
     harness.camera_mut().insert(AmbientOcclusion {
         algorithm: AoAlgorithm::SsaoPlus(ssao_plus),
         blur: AoBlur::None,
+        ..Default::default()
     });
     let frame = harness.render(4);
     let (mean_abs, worst_band) = twin_errors(&frame, |x, y| {
@@ -328,6 +330,7 @@ fn open_floor_is_exactly_one_on_every_pixel() {
         head_on.camera_mut().insert(AmbientOcclusion {
             algorithm,
             blur: AoBlur::None,
+            ..Default::default()
         });
         let frame = head_on.render(4);
         let darker = frame.ao.iter().filter(|v| **v != 1.0).count();
@@ -348,6 +351,7 @@ fn open_floor_is_exactly_one_on_every_pixel() {
         grazing.camera_mut().insert(AmbientOcclusion {
             algorithm,
             blur: AoBlur::None,
+            ..Default::default()
         });
         let frame = grazing.render(4);
         let min = floor

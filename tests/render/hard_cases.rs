@@ -381,7 +381,11 @@ fn extreme_parameters_render_finite_ao() {
                 sharpness: f32::NAN,
             },
         ] {
-            let settings = AmbientOcclusion { algorithm, blur };
+            let settings = AmbientOcclusion {
+                algorithm,
+                blur,
+                ..Default::default()
+            };
             assert!(
                 !settings.sanitized().1.is_empty(),
                 "{settings:?} is not extreme"
@@ -618,9 +622,11 @@ fn soak_random_changes() {
                 };
                 let blur = [AoBlur::None, AoBlur::Box4x4, AoBlur::bilateral()]
                     [rng.next_u64() as usize % 3];
-                harness
-                    .camera_mut()
-                    .insert(AmbientOcclusion { algorithm, blur });
+                harness.camera_mut().insert(AmbientOcclusion {
+                    algorithm,
+                    blur,
+                    ..Default::default()
+                });
             }
         }
         harness.update();

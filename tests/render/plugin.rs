@@ -268,6 +268,22 @@ fn no_dark_frames_while_pipelines_compile() {
         let copied = frame.ao != old_ao;
         is_settled = frame.ao == settled.ao;
         if copied && !is_settled {
+            let differ = frame
+                .ao
+                .iter()
+                .zip(&settled.ao)
+                .filter(|(a, b)| a != b)
+                .count();
+            let worst = frame
+                .ao
+                .iter()
+                .zip(&settled.ao)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f32::max);
+            eprintln!(
+                "frame {frames}: {differ} pixels differ from settled, worst {worst}, min {}",
+                frame.ao.iter().copied().fold(1.0, f32::min)
+            );
             assert!(
                 frame.ao.iter().all(|&v| v == 1.0),
                 "frame {frames}: AO before the first AO pass is not 1"

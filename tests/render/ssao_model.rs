@@ -202,7 +202,8 @@ pub fn box_blur(ao: &[f32], depth: &[Option<f32>], width: u32, height: u32) -> V
         .collect()
 }
 
-/// CPU twin of the two `blur_bilateral.wgsl` passes (horizontal, then vertical).
+/// CPU twin of the two `blur_bilateral.wgsl` passes (horizontal, then vertical), on any grid:
+/// `ao` and `depth` (view depth, `None` on sky) hold one value per texel.
 pub fn bilateral_blur(
     ao: &[f32],
     depth: &[Option<f32>],
@@ -231,7 +232,7 @@ pub fn bilateral_blur(
                     let Some(d) = depth[i] else {
                         continue;
                     };
-                    let dd = (d - center) * sharpness;
+                    let dd = (d - center) / center * sharpness;
                     let weight = (-(r * r) as f32 * falloff - dd * dd).exp2();
                     sum += input[i] * weight;
                     weights += weight;
@@ -242,4 +243,64 @@ pub fn bilateral_blur(
     };
     let horizontal = pass(ao, (1, 0));
     pass(&horizontal, (0, 1))
+}
+
+/// CPU twin of `upsample.wgsl`: `half` holds the half-resolution texels (texel g took pixel 2g;
+/// `width.div_ceil(2)` per row), `depth` the full-resolution view depth (`None` on sky).
+/// `depth_sharpness` is the shader's constant (20); 0 gives a depth-blind bilinear upsample.
+pub fn upsample(
+    half: &[f32],
+    depth: &[Option<f32>],
+    width: u32,
+    height: u32,
+    depth_sharpness: f32,
+) -> Vec<f32> {
+    let (w, h) = (width as i32, height as i32);
+    let (gw, gh) = ((w + 1) / 2, (h + 1) / 2);
+    (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| {
+            let Some(z) = depth[(y * w + x) as usize] else {
+                return 1.0;
+            };
+            let (bx, by) = (x / 2, y / 2);
+            let fraction = ((x - 2 * bx) as f32 * 0.5, (y - 2 * by) as f32 * 0.5);
+            let (mut sum, mut weights) = (0.0, 0.0);
+            let (mut nearest, mut nearest_difference) = (1.0, f32::MAX);
+            for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                let (gx, gy) = (bx + dx, by + dy);
+                let along = |d: i32, f: f32| if d == 1 { f } else { 1.0 - f };
+                let bilinear = along(dx, fraction.0) * along(dy, fraction.1);
+                if bilinear <= 0.0 || gx >= gw || gy >= gh {
+                    continue;
+                }
+                let Some(texel_z) = depth[(2 * gy * w + 2 * gx) as usize] else {
+                    continue;
+                };
+                let difference = (texel_z - z).abs() / z;
+                let ao = half[(gy * gw + gx) as usize];
+                if difference < nearest_difference {
+                    nearest_difference = difference;
+                    nearest = ao;
+                }
+                let d = difference * depth_sharpness;
+                let weight = bilinear * (-d * d).exp2();
+                sum += ao * weight;
+                weights += weight;
+            }
+            if weights >= 1.0e-3 {
+                sum / weights
+            } else {
+                nearest
+            }
+        })
+        .collect()
+}
+
+/// The texels of the half-resolution grid of a full-resolution image: texel g is pixel 2g.
+pub fn half_grid<T: Copy>(values: &[T], width: u32, height: u32) -> Vec<T> {
+    let (gw, gh) = (width.div_ceil(2), height.div_ceil(2));
+    (0..gh)
+        .flat_map(|y| (0..gw).map(move |x| values[(2 * y * width + 2 * x) as usize]))
+        .collect()
 }

@@ -21,7 +21,13 @@ fn combinations() -> Vec<AmbientOcclusion> {
     let blurs = [AoBlur::None, AoBlur::Box4x4, AoBlur::bilateral()];
     algorithms
         .iter()
-        .flat_map(|&algorithm| blurs.map(|blur| AmbientOcclusion { algorithm, blur }))
+        .flat_map(|&algorithm| {
+            blurs.map(|blur| AmbientOcclusion {
+                algorithm,
+                blur,
+                ..Default::default()
+            })
+        })
         .collect()
 }
 

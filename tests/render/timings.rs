@@ -8,7 +8,9 @@ use bevy::camera::Viewport;
 use bevy::diagnostic::DiagnosticsStore;
 use bevy_ao::AoPreset;
 use bevy_ao::diagnostics::{TimingKey, TimingStats, configuration_label, gpu_time_path};
-use bevy_ao::{AmbientOcclusion, AoBlur, AoFloorPass, AoPass, AoTimings, HbaoSettings};
+use bevy_ao::{
+    AmbientOcclusion, AoBlur, AoFloorPass, AoPass, AoResolution, AoTimings, HbaoSettings,
+};
 
 use crate::harness::Harness;
 use crate::scenes::{self, CREASE_SIZE};
@@ -278,8 +280,9 @@ fn sweep_measures_every_configuration() {
         all_presets_up_to_pixels: u64::MAX,
     };
     let steps = plan.steps().len();
-    // SSAO, SSAO+ and HBAO's three estimators, each with and without blur; Bevy; the floor.
-    assert_eq!(steps, 2 * (5 * 2 + 1 + 1));
+    // SSAO, SSAO+, HBAO's three estimators and the cosine one at half resolution, each with and
+    // without blur; Bevy; the floor.
+    assert_eq!(steps, 2 * (6 * 2 + 1 + 1));
     harness.app.world_mut().resource_mut::<Sweep>().start(plan);
     let mut frames = 0;
     let results = loop {
@@ -310,6 +313,24 @@ fn sweep_measures_every_configuration() {
             row.passes
         );
         assert_eq!(row.ao.is_some(), row.width == 64, "{label}");
+        // This crate's textures: the AO texture, the blur's second one, and at half resolution
+        // both at a quarter of the pixels (both sizes are even) plus the full-resolution output.
+        if let SweepConfig::Ao { settings, .. } = &row.config {
+            let texel = f64::from(row.ao_format.unwrap().block_copy_size(None).unwrap());
+            let working = if settings.blur == AoBlur::None {
+                1.0
+            } else {
+                2.0
+            };
+            let expected = match settings.resolution {
+                AoResolution::Full => working * texel,
+                AoResolution::Half => (working / 4.0 + 1.0) * texel,
+            };
+            assert_eq!(row.bytes_per_pixel, Some(expected), "{label}");
+        } else {
+            let ours = row.config == SweepConfig::Floor;
+            assert_eq!(row.bytes_per_pixel.is_some(), ours, "{label}");
+        }
         if let Some(ao) = &row.ao {
             let all_one = ao.iter().all(|&v| v == 1.0);
             assert_eq!(all_one, row.config == SweepConfig::Floor, "{label}");

@@ -1,18 +1,20 @@
 // One direction (BLUR_HORIZONTAL or vertical) of gl_ssao's separable cross-bilateral blur:
-// Gaussian weights in screen space times a falloff in linear view depth, so AO does not bleed
-// across depth discontinuities. Sky pixels stay 1 and never contribute.
+// Gaussian weights in screen space times a falloff in the relative view-depth difference, so AO
+// does not bleed across depth discontinuities at any distance. Sky texels stay 1 and never
+// contribute. Works on the AO's grid (full or half resolution).
 #import bevy_ao::pass_bindings::{
-    ao_output, view, PassPixel, surface_pixel, load_depth, load_input,
+    ao_output, view, PassPixel, surface_pixel, load_input, load_grid_depth, in_grid, grid_texel,
+    grid_local,
 }
-#import bevy_ao::common::{in_rect, uv_of, is_sky_depth, linear_depth}
+#import bevy_ao::common::{uv_of, is_sky_depth, linear_depth}
 
 // `BilateralConstants` in constants.rs.
 struct BilateralConstants {
-    // Half-width in pixels.
+    // Half-width in texels.
     radius: i32,
     // gl_ssao's Gaussian: weight exp2(-r^2 falloff), sigma (radius + 1) / 2.
     falloff: f32,
-    // Weight exp2(-(sharpness * depth difference in metres)^2).
+    // Weight exp2(-(sharpness * depth difference / centre depth)^2).
     sharpness: f32,
 }
 
@@ -26,10 +28,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let rect = here.rect;
-    let local = here.local;
-    let pixel = here.pixel;
-    let depth = here.depth;
-    let center_depth = linear_depth(view.view_from_clip, uv_of(rect, local), depth);
+    let center_depth = linear_depth(view.view_from_clip, uv_of(rect, here.local), here.depth);
+    // Relative, not per metre: a slanted floor far away differs by more metres per texel than
+    // one nearby, and an absolute scale would switch the blur off there.
+    let sharpness = constants.sharpness / center_depth;
 #ifdef BLUR_HORIZONTAL
     let axis = vec2(1, 0);
 #else
@@ -40,21 +42,21 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var sum = 0.0;
     var weight_sum = 0.0;
     for (var r = -radius; r <= radius; r++) {
-        let sample_local = local + axis * r;
-        if !in_rect(rect, sample_local) {
+        let g = here.grid + axis * r;
+        if !in_grid(rect, g) {
             continue;
         }
-        let p = rect.origin + sample_local;
-        let sample_depth_value = load_depth(p);
+        let sample_depth_value = load_grid_depth(rect, g);
         if is_sky_depth(sample_depth_value) {
             continue;
         }
-        let sample_depth = linear_depth(view.view_from_clip, uv_of(rect, sample_local), sample_depth_value);
-        let depth_difference = (sample_depth - center_depth) * constants.sharpness;
+        let sample_depth =
+            linear_depth(view.view_from_clip, uv_of(rect, grid_local(g)), sample_depth_value);
+        let depth_difference = (sample_depth - center_depth) * sharpness;
         let fr = f32(r);
         let weight = exp2(-fr * fr * falloff - depth_difference * depth_difference);
-        sum += load_input(p).r * weight;
+        sum += load_input(grid_texel(rect, g)).r * weight;
         weight_sum += weight;
     }
-    textureStore(ao_output, pixel, vec4(sum / max(weight_sum, 1.0e-6)));
+    textureStore(ao_output, here.texel, vec4(sum / max(weight_sum, 1.0e-6)));
 }

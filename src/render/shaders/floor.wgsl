@@ -9,5 +9,5 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     // The depth test keeps the load live; surfaces are never behind the far plane.
-    textureStore(ao_output, here.pixel, vec4(select(0.0, 1.0, here.depth >= 0.0)));
+    textureStore(ao_output, here.texel, vec4(select(0.0, 1.0, here.depth >= 0.0)));
 }

@@ -270,6 +270,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let rect = here.rect;
     let local = here.local;
     let pixel = here.pixel;
+    let texel = here.texel;
     let p = view_position_from_depth(view.view_from_clip, uv_of(rect, local), here.depth);
 #ifdef NORMALS_FROM_PREPASS
     let n = normal_from_prepass(pixel, p);
@@ -292,7 +293,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     radius_pixels = min(radius_pixels, constants.max_radius_pixels);
     // Less than a pixel: nothing to sample but the pixel itself.
     if radius_pixels < 1.0 {
-        textureStore(ao_output, pixel, vec4(1.0));
+        textureStore(ao_output, texel, vec4(1.0));
         return;
     }
     // Rotations stratified over the 4x4 tile (the box blur averages all 16); offsets hashed.
@@ -304,5 +305,5 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 #else
     let visibility = slice_visibility(surface, rect, local, radius_pixels, rotation, offset);
 #endif
-    textureStore(ao_output, pixel, vec4(shape_visibility(visibility, constants.intensity)));
+    textureStore(ao_output, texel, vec4(shape_visibility(visibility, constants.intensity)));
 }

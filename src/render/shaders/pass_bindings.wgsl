@@ -22,8 +22,8 @@
 #else
 @group(0) @binding(1) var input_texture: texture_2d<f32>;
 #endif
-// The pass's output, visibility in [0, 1], sized to the render target; a view writes only its
-// viewport.
+// The pass's output, visibility in [0, 1]: sized to the render target, a view writing only its
+// viewport; under HALF_RESOLUTION sized to half the viewport, from its corner (see `grid_texel`).
 #ifdef AO_TEXTURE_R16FLOAT
 @group(0) @binding(2) var ao_output: texture_storage_2d<r16float, write>;
 #else
@@ -106,29 +106,74 @@ fn normal_from_prepass(pixel: vec2<i32>, position: vec3<f32>) -> vec3<f32> {
     return select(n, -n, dot(n, position) > 0.0);
 }
 
-// The pixel an invocation works on: the view's rectangle, the pixel inside it and in the
-// target-sized textures, and its depth.
+// The grid of AO texels a pass works on. At full resolution, the viewport's pixels, stored at
+// their target pixel. Under HALF_RESOLUTION every other pixel of the viewport in each axis: texel
+// g takes the depth (and normal) of local pixel 2g and is stored at g of a texture half the
+// viewport's size, so two viewports of one target never share a texel.
+fn grid_size(rect: ScreenRect) -> vec2<i32> {
+#ifdef HALF_RESOLUTION
+    return (vec2<i32>(rect.size) + 1) / 2;
+#else
+    return vec2<i32>(rect.size);
+#endif
+}
+
+// True when a grid texel lies inside the view's grid.
+fn in_grid(rect: ScreenRect, grid: vec2<i32>) -> bool {
+    return all(grid >= vec2(0)) && all(grid < grid_size(rect));
+}
+
+// The local (full-resolution) pixel whose depth a grid texel takes.
+fn grid_local(grid: vec2<i32>) -> vec2<i32> {
+#ifdef HALF_RESOLUTION
+    return grid * 2;
+#else
+    return grid;
+#endif
+}
+
+// Where a grid texel is stored in the pass's input and output textures.
+fn grid_texel(rect: ScreenRect, grid: vec2<i32>) -> vec2<i32> {
+#ifdef HALF_RESOLUTION
+    return grid;
+#else
+    return rect.origin + grid;
+#endif
+}
+
+// The depth-buffer value of a grid texel.
+fn load_grid_depth(rect: ScreenRect, grid: vec2<i32>) -> f32 {
+    return load_depth(rect.origin + grid_local(grid));
+}
+
+// The texel an invocation works on: the view's rectangle, its grid coordinates, the
+// full-resolution pixel whose depth it takes (inside the view and in the target-sized prepass
+// textures), where it is stored, and its depth.
 struct PassPixel {
     rect: ScreenRect,
+    grid: vec2<i32>,
     local: vec2<i32>,
     pixel: vec2<i32>,
+    texel: vec2<i32>,
     depth: f32,
 }
 
-// Resolves an invocation to its pixel; false when there is nothing to compute: outside the
-// viewport, or sky, which every pass stores as 1 (unoccluded) so no pass darkens or blurs it.
+// Resolves an invocation to its texel; false when there is nothing to compute: outside the
+// view's grid, or sky, which every pass stores as 1 (unoccluded) so no pass darkens or blurs it.
 fn surface_pixel(id: vec3<u32>, here: ptr<function, PassPixel>) -> bool {
     let rect = screen_rect(view.viewport);
-    let local = vec2<i32>(id.xy);
-    if !in_rect(rect, local) {
+    let grid = vec2<i32>(id.xy);
+    if !in_grid(rect, grid) {
         return false;
     }
+    let local = grid_local(grid);
     let pixel = rect.origin + local;
+    let texel = grid_texel(rect, grid);
     let depth = load_depth(pixel);
     if is_sky_depth(depth) {
-        textureStore(ao_output, pixel, vec4(1.0));
+        textureStore(ao_output, texel, vec4(1.0));
         return false;
     }
-    *here = PassPixel(rect, local, pixel, depth);
+    *here = PassPixel(rect, grid, local, pixel, texel, depth);
     return true;
 }

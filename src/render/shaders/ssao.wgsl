@@ -86,5 +86,5 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if valid > 0.0 {
         visibility = 1.0 - occluded / valid;
     }
-    textureStore(ao_output, pixel, vec4(shape_visibility(visibility, constants.intensity)));
+    textureStore(ao_output, here.texel, vec4(shape_visibility(visibility, constants.intensity)));
 }
