@@ -47,17 +47,12 @@ pub fn ao_texture_format(adapter: &RenderAdapter) -> TextureFormat {
 }
 
 /// Bytes of the AO textures the plugin holds for a camera with these settings (what
-/// [`AoRenderStats::ao_texture_bytes`] counts), for a viewport of `viewport` pixels in a render
-/// target of `target` pixels, in `format` ([`ao_texture_format`]).
-pub fn ao_texture_bytes(
-    settings: &AmbientOcclusion,
-    viewport: UVec2,
-    target: UVec2,
-    format: TextureFormat,
-) -> u64 {
+/// [`AoRenderStats::ao_texture_bytes`] counts) on a render target of `target` pixels, in
+/// `format` ([`ao_texture_format`]); any viewport of that target holds the same.
+pub fn ao_texture_bytes(settings: &AmbientOcclusion, target: UVec2, format: TextureFormat) -> u64 {
     let plan = plan::PassPlan::new(&settings.sanitized().0, false);
     let texel_bytes = u64::from(format.block_copy_size(None).unwrap_or(4));
-    plan.texture_bytes(viewport, target, texel_bytes)
+    plan.texture_bytes(target, texel_bytes)
 }
 
 /// Registers shaders and extraction (called from `Plugin::build`).

@@ -14,8 +14,8 @@ pub(crate) fn half_size(size: UVec2) -> UVec2 {
 }
 
 /// One of a view's AO textures, in the adapter's AO format. At full resolution every texture is
-/// target-sized; at half resolution `Ao` and `Scratch` are half the viewport and `Full` is
-/// target-sized.
+/// target-sized; at half resolution `Ao` and `Scratch` are half the target (indexed from the
+/// viewport's corner) and `Full` is target-sized.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum AoTextureSlot {
     /// Written by the AO pass.
@@ -223,15 +223,15 @@ impl PassPlan {
         slots
     }
 
-    /// Bytes of the plan's textures for a viewport of `viewport` pixels in a target of
-    /// `target` pixels, `texel_bytes` per texel: half-resolution textures cover half the
-    /// viewport in each axis (rounded up), the others the target.
-    pub(crate) fn texture_bytes(&self, viewport: UVec2, target: UVec2, texel_bytes: u64) -> u64 {
+    /// Bytes of the plan's textures for a render target of `target` pixels, `texel_bytes` per
+    /// texel: half-resolution textures cover half the target in each axis (rounded up), the
+    /// others the whole target, whatever the viewport.
+    pub(crate) fn texture_bytes(&self, target: UVec2, texel_bytes: u64) -> u64 {
         let texels = |size: UVec2| u64::from(size.x) * u64::from(size.y);
         self.textures()
             .iter()
             .map(|&(_, half)| match half {
-                true => texels(half_size(viewport)),
+                true => texels(half_size(target)),
                 false => texels(target),
             })
             .sum::<u64>()
@@ -316,17 +316,17 @@ mod tests {
     }
 
     #[test]
-    fn texture_bytes_count_half_textures_at_a_quarter_of_the_viewport() {
+    fn texture_bytes_count_half_textures_at_a_quarter_of_the_target() {
         let half =
             AmbientOcclusion::hbao(HbaoSettings::default()).with_resolution(AoResolution::Half);
         let plan = PassPlan::new(&half, false);
-        // Ao and Scratch 641/2 x 361/2 rounded up (321 x 181), Full the 1280 x 720 target.
-        let bytes = plan.texture_bytes(UVec2::new(641, 361), UVec2::new(1280, 720), 2);
-        assert_eq!(bytes, (2 * 321 * 181 + 1280 * 720) * 2);
+        // Ao and Scratch 1281/2 x 721/2 rounded up (641 x 361), Full the 1281 x 721 target.
+        let bytes = plan.texture_bytes(UVec2::new(1281, 721), 2);
+        assert_eq!(bytes, (2 * 641 * 361 + 1281 * 721) * 2);
         let full = PassPlan::new(&AmbientOcclusion::hbao(HbaoSettings::default()), false);
         assert_eq!(
-            full.texture_bytes(UVec2::new(641, 361), UVec2::new(1280, 720), 2),
-            2 * 1280 * 720 * 2
+            full.texture_bytes(UVec2::new(1281, 721), 2),
+            2 * 1281 * 721 * 2
         );
     }
 }

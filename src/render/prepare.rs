@@ -424,18 +424,17 @@ pub(crate) fn prepare_ao_textures(
     for (entity, camera, view, extracted, constants) in &mut views {
         // Target-sized, like the prepass textures: PBR reads AO at framebuffer coordinates, and
         // a viewport's pixels sit at its offset inside the target.
-        let (Some(target), Some(viewport)) =
-            (camera.physical_target_size, camera.physical_viewport_size)
-        else {
+        let Some(target) = camera.physical_target_size else {
             continue;
         };
         let plan = &extracted.plan;
-        // Full-resolution textures are target-sized, like the prepass textures: PBR reads AO at
-        // framebuffer coordinates, and a viewport's pixels sit at its offset inside the target.
-        // Half-resolution ones cover only the viewport: no other pass reads them.
+        // Target-sized, like the prepass textures: PBR reads AO at framebuffer coordinates, and
+        // a viewport's pixels sit at its offset inside the target. Half-resolution textures are
+        // half the target, indexed from the viewport's corner (no other view reads them). Either
+        // way a viewport that changes size keeps its textures.
         let mut texture = |label, half: bool| {
             let size = match half {
-                true => super::plan::half_size(viewport),
+                true => super::plan::half_size(target),
                 false => target,
             };
             texture_cache.get(
@@ -468,7 +467,7 @@ pub(crate) fn prepare_ao_textures(
         }
         .clone();
         stats.views += 1;
-        stats.ao_texture_bytes += plan.texture_bytes(viewport, target, texel_bytes);
+        stats.ao_texture_bytes += plan.texture_bytes(target, texel_bytes);
 
         let geometry = ViewGeometry {
             clip_from_view: view.clip_from_view,

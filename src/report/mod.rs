@@ -155,9 +155,7 @@ impl SweepConfig {
     /// with AO textures in `format`; `None` for Bevy's SSAO (not this crate's textures).
     pub fn bytes_per_pixel(&self, size: UVec2, format: TextureFormat) -> Option<f64> {
         let bytes = match self {
-            SweepConfig::Ao { settings, .. } => {
-                crate::ao_texture_bytes(settings, size, size, format)
-            }
+            SweepConfig::Ao { settings, .. } => crate::ao_texture_bytes(settings, size, format),
             // One target-sized texture, nothing else.
             SweepConfig::Floor => {
                 u64::from(format.block_copy_size(None)?) * u64::from(size.x) * u64::from(size.y)

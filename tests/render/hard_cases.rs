@@ -7,8 +7,8 @@ use bevy::core_pipeline::tonemapping::Tonemapping;
 use bevy::prelude::*;
 use bevy::render::gpu_readback::{Readback, ReadbackComplete};
 use bevy_ao::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, AoOutputImage, HbaoEstimator, HbaoSettings,
-    SsaoPlusSettings, SsaoSettings,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoOutputImage, AoResolution, HbaoEstimator,
+    HbaoSettings, SsaoPlusSettings, SsaoSettings,
 };
 
 use crate::harness::{Frame, Harness, Region};
@@ -53,8 +53,9 @@ fn assert_valid(ao: &[f32], context: &str) {
 /// 1023x767 the AO is the 320x240 frame's, resolution-independent as a world-space radius makes
 /// it: the crease within 0.06 of it (16 noise rotations per tile at both sizes; measured within
 /// 0.03), and the bottom-right 8x8 block (open floor, the last partial workgroup) within 0.05 of
-/// the block left of it. Bugs caught: a dispatch rounded down (the last partial workgroups never
-/// written), or a radius in pixels rather than metres.
+/// the block left of it. Each algorithm at half resolution too (valid, and the same crease at
+/// 1023x767). Bugs caught: a dispatch rounded down (the last partial workgroups never written),
+/// or a radius in pixels rather than metres.
 #[test]
 fn tiny_and_odd_viewports_render_valid_ao() {
     let mut at_crease_size = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
@@ -98,28 +99,62 @@ fn tiny_and_odd_viewports_render_valid_ao() {
                 );
             }
         }
+        // At half resolution too: 1x1 is a one-texel grid, 1023x767 a 512x384 one.
+        for (settings, crease_mean) in every_algorithm().into_iter().zip(&crease_means) {
+            harness
+                .camera_mut()
+                .insert(settings.with_resolution(AoResolution::Half));
+            let frame = harness.render(3);
+            let context = format!("{w}x{h} {} half", settings.algorithm.name());
+            assert_valid(&frame.ao, &context);
+            if w > 1000 {
+                let camera = scenes::Pinhole {
+                    width: w,
+                    height: h,
+                    ..scenes::crease_camera()
+                };
+                let crease = frame.ao_mean(camera.floor_region(-0.6, 0.6, -1.99, -1.85, 0.0));
+                assert!(
+                    (crease - crease_mean).abs() < 0.06,
+                    "{context}: crease {crease} vs {crease_mean} at 320x240"
+                );
+            }
+        }
     }
 }
 
-/// The viewport changes size every frame for 300 frames: no render error, and the AO memory
-/// stays exactly that of the first frame: two target-sized textures (HBAO and its bilateral
-/// blur) of 2 or 4 bytes per pixel, whatever the viewport. Bug caught: textures sized to the
-/// viewport, reallocated on every resize (or a scratch texture per size).
+/// The viewport changes size every frame for 300 frames, at full and at half resolution: no
+/// render error, and the AO memory stays exactly that of the first frame: two target-sized
+/// textures (HBAO and its bilateral blur) of 2 or 4 bytes per pixel, or at half resolution two
+/// of half the target's size and the full-resolution output, whatever the viewport. Bug caught:
+/// textures sized to the viewport, reallocated on every resize (or a scratch texture per size).
 #[test]
 fn resizing_the_viewport_every_frame_is_safe() {
+    for resolution in [AoResolution::Full, AoResolution::Half] {
+        resize_every_frame(resolution);
+    }
+}
+
+fn resize_every_frame(resolution: AoResolution) {
     let (w, h) = (96, 64);
     let mut harness = Harness::new(w, h, |world, camera| {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
         world
             .entity_mut(camera)
-            .insert(AmbientOcclusion::hbao(HbaoSettings::default()));
+            .insert(AmbientOcclusion::hbao(HbaoSettings::default()).with_resolution(resolution));
     });
     harness.update();
     let first = harness.render_stats().ao_texture_bytes;
-    let texel = first / (2 * u64::from(w * h));
+    // Full: the AO texture and the blur's, target-sized. Half: those two at half the target in
+    // each axis (48x32) and the full-resolution output.
+    let texels = match resolution {
+        AoResolution::Full => 2 * u64::from(w * h),
+        AoResolution::Half => 2 * u64::from(w * h / 4) + u64::from(w * h),
+    };
+    let texel = first / texels;
     assert!(
-        first == 2 * u64::from(w * h) * texel && (texel == 2 || texel == 4),
-        "{first} bytes for two {w}x{h} textures"
+        first == texels * texel && (texel == 2 || texel == 4),
+        "{resolution:?}: {first} bytes for {texels} texels"
     );
     for frame in 0..300u32 {
         let size = UVec2::new(8 + (frame * 13) % (w - 8), 4 + (frame * 7) % (h - 4));
@@ -132,15 +167,16 @@ fn resizing_the_viewport_every_frame_is_safe() {
         let stats = harness.render_stats();
         assert_eq!(
             stats.ao_texture_bytes, first,
-            "frame {frame}, viewport {size}"
+            "{resolution:?}: frame {frame}, viewport {size}"
         );
     }
 }
 
-/// Two cameras share one target side by side, SSAO on the left and SSAO+ on the right. Each
-/// camera's AO lands in its own viewport and PBR reads it there: on open floor the right
-/// half's lit image matches the plain image (SSAO+ reads 1 there), the left half's is darker
-/// (SSAO reads about 0.55).
+/// Two cameras share one target side by side, SSAO on the left and SSAO+ on the right, both at
+/// full and then both at half resolution. Each camera's AO lands in its own viewport and PBR
+/// reads it there: on open floor the right half's lit image matches the plain image (SSAO+
+/// reads 1 there), the left half's is darker (SSAO reads about 0.55). At half resolution each
+/// camera's half-resolution textures are its own, indexed from its viewport's corner.
 #[test]
 fn split_screen_cameras_each_get_their_own_algorithm() {
     let (w, h) = CREASE_SIZE;
@@ -184,16 +220,28 @@ fn split_screen_cameras_each_get_their_own_algorithm() {
         .iter(harness.app.world())
         .find(|&e| e != harness.camera)
         .unwrap();
-    harness
-        .camera_mut()
-        .insert(AmbientOcclusion::ssao(SsaoSettings::default()));
-    harness
-        .app
-        .world_mut()
-        .entity_mut(right)
-        .insert(AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()));
-    let lit = harness.render(6);
-    assert_eq!(harness.render_stats().views, 2);
+    for resolution in [AoResolution::Full, AoResolution::Half] {
+        harness
+            .camera_mut()
+            .insert(AmbientOcclusion::ssao(SsaoSettings::default()).with_resolution(resolution));
+        harness.app.world_mut().entity_mut(right).insert(
+            AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()).with_resolution(resolution),
+        );
+        let lit = harness.render(6);
+        assert_eq!(harness.render_stats().views, 2);
+        check_split_screen(&lit, &plain, half, &captured.lock().unwrap(), resolution);
+    }
+}
+
+/// The split screen's checks: each half's lit ratio and AO on open floor.
+fn check_split_screen(
+    lit: &Frame,
+    plain: &Frame,
+    half: UVec2,
+    images: &[Option<Vec<u8>>; 2],
+    resolution: AoResolution,
+) {
+    let h = half.y;
 
     // Open floor, in each half's own coordinates: the middle of the lower third.
     let local = Region::new(half.x / 4, h * 2 / 3, half.x * 3 / 4, h * 5 / 6);
@@ -202,13 +250,15 @@ fn split_screen_cameras_each_get_their_own_algorithm() {
     let (left_ratio, right_ratio) = (ratio(shifted(0)), ratio(shifted(half.x)));
     assert!(
         (right_ratio - 1.0).abs() < 0.03,
-        "right (SSAO+) lit ratio {right_ratio}"
+        "{resolution:?}: right (SSAO+) lit ratio {right_ratio}"
     );
-    assert!(left_ratio < 0.9, "left (SSAO) lit ratio {left_ratio}");
+    assert!(
+        left_ratio < 0.9,
+        "{resolution:?}: left (SSAO) lit ratio {left_ratio}"
+    );
 
     let decode = |bytes: &[u8]| bevy_ao::report::decode_ao_readback(bytes, half.x, half.y).0;
-    let images = captured.lock().unwrap().clone();
-    let [Some(left_ao), Some(right_ao)] = images.map(|b| b.map(|b| decode(&b))) else {
+    let [Some(left_ao), Some(right_ao)] = images.clone().map(|b| b.map(|b| decode(&b))) else {
         panic!("no AO readback from one of the cameras");
     };
     let mean = |ao: &[f32]| {
@@ -221,10 +271,14 @@ fn split_screen_cameras_each_get_their_own_algorithm() {
     };
     assert!(
         (0.45..0.7).contains(&mean(&left_ao)),
-        "left AO {}",
+        "{resolution:?}: left AO {}",
         mean(&left_ao)
     );
-    assert!(mean(&right_ao) > 0.95, "right AO {}", mean(&right_ao));
+    assert!(
+        mean(&right_ao) > 0.95,
+        "{resolution:?}: right AO {}",
+        mean(&right_ao)
+    );
 }
 
 /// Orthographic cameras: SSAO+ and HBAO keep open floor unoccluded and darken the crease; the
