@@ -81,16 +81,7 @@ fn tiny_and_odd_viewports_render_valid_ao() {
                 if w < 1000 || blur != settings.blur {
                     continue;
                 }
-                let camera = scenes::Pinhole {
-                    width: w,
-                    height: h,
-                    ..scenes::crease_camera()
-                };
-                let crease = frame.ao_mean(camera.floor_region(-0.6, 0.6, -1.99, -1.85, 0.0));
-                assert!(
-                    (crease - crease_mean).abs() < 0.06,
-                    "{context}: crease {crease} vs {crease_mean} at 320x240"
-                );
+                assert_same_crease(&frame, *crease_mean, &context);
                 let corner = frame.ao_mean(Region::new(w - 8, h - 8, w, h));
                 let beside = frame.ao_mean(Region::new(w - 16, h - 8, w - 8, h));
                 assert!(
@@ -108,19 +99,24 @@ fn tiny_and_odd_viewports_render_valid_ao() {
             let context = format!("{w}x{h} {} half", settings.algorithm.name());
             assert_valid(&frame.ao, &context);
             if w > 1000 {
-                let camera = scenes::Pinhole {
-                    width: w,
-                    height: h,
-                    ..scenes::crease_camera()
-                };
-                let crease = frame.ao_mean(camera.floor_region(-0.6, 0.6, -1.99, -1.85, 0.0));
-                assert!(
-                    (crease - crease_mean).abs() < 0.06,
-                    "{context}: crease {crease} vs {crease_mean} at 320x240"
-                );
+                assert_same_crease(&frame, *crease_mean, &context);
             }
         }
     }
+}
+
+/// The crease of a frame of the crease scene at any size, within 0.06 of its mean at 320x240.
+fn assert_same_crease(frame: &Frame, at_crease_size: f32, context: &str) {
+    let camera = scenes::Pinhole {
+        width: frame.width,
+        height: frame.height,
+        ..scenes::crease_camera()
+    };
+    let crease = frame.ao_mean(camera.floor_region(-0.6, 0.6, -1.99, -1.85, 0.0));
+    assert!(
+        (crease - at_crease_size).abs() < 0.06,
+        "{context}: crease {crease} vs {at_crease_size} at 320x240"
+    );
 }
 
 /// The viewport changes size every frame for 300 frames, at full and at half resolution: no
