@@ -22,20 +22,29 @@ fn register_embedded_font() {
     });
 }
 
-/// One colour per algorithm, stable across charts.
+/// One colour per series (an algorithm with its variant and resolution; Bevy's SSAO per
+/// quality level), stable across charts. Labels look like `hbao-cosine-half/low/none r0.50`
+/// (error charts) or `showcase:bevy_ssao/low` (scaling chart).
 fn colour(label: &str) -> RGBColor {
-    let algorithm = label.rsplit(':').next().unwrap_or(label);
-    match algorithm.split('/').next().unwrap_or("") {
+    let label = label.rsplit(':').next().unwrap_or(label);
+    let mut parts = label.split(['/', ' ']);
+    let series = parts.next().unwrap_or("");
+    let preset = parts.next().unwrap_or("");
+    match series {
         "ssao" => RGBColor(31, 119, 180),
         "ssao_plus" => RGBColor(44, 160, 44),
         "hbao" | "hbao-gl_ssao" => RGBColor(214, 39, 40),
         "hbao-horizon" => RGBColor(148, 103, 189),
         "hbao-cosine" => RGBColor(23, 190, 207),
+        "hbao-cosine-half" => RGBColor(0, 95, 105),
         "floor" => RGBColor(127, 127, 127),
-        _ if algorithm.contains("low") => RGBColor(255, 187, 120),
-        _ if algorithm.contains("medium") => RGBColor(255, 152, 60),
-        _ if algorithm.contains("ultra") => RGBColor(160, 80, 0),
-        _ => RGBColor(255, 127, 14),
+        "bevy_ssao" => match preset {
+            "low" => RGBColor(255, 187, 120),
+            "medium" => RGBColor(255, 152, 60),
+            "ultra" => RGBColor(160, 80, 0),
+            _ => RGBColor(255, 127, 14),
+        },
+        _ => RGBColor(0, 0, 0),
     }
 }
 
@@ -148,13 +157,13 @@ pub(super) fn error_against_time(
             .caption(
                 if off_chart > 0 {
                     format!(
-                        "Error against GPU time, scene {scene} ({}); {off_chart} settings with 1 - skill > {OFF_CHART_ERROR} off the chart",
+                        "{scene}: error against GPU time ({}); {off_chart} with 1 - skill > {OFF_CHART_ERROR} off the chart",
                         device.name
                     )
                 } else {
-                    format!("Error against GPU time, scene {scene} ({})", device.name)
+                    format!("{scene}: error against GPU time ({})", device.name)
                 },
-                ("sans-serif", 22),
+                ("sans-serif", 18),
             )
             .margin(16)
             .x_label_area_size(48)
@@ -215,4 +224,40 @@ pub(super) fn error_against_time(
             .draw()
             .map_err(|e| e.to_string())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::AoPreset;
+    use crate::report::SweepConfig;
+    use bevy::pbr::ScreenSpaceAmbientOcclusionQualityLevel as Quality;
+
+    /// Bug caught: the half-resolution series fell through to the colour of Bevy's SSAO at the
+    /// same preset (`hbao-cosine-half/low` drawn as Bevy Low), so the chart mixed them up.
+    #[test]
+    fn every_series_of_a_full_report_has_its_own_colour() {
+        let configs = SweepConfig::all(
+            &AoPreset::ALL,
+            &[Quality::Low, Quality::Medium, Quality::High, Quality::Ultra],
+        );
+        let mut seen: Vec<(String, RGBColor)> = Vec::new();
+        for config in &configs {
+            let series = match config {
+                SweepConfig::BevySsao(_) => format!("bevy_ssao/{}", config.preset()),
+                _ => config.series_name(),
+            };
+            let in_error_chart = colour(&format!("{} r0.50", config.label()));
+            let in_scaling_chart = colour(&format!("showcase:{series}"));
+            assert_eq!(in_error_chart, in_scaling_chart, "{series}");
+            for (other, c) in &seen {
+                assert!(
+                    *other == series || *c != in_error_chart,
+                    "{series} looks like {other}"
+                );
+            }
+            seen.push((series, in_error_chart));
+        }
+        assert!(seen.iter().all(|(_, c)| *c != RGBColor(0, 0, 0)));
+    }
 }
