@@ -16,14 +16,15 @@
 @group(0) @binding(0) var depth_texture: texture_depth_2d;
 #endif
 // The pass's input: prepass normals (world, n * 0.5 + 0.5; multisampled under MSAA, sample 0
-// read, as for depth) or a dummy for the AO passes, the AO to blur for the blur passes.
+// read, as for depth) or a dummy for the AO passes, the AO to blur (or, for the upsample, the
+// half-resolution AO) for the others.
 #ifdef MULTISAMPLED_INPUT
 @group(0) @binding(1) var input_texture: texture_multisampled_2d<f32>;
 #else
 @group(0) @binding(1) var input_texture: texture_2d<f32>;
 #endif
 // The pass's output, visibility in [0, 1]: sized to the render target, a view writing only its
-// viewport; under HALF_RESOLUTION sized to half the viewport, from its corner (see `grid_texel`).
+// viewport; under HALF_RESOLUTION half the target, written from its corner (see `grid_texel`).
 #ifdef AO_TEXTURE_R16FLOAT
 @group(0) @binding(2) var ao_output: texture_storage_2d<r16float, write>;
 #else
@@ -106,13 +107,23 @@ fn normal_from_prepass(pixel: vec2<i32>, position: vec3<f32>) -> vec3<f32> {
     return select(n, -n, dot(n, position) > 0.0);
 }
 
+// The half-resolution grid of a view: every other pixel of the viewport in each axis, texel g
+// taking the depth (and normal) of local pixel 2g (`half_size` in plan.rs on the CPU).
+fn half_grid_size(rect: ScreenRect) -> vec2<i32> {
+    return (vec2<i32>(rect.size) + 1) / 2;
+}
+
+// The local (full-resolution) pixel whose depth half-resolution texel g takes.
+fn half_grid_local(grid: vec2<i32>) -> vec2<i32> {
+    return grid * 2;
+}
+
 // The grid of AO texels a pass works on. At full resolution, the viewport's pixels, stored at
-// their target pixel. Under HALF_RESOLUTION every other pixel of the viewport in each axis: texel
-// g takes the depth (and normal) of local pixel 2g and is stored at g of a texture half the
-// viewport's size, so two viewports of one target never share a texel.
+// their target pixel. Under HALF_RESOLUTION the half-resolution grid, stored at g of the view's
+// own half-target-sized textures, so two viewports of one target never share a texel.
 fn grid_size(rect: ScreenRect) -> vec2<i32> {
 #ifdef HALF_RESOLUTION
-    return (vec2<i32>(rect.size) + 1) / 2;
+    return half_grid_size(rect);
 #else
     return vec2<i32>(rect.size);
 #endif
@@ -126,7 +137,7 @@ fn in_grid(rect: ScreenRect, grid: vec2<i32>) -> bool {
 // The local (full-resolution) pixel whose depth a grid texel takes.
 fn grid_local(grid: vec2<i32>) -> vec2<i32> {
 #ifdef HALF_RESOLUTION
-    return grid * 2;
+    return half_grid_local(grid);
 #else
     return grid;
 #endif

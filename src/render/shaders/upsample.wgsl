@@ -3,7 +3,8 @@
 // falloff in relative view depth against the pixel's own depth, so AO does not bleed across
 // depth edges. Where no texel is on the pixel's surface, the texel nearest in depth is taken.
 #import bevy_ao::pass_bindings::{
-    ao_output, view, PassPixel, surface_pixel, load_input, load_depth,
+    ao_output, view, PassPixel, surface_pixel, load_input, load_depth, half_grid_size,
+    half_grid_local,
 }
 #import bevy_ao::common::{uv_of, is_sky_depth, linear_depth}
 
@@ -23,7 +24,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let depth = linear_depth(view.view_from_clip, uv_of(rect, here.local), here.depth);
     // Texel g of the half grid took local pixel 2g: this pixel lies at local / 2 on that grid.
     let base = here.local / 2;
-    let half_size = (vec2<i32>(rect.size) + 1) / 2;
+    let half_size = half_grid_size(rect);
     let fraction = vec2<f32>(here.local - base * 2) * 0.5;
     var sum = 0.0;
     var weight_sum = 0.0;
@@ -37,7 +38,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             if bilinear <= 0.0 || any(g >= half_size) {
                 continue;
             }
-            let local = g * 2;
+            let local = half_grid_local(g);
             let texel_depth_value = load_depth(rect.origin + local);
             if is_sky_depth(texel_depth_value) {
                 continue;
