@@ -22,6 +22,8 @@ use crate::{AmbientOcclusion, AoAlgorithm, AoDebugView, AoOutputImage, AoResolut
 pub enum AoPass {
     /// The [`AoFloorPass`] benchmark: read depth, write the AO texture, nothing else.
     Floor,
+    /// The linear-depth pyramid the HBAO pass reads its far taps from.
+    DepthPyramid,
     /// Full-sphere SSAO.
     Ssao,
     /// Normal-oriented hemisphere SSAO+.
@@ -46,8 +48,9 @@ pub enum AoPass {
 
 impl AoPass {
     /// Every pass, in the order a frame runs them.
-    pub const ALL: [AoPass; 11] = [
+    pub const ALL: [AoPass; 12] = [
         AoPass::Floor,
+        AoPass::DepthPyramid,
         AoPass::Ssao,
         AoPass::SsaoPlus,
         AoPass::Hbao,
@@ -64,6 +67,7 @@ impl AoPass {
     pub fn name(self) -> &'static str {
         match self {
             AoPass::Floor => "floor",
+            AoPass::DepthPyramid => "depth_pyramid",
             AoPass::Ssao => "ssao",
             AoPass::SsaoPlus => "ssao_plus",
             AoPass::Hbao => "hbao",
@@ -135,7 +139,10 @@ pub fn configuration_label(settings: &AmbientOcclusion) -> String {
         AoAlgorithm::SsaoPlus(s) => ("ssao_plus".to_string(), s.kernel_size.to_string()),
         AoAlgorithm::Hbao(h) => (
             format!("hbao-{}", h.estimator.name()),
-            format!("{}x{}", h.directions, h.steps),
+            match h.depth_pyramid {
+                true => format!("{}x{} pyramid", h.directions, h.steps),
+                false => format!("{}x{}", h.directions, h.steps),
+            },
         ),
     };
     let resolution = match settings.resolution {

@@ -574,6 +574,12 @@ mod tests {
         apply_and_check(&mut app, |m| m.ao_enabled = true, "AO on");
         let half = |m: &mut MenuState| m.ours.resolution = bevy_ao::AoResolution::Half;
         apply_and_check(&mut app, half, "half resolution");
+        let pyramid = |m: &mut MenuState| {
+            if let bevy_ao::AoAlgorithm::Hbao(hbao) = &mut m.ours.algorithm {
+                hbao.depth_pyramid = true;
+            }
+        };
+        apply_and_check(&mut app, pyramid, "HBAO's depth pyramid");
         apply_and_check(&mut app, |m| m.choose(AoSource::Bevy, None), "Bevy's SSAO");
         for level in BEVY_LEVELS {
             if level != app.world().resource::<MenuState>().bevy_quality {

@@ -189,6 +189,7 @@ pub fn parameter_ui(ui: &mut egui::Ui, state: &mut MenuState) {
                 ui.selectable_value(&mut hbao.estimator, estimator, estimator.name());
             }
         });
+        ui.checkbox(&mut hbao.depth_pyramid, "far taps from the depth pyramid");
     }
     if let Some(normals) = menu::normal_source(state) {
         ui.horizontal(|ui| {

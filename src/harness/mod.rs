@@ -360,6 +360,13 @@ impl Harness {
             .resource::<crate::AoRenderStats>()
     }
 
+    /// Every level of the camera's depth pyramid after the last frame (width, height, linear
+    /// view depth per texel, 0 where no surface), or `None` when its plan has none.
+    pub fn depth_pyramid(&mut self) -> Option<Vec<crate::render::DepthPyramidLevel>> {
+        let camera = self.camera;
+        crate::render::read_depth_pyramid(self.render_world_mut(), camera)
+    }
+
     /// The render world, to inspect what the render app holds.
     pub fn render_world_mut(&mut self) -> &mut World {
         self.app.sub_app_mut(RenderApp).world_mut()

@@ -67,6 +67,7 @@ pub(crate) fn build(app: &mut App) {
     embedded_asset!(app, "shaders/debug_view.wgsl");
     embedded_asset!(app, "shaders/floor.wgsl");
     embedded_asset!(app, "shaders/upsample.wgsl");
+    embedded_asset!(app, "shaders/depth_pyramid.wgsl");
     app.add_plugins((
         ExtractComponentPlugin::<AmbientOcclusion>::default(),
         ExtractComponentPlugin::<AoDebugView>::default(),
@@ -116,4 +117,103 @@ pub(crate) fn finish(app: &mut App) {
             ),
         );
     pbr_slot::add_systems(render_app);
+}
+
+/// One level of a view's depth pyramid as read back: width, height and the linear view depth of
+/// each texel (0 where its block holds no surface), row-major.
+#[cfg(feature = "harness")]
+pub type DepthPyramidLevel = (u32, u32, Vec<f32>);
+
+/// Reads back every level of the depth pyramid of the camera `camera` (a main-world entity)
+/// from the render world, after a frame; `None` when it has none. A blocking copy for tests.
+#[cfg(feature = "harness")]
+pub(crate) fn read_depth_pyramid(
+    render_world: &mut World,
+    camera: Entity,
+) -> Option<Vec<DepthPyramidLevel>> {
+    use bevy::render::render_resource::*;
+    use bevy::render::renderer::RenderQueue;
+    use bevy::render::sync_world::MainEntity;
+
+    let texture = render_world
+        .query::<(&MainEntity, &ViewAoTextures)>()
+        .iter(render_world)
+        .find(|(main, _)| main.id() == camera)?
+        .1
+        .depth_pyramid
+        .clone()?
+        .texture;
+    let device = render_world.resource::<RenderDevice>().clone();
+    let queue = render_world.resource::<RenderQueue>().clone();
+    let texel_bytes = texture.format().block_copy_size(None)?;
+    let atlas = UVec2::new(texture.width(), texture.height());
+    let base = UVec2::new((2 * atlas.x + 1) / 3, atlas.y);
+    (0..plan::DEPTH_PYRAMID_LEVELS)
+        .map(|level| {
+            let (origin, size) = plan::depth_pyramid_level_rect(base, level);
+            let size = Extent3d {
+                width: size.x,
+                height: size.y,
+                depth_or_array_layers: 1,
+            };
+            let stride = (size.width * texel_bytes).div_ceil(256) * 256;
+            let buffer = device.create_buffer(&BufferDescriptor {
+                label: Some("bevy_ao_depth_pyramid_readback"),
+                size: u64::from(stride * size.height),
+                usage: BufferUsages::COPY_DST | BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            });
+            let mut encoder = device.create_command_encoder(&CommandEncoderDescriptor::default());
+            encoder.copy_texture_to_buffer(
+                TexelCopyTextureInfo {
+                    texture: &texture,
+                    mip_level: 0,
+                    origin: Origin3d {
+                        x: origin.x,
+                        y: origin.y,
+                        z: 0,
+                    },
+                    aspect: TextureAspect::All,
+                },
+                TexelCopyBufferInfo {
+                    buffer: &buffer,
+                    layout: TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(stride),
+                        rows_per_image: None,
+                    },
+                },
+                size,
+            );
+            queue.submit([encoder.finish()]);
+            buffer.slice(..).map_async(MapMode::Read, |_| {});
+            device.poll(PollType::wait_indefinitely()).ok()?;
+            let data = buffer.slice(..).get_mapped_range().to_vec();
+            let values = (0..size.height as usize)
+                .flat_map(|y| {
+                    let row = &data[y * stride as usize..];
+                    (0..size.width as usize).map(move |x| decode_float(row, x, texel_bytes))
+                })
+                .collect();
+            Some((size.width, size.height, values))
+        })
+        .collect()
+}
+
+/// The x-th texel of a row of R16Float or R32Float texels.
+#[cfg(feature = "harness")]
+fn decode_float(row: &[u8], x: usize, texel_bytes: u32) -> f32 {
+    match texel_bytes {
+        2 => {
+            let bits = u16::from_le_bytes([row[2 * x], row[2 * x + 1]]);
+            let (sign, exponent, mantissa) = (bits >> 15, (bits >> 10) & 0x1f, bits & 0x3ff);
+            let magnitude = match exponent {
+                0 => f32::from(mantissa) * 2f32.powi(-24),
+                0x1f => f32::INFINITY,
+                e => (1.0 + f32::from(mantissa) / 1024.0) * 2f32.powi(i32::from(e) - 15),
+            };
+            if sign == 1 { -magnitude } else { magnitude }
+        }
+        _ => f32::from_le_bytes([row[4 * x], row[4 * x + 1], row[4 * x + 2], row[4 * x + 3]]),
+    }
 }

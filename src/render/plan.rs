@@ -3,6 +3,7 @@
 //! so a new pass is one new entry here.
 
 use bevy::math::UVec2;
+use bevy::render::render_resource::TextureFormat;
 
 use crate::diagnostics::AoPass;
 use crate::{AmbientOcclusion, AoAlgorithm, AoBlur, AoResolution, HbaoEstimator, NormalSource};
@@ -13,11 +14,58 @@ pub(crate) fn half_size(size: UVec2) -> UVec2 {
     (size + 1) / 2
 }
 
-/// One of a view's AO textures, in the adapter's AO format. At full resolution every texture is
+/// Levels of the depth pyramid: the depth buffer's mips 1 to 4 (mip 0 is the depth buffer
+/// itself, which the passes read directly), as XeGTAO's five levels.
+pub(crate) const DEPTH_PYRAMID_LEVELS: u32 = 4;
+
+/// Size of the pyramid's first level (the depth buffer's mip 1) for a render target: half the
+/// target, rounded up, and at least 8 texels a side so that every level exists. Level l is this
+/// size halved l times, rounding down.
+pub(crate) fn depth_pyramid_size(target: UVec2) -> UVec2 {
+    half_size(target).max(UVec2::splat(1 << (DEPTH_PYRAMID_LEVELS - 1)))
+}
+
+/// The pyramid's levels share one single-level texture, an atlas: level 0 at the origin, levels
+/// 1 to 3 stacked in a column to its right. The passes read it at mip 0: lavapipe loads from a
+/// per-pixel mip level of a mipmapped texture about 1.4 times slower than from mip 0 (HBAO at
+/// 640x360). Origin and size of `level` for a first level of `base` texels
+/// (`pyramid_level_origin` in `pass_bindings.wgsl`).
+pub(crate) fn depth_pyramid_level_rect(base: UVec2, level: u32) -> (UVec2, UVec2) {
+    let size = base >> level;
+    let origin = match level {
+        0 => UVec2::ZERO,
+        _ => UVec2::new(base.x, (1..level).map(|j| base.y >> j).sum()),
+    };
+    (origin, size)
+}
+
+/// Size of the pyramid's atlas: the first level and a column half its width.
+pub(crate) fn depth_pyramid_atlas_size(target: UVec2) -> UVec2 {
+    let base = depth_pyramid_size(target);
+    UVec2::new(base.x + base.x / 2, base.y)
+}
+
+/// Format of the depth pyramid's linear view depth: R32Float, measured. In R16Float (relative
+/// error up to 2^-11) a tap D pixels away moves by up to 2^-11 f / D in elevation, f the pixels
+/// per unit depth, which grows with resolution: on an open floor seen at 45 degrees from 3 m,
+/// HBAO (bias 0.02) read 43 % of the pixels below 1 (min 0.995) at 1920x1080 and 72 % (min
+/// 0.986) at 3840x2160 with an R16Float pyramid, none with R32Float.
+pub(crate) const DEPTH_PYRAMID_FORMAT: TextureFormat = TextureFormat::R32Float;
+
+/// Bytes of the depth pyramid's atlas for a render target.
+pub(crate) fn depth_pyramid_bytes(target: UVec2) -> u64 {
+    let texel_bytes = u64::from(DEPTH_PYRAMID_FORMAT.block_copy_size(None).unwrap_or(4));
+    let atlas = depth_pyramid_atlas_size(target);
+    u64::from(atlas.x) * u64::from(atlas.y) * texel_bytes
+}
+
+/// One of a view's textures, all in the adapter's AO format. At full resolution the AO slots are
 /// target-sized; at half resolution `Ao` and `Scratch` are half the target (indexed from the
-/// viewport's corner) and `Full` is target-sized.
+/// viewport's corner) and `Full` is target-sized. The depth pyramid has its own size and mips.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum AoTextureSlot {
+    /// The linear-depth pyramid's atlas ([`depth_pyramid_level_rect`]).
+    DepthPyramid,
     /// Written by the AO pass.
     Ao,
     /// The blurs' other texture, allocated only when a planned pass uses it.
@@ -46,12 +94,14 @@ pub(crate) enum AoPassKey {
         kernel_size: u32,
         prepass_normals: bool,
     },
-    /// HBAO with an estimator and `directions` x `steps` samples.
+    /// HBAO with an estimator and `directions` x `steps` samples, far taps from the depth
+    /// pyramid or not.
     Hbao {
         estimator: HbaoEstimator,
         directions: u32,
         steps: u32,
         prepass_normals: bool,
+        depth_pyramid: bool,
     },
     /// The box blur over one noise tile.
     BlurBox,
@@ -59,6 +109,8 @@ pub(crate) enum AoPassKey {
     BlurBilateral { horizontal: bool },
     /// The joint bilateral upsample from half resolution.
     Upsample,
+    /// The depth pyramid's reduction of the depth buffer.
+    DepthPyramid,
     /// The [`AoFloorPass`](crate::diagnostics::AoFloorPass) benchmark.
     Floor,
 }
@@ -66,7 +118,21 @@ pub(crate) enum AoPassKey {
 impl AoPassKey {
     /// Whether the pass's shader reads a constants struct (binding 4).
     pub(crate) fn has_constants(self) -> bool {
-        !matches!(self, Self::BlurBox | Self::Floor | Self::Upsample)
+        !matches!(
+            self,
+            Self::BlurBox | Self::Floor | Self::Upsample | Self::DepthPyramid
+        )
+    }
+
+    /// Whether the pass reads the depth pyramid (binding 5): HBAO that asks for it.
+    pub(crate) fn reads_depth_pyramid(self) -> bool {
+        matches!(
+            self,
+            Self::Hbao {
+                depth_pyramid: true,
+                ..
+            }
+        )
     }
 }
 
@@ -136,6 +202,7 @@ impl PassPlan {
                     directions: s.directions,
                     steps: s.steps,
                     prepass_normals: prepass(s.normals),
+                    depth_pyramid: s.depth_pyramid,
                 },
             ),
         };
@@ -144,13 +211,24 @@ impl PassPlan {
             false => PassInput::Nothing,
         };
         let half_resolution = settings.resolution == AoResolution::Half;
-        let mut passes = vec![PlannedPass {
+        let mut passes = Vec::new();
+        if key.reads_depth_pyramid() {
+            // One invocation per texel of the first level: the depth buffer's half grid.
+            passes.push(PlannedPass {
+                pass: AoPass::DepthPyramid,
+                key: AoPassKey::DepthPyramid,
+                input: PassInput::Nothing,
+                output: AoTextureSlot::DepthPyramid,
+                half_resolution: true,
+            });
+        }
+        passes.push(PlannedPass {
             pass,
             key,
             input,
             output: Ao,
             half_resolution,
-        }];
+        });
         let blur_pass = |pass, key, from, to| PlannedPass {
             pass,
             key,
@@ -193,6 +271,18 @@ impl PassPlan {
         &self.passes
     }
 
+    /// The passes that compute and filter AO: every pass but the depth pyramid.
+    #[cfg(test)]
+    pub(crate) fn ao_passes(&self) -> &[PlannedPass] {
+        let pyramid = usize::from(self.uses_depth_pyramid());
+        &self.passes[pyramid..]
+    }
+
+    /// Whether a pass reads the depth pyramid (and the plan builds it first).
+    pub(crate) fn uses_depth_pyramid(&self) -> bool {
+        self.passes.first().map(|p| p.key) == Some(AoPassKey::DepthPyramid)
+    }
+
     /// The texture the last pass writes: what PBR, the copy and the debug view read.
     pub(crate) fn output(&self) -> AoTextureSlot {
         self.passes.last().map_or(AoTextureSlot::Ao, |p| p.output)
@@ -211,7 +301,7 @@ impl PassPlan {
         self.output() == AoTextureSlot::Full
     }
 
-    /// The textures the plan allocates, each with whether it is half-resolution.
+    /// The AO-format textures the plan allocates, each with whether it is half-resolution.
     pub(crate) fn textures(&self) -> Vec<(AoTextureSlot, bool)> {
         let half = self.half_resolution();
         let mut slots = vec![(AoTextureSlot::Ao, half)];
@@ -224,8 +314,8 @@ impl PassPlan {
     }
 
     /// Bytes of the plan's textures for a render target of `target` pixels, `texel_bytes` per
-    /// texel: half-resolution textures cover half the target in each axis (rounded up), the
-    /// others the whole target, whatever the viewport.
+    /// AO texel: half-resolution textures cover half the target in each axis (rounded up), the
+    /// others the whole target, whatever the viewport; the depth pyramid included.
     pub(crate) fn texture_bytes(&self, target: UVec2, texel_bytes: u64) -> u64 {
         let texels = |size: UVec2| u64::from(size.x) * u64::from(size.y);
         self.textures()
@@ -236,6 +326,10 @@ impl PassPlan {
             })
             .sum::<u64>()
             * texel_bytes
+            + match self.uses_depth_pyramid() {
+                true => depth_pyramid_bytes(target),
+                false => 0,
+            }
     }
 }
 
@@ -266,11 +360,15 @@ mod tests {
         ] {
             for blur in [AoBlur::None, AoBlur::Box4x4, AoBlur::bilateral()] {
                 let plan = plan(algorithm, blur, false);
-                for pair in plan.passes().windows(2) {
+                for pair in plan.ao_passes().windows(2) {
                     assert_eq!(pair[1].input, PassInput::Texture(pair[0].output));
                 }
                 assert_eq!(plan.uses_scratch(), blur != AoBlur::None);
-                let reads_normals = plan.passes()[0].input == PassInput::PrepassNormals;
+                let reads_pyramid = plan.ao_passes()[0].key.reads_depth_pyramid();
+                assert_eq!(plan.uses_depth_pyramid(), reads_pyramid);
+                assert!(!reads_pyramid, "only when asked for");
+                assert_eq!(plan.passes().len(), plan.ao_passes().len());
+                let reads_normals = plan.ao_passes()[0].input == PassInput::PrepassNormals;
                 assert_eq!(reads_normals, algorithm.reads_prepass_normals());
             }
         }
@@ -300,7 +398,7 @@ mod tests {
                 .with_blur(blur)
                 .with_resolution(AoResolution::Half);
             let plan = PassPlan::new(&settings, false);
-            let (upsample, rest) = plan.passes().split_last().unwrap();
+            let (upsample, rest) = plan.ao_passes().split_last().unwrap();
             assert_eq!(upsample.pass, AoPass::Upsample);
             assert!(!upsample.half_resolution);
             assert!(rest.iter().all(|p| p.half_resolution));
@@ -309,7 +407,7 @@ mod tests {
                 PassInput::Texture(rest.last().unwrap().output)
             );
             assert_eq!(plan.output(), AoTextureSlot::Full);
-            for pair in plan.passes().windows(2) {
+            for pair in plan.ao_passes().windows(2) {
                 assert_eq!(pair[1].input, PassInput::Texture(pair[0].output));
             }
         }
@@ -318,15 +416,66 @@ mod tests {
     #[test]
     fn texture_bytes_count_half_textures_at_a_quarter_of_the_target() {
         let half =
-            AmbientOcclusion::hbao(HbaoSettings::default()).with_resolution(AoResolution::Half);
+            AmbientOcclusion::ssao(SsaoSettings::default()).with_resolution(AoResolution::Half);
         let plan = PassPlan::new(&half, false);
         // Ao and Scratch 1281/2 x 721/2 rounded up (641 x 361), Full the 1281 x 721 target.
         let bytes = plan.texture_bytes(UVec2::new(1281, 721), 2);
         assert_eq!(bytes, (2 * 641 * 361 + 1281 * 721) * 2);
-        let full = PassPlan::new(&AmbientOcclusion::hbao(HbaoSettings::default()), false);
+        let full = PassPlan::new(&AmbientOcclusion::ssao(SsaoSettings::default()), false);
         assert_eq!(
             full.texture_bytes(UVec2::new(1281, 721), 2),
             2 * 1281 * 721 * 2
         );
+    }
+
+    #[test]
+    fn the_depth_pyramid_has_four_levels_from_half_the_target() {
+        // Levels 641 x 361, 320 x 180, 160 x 90, 80 x 45 in a 961 x 361 atlas of R32Float.
+        let texels = 961 * 361;
+        assert_eq!(depth_pyramid_bytes(UVec2::new(1281, 721)), texels * 4);
+        // A 1 x 1 target still gets every level: 8 x 8 down to 1 x 1, in 12 x 8.
+        assert_eq!(depth_pyramid_bytes(UVec2::ONE), 12 * 8 * 4);
+        let pyramid = HbaoSettings::default().with_depth_pyramid(true);
+        let hbao = PassPlan::new(&AmbientOcclusion::hbao(pyramid), false);
+        assert_eq!(passes(&hbao)[..2], [AoPass::DepthPyramid, AoPass::Hbao]);
+        assert!(hbao.passes()[1].key.reads_depth_pyramid());
+        assert_eq!(
+            hbao.texture_bytes(UVec2::new(1281, 721), 2),
+            2 * 1281 * 721 * 2 + texels * 4
+        );
+    }
+
+    #[test]
+    fn the_atlas_holds_every_level_apart() {
+        for target in [
+            UVec2::ONE,
+            UVec2::new(17, 5),
+            UVec2::new(1281, 721),
+            UVec2::new(3840, 2160),
+        ] {
+            let (base, atlas) = (depth_pyramid_size(target), depth_pyramid_atlas_size(target));
+            // The shader recovers the first level's width from the atlas's.
+            assert_eq!((2 * atlas.x + 1) / 3, base.x);
+            assert_eq!(atlas.y, base.y);
+            let rects: Vec<_> = (0..DEPTH_PYRAMID_LEVELS)
+                .map(|level| depth_pyramid_level_rect(base, level))
+                .collect();
+            for (level, &(origin, size)) in rects.iter().enumerate() {
+                assert_eq!(size, base >> level as u32);
+                assert!(
+                    size.cmpge(UVec2::ONE).all(),
+                    "{target}: level {level} empty"
+                );
+                assert!(
+                    (origin + size).cmple(atlas).all(),
+                    "{target}: level {level} outside"
+                );
+                for &(other, other_size) in &rects[..level] {
+                    let apart = (origin + size).cmple(other).any()
+                        || (other + other_size).cmple(origin).any();
+                    assert!(apart, "{target}: level {level} overlaps");
+                }
+            }
+        }
     }
 }

@@ -19,7 +19,10 @@ use bevy::render::view::{ExtractedView, ViewTarget, ViewUniform, ViewUniforms};
 use bevy::shader::ShaderDefVal;
 
 use super::constants::{self, ConstantsBuffer, ViewGeometry};
-use super::plan::{AoPassKey, AoTextureSlot, PassInput, PlannedPass};
+use super::plan::{
+    AoPassKey, AoTextureSlot, DEPTH_PYRAMID_FORMAT, PassInput, PlannedPass,
+    depth_pyramid_atlas_size,
+};
 use super::{AoRenderStats, ExtractedAo};
 use crate::settings::AO_IMAGE_FORMAT;
 use crate::{AoDebugView, AoOutputImage, AoShaderChecks, HbaoEstimator};
@@ -38,6 +41,7 @@ pub(crate) struct AoPipelines {
     blur_bilateral_shader: Handle<Shader>,
     floor_shader: Handle<Shader>,
     upsample_shader: Handle<Shader>,
+    depth_pyramid_shader: Handle<Shader>,
     debug_shader: Handle<Shader>,
     fullscreen: FullscreenShader,
     /// AO and depth to [`AoOutputImage`] copies, single-sampled and multisampled depth.
@@ -135,6 +139,7 @@ impl FromWorld for AoPipelines {
             blur_bilateral_shader: load_embedded_asset!(world, "shaders/blur_bilateral.wgsl"),
             floor_shader: load_embedded_asset!(world, "shaders/floor.wgsl"),
             upsample_shader: load_embedded_asset!(world, "shaders/upsample.wgsl"),
+            depth_pyramid_shader: load_embedded_asset!(world, "shaders/depth_pyramid.wgsl"),
             debug_shader: load_embedded_asset!(world, "shaders/debug_view.wgsl"),
             fullscreen: world.resource::<FullscreenShader>().clone(),
             copy_pipelines,
@@ -156,8 +161,28 @@ pub struct CopyBinding {
 
 impl AoPipelines {
     /// The layout of a compute pass: depth, an input texture, the output, the view and, when the
-    /// pass has them, its constants.
+    /// pass has them, its constants and the depth pyramid. The depth pyramid's own pass binds
+    /// depth, the view and the pyramid's atlas (binding 6).
     pub(crate) fn pass_layout(&self, key: AoPipelineKey) -> BindGroupLayoutDescriptor {
+        if key.pass == AoPassKey::DepthPyramid {
+            return BindGroupLayoutDescriptor::new(
+                "bevy_ao_depth_pyramid_layout",
+                &BindGroupLayoutEntries::with_indices(
+                    ShaderStages::COMPUTE,
+                    (
+                        (0, depth_entry(key.multisampled_depth)),
+                        (3, uniform_buffer::<ViewUniform>(true)),
+                        (
+                            6,
+                            texture_storage_2d(
+                                DEPTH_PYRAMID_FORMAT,
+                                StorageTextureAccess::WriteOnly,
+                            ),
+                        ),
+                    ),
+                ),
+            );
+        }
         let input = match key.multisampled_input {
             true => texture_2d_multisampled(TextureSampleType::Float { filterable: false }),
             false => texture_2d(TextureSampleType::Float { filterable: false }),
@@ -171,9 +196,15 @@ impl AoPipelines {
                 uniform_buffer::<ViewUniform>(true),
                 // Each pass's own constants struct (constants.rs); sized by its shader.
                 uniform_buffer_sized(false, None),
+                // The depth pyramid, every level.
+                texture_2d(TextureSampleType::Float { filterable: false }),
             ),
         );
-        let count = if key.pass.has_constants() { 5 } else { 4 };
+        let count = match (key.pass.has_constants(), key.pass.reads_depth_pyramid()) {
+            (true, true) => 6,
+            (true, false) => 5,
+            (false, _) => 4,
+        };
         BindGroupLayoutDescriptor::new("bevy_ao_pass_layout", &entries[..count])
     }
 
@@ -253,8 +284,10 @@ impl SpecializedComputePipeline for AoPipelines {
                 directions,
                 steps,
                 prepass_normals,
+                depth_pyramid,
             } => {
                 flag(prepass_normals, "NORMALS_FROM_PREPASS");
+                flag(depth_pyramid, "DEPTH_PYRAMID");
                 shader_defs.push(
                     match estimator {
                         HbaoEstimator::GlSsao => "ESTIMATOR_GL_SSAO",
@@ -270,6 +303,9 @@ impl SpecializedComputePipeline for AoPipelines {
             AoPassKey::BlurBox => ("bevy_ao_blur_box_pipeline", &self.blur_box_shader),
             AoPassKey::Floor => ("bevy_ao_floor_pipeline", &self.floor_shader),
             AoPassKey::Upsample => ("bevy_ao_upsample_pipeline", &self.upsample_shader),
+            AoPassKey::DepthPyramid => {
+                ("bevy_ao_depth_pyramid_pipeline", &self.depth_pyramid_shader)
+            }
             AoPassKey::BlurBilateral { horizontal } => {
                 flag(horizontal, "BLUR_HORIZONTAL");
                 (
@@ -384,6 +420,8 @@ pub struct ViewAoTextures {
     pub scratch: Option<CachedTexture>,
     /// The upsample's full-resolution output, only at half resolution.
     pub full: Option<CachedTexture>,
+    /// The linear-depth pyramid, only while a planned pass reads it.
+    pub depth_pyramid: Option<CachedTexture>,
     /// What PBR, the copy and the debug view read: where the plan's last pass wrote.
     pub output: CachedTexture,
 }
@@ -394,6 +432,7 @@ impl ViewAoTextures {
             AoTextureSlot::Ao => Some(&self.ao.default_view),
             AoTextureSlot::Scratch => self.scratch.as_ref().map(|t| &t.default_view),
             AoTextureSlot::Full => self.full.as_ref().map(|t| &t.default_view),
+            AoTextureSlot::DepthPyramid => self.depth_pyramid.as_ref().map(|t| &t.default_view),
         }
     }
 }
@@ -432,38 +471,47 @@ pub(crate) fn prepare_ao_textures(
         // a viewport's pixels sit at its offset inside the target. Half-resolution textures are
         // half the target, indexed from the viewport's corner (no other view reads them). Either
         // way a viewport that changes size keeps its textures.
-        let mut texture = |label, half: bool| {
-            let size = match half {
-                true => super::plan::half_size(target),
-                false => target,
-            };
+        let mut texture = |label, size: UVec2, mip_level_count, format| {
             texture_cache.get(
                 &device,
                 TextureDescriptor {
                     label: Some(label),
                     size: size.to_extents(),
-                    mip_level_count: 1,
+                    mip_level_count,
                     sample_count: 1,
                     dimension: TextureDimension::D2,
-                    format: pipelines.ao_format,
-                    // COPY_DST: filled with 1 from the CPU while the passes cannot run.
+                    format,
+                    // COPY_DST: filled with 1 from the CPU while the passes cannot run;
+                    // COPY_SRC: read back by the test harness.
                     usage: TextureUsages::STORAGE_BINDING
                         | TextureUsages::TEXTURE_BINDING
-                        | TextureUsages::COPY_DST,
+                        | TextureUsages::COPY_DST
+                        | TextureUsages::COPY_SRC,
                     view_formats: &[],
                 },
             )
         };
         let half = plan.half_resolution();
-        let ao = texture("bevy_ao_texture", half);
+        let ao_size = match half {
+            true => super::plan::half_size(target),
+            false => target,
+        };
+        let format = pipelines.ao_format;
+        let ao = texture("bevy_ao_texture", ao_size, 1, format);
         let scratch = plan
             .uses_scratch()
-            .then(|| texture("bevy_ao_blur_texture", half));
-        let full = half.then(|| texture("bevy_ao_full_resolution_texture", false));
+            .then(|| texture("bevy_ao_blur_texture", ao_size, 1, format));
+        let full = half.then(|| texture("bevy_ao_full_resolution_texture", target, 1, format));
+        let depth_pyramid = plan.uses_depth_pyramid().then(|| {
+            let size = depth_pyramid_atlas_size(target);
+            texture("bevy_ao_depth_pyramid", size, 1, DEPTH_PYRAMID_FORMAT)
+        });
         let output = match plan.output() {
             AoTextureSlot::Ao => &ao,
             AoTextureSlot::Scratch => scratch.as_ref().unwrap_or(&ao),
             AoTextureSlot::Full => full.as_ref().unwrap_or(&ao),
+            // Never a plan's output: the pyramid is read by the AO pass, not by PBR.
+            AoTextureSlot::DepthPyramid => &ao,
         }
         .clone();
         stats.views += 1;
@@ -491,6 +539,7 @@ pub(crate) fn prepare_ao_textures(
                 ao,
                 scratch,
                 full,
+                depth_pyramid,
                 output,
             },
             ViewAoConstants { buffers },
@@ -617,11 +666,24 @@ pub(crate) fn prepare_ao_bind_groups(
                     PassInput::PrepassNormals => prepass.normal_view(),
                     PassInput::Texture(slot) => textures.slot(slot),
                 }?;
-                let output = textures.slot(planned.output)?;
                 let view = view_binding.clone();
                 let layout = pipeline_cache.get_bind_group_layout(
                     &pipelines.pass_layout(AoPipelineKey::new(planned, extracted)),
                 );
+                if planned.key == AoPassKey::DepthPyramid {
+                    let pyramid = textures.slot(AoTextureSlot::DepthPyramid)?;
+                    return Some(device.create_bind_group(
+                        "bevy_ao_depth_pyramid_bind_group",
+                        &layout,
+                        &BindGroupEntries::with_indices(((0, depth), (3, view), (6, pyramid))),
+                    ));
+                }
+                let output = textures.slot(planned.output)?;
+                // Cut off after the constants for the passes that do not read the pyramid.
+                let (pyramid, count) = match planned.key.reads_depth_pyramid() {
+                    true => (textures.slot(AoTextureSlot::DepthPyramid)?, 6),
+                    false => (&fallback.d2.texture_view, 5),
+                };
                 Some(match constants {
                     Some(constants) => device.create_bind_group(
                         "bevy_ao_pass_bind_group",
@@ -632,7 +694,8 @@ pub(crate) fn prepare_ao_bind_groups(
                             output,
                             view,
                             constants.buffer.as_entire_binding(),
-                        )),
+                            pyramid,
+                        ))[..count],
                     ),
                     None => device.create_bind_group(
                         "bevy_ao_pass_bind_group",

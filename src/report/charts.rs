@@ -37,6 +37,7 @@ fn colour(label: &str) -> RGBColor {
         "hbao-horizon" => RGBColor(148, 103, 189),
         "hbao-cosine" => RGBColor(23, 190, 207),
         "hbao-cosine-half" => RGBColor(0, 95, 105),
+        "hbao-cosine-pyramid" => RGBColor(188, 189, 34),
         "floor" => RGBColor(127, 127, 127),
         "bevy_ssao" => match preset {
             "low" => RGBColor(255, 187, 120),

@@ -90,6 +90,11 @@ impl SweepConfig {
     pub fn variant(&self) -> &'static str {
         match self {
             SweepConfig::Ao { settings, .. } => match settings.algorithm {
+                AoAlgorithm::Hbao(h) if h.depth_pyramid => match h.estimator {
+                    HbaoEstimator::GlSsao => "gl_ssao-pyramid",
+                    HbaoEstimator::Horizon => "horizon-pyramid",
+                    HbaoEstimator::Cosine => "cosine-pyramid",
+                },
                 AoAlgorithm::Hbao(h) => h.estimator.name(),
                 _ => "",
             },
@@ -285,6 +290,16 @@ impl SweepConfig {
                         preset,
                     });
                 }
+            }
+        }
+        // The cosine estimator with far taps from the depth pyramid, at the last preset.
+        if let Some(preset) = last {
+            let settings = hbao(HbaoSettings::default().with_depth_pyramid(true))(preset);
+            for blur in [AoBlur::None, settings.blur] {
+                configs.push(SweepConfig::Ao {
+                    settings: settings.with_blur(blur),
+                    preset,
+                });
             }
         }
         // The cosine estimator again at half resolution: the fast path.
@@ -583,16 +598,16 @@ mod tests {
             .filter(|(_, r)| *r == UVec2::new(3840, 2160))
             .map(|(c, _)| &plan.configs[*c])
             .collect();
-        // SSAO, SSAO+ and cosine HBAO at full and half resolution x 2 blurs at High, 4 Bevy
-        // levels, the floor.
-        assert_eq!(at_4k.len(), 8 + 4 + 1);
+        // SSAO, SSAO+ and cosine HBAO at full and half resolution and with the depth pyramid x
+        // 2 blurs at High, 4 Bevy levels, the floor.
+        assert_eq!(at_4k.len(), 10 + 4 + 1);
         for size in [UVec2::new(1440, 810), COMPARISON_RESOLUTION] {
             let count = steps.iter().filter(|(_, r)| *r == size).count();
             assert_eq!(count, plan.configs.len(), "at {size}");
         }
-        // SSAO, SSAO+, cosine HBAO and half-resolution cosine HBAO at 3 presets, gl_ssao and
-        // horizon HBAO at High.
-        assert_eq!(plan.configs.len(), 4 * 3 * 2 + 2 * 2 + 4 + 1);
+        // SSAO, SSAO+, cosine HBAO and half-resolution cosine HBAO at 3 presets, gl_ssao,
+        // horizon and depth-pyramid cosine HBAO at High.
+        assert_eq!(plan.configs.len(), 4 * 3 * 2 + 3 * 2 + 4 + 1);
     }
 
     #[test]
@@ -615,6 +630,8 @@ mod tests {
                 "hbao-horizon/low/bilateral",
                 "hbao-cosine/low/none",
                 "hbao-cosine/low/bilateral",
+                "hbao-cosine-pyramid/low/none",
+                "hbao-cosine-pyramid/low/bilateral",
                 "hbao-cosine-half/low/none",
                 "hbao-cosine-half/low/bilateral",
                 "bevy_ssao/ultra/denoise",

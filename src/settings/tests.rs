@@ -96,6 +96,7 @@ mod unit {
                 intensity: -1.0,
                 max_screen_radius: 0.0,
                 normals: NormalSource::FromDepth,
+                depth_pyramid: true,
             }),
             blur: AoBlur::Bilateral {
                 radius: 0,
@@ -192,6 +193,7 @@ mod properties {
                 normals,
             }),
             _ => AoAlgorithm::Hbao(HbaoSettings {
+                depth_pyramid: rng.next_u64().is_multiple_of(2),
                 estimator: HbaoEstimator::ALL[rng.next_u64() as usize % 3],
                 directions: any_count(rng),
                 steps: any_count(rng),

@@ -467,3 +467,98 @@ fn bilateral_blur_smooths_a_slanted_floor_far_from_the_camera() {
         "the blur left the noise of a slanted floor: variance {before} to {after}"
     );
 }
+
+/// The mean of the non-zero values (surface depths), 0 when there are none: the pyramid's
+/// reduction, as `depth_pyramid.wgsl` defines it.
+fn mean_of_surfaces(values: impl IntoIterator<Item = f32>) -> f32 {
+    let (sum, count) = values
+        .into_iter()
+        .filter(|&v| v > 0.0)
+        .fold((0.0, 0), |(sum, count), v| (sum + v, count + 1));
+    if count == 0 { 0.0 } else { sum / count as f32 }
+}
+
+/// The depth pyramid HBAO reads, read back after a frame of the crease scene, rolled, at an odd
+/// size (203 x 117: blocks cut by the image's edges and by sky silhouettes):
+/// level 0 holds, per 2x2 block, the mean linear depth of its surface pixels (the frame's depth
+/// copy), every next level the mean of the non-zero texels below it, 0 where no surface is, to
+/// float rounding (relative 1e-5 for the sums and the two linearisations of depth, the copy's
+/// through the inverse projection, the pyramid's through the depth row). The levels have the sizes the plan
+/// allocates (half the target, halved per level). The nearest depth instead of the mean, a block
+/// shifted by a pixel, or sky counted as depth 0 in the mean all fail. SSAO, and HBAO without
+/// `depth_pyramid`, build none.
+#[test]
+fn depth_pyramid_levels_are_the_means_of_the_level_below() {
+    let (w, h) = (203u32, 117u32);
+    let mut harness = Harness::new(w, h, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+        // Rolled by 10 degrees: the floor's far edge and the wall's top cut blocks diagonally.
+        let mut transform = scenes::crease_camera().transform;
+        transform.rotate_local_z(10f32.to_radians());
+        world.entity_mut(camera).insert(transform);
+    });
+    let hbao = HbaoSettings::default().with_depth_pyramid(true);
+    harness
+        .camera_mut()
+        .insert(AmbientOcclusion::hbao(hbao).with_blur(AoBlur::None));
+    let frame = harness.render(4);
+    let levels = harness
+        .depth_pyramid()
+        .expect("HBAO with the pyramid builds it");
+    let sizes: Vec<(u32, u32)> = levels.iter().map(|&(lw, lh, _)| (lw, lh)).collect();
+    assert_eq!(sizes, [(102, 59), (51, 29), (25, 14), (12, 7)]);
+    let close = |gpu: f32, cpu: f32| (gpu - cpu).abs() <= cpu * 1.0e-5;
+    let mut failures = Vec::new();
+    let (mut mixed, mut sky) = (0, 0);
+    let (lw, lh, level_0) = &levels[0];
+    for ty in 0..*lh {
+        for tx in 0..*lw {
+            let block: Vec<f32> = [(0, 0), (1, 0), (0, 1), (1, 1)]
+                .iter()
+                .map(|&(dx, dy)| (2 * tx + dx, 2 * ty + dy))
+                .filter(|&(x, y)| x < w && y < h)
+                .map(|(x, y)| frame.depth[(y * w + x) as usize])
+                .collect();
+            let surfaces = block.iter().filter(|&&d| d > 0.0).count();
+            mixed += usize::from(surfaces > 0 && surfaces < block.len());
+            sky += usize::from(surfaces == 0);
+            let (gpu, cpu) = (level_0[(ty * lw + tx) as usize], mean_of_surfaces(block));
+            if !close(gpu, cpu) {
+                failures.push(format!("level 0 ({tx}, {ty}): {gpu} vs {cpu}"));
+            }
+        }
+    }
+    for pair in levels.windows(2) {
+        let ((bw, _, below), (lw, lh, level)) = (&pair[0], &pair[1]);
+        for ty in 0..*lh {
+            for tx in 0..*lw {
+                let children = [(0, 0), (1, 0), (0, 1), (1, 1)]
+                    .map(|(dx, dy)| below[((2 * ty + dy) * bw + 2 * tx + dx) as usize]);
+                let (gpu, cpu) = (level[(ty * lw + tx) as usize], mean_of_surfaces(children));
+                if !close(gpu, cpu) {
+                    failures.push(format!("{lw}x{lh} ({tx}, {ty}): {gpu} vs {cpu}"));
+                }
+            }
+        }
+    }
+    println!("level-0 blocks: {mixed} half sky, {sky} all sky");
+    assert!(mixed >= 20 && sky >= 100, "{mixed} mixed, {sky} sky blocks");
+    let shown = &failures[..failures.len().min(12)];
+    assert!(
+        failures.is_empty(),
+        "{} texels off: {shown:#?}",
+        failures.len()
+    );
+
+    for (name, settings) in [
+        ("ssao", AmbientOcclusion::ssao(SsaoSettings::default())),
+        ("hbao", AmbientOcclusion::hbao(HbaoSettings::default())),
+    ] {
+        harness.camera_mut().insert(settings);
+        harness.render(2);
+        assert!(
+            harness.depth_pyramid().is_none(),
+            "{name} builds no pyramid"
+        );
+    }
+}

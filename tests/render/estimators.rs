@@ -10,7 +10,7 @@ use bevy_ao::{
 };
 
 use crate::harness::{Frame, Harness};
-use crate::hbao_model::{Sampling, predicted_hbao};
+use crate::hbao_model::{DepthPyramid, Sampling, predicted_hbao};
 use crate::scenes::{self, CREASE_SIZE, FLOOR_SIZE, GRAZING_SIZE};
 use crate::ssao_model::{box_blur, crease_solids, depth_image, first_hit, predicted_ssao_plus};
 
@@ -246,6 +246,7 @@ fn hbao_estimators_and_ssao_plus_match_their_cpu_twins() {
     let mut harness = crease_harness();
     let camera = scenes::crease_camera();
     let boxes = crease_solids();
+    let pyramid = DepthPyramid::new(&camera, &boxes);
     let hbao = HbaoSettings {
         radius: RADIUS,
         ..HbaoSettings::seed()
@@ -255,10 +256,19 @@ fn hbao_estimators_and_ssao_plus_match_their_cpu_twins() {
         ..SsaoPlusSettings::default()
     };
     let mut failures = Vec::new();
+    // The last two read the depth pyramid; the last reaches 150 pixels, its far taps reading
+    // the pyramid's levels 1 to 3.
+    let wide = HbaoSettings {
+        radius: 3.0 * RADIUS,
+        ..HbaoSettings::default()
+    }
+    .with_depth_pyramid(true);
     for hbao in [
         hbao,
         HbaoSettings::default().with_estimator(HbaoEstimator::Horizon),
         HbaoSettings::default(),
+        hbao.with_depth_pyramid(true),
+        wide,
     ] {
         harness.camera_mut().insert(AmbientOcclusion {
             algorithm: AoAlgorithm::Hbao(hbao),
@@ -266,10 +276,16 @@ fn hbao_estimators_and_ssao_plus_match_their_cpu_twins() {
             ..Default::default()
         });
         let frame = harness.render(4);
+        let sampling = Sampling::Shader(&pyramid);
         let (mean_abs, worst_band) = twin_errors(&frame, |x, y| {
-            predicted_hbao(&camera, &boxes, &hbao, Vec3::Y, (x, y), Sampling::Shader).unwrap()
+            predicted_hbao(&camera, &boxes, &hbao, Vec3::Y, (x, y), sampling).unwrap()
         });
-        let name = hbao.estimator.name();
+        let name = format!(
+            "{} radius {} pyramid {}",
+            hbao.estimator.name(),
+            hbao.radius,
+            hbao.depth_pyramid
+        );
         println!("{name} twin: mean |e| {mean_abs:.4}, worst band {worst_band:.4}");
         if mean_abs > 0.01 || worst_band > 0.02 {
             failures.push(format!("{name}: {mean_abs}, {worst_band}"));

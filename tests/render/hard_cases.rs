@@ -6,6 +6,7 @@ use bevy::camera::{RenderTarget, ScalingMode, Viewport};
 use bevy::core_pipeline::tonemapping::Tonemapping;
 use bevy::prelude::*;
 use bevy::render::gpu_readback::{Readback, ReadbackComplete};
+use bevy_ao::diagnostics::configuration_label;
 use bevy_ao::{
     AmbientOcclusion, AoAlgorithm, AoBlur, AoOutputImage, AoResolution, HbaoEstimator,
     HbaoSettings, SsaoPlusSettings, SsaoSettings,
@@ -14,11 +15,12 @@ use bevy_ao::{
 use crate::harness::{Frame, Harness, Region};
 use crate::scenes::{self, CREASE_SIZE};
 
-fn every_algorithm() -> [AmbientOcclusion; 3] {
+fn every_algorithm() -> [AmbientOcclusion; 4] {
     [
         AmbientOcclusion::ssao(SsaoSettings::default()),
         AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()),
         AmbientOcclusion::hbao(HbaoSettings::default()),
+        AmbientOcclusion::hbao(HbaoSettings::default().with_depth_pyramid(true)),
     ]
 }
 
@@ -355,13 +357,18 @@ fn far_depths_stay_finite_and_unbanded() {
                 radius,
                 ..default()
             }),
+            AmbientOcclusion::hbao(HbaoSettings {
+                radius,
+                depth_pyramid: true,
+                ..default()
+            }),
         ];
         for settings in scaled {
             harness
                 .camera_mut()
                 .insert(settings.with_blur(AoBlur::None));
             let frame = harness.render(4);
-            let name = format!("{} at {height}", settings.algorithm.name());
+            let name = format!("{} at {height}", configuration_label(&settings));
             assert_valid(&frame.ao, &name);
             let rows: Vec<f32> = (4..60)
                 .map(|y| frame.ao_mean(Region::new(4, y, 60, y + 1)))
@@ -420,6 +427,7 @@ fn extreme_parameters_render_finite_ao() {
             radius,
             bias: -1.0,
             intensity,
+            depth_pyramid: i.is_multiple_of(2),
             ..default()
         }));
     }
@@ -715,7 +723,7 @@ fn field_of_view_keeps_ao_in_world_units() {
         radius: 0.4,
         ..default()
     });
-    let [ssao, ssao_plus, _] = every_algorithm();
+    let [ssao, ssao_plus, ..] = every_algorithm();
     for settings in [ssao, ssao_plus, unclamped_hbao] {
         let mut means = Vec::new();
         for degrees in [30.0f32, 45.0, 70.0] {

@@ -1,7 +1,9 @@
 //! A CPU model of `hbao.wgsl` on box scenes. In `Sampling::Shader` it is the shader's twin: the
 //! same slices, noise, sample pixels and estimator arithmetic, with the depth buffer replaced by
-//! exact ray casts through pixel centres (which is what the rasteriser stores) and the exact
-//! face normal in place of the reconstructed one (equal on planes). In `Sampling::Continuum` it
+//! exact ray casts through pixel centres (which is what the rasteriser stores), far taps read
+//! from the same depth pyramid (`depth_pyramid.wgsl`, built here from those ray casts) and the
+//! exact face normal in place of the reconstructed one (equal on planes). In
+//! `Sampling::Continuum` it
 //! evaluates the estimator's own integral: many slices, many steps, exact sub-pixel positions,
 //! so sampling error vanishes and what remains is the estimator's definition on exact geometry.
 
@@ -16,9 +18,9 @@ use crate::ssao_model::{Aabb, first_hit};
 
 /// How the model samples.
 #[derive(Clone, Copy, Debug)]
-pub enum Sampling {
-    /// Exactly as the shader: its slices, steps, noise and pixel rounding.
-    Shader,
+pub enum Sampling<'a> {
+    /// Exactly as the shader: its slices, steps, noise, pixel rounding and depth pyramid.
+    Shader(&'a DepthPyramid),
     /// The estimator's integral: `slices` slices of `steps` steps per side at exact positions.
     Continuum { slices: u32, steps: u32 },
 }
@@ -28,15 +30,145 @@ struct View<'a> {
     camera: &'a Pinhole,
     boxes: &'a [Aabb],
     view_from_world: bevy::math::Affine3A,
+    /// The depth pyramid far taps read (`Sampling::Shader`), none for exact positions.
+    pyramid: Option<&'a DepthPyramid>,
 }
 
 impl View<'_> {
     /// View-space position of the surface seen through an image point; `None` on sky.
     fn position(&self, px: f32, py: f32) -> Option<Vec3> {
-        let eye = self.camera.transform.translation;
-        let ray = self.camera.ray_through(px, py);
-        let hit = eye + ray * first_hit(self.boxes, eye, ray)?;
-        Some(self.view_from_world.transform_point3(hit))
+        position(self.camera, self.boxes, self.view_from_world, px, py)
+    }
+
+    /// What a far tap at an image point `distance` pixels from the shaded pixel sees: as the
+    /// shader's `load_pyramid_tap`, from the pyramid's level for that distance.
+    fn far_tap(&self, sample: Vec2, distance: f32) -> Option<Vec3> {
+        let pyramid = self.pyramid.expect("far taps only with a pyramid");
+        let (x, y) = (sample.x.floor() as u32, sample.y.floor() as u32);
+        let (centre, depth) = pyramid.tap(x, y, distance)?;
+        let ray = self.camera.ray_through(centre.x, centre.y);
+        let ray = self.view_from_world.transform_vector3(ray);
+        Some(ray * (depth / -ray.z))
+    }
+
+    /// The first of `steps` steps that reads the pyramid, given where step k lies (pixels):
+    /// the shader's `ceil` of the inverted step formula, or `steps` without a pyramid.
+    fn near_steps(&self, first_far: f32, steps: u32) -> u32 {
+        match self.pyramid {
+            Some(_) => first_far.ceil().clamp(0.0, steps as f32) as u32,
+            None => steps,
+        }
+    }
+}
+
+/// View-space position of the surface seen through an image point; `None` on sky.
+fn position(
+    camera: &Pinhole,
+    boxes: &[Aabb],
+    view_from_world: bevy::math::Affine3A,
+    px: f32,
+    py: f32,
+) -> Option<Vec3> {
+    let eye = camera.transform.translation;
+    let ray = camera.ray_through(px, py);
+    let hit = eye + ray * first_hit(boxes, eye, ray)?;
+    Some(view_from_world.transform_point3(hit))
+}
+
+/// Levels of the pyramid, XeGTAO's mip offset and the distance from which taps read the
+/// pyramid, as in `pass_bindings.wgsl`.
+const PYRAMID_LEVELS: usize = 4;
+const DEPTH_MIP_OFFSET: f32 = 3.3;
+const PYRAMID_DISTANCE: f32 = 19.70;
+
+/// A CPU build of `depth_pyramid.wgsl` for a full-target camera: level l holds the depth
+/// buffer's mip l + 1, the mean of the surface depths below each texel, computed in f32 over
+/// the shader's whole dispatch (8x8 level-0 texels per workgroup, zeros outside the image), as
+/// the shader stores them (R32Float).
+#[derive(Debug)]
+pub struct DepthPyramid {
+    /// Per level: the texels the shader stores (its width and height) and their values.
+    levels: Vec<(u32, u32, Vec<f32>)>,
+}
+
+impl DepthPyramid {
+    /// The pyramid the shader builds for `camera` over `boxes`.
+    pub fn new(camera: &Pinhole, boxes: &[Aabb]) -> Self {
+        let view_from_world = camera.transform.compute_affine().inverse();
+        let (w, h) = (camera.width, camera.height);
+        let depth = |x: u32, y: u32| -> f32 {
+            if x >= w || y >= h {
+                return 0.0;
+            }
+            let p = position(
+                camera,
+                boxes,
+                view_from_world,
+                x as f32 + 0.5,
+                y as f32 + 0.5,
+            );
+            p.map_or(0.0, |p| -p.z)
+        };
+        let mean = |values: [f32; 4]| {
+            let surfaces = values.iter().filter(|&&v| v > 0.0).count();
+            match surfaces {
+                0 => 0.0,
+                n => values.iter().sum::<f32>() / n as f32,
+            }
+        };
+        // The dispatch: half the image in level-0 texels, in whole 8x8 workgroups.
+        let (half_w, half_h) = (w.div_ceil(2), h.div_ceil(2));
+        let (mut grid_w, mut grid_h) = (half_w.div_ceil(8) * 8, half_h.div_ceil(8) * 8);
+        let mut computed: Vec<f32> = (0..grid_w * grid_h)
+            .map(|i| {
+                let (gx, gy) = (i % grid_w * 2, i / grid_w * 2);
+                mean([
+                    depth(gx, gy),
+                    depth(gx + 1, gy),
+                    depth(gx, gy + 1),
+                    depth(gx + 1, gy + 1),
+                ])
+            })
+            .collect();
+        // Stored sizes: half the target, at least 8 a side, halved (rounding down) per level.
+        let (base_w, base_h) = (half_w.max(8), half_h.max(8));
+        let mut levels = Vec::new();
+        for level in 0..PYRAMID_LEVELS {
+            let (stored_w, stored_h) = ((base_w >> level).max(1), (base_h >> level).max(1));
+            let stored = (0..stored_w * stored_h)
+                .map(|i| {
+                    let (x, y) = (i % stored_w, i / stored_w);
+                    match x < grid_w && y < grid_h {
+                        true => computed[(y * grid_w + x) as usize],
+                        false => 0.0,
+                    }
+                })
+                .collect();
+            levels.push((stored_w, stored_h, stored));
+            let (next_w, next_h) = (grid_w / 2, grid_h / 2);
+            let at = |x: u32, y: u32| computed[(y * grid_w + x) as usize];
+            computed = (0..next_w * next_h)
+                .map(|i| {
+                    let (x, y) = (i % next_w * 2, i / next_w * 2);
+                    mean([at(x, y), at(x + 1, y), at(x, y + 1), at(x + 1, y + 1)])
+                })
+                .collect();
+            (grid_w, grid_h) = (next_w, next_h);
+        }
+        Self { levels }
+    }
+
+    /// The shader's `load_pyramid_tap` for the tap at pixel (x, y), `distance` pixels away:
+    /// the block's centre (pixel units) and mean linear depth, `None` where it holds no surface.
+    /// Blocks a level does not store read the last stored one.
+    fn tap(&self, x: u32, y: u32, distance: f32) -> Option<(Vec2, f32)> {
+        let mip = (distance.max(1.0).log2() - DEPTH_MIP_OFFSET).floor();
+        let mip = mip.clamp(1.0, PYRAMID_LEVELS as f32) as u32;
+        let (w, h, values) = &self.levels[mip as usize - 1];
+        let (tx, ty) = ((x >> mip).min(w - 1), (y >> mip).min(h - 1));
+        let depth = values[(ty * w + tx) as usize];
+        let centre = (Vec2::new(tx as f32, ty as f32) + 0.5) * (1u32 << mip) as f32;
+        (depth > 0.0).then_some((centre, depth))
     }
 }
 
@@ -61,6 +193,10 @@ pub fn predicted_hbao(
         camera,
         boxes,
         view_from_world: camera.transform.compute_affine().inverse(),
+        pyramid: match sampling {
+            Sampling::Shader(pyramid) if settings.depth_pyramid => Some(pyramid),
+            _ => None,
+        },
     };
     let centre = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
     let p = view.position(centre.x, centre.y)?;
@@ -79,7 +215,7 @@ pub fn predicted_hbao(
         return Some(1.0);
     }
     let (rotation, offset) = match sampling {
-        Sampling::Shader => (noise_tile_rotation(x, y), noise_tile_values(x, y)[1]),
+        Sampling::Shader(_) => (noise_tile_rotation(x, y), noise_tile_values(x, y)[1]),
         Sampling::Continuum { .. } => (0.5, 0.5),
     };
     let visibility = match settings.estimator {
@@ -136,21 +272,25 @@ fn gl_ssao(
 ) -> f32 {
     let (directions, steps) = (settings.directions, settings.steps);
     let step_pixels = radius_pixels / (steps + 1) as f32;
+    let near = view.near_steps((PYRAMID_DISTANCE - 1.0) / step_pixels - offset, steps);
     let neg_inv_r2 = -1.0 / (settings.radius * settings.radius);
     let mut ao = 0.0;
     let mut on_screen = 0.0f32;
     for d in 0..directions {
         let angle = TAU * (d as f32 + rotation) / directions as f32;
         let direction = Vec2::new(angle.cos(), angle.sin());
-        let mut ray_pixels = offset * step_pixels + 1.0;
-        for _ in 0..steps {
-            let sample = step_pixel(x, y, direction, ray_pixels);
-            ray_pixels += step_pixels;
+        for s in 0..steps {
+            let distance = (offset + s as f32) * step_pixels + 1.0;
+            let sample = step_pixel(x, y, direction, distance);
             if !view.camera.contains(sample) {
                 break;
             }
             on_screen += 1.0;
-            let Some(s) = view.position(sample.x, sample.y) else {
+            let tap = match s < near {
+                true => view.position(sample.x, sample.y),
+                false => view.far_tap(sample, distance),
+            };
+            let Some(s) = tap else {
                 continue;
             };
             let w = s - p;
@@ -189,25 +329,30 @@ fn march(
     let radius_squared = settings.radius * settings.radius;
     let mut inside: Option<Vec3> = None;
     let steps = match sampling {
-        Sampling::Shader => settings.steps,
+        Sampling::Shader(_) => settings.steps,
         Sampling::Continuum { steps, .. } => steps,
     };
+    let reach = (radius_pixels - 1.0).max(0.0);
+    let first_far = steps as f32 * ((PYRAMID_DISTANCE - 1.0) / reach.max(1e-6)).sqrt() - offset;
+    let near = view.near_steps(first_far, steps);
     for k in 0..steps {
         let t = (k as f32 + offset) / steps as f32;
+        let distance = 1.0 + t * t * (radius_pixels - 1.0).max(0.0);
         let sample = match sampling {
-            Sampling::Shader => step_pixel(
-                centre.x as u32,
-                centre.y as u32,
-                direction,
-                1.0 + t * t * (radius_pixels - 1.0).max(0.0),
-            ),
+            Sampling::Shader(_) => {
+                step_pixel(centre.x as u32, centre.y as u32, direction, distance)
+            }
             Sampling::Continuum { .. } => centre + direction * t * radius_pixels,
         };
         if !view.camera.contains(sample) {
             break;
         }
         side.on_screen += 1.0;
-        let Some(s) = view.position(sample.x, sample.y) else {
+        let tap = match k < near {
+            true => view.position(sample.x, sample.y),
+            false => view.far_tap(sample, distance),
+        };
+        let Some(s) = tap else {
             inside = None;
             continue;
         };
@@ -266,7 +411,7 @@ fn slices(
     sampling: Sampling,
 ) -> f32 {
     let (slices, steps) = match sampling {
-        Sampling::Shader => (settings.directions.div_ceil(2), settings.steps),
+        Sampling::Shader(_) => (settings.directions.div_ceil(2), settings.steps),
         Sampling::Continuum { slices, steps } => (slices, steps),
     };
     let (mut occluded, mut unoccluded) = (0.0, 0.0);

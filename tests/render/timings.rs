@@ -280,9 +280,9 @@ fn sweep_measures_every_configuration() {
         all_presets_up_to_pixels: u64::MAX,
     };
     let steps = plan.steps().len();
-    // SSAO, SSAO+, HBAO's three estimators and the cosine one at half resolution, each with and
-    // without blur; Bevy; the floor.
-    assert_eq!(steps, 2 * (6 * 2 + 1 + 1));
+    // SSAO, SSAO+, HBAO's three estimators, the cosine one with the depth pyramid and at half
+    // resolution, each with and without blur; Bevy; the floor.
+    assert_eq!(steps, 2 * (7 * 2 + 1 + 1));
     harness.app.world_mut().resource_mut::<Sweep>().start(plan);
     let mut frames = 0;
     let results = loop {
@@ -314,7 +314,12 @@ fn sweep_measures_every_configuration() {
         );
         assert_eq!(row.ao.is_some(), row.width == 64, "{label}");
         // This crate's textures: the AO texture, the blur's second one, and at half resolution
-        // both at a quarter of the pixels (both sizes are even) plus the full-resolution output.
+        // both at a quarter of the pixels (both sizes are even) plus the full-resolution output;
+        // with the depth pyramid its R32Float atlas: level 0 half the target (at least 8 a side)
+        // beside a column half as wide.
+        let (base_w, base_h) = (row.width.div_ceil(2).max(8), row.height.div_ceil(2).max(8));
+        let atlas_texels = (base_w + base_w / 2) * base_h;
+        let pyramid = 4.0 * f64::from(atlas_texels) / f64::from(row.width * row.height);
         if let SweepConfig::Ao { settings, .. } = &row.config {
             let texel = f64::from(row.ao_format.unwrap().block_copy_size(None).unwrap());
             let working = if settings.blur == AoBlur::None {
@@ -325,6 +330,9 @@ fn sweep_measures_every_configuration() {
             let expected = match settings.resolution {
                 AoResolution::Full => working * texel,
                 AoResolution::Half => (working / 4.0 + 1.0) * texel,
+            } + match settings.algorithm {
+                bevy_ao::AoAlgorithm::Hbao(h) if h.depth_pyramid => pyramid,
+                _ => 0.0,
             };
             assert_eq!(row.bytes_per_pixel, Some(expected), "{label}");
         } else {

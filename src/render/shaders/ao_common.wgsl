@@ -23,6 +23,33 @@ fn view_position_from_depth(view_from_clip: mat4x4<f32>, uv: vec2<f32>, depth: f
     return view_h.xyz / view_h.w;
 }
 
+// Positive linear view depth of a depth-buffer value, from the projection's depth row alone:
+// Bevy's perspective maps view depth z to P32 / z - P22 (reversed, finite or infinite far),
+// its orthographic projection to P32 - P22 z. A divide at most, where the matrix product of
+// `view_position_from_depth` costs sixteen multiplies.
+fn linear_depth_from_buffer(clip_from_view: mat4x4<f32>, depth: f32) -> f32 {
+    let p22 = clip_from_view[2][2];
+    let p32 = clip_from_view[3][2];
+    if is_orthographic(clip_from_view) {
+        return (p32 - depth) / p22;
+    }
+    return p32 / (depth + p22);
+}
+
+// View-space position at positive linear view depth `z` on the line of sight through `uv`:
+// the inverse of Bevy's projections (no skew; the third column's x and y carry TAA's jitter
+// under perspective, the fourth column's under orthographic).
+fn view_position_from_linear_depth(clip_from_view: mat4x4<f32>, uv: vec2<f32>, z: f32) -> vec3<f32> {
+    let ndc = ndc_from_uv(uv);
+    let scale = vec2(clip_from_view[0][0], clip_from_view[1][1]);
+    if is_orthographic(clip_from_view) {
+        let shift = vec2(clip_from_view[3][0], clip_from_view[3][1]);
+        return vec3((ndc - shift) / scale, -z);
+    }
+    let shift = vec2(clip_from_view[2][0], clip_from_view[2][1]);
+    return vec3(z * (ndc + shift) / scale, -z);
+}
+
 // View-space z (negative in front of the camera) of a depth-buffer value at a given UV.
 fn view_z_from_depth(view_from_clip: mat4x4<f32>, uv: vec2<f32>, depth: f32) -> f32 {
     return view_position_from_depth(view_from_clip, uv, depth).z;

@@ -9,11 +9,11 @@
 //   vector the two horizon angles within the radius and the projected normal, integrated in
 //   closed form with the cosine weight, the quantity the ray-traced reference defines.
 #import bevy_ao::pass_bindings::{
-    ao_output, view, PassPixel, surface_pixel, load_depth, load_view_position,
-    normal_from_depth, normal_from_prepass,
+    ao_output, view, PassPixel, surface_pixel, load_depth_tap, load_pyramid_tap, normal_from_depth,
+    normal_from_prepass, PYRAMID_DISTANCE,
 }
 #import bevy_ao::common::{
-    ScreenRect, in_rect, uv_of, is_sky_depth, view_position_from_depth, noise_tile_values,
+    ScreenRect, in_rect, uv_of, view_position_from_depth, noise_tile_values,
     noise_tile_rotation, shape_visibility, view_vector, temporal_shift,
 }
 
@@ -54,11 +54,14 @@ fn step_pixel(local: vec2<i32>, direction: vec2<f32>, distance: f32) -> vec2<i32
     return local + vec2<i32>(round(distance * direction));
 }
 
-// Occlusion of sample `s` for surface point `p` with normal `n` (gl_ssao's ComputeAO): the sine
-// of the sample's elevation above the tangent plane less the bias, fading out quadratically to
-// zero at the radius.
-fn gl_ssao_occlusion(p: vec3<f32>, n: vec3<f32>, s: vec3<f32>) -> f32 {
-    let v = s - p;
+// Occlusion of tap `tap` (as `load_depth_tap` returns it) for surface point `p` with normal `n`
+// (gl_ssao's ComputeAO): the sine of the sample's elevation above the tangent plane less the
+// bias, fading out quadratically to zero at the radius; none from sky, which is truly open.
+fn gl_ssao_occlusion(p: vec3<f32>, n: vec3<f32>, tap: vec4<f32>) -> f32 {
+    if tap.w == 0.0 {
+        return 0.0;
+    }
+    let v = tap.xyz - p;
     let v_dot_v = dot(v, v);
     if v_dot_v <= 0.0 {
         return 0.0;
@@ -78,29 +81,43 @@ fn gl_ssao_visibility(
     offset: f32,
 ) -> f32 {
     let step_pixels = radius_pixels / f32(#{NUM_STEPS} + 1u);
+#ifdef DEPTH_PYRAMID
+    // Steps nearer than PYRAMID_DISTANCE read the depth buffer, the rest the depth pyramid.
+    let first_far = ceil((PYRAMID_DISTANCE - 1.0) / step_pixels - offset);
+    let near = u32(clamp(first_far, 0.0, f32(#{NUM_STEPS})));
+#else
+    let near = u32(#{NUM_STEPS});
+#endif
     var ao = 0.0;
     var on_screen = 0.0;
     for (var d = 0u; d < #{NUM_DIRECTIONS}; d++) {
         let angle = TAU * (f32(d) + rotation) / f32(#{NUM_DIRECTIONS});
         let direction = vec2(cos(angle), sin(angle));
         // A per-pixel start offset so the steps of neighbouring pixels interleave.
-        var ray_pixels = offset * step_pixels + 1.0;
-        for (var s = 0u; s < #{NUM_STEPS}; s++) {
-            let sample_local = step_pixel(local, direction, ray_pixels);
-            ray_pixels += step_pixels;
-            // Samples outside the view carry no information: left out of the mean. Sky samples
-            // are truly open (nothing anywhere along that line of sight).
+        var s = 0u;
+        for (; s < near; s++) {
+            let sample_local = step_pixel(local, direction, (offset + f32(s)) * step_pixels + 1.0);
+            // Samples outside the view carry no information: left out of the mean.
             if !in_rect(rect, sample_local) {
                 break;
             }
             on_screen += 1.0;
-            if is_sky_depth(load_depth(rect.origin + sample_local)) {
-                continue;
-            }
-            let sample_position =
-                load_view_position(rect, sample_local);
-            ao += gl_ssao_occlusion(surface.p, surface.n, sample_position);
+            ao += gl_ssao_occlusion(surface.p, surface.n, load_depth_tap(rect, sample_local));
         }
+#ifdef DEPTH_PYRAMID
+        // A sample that left the view ends the direction: the far loop starts past its end.
+        s = select(#{NUM_STEPS}, s, s == near);
+        for (; s < #{NUM_STEPS}; s++) {
+            let distance = (offset + f32(s)) * step_pixels + 1.0;
+            let sample_local = step_pixel(local, direction, distance);
+            if !in_rect(rect, sample_local) {
+                break;
+            }
+            on_screen += 1.0;
+            let tap = load_pyramid_tap(rect, sample_local, distance);
+            ao += gl_ssao_occlusion(surface.p, surface.n, tap);
+        }
+#endif
     }
     // gl_ssao: the mean over samples (here over those on screen), normalised by the bias-free
     // range, then "1 - 2 AO".
@@ -119,8 +136,27 @@ struct Side {
     on_screen: f32,
 }
 
+// A march in progress: what the direction found so far, and the last sample, relative to the
+// surface point, while it lies inside the radius.
+struct March {
+    side: Side,
+    inside: vec3<f32>,
+    has_inside: bool,
+}
+
+// The first of NUM_STEPS quadratically spaced steps (distance 1 + ((k + offset) / NUM_STEPS)^2
+// reach) at or beyond PYRAMID_DISTANCE: the steps before it read the depth buffer.
+fn near_steps(reach: f32, offset: f32) -> u32 {
+    let n = f32(#{NUM_STEPS});
+    let first = ceil(n * sqrt((PYRAMID_DISTANCE - 1.0) / max(reach, 1.0e-6)) - offset);
+    return u32(clamp(first, 0.0, n));
+}
+
 // Marches one screen direction from the surface point: samples at quadratically growing
-// distances (denser near the point, where contact occluders are), within the radius in 3D.
+// distances (denser near the point, where contact occluders are), within the radius in 3D. Under
+// DEPTH_PYRAMID near samples come from the depth buffer and far ones from the pyramid, each in
+// its own loop (lavapipe runs both sides of a per-sample branch; without the pyramid the far
+// loop is compiled out, since even an empty second loop slowed the march by 20 % there).
 fn march(
     surface: Surface,
     rect: ScreenRect,
@@ -130,69 +166,87 @@ fn march(
     offset: f32,
     tangent_cos: f32,
 ) -> Side {
-    var side = Side(tangent_cos, 0.0, 0.0);
-    let radius_squared = constants.radius_squared;
-    // The last sample, relative to the surface point, while it lies inside the radius.
-    var inside = vec3(0.0);
-    var has_inside = false;
-    for (var k = 0u; k < #{NUM_STEPS}; k++) {
-        let t = (f32(k) + offset) / f32(#{NUM_STEPS});
-        let sample_local = step_pixel(local, direction, 1.0 + t * t * max(radius_pixels - 1.0, 0.0));
-        if !in_rect(rect, sample_local) {
-            break;
-        }
-        side.on_screen += 1.0;
-        let depth = load_depth(rect.origin + sample_local);
-        // Sky: nothing lies anywhere along that line of sight, so the sample is truly open.
-        if is_sky_depth(depth) {
-            has_inside = false;
-            continue;
-        }
-        var w = view_position_from_depth(view.view_from_clip, uv_of(rect, sample_local), depth)
-            - surface.p;
-        var w_squared = dot(w, w);
-        if w_squared <= 0.0 {
-            continue;
-        }
-        // Only occluders within the radius count, as for the reference's rays of that length.
-        if w_squared >= radius_squared {
-#ifdef ESTIMATOR_COSINE
-            // The surface left the radius between the last inside sample and this one: where
-            // the segment joining them (the surface, if they are close enough to be one)
-            // crosses the radius is the horizon a continuous march would find. Without it a
-            // wall's horizon is found up to a step short: systematically too bright.
-            let d = w - inside;
-            if has_inside && dot(d, d) < radius_squared {
-                let b = dot(inside, d);
-                let c = dot(inside, inside) - radius_squared;
-                let u = (-b + sqrt(max(b * b - dot(d, d) * c, 0.0))) / dot(d, d);
-                w = inside + d * clamp(u, 0.0, 1.0);
-                w_squared = radius_squared;
-                has_inside = false;
-            } else {
-                has_inside = false;
-                continue;
-            }
+    var state = March(Side(tangent_cos, 0.0, 0.0), vec3(0.0), false);
+    let reach = max(radius_pixels - 1.0, 0.0);
+#ifdef DEPTH_PYRAMID
+    let near = near_steps(reach, offset);
 #else
-            continue;
+    let near = u32(#{NUM_STEPS});
 #endif
-        } else {
-            inside = w;
-            has_inside = true;
+    var k = 0u;
+    for (; k < near; k++) {
+        let t = (f32(k) + offset) / f32(#{NUM_STEPS});
+        let sample_local = step_pixel(local, direction, 1.0 + t * t * reach);
+        if !in_rect(rect, sample_local) {
+            return state.side;
         }
-        let w_unit = w * inverseSqrt(w_squared);
-        if dot(surface.n, w_unit) < constants.sine_bias {
-            continue;
-        }
-        let c = dot(w_unit, surface.v);
-        if c > side.horizon_cos {
-#ifdef ESTIMATOR_HORIZON
-            side.rise += (1.0 - w_squared / radius_squared) * (c - side.horizon_cos);
-#endif
-            side.horizon_cos = c;
-        }
+        visit(&state, surface, load_depth_tap(rect, sample_local));
     }
-    return side;
+#ifdef DEPTH_PYRAMID
+    for (; k < #{NUM_STEPS}; k++) {
+        let t = (f32(k) + offset) / f32(#{NUM_STEPS});
+        let distance = 1.0 + t * t * reach;
+        let sample_local = step_pixel(local, direction, distance);
+        if !in_rect(rect, sample_local) {
+            return state.side;
+        }
+        visit(&state, surface, load_pyramid_tap(rect, sample_local, distance));
+    }
+#endif
+    return state.side;
+}
+
+// One sample of a march: `tap` as `load_depth_tap` returns it.
+fn visit(state: ptr<function, March>, surface: Surface, tap: vec4<f32>) {
+    (*state).side.on_screen += 1.0;
+    // Sky: nothing lies anywhere along that line of sight, so the sample is truly open.
+    if tap.w == 0.0 {
+        (*state).has_inside = false;
+        return;
+    }
+    let radius_squared = constants.radius_squared;
+    var w = tap.xyz - surface.p;
+    var w_squared = dot(w, w);
+    if w_squared <= 0.0 {
+        return;
+    }
+    // Only occluders within the radius count, as for the reference's rays of that length.
+    if w_squared >= radius_squared {
+#ifdef ESTIMATOR_COSINE
+        // The surface left the radius between the last inside sample and this one: where the
+        // segment joining them (the surface, if they are close enough to be one) crosses the
+        // radius is the horizon a continuous march would find. Without it a wall's horizon is
+        // found up to a step short: systematically too bright.
+        let inside = (*state).inside;
+        let d = w - inside;
+        let had_inside = (*state).has_inside;
+        (*state).has_inside = false;
+        if !(had_inside && dot(d, d) < radius_squared) {
+            return;
+        }
+        let b = dot(inside, d);
+        let c = dot(inside, inside) - radius_squared;
+        let u = (-b + sqrt(max(b * b - dot(d, d) * c, 0.0))) / dot(d, d);
+        w = inside + d * clamp(u, 0.0, 1.0);
+        w_squared = radius_squared;
+#else
+        return;
+#endif
+    } else {
+        (*state).inside = w;
+        (*state).has_inside = true;
+    }
+    let w_unit = w * inverseSqrt(w_squared);
+    if dot(surface.n, w_unit) < constants.sine_bias {
+        return;
+    }
+    let c = dot(w_unit, surface.v);
+    if c > (*state).side.horizon_cos {
+#ifdef ESTIMATOR_HORIZON
+        (*state).side.rise += (1.0 - w_squared / radius_squared) * (c - (*state).side.horizon_cos);
+#endif
+        (*state).side.horizon_cos = c;
+    }
 }
 
 // GTAO's inner integral of the cosine-weighted visible arc from the view vector to the

@@ -5,6 +5,7 @@
 #import bevy_render::view::View
 #import bevy_ao::common::{
     ScreenRect, screen_rect, in_rect, is_sky_depth, uv_of, view_position_from_depth,
+    linear_depth_from_buffer, view_position_from_linear_depth,
 }
 
 // Depth prepass of the view (reversed Z), sized to the render target. Under MSAA it is
@@ -32,6 +33,70 @@
 #endif
 // The view's matrices and viewport.
 @group(0) @binding(3) var<uniform> view: View;
+// Binding 4: each pass's constants, declared by its shader.
+// The view's linear-depth pyramid (depth_pyramid.wgsl), bound for the passes that read far taps
+// from it (HBAO): level l holds the depth buffer's mip l + 1, the positive view depth averaged
+// over the surface pixels of its block, 0 where the block is all sky. Its levels share one
+// texture, read at mip 0 (see `pyramid_level_origin`).
+@group(0) @binding(5) var depth_pyramid: texture_2d<f32>;
+
+// Levels of the pyramid (`DEPTH_PYRAMID_LEVELS` in plan.rs): depth mips 1 to 4.
+const DEPTH_PYRAMID_LEVELS: i32 = 4;
+// XeGTAO's DepthMIPSamplingOffset: a tap D pixels away reads mip log2(D) - 3.3, a block about a
+// tenth of its distance wide, so the tap's angle moves by under a twentieth of a radian.
+const DEPTH_MIP_OFFSET: f32 = 3.3;
+
+// The size of the pyramid's level 0, from its atlas's: level 0 and a column half as wide
+// (`depth_pyramid_atlas_size` in plan.rs).
+fn pyramid_base_size(atlas: vec2<u32>) -> vec2<i32> {
+    return vec2(i32((2u * atlas.x + 1u) / 3u), i32(atlas.y));
+}
+
+// Where level `level` starts in the atlas: level 0 at the origin, levels 1 to 3 stacked in the
+// column to its right (`depth_pyramid_level_rect` in plan.rs). One single-level texture because
+// lavapipe loads from a per-pixel mip level of a mipmapped texture far slower than from mip 0.
+fn pyramid_level_origin(base: vec2<i32>, level: i32) -> vec2<i32> {
+    if level == 0 {
+        return vec2(0);
+    }
+    let y = select(0, base.y >> 1u, level >= 2) + select(0, base.y >> 2u, level >= 3);
+    return vec2(base.x, y);
+}
+
+// Taps nearer than this many pixels read the depth buffer, farther ones the pyramid's level
+// tap_mip - 1: the distance at which XeGTAO's mip selection reaches mip 1.
+const PYRAMID_DISTANCE: f32 = 19.70; // exp2(1 + DEPTH_MIP_OFFSET)
+
+// The depth mip (1 to 4) a tap `distance` >= PYRAMID_DISTANCE pixels from the shaded pixel reads.
+fn tap_mip(distance: f32) -> i32 {
+    let mip = i32(floor(log2(max(distance, 1.0)) - DEPTH_MIP_OFFSET));
+    return clamp(mip, 1, DEPTH_PYRAMID_LEVELS);
+}
+
+// What a near tap at a local pixel sees, from the depth buffer: xyz the view-space position,
+// w 1, or w 0 on sky.
+fn load_depth_tap(rect: ScreenRect, local: vec2<i32>) -> vec4<f32> {
+    let depth = load_depth(rect.origin + local);
+    let z = linear_depth_from_buffer(view.clip_from_view, depth);
+    let position = view_position_from_linear_depth(view.clip_from_view, uv_of(rect, local), z);
+    return select(vec4(position, 1.0), vec4(0.0), is_sky_depth(depth));
+}
+
+// What a far tap at a local pixel, `distance` pixels from the shaded pixel, sees, from the
+// pyramid's level for that distance: the block's mean depth at the block's centre (w 1), or w
+// 0 where the block is all sky. A block the level does not store (sizes round down at the
+// target's right and bottom edges) reads its stored neighbour. No branch: lavapipe runs both
+// sides of every branch, so the march picks near or far taps by loop, not per tap.
+fn load_pyramid_tap(rect: ScreenRect, local: vec2<i32>, distance: f32) -> vec4<f32> {
+    let mip = tap_mip(distance);
+    let level = mip - 1;
+    let base = pyramid_base_size(textureDimensions(depth_pyramid));
+    let texel = min(local >> vec2(u32(mip)), (base >> vec2(u32(level))) - 1);
+    let z = textureLoad(depth_pyramid, pyramid_level_origin(base, level) + texel, 0).r;
+    let uv = (vec2<f32>(texel) + 0.5) * f32(1 << u32(mip)) / rect.size;
+    let position = view_position_from_linear_depth(view.clip_from_view, uv, z);
+    return select(vec4(0.0), vec4(position, 1.0), z > 0.0);
+}
 
 // The depth-buffer value of a target pixel (sample 0 under MSAA; the last argument is the
 // sample index of a multisampled texture and the mip level of a plain one).
