@@ -180,8 +180,9 @@ pub struct HbaoSettings {
     /// Read taps 20 or more pixels away from a linear-depth pyramid (XeGTAO's prefilter: the
     /// depth buffer's mips 1 to 4, each texel the mean depth of its block), one extra pass per
     /// frame and a texture of 0.375 texels per pixel (R32Float). Off by default: on lavapipe
-    /// it makes HBAO about 1.8 times slower at 1920x1080 (README), and it has not been measured
-    /// on a GPU, where the cache savings it is built for would show.
+    /// HBAO with it is 1.2 to 1.5 times slower up to 1440x810 and only about even from
+    /// 1920x1080 up (README), and no GPU, where the cache savings it is built for would show,
+    /// has measured it yet.
     pub depth_pyramid: bool,
 }
 
