@@ -4,9 +4,11 @@ use std::sync::{Arc, Mutex};
 
 use bevy::camera::{RenderTarget, ScalingMode, Viewport};
 use bevy::core_pipeline::tonemapping::Tonemapping;
+use bevy::diagnostic::DiagnosticsStore;
 use bevy::prelude::*;
 use bevy::render::gpu_readback::{Readback, ReadbackComplete};
-use bevy_ao::diagnostics::configuration_label;
+use bevy_ao::AoPass;
+use bevy_ao::diagnostics::{camera_passes, configuration_label, gpu_time_path};
 use bevy_ao::{
     AmbientOcclusion, AoAlgorithm, AoBlur, AoOutputImage, AoResolution, HbaoEstimator,
     HbaoSettings, SsaoPlusSettings, SsaoSettings,
@@ -396,7 +398,9 @@ fn every_algorithm_and_blur() -> Vec<AmbientOcclusion> {
 
 /// Extreme parameters (radius 0, 1e-6, 1e6, NaN, infinity; 0, 1 and the maximum number of
 /// samples; intensity 0 and huge; negative bias) are clamped, and every algorithm still renders
-/// finite AO in [0, 1] without a render error. Intensity 0 means "no AO": exactly 1.
+/// finite AO in [0, 1] without a render error, and every planned pass records a GPU time (a
+/// pipeline that fails to compile would leave AO at a valid-looking 1: a reserved WGSL name in
+/// the depth pyramid's shader fails here). Intensity 0 means "no AO": exactly 1.
 #[test]
 fn extreme_parameters_render_finite_ao() {
     let mut harness = Harness::new(64, 48, |world, camera| {
@@ -449,8 +453,29 @@ fn extreme_parameters_render_finite_ao() {
                 "{settings:?} is not extreme"
             );
             harness.camera_mut().insert(settings);
+            let before = last_pass_times(&harness, &settings);
             let frame = harness.render(3);
             assert_valid(&frame.ao, &format!("{settings:?}"));
+            // Every planned pass ran (a pipeline that fails to compile leaves the AO at 1, which
+            // the checks above cannot tell from a valid result). GPU times arrive a few frames
+            // late, and pipelines compile asynchronously: up to 20 more frames.
+            let ran = |harness: &Harness| {
+                let after = last_pass_times(harness, &settings);
+                before
+                    .iter()
+                    .zip(&after)
+                    .find(|((_, before), (_, after))| after.is_none() || after == before)
+                    .map(|((pass, _), _)| *pass)
+            };
+            let mut missing = ran(&harness);
+            for _ in 0..20 {
+                if missing.is_none() {
+                    break;
+                }
+                harness.update();
+                missing = ran(&harness);
+            }
+            assert!(missing.is_none(), "{settings:?}: {missing:?} did not run");
             let (clean, _) = settings.sanitized();
             let intensity = match clean.algorithm {
                 AoAlgorithm::Ssao(s) => s.intensity,
@@ -465,6 +490,27 @@ fn extreme_parameters_render_finite_ao() {
             }
         }
     }
+}
+
+/// When each of the camera's planned passes last recorded a GPU time.
+fn last_pass_times(
+    harness: &Harness,
+    settings: &AmbientOcclusion,
+) -> Vec<(AoPass, Option<std::time::Instant>)> {
+    let store = harness.app.world().resource::<DiagnosticsStore>();
+    camera_passes(settings, false, true, false)
+        .into_iter()
+        .map(|pass| {
+            let path = gpu_time_path(pass, harness.camera);
+            (
+                pass,
+                store
+                    .get(&path)
+                    .and_then(|d| d.measurement())
+                    .map(|m| m.time),
+            )
+        })
+        .collect()
 }
 
 /// Samples that fall off screen must not darken the border: on an open floor seen straight
