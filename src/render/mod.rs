@@ -145,9 +145,8 @@ pub(crate) fn read_depth_pyramid(
         .texture;
     let device = render_world.resource::<RenderDevice>().clone();
     let queue = render_world.resource::<RenderQueue>().clone();
-    let texel_bytes = texture.format().block_copy_size(None)?;
-    let atlas = UVec2::new(texture.width(), texture.height());
-    let base = UVec2::new((2 * atlas.x + 1) / 3, atlas.y);
+    let texel_bytes = plan::DEPTH_PYRAMID_FORMAT.block_copy_size(None)?;
+    let base = plan::depth_pyramid_base_of_atlas(UVec2::new(texture.width(), texture.height()));
     (0..plan::DEPTH_PYRAMID_LEVELS)
         .map(|level| {
             let (origin, size) = plan::depth_pyramid_level_rect(base, level);
@@ -165,16 +164,7 @@ pub(crate) fn read_depth_pyramid(
             });
             let mut encoder = device.create_command_encoder(&CommandEncoderDescriptor::default());
             encoder.copy_texture_to_buffer(
-                TexelCopyTextureInfo {
-                    texture: &texture,
-                    mip_level: 0,
-                    origin: Origin3d {
-                        x: origin.x,
-                        y: origin.y,
-                        z: 0,
-                    },
-                    aspect: TextureAspect::All,
-                },
+                prepare::texel_copy_at(&texture, origin),
                 TexelCopyBufferInfo {
                     buffer: &buffer,
                     layout: TexelCopyBufferLayout {
@@ -192,28 +182,12 @@ pub(crate) fn read_depth_pyramid(
             let values = (0..size.height as usize)
                 .flat_map(|y| {
                     let row = &data[y * stride as usize..];
-                    (0..size.width as usize).map(move |x| decode_float(row, x, texel_bytes))
+                    row[..size.width as usize * 4]
+                        .chunks_exact(4)
+                        .map(|t| f32::from_le_bytes([t[0], t[1], t[2], t[3]]))
                 })
                 .collect();
             Some((size.width, size.height, values))
         })
         .collect()
-}
-
-/// The x-th texel of a row of R16Float or R32Float texels.
-#[cfg(feature = "harness")]
-fn decode_float(row: &[u8], x: usize, texel_bytes: u32) -> f32 {
-    match texel_bytes {
-        2 => {
-            let bits = u16::from_le_bytes([row[2 * x], row[2 * x + 1]]);
-            let (sign, exponent, mantissa) = (bits >> 15, (bits >> 10) & 0x1f, bits & 0x3ff);
-            let magnitude = match exponent {
-                0 => f32::from(mantissa) * 2f32.powi(-24),
-                0x1f => f32::INFINITY,
-                e => (1.0 + f32::from(mantissa) / 1024.0) * 2f32.powi(i32::from(e) - 15),
-            };
-            if sign == 1 { -magnitude } else { magnitude }
-        }
-        _ => f32::from_le_bytes([row[4 * x], row[4 * x + 1], row[4 * x + 2], row[4 * x + 3]]),
-    }
 }

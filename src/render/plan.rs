@@ -27,9 +27,10 @@ pub(crate) fn depth_pyramid_size(target: UVec2) -> UVec2 {
 
 /// The pyramid's levels share one single-level texture, an atlas: level 0 at the origin, levels
 /// 1 to 3 stacked in a column to its right. The passes read it at mip 0: lavapipe loads from a
-/// per-pixel mip level of a mipmapped texture about 1.4 times slower than from mip 0 (HBAO at
+/// per-pixel mip level of a mipmapped texture about 1.3 times slower than from mip 0 (HBAO at
 /// 640x360). Origin and size of `level` for a first level of `base` texels
 /// (`pyramid_level_origin` in `pass_bindings.wgsl`).
+#[cfg(any(test, feature = "harness"))]
 pub(crate) fn depth_pyramid_level_rect(base: UVec2, level: u32) -> (UVec2, UVec2) {
     let size = base >> level;
     let origin = match level {
@@ -43,6 +44,13 @@ pub(crate) fn depth_pyramid_level_rect(base: UVec2, level: u32) -> (UVec2, UVec2
 pub(crate) fn depth_pyramid_atlas_size(target: UVec2) -> UVec2 {
     let base = depth_pyramid_size(target);
     UVec2::new(base.x + base.x / 2, base.y)
+}
+
+/// The first level's size recovered from the atlas's (`pyramid_base_size` in
+/// `pass_bindings.wgsl` does the same): the inverse of [`depth_pyramid_atlas_size`].
+#[cfg(any(test, feature = "harness"))]
+pub(crate) fn depth_pyramid_base_of_atlas(atlas: UVec2) -> UVec2 {
+    UVec2::new((2 * atlas.x + 1) / 3, atlas.y)
 }
 
 /// Format of the depth pyramid's linear view depth: R32Float, measured. In R16Float (relative
@@ -59,9 +67,10 @@ pub(crate) fn depth_pyramid_bytes(target: UVec2) -> u64 {
     u64::from(atlas.x) * u64::from(atlas.y) * texel_bytes
 }
 
-/// One of a view's textures, all in the adapter's AO format. At full resolution the AO slots are
+/// One of a view's textures. The AO slots are in the adapter's AO format: at full resolution
 /// target-sized; at half resolution `Ao` and `Scratch` are half the target (indexed from the
-/// viewport's corner) and `Full` is target-sized. The depth pyramid has its own size and mips.
+/// viewport's corner) and `Full` is target-sized. The depth pyramid is an R32Float atlas of its
+/// own size ([`depth_pyramid_atlas_size`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum AoTextureSlot {
     /// The linear-depth pyramid's atlas ([`depth_pyramid_level_rect`]).
@@ -454,9 +463,8 @@ mod tests {
             UVec2::new(3840, 2160),
         ] {
             let (base, atlas) = (depth_pyramid_size(target), depth_pyramid_atlas_size(target));
-            // The shader recovers the first level's width from the atlas's.
-            assert_eq!((2 * atlas.x + 1) / 3, base.x);
-            assert_eq!(atlas.y, base.y);
+            // The shader recovers the first level's size from the atlas's.
+            assert_eq!(depth_pyramid_base_of_atlas(atlas), base);
             let rects: Vec<_> = (0..DEPTH_PYRAMID_LEVELS)
                 .map(|level| depth_pyramid_level_rect(base, level))
                 .collect();

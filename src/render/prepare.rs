@@ -580,16 +580,7 @@ fn fill_with_unoccluded(
     };
     let data = one.repeat((size.x * size.y) as usize);
     queue.write_texture(
-        TexelCopyTextureInfo {
-            texture: &texture.texture,
-            mip_level: 0,
-            origin: Origin3d {
-                x: origin.x,
-                y: origin.y,
-                z: 0,
-            },
-            aspect: TextureAspect::All,
-        },
+        texel_copy_at(&texture.texture, origin),
         &data,
         TexelCopyBufferLayout {
             offset: 0,
@@ -598,6 +589,20 @@ fn fill_with_unoccluded(
         },
         size.to_extents(),
     );
+}
+
+/// A copy to or from `texture`'s mip 0, starting at texel `origin`.
+pub(super) fn texel_copy_at(texture: &Texture, origin: UVec2) -> TexelCopyTextureInfo<'_> {
+    TexelCopyTextureInfo {
+        texture,
+        mip_level: 0,
+        origin: Origin3d {
+            x: origin.x,
+            y: origin.y,
+            z: 0,
+        },
+        aspect: TextureAspect::All,
+    }
 }
 
 pub(crate) fn prepare_ao_bind_groups(
