@@ -7,11 +7,15 @@
 //! ```text
 //! cargo run --release --example report --features tools -- [--quick] [--out DIR]
 //!     [--gltf FILE [--camera X,Y,Z,TX,TY,TZ]] [--rays N] [--thickness METRES]
+//!     [--only TEXT[,TEXT...]]
 //! ```
 //!
 //! `--quick` (a few minutes on 2 cores with lavapipe): high presets, 320x180 and 640x360. The
 //! full run times the seed's six resolutions on the showcase scene. `--gltf` adds a scene of
 //! your own, seen from `--camera` (eye, then target; default 0,2,5 looking at the origin).
+//! `--only` keeps the configurations whose label contains one of the texts (for example
+//! `cosine-back_faces,hbao-cosine/high`), with the floor pass and Bevy's SSAO: a partial rerun
+//! into its own `--out` folder.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -33,10 +37,11 @@ struct Args {
     camera: Transform,
     rays: Option<u32>,
     thickness: f32,
+    only: Vec<String>,
 }
 
 const USAGE: &str = "usage: report [--quick] [--out DIR] [--gltf FILE [--camera X,Y,Z,TX,TY,TZ]] [--rays N] \
-     [--thickness METRES]";
+     [--thickness METRES] [--only TEXT[,TEXT...]]";
 
 fn parse_args() -> Result<Args, String> {
     let mut args = Args {
@@ -46,6 +51,7 @@ fn parse_args() -> Result<Args, String> {
         camera: Transform::from_xyz(0.0, 2.0, 5.0).looking_at(Vec3::ZERO, Vec3::Y),
         rays: None,
         thickness: SCREEN_LIMIT_THICKNESS,
+        only: Vec::new(),
     };
     let mut iter = std::env::args().skip(1);
     while let Some(arg) = iter.next() {
@@ -81,6 +87,16 @@ fn parse_args() -> Result<Args, String> {
                 };
                 args.camera =
                     Transform::from_xyz(x, y, z).looking_at(Vec3::new(tx, ty, tz), Vec3::Y);
+            }
+            "--only" => {
+                let text = value()?;
+                args.only = text
+                    .split(',')
+                    .map(|part| part.trim().to_string())
+                    .collect();
+                if args.only.iter().any(String::is_empty) {
+                    return Err(format!("--only {text}: an empty label"));
+                }
             }
             "--help" | "-h" => return Err(USAGE.into()),
             other => return Err(format!("unknown argument {other}\n{USAGE}")),
@@ -170,6 +186,10 @@ fn run() -> Result<(), String> {
             (true, false) => SweepPlan::quick(&name, pose).error_only(),
             (false, true) => SweepPlan::full(&name, pose),
             (false, false) => SweepPlan::full(&name, pose).error_only(),
+        };
+        let plan = match args.only.is_empty() {
+            true => plan,
+            false => plan.only(&args.only),
         };
         harness.app.world_mut().resource_mut::<Sweep>().start(plan);
         let mut shown = usize::MAX;

@@ -15,13 +15,16 @@ use bevy::prelude::*;
 use bevy::render::diagnostic::RenderDiagnosticsPlugin;
 
 use crate::render::plan::PassPlan;
-use crate::{AmbientOcclusion, AoAlgorithm, AoDebugView, AoOutputImage, AoResolution};
+use crate::{AmbientOcclusion, AoAlgorithm, AoDebugView, AoOutputImage, AoResolution, AoThickness};
 
 /// One timed GPU pass.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Reflect)]
 pub enum AoPass {
     /// The [`AoFloorPass`] benchmark: read depth, write the AO texture, nothing else.
     Floor,
+    /// The back faces of the camera's meshes, a depth-only raster pass
+    /// ([`AoThickness::BackFaces`](crate::AoThickness)).
+    BackFaces,
     /// The linear-depth pyramid the HBAO pass reads its far taps from.
     DepthPyramid,
     /// Full-sphere SSAO.
@@ -48,8 +51,9 @@ pub enum AoPass {
 
 impl AoPass {
     /// Every pass, in the order a frame runs them.
-    pub const ALL: [AoPass; 12] = [
+    pub const ALL: [AoPass; 13] = [
         AoPass::Floor,
+        AoPass::BackFaces,
         AoPass::DepthPyramid,
         AoPass::Ssao,
         AoPass::SsaoPlus,
@@ -67,6 +71,7 @@ impl AoPass {
     pub fn name(self) -> &'static str {
         match self {
             AoPass::Floor => "floor",
+            AoPass::BackFaces => "back_faces",
             AoPass::DepthPyramid => "depth_pyramid",
             AoPass::Ssao => "ssao",
             AoPass::SsaoPlus => "ssao_plus",
@@ -123,7 +128,9 @@ pub fn camera_passes(
 ) -> Vec<AoPass> {
     let settings = settings.sanitized().0;
     let plan = PassPlan::new(&settings, floor_only);
-    let mut passes: Vec<AoPass> = plan.passes().iter().map(|p| p.pass).collect();
+    let back_faces = plan.uses_back_faces().then_some(AoPass::BackFaces);
+    let mut passes: Vec<AoPass> = back_faces.into_iter().collect();
+    passes.extend(plan.passes().iter().map(|p| p.pass));
     passes.extend(has_output_image.then_some(AoPass::CopyToImage));
     passes.extend(has_debug_view.then_some(AoPass::DebugView));
     passes
@@ -149,7 +156,15 @@ pub fn configuration_label(settings: &AmbientOcclusion) -> String {
         AoResolution::Full => "",
         AoResolution::Half => " half",
     };
-    format!("{algorithm} {counts} {}{resolution}", settings.blur.name())
+    let thickness = match settings.thickness {
+        AoThickness::Infinite => String::new(),
+        AoThickness::Constant(metres) => format!(" thickness {metres}"),
+        AoThickness::BackFaces { .. } => " back_faces".to_string(),
+    };
+    format!(
+        "{algorithm} {counts} {}{resolution}{thickness}",
+        settings.blur.name()
+    )
 }
 
 /// What a camera's timings are filed under.
@@ -672,5 +687,16 @@ mod tests {
         );
         let plain = AmbientOcclusion::ssao(default()).with_blur(AoBlur::None);
         assert_eq!(camera_passes(&plain, false, false, false), [AoPass::Ssao]);
+        let back_faces = hbao
+            .with_blur(AoBlur::None)
+            .with_thickness(AoThickness::back_faces());
+        assert_eq!(
+            camera_passes(&back_faces, false, false, false),
+            [AoPass::BackFaces, AoPass::Hbao]
+        );
+        assert_eq!(
+            configuration_label(&back_faces),
+            "hbao-cosine 8x12 none back_faces"
+        );
     }
 }

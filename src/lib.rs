@@ -45,9 +45,9 @@ pub use render::{AoRenderStats, ao_texture_bytes, ao_texture_format};
 pub use settings::ranges;
 pub use settings::{
     AmbientOcclusion, AoAlgorithm, AoBlur, AoDebugView, AoOutputImage, AoPreset, AoResolution,
-    AoShaderChecks, HbaoEstimator, HbaoSettings, MAX_BLUR_RADIUS, MAX_DIRECTIONS, MAX_INTENSITY,
-    MAX_KERNEL_SIZE, MAX_RADIUS, MAX_STEPS, MIN_RADIUS, NON_FINITE_SENTINEL, NormalSource,
-    SsaoPlusSettings, SsaoSettings,
+    AoShaderChecks, AoThickness, HbaoEstimator, HbaoSettings, MAX_BLUR_RADIUS, MAX_DIRECTIONS,
+    MAX_INTENSITY, MAX_KERNEL_SIZE, MAX_RADIUS, MAX_STEPS, MIN_RADIUS, NON_FINITE_SENTINEL,
+    NormalSource, SsaoPlusSettings, SsaoSettings,
 };
 
 use bevy::core_pipeline::prepass::NormalPrepass;

@@ -8,8 +8,8 @@ use bevy::pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityL
 use bevy::prelude::*;
 use bevy_ao::scenes::ALBEDO;
 use bevy_ao::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, HbaoSettings, NormalSource, SsaoPlusSettings,
-    SsaoSettings, ranges,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoThickness, HbaoSettings, NormalSource,
+    SsaoPlusSettings, SsaoSettings, ranges,
 };
 
 /// Whose AO the cameras run.
@@ -189,7 +189,7 @@ impl MenuState {
     pub fn scene_settings(&self) -> SceneSettings {
         let on = |source| self.ao_enabled && self.source == source;
         SceneSettings {
-            ours: on(AoSource::Plugin).then_some(self.ours),
+            ours: on(AoSource::Plugin).then_some(self.camera_settings()),
             bevy: on(AoSource::Bevy).then(|| ScreenSpaceAmbientOcclusion {
                 quality_level: self.bevy_quality,
                 ..default()
@@ -201,6 +201,16 @@ impl MenuState {
             ambient_brightness: self.ambient_brightness,
             base_colour: self.base_colour,
             roughness: self.roughness,
+        }
+    }
+
+    /// The plugin's settings as the cameras get them: the thickness choice is kept while
+    /// another algorithm is shown, but only the cosine estimator is given it (any other would
+    /// warn that it ignores it).
+    pub fn camera_settings(&self) -> AmbientOcclusion {
+        match self.ours.reads_thickness() {
+            true => self.ours,
+            false => self.ours.with_thickness(AoThickness::Infinite),
         }
     }
 

@@ -580,6 +580,8 @@ mod tests {
             }
         };
         apply_and_check(&mut app, pyramid, "HBAO's depth pyramid");
+        let back_faces = |m: &mut MenuState| m.ours.thickness = bevy_ao::AoThickness::back_faces();
+        apply_and_check(&mut app, back_faces, "back-face thickness");
         apply_and_check(&mut app, |m| m.choose(AoSource::Bevy, None), "Bevy's SSAO");
         for level in BEVY_LEVELS {
             if level != app.world().resource::<MenuState>().bevy_quality {

@@ -6,7 +6,7 @@ use bevy::prelude::*;
 use bevy_ao::diagnostics::AoPass;
 use bevy_ao::harness::gltf;
 use bevy_ao::report::{SEED_RESOLUTIONS, Sweep};
-use bevy_ao::{AoResolution, AoTimings, HbaoEstimator, NormalSource};
+use bevy_ao::{AoResolution, AoThickness, AoTimings, HbaoEstimator, NormalSource};
 use bevy_egui::EguiContexts;
 use bevy_egui::egui::{self, Color32, Pos2, Rect};
 
@@ -190,6 +190,16 @@ pub fn parameter_ui(ui: &mut egui::Ui, state: &mut MenuState) {
             }
         });
         ui.checkbox(&mut hbao.depth_pyramid, "far taps from the depth pyramid");
+        if hbao.estimator == HbaoEstimator::Cosine {
+            let thickness = &mut state.ours.thickness;
+            ui.horizontal(|ui| {
+                ui.label("thickness");
+                let constant = AoThickness::Constant(AoThickness::DEFAULT_METRES);
+                ui.selectable_value(thickness, AoThickness::Infinite, "infinite");
+                ui.selectable_value(thickness, constant, "0.25 m");
+                ui.selectable_value(thickness, AoThickness::back_faces(), "back faces");
+            });
+        }
     }
     if let Some(normals) = menu::normal_source(state) {
         ui.horizontal(|ui| {

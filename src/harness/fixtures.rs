@@ -5,7 +5,8 @@ use bevy::prelude::*;
 use super::Region;
 
 pub use crate::scenes::{
-    ALBEDO, BenchScene, CREASE_FLOOR, CREASE_WALL, spawn_box, spawn_floor_patch, spawn_sun,
+    ALBEDO, BenchScene, CREASE_FLOOR, CREASE_WALL, spawn_box, spawn_floor_patch, spawn_mesh,
+    spawn_sun,
 };
 
 /// Bevy's default perspective: vertical field of view and near plane.

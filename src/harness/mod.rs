@@ -367,6 +367,13 @@ impl Harness {
         crate::render::read_depth_pyramid(self.render_world_mut(), camera)
     }
 
+    /// The camera's back-face depth after the last frame (width, height, linear view depth per
+    /// texel, 0 where no back face), or `None` when its plan renders none.
+    pub fn back_face_depth(&mut self) -> Option<crate::render::DepthPyramidLevel> {
+        let camera = self.camera;
+        crate::render::read_back_face_depth(self.render_world_mut(), camera)
+    }
+
     /// The render world, to inspect what the render app holds.
     pub fn render_world_mut(&mut self) -> &mut World {
         self.app.sub_app_mut(RenderApp).world_mut()

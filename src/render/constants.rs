@@ -9,7 +9,7 @@ use bevy::render::render_resource::{Buffer, BufferDescriptor, BufferUsages, Shad
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 
 use super::plan::{AoPassKey, PlannedPass};
-use crate::{AoAlgorithm, AoBlur, MAX_KERNEL_SIZE, kernel};
+use crate::{AoAlgorithm, AoBlur, AoThickness, MAX_KERNEL_SIZE, kernel};
 
 /// `KernelConstants` in `ssao.wgsl`: SSAO and SSAO+.
 #[derive(ShaderType)]
@@ -42,6 +42,9 @@ pub(crate) struct HbaoConstants {
     max_radius_pixels: f32,
     /// 1 under an orthographic projection: the radius's screen size does not shrink with depth.
     orthographic: u32,
+    /// View depth (metres) of solid behind a sample's front depth, where the pass reads a
+    /// constant thickness (or a back-face depth is missing); unused for infinite thickness.
+    thickness: f32,
 }
 
 /// `BilateralConstants` in `blur_bilateral.wgsl`.
@@ -74,8 +77,7 @@ impl ViewGeometry {
 /// The bytes of a pass's constants, or `None` for a pass without any.
 pub(crate) fn encode(
     planned: &PlannedPass,
-    algorithm: &AoAlgorithm,
-    blur: &AoBlur,
+    (algorithm, blur, thickness): (&AoAlgorithm, &AoBlur, AoThickness),
     view: ViewGeometry,
 ) -> Option<Vec<u8>> {
     match (planned.key, algorithm, *blur) {
@@ -91,6 +93,8 @@ pub(crate) fn encode(
                 pixels_per_metre: 0.5 * view.height * view.clip_from_view.y_axis.y,
                 max_radius_pixels: s.max_screen_radius * view.height,
                 orthographic: u32::from(view.orthographic()),
+                // Finite for every source that reads it (sanitized into range).
+                thickness: thickness.metres().min(*crate::ranges::THICKNESS.end()),
             }))
         }
         (AoPassKey::BlurBilateral { .. }, _, AoBlur::Bilateral { radius, sharpness }) => {

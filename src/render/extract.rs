@@ -10,7 +10,7 @@ use bevy::render::sync_component::SyncComponent;
 use super::plan::PassPlan;
 use super::{ViewAoTextures, pbr_slot, prepare};
 use crate::diagnostics::AoFloorPass;
-use crate::{AmbientOcclusion, AoAlgorithm, AoBlur};
+use crate::{AmbientOcclusion, AoAlgorithm, AoBlur, AoThickness};
 
 /// Render-world copy of a camera's AO settings, every parameter already in range.
 #[derive(Component, Clone, Debug, PartialEq)]
@@ -19,6 +19,8 @@ pub struct ExtractedAo {
     pub algorithm: AoAlgorithm,
     /// The sanitized blur.
     pub blur: AoBlur,
+    /// The sanitized thickness (`Infinite` unless the algorithm reads it).
+    pub thickness: AoThickness,
     /// The compute passes these settings run.
     pub(crate) plan: PassPlan,
     /// The camera has `TemporalJitter` (TAA): the noise changes every frame.
@@ -65,11 +67,15 @@ impl ExtractComponent for AmbientOcclusion {
         }
         let (sanitized, _) = settings.sanitized();
         let AmbientOcclusion {
-            algorithm, blur, ..
+            algorithm,
+            blur,
+            thickness,
+            ..
         } = sanitized;
         let extracted = ExtractedAo {
             algorithm,
             blur,
+            thickness,
             plan: PassPlan::new(&sanitized, floor_only),
             camera_has_normal_prepass,
             samples: msaa.samples(),

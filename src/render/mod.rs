@@ -1,6 +1,7 @@
 //! Render-world wiring: extraction of camera settings, preparation of pipelines, textures and
 //! bind groups, and the passes in Bevy's `Core3d` schedule.
 
+mod back_faces;
 mod constants;
 mod extract;
 pub(crate) mod passes;
@@ -68,6 +69,8 @@ pub(crate) fn build(app: &mut App) {
     embedded_asset!(app, "shaders/floor.wgsl");
     embedded_asset!(app, "shaders/upsample.wgsl");
     embedded_asset!(app, "shaders/depth_pyramid.wgsl");
+    embedded_asset!(app, "shaders/back_faces.wgsl");
+    back_faces::build(app);
     app.add_plugins((
         ExtractComponentPlugin::<AmbientOcclusion>::default(),
         ExtractComponentPlugin::<AoDebugView>::default(),
@@ -91,6 +94,7 @@ pub(crate) fn finish(app: &mut App) {
         );
         return;
     }
+    back_faces::add_to(render_app);
     render_app
         .init_resource::<AoRenderStats>()
         .init_gpu_resource::<AoPipelines>()
@@ -107,7 +111,11 @@ pub(crate) fn finish(app: &mut App) {
         .add_systems(
             Core3d,
             (
-                (passes::ambient_occlusion_pass, passes::copy_to_output_image_pass)
+                (
+                    back_faces::back_face_pass,
+                    passes::ambient_occlusion_pass,
+                    passes::copy_to_output_image_pass,
+                )
                     .chain()
                     .after(Core3dSystems::Prepass)
                     .before(Core3dSystems::MainPass),
@@ -124,6 +132,17 @@ pub(crate) fn finish(app: &mut App) {
 #[cfg(feature = "harness")]
 pub type DepthPyramidLevel = (u32, u32, Vec<f32>);
 
+/// The view textures of the camera `camera` (a main-world entity) in the render world.
+#[cfg(feature = "harness")]
+fn camera_textures(render_world: &mut World, camera: Entity) -> Option<&ViewAoTextures> {
+    use bevy::render::sync_world::MainEntity;
+    render_world
+        .query::<(&MainEntity, &ViewAoTextures)>()
+        .iter(render_world)
+        .find(|(main, _)| main.id() == camera)
+        .map(|(_, textures)| textures)
+}
+
 /// Reads back every level of the depth pyramid of the camera `camera` (a main-world entity)
 /// from the render world, after a frame; `None` when it has none. A blocking copy for tests.
 #[cfg(feature = "harness")]
@@ -131,63 +150,103 @@ pub(crate) fn read_depth_pyramid(
     render_world: &mut World,
     camera: Entity,
 ) -> Option<Vec<DepthPyramidLevel>> {
-    use bevy::render::render_resource::*;
-    use bevy::render::renderer::RenderQueue;
-    use bevy::render::sync_world::MainEntity;
-
-    let texture = render_world
-        .query::<(&MainEntity, &ViewAoTextures)>()
-        .iter(render_world)
-        .find(|(main, _)| main.id() == camera)?
-        .1
+    let texture = camera_textures(render_world, camera)?
         .depth_pyramid
         .clone()?
         .texture;
-    let device = render_world.resource::<RenderDevice>().clone();
-    let queue = render_world.resource::<RenderQueue>().clone();
-    let texel_bytes = plan::DEPTH_PYRAMID_FORMAT.block_copy_size(None)?;
     let base = plan::depth_pyramid_base_of_atlas(UVec2::new(texture.width(), texture.height()));
     (0..plan::DEPTH_PYRAMID_LEVELS)
         .map(|level| {
             let (origin, size) = plan::depth_pyramid_level_rect(base, level);
-            let size = Extent3d {
-                width: size.x,
-                height: size.y,
-                depth_or_array_layers: 1,
-            };
-            let stride = (size.width * texel_bytes).div_ceil(256) * 256;
-            let buffer = device.create_buffer(&BufferDescriptor {
-                label: Some("bevy_ao_depth_pyramid_readback"),
-                size: u64::from(stride * size.height),
-                usage: BufferUsages::COPY_DST | BufferUsages::MAP_READ,
-                mapped_at_creation: false,
-            });
-            let mut encoder = device.create_command_encoder(&CommandEncoderDescriptor::default());
-            encoder.copy_texture_to_buffer(
-                prepare::texel_copy_at(&texture, origin),
-                TexelCopyBufferInfo {
-                    buffer: &buffer,
-                    layout: TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(stride),
-                        rows_per_image: None,
-                    },
-                },
-                size,
-            );
-            queue.submit([encoder.finish()]);
-            buffer.slice(..).map_async(MapMode::Read, |_| {});
-            device.poll(PollType::wait_indefinitely()).ok()?;
-            let data = buffer.slice(..).get_mapped_range().to_vec();
-            let values = (0..size.height as usize)
-                .flat_map(|y| {
-                    let row = &data[y * stride as usize..];
-                    row[..size.width as usize * 4]
-                        .chunks_exact(4)
-                        .map(|t| f32::from_le_bytes([t[0], t[1], t[2], t[3]]))
-                })
-                .collect();
-            Some((size.width, size.height, values))
+            let values = read_f32_texels(render_world, &texture, origin, size)?;
+            Some((size.x, size.y, values))
         })
         .collect()
+}
+
+/// Reads back the back-face depth of the camera `camera` (a main-world entity) after a frame,
+/// as linear view depth (0 where no back face was drawn): the whole texture, width, height and
+/// row-major values; `None` when its plan renders no back faces. A blocking copy for tests.
+#[cfg(feature = "harness")]
+pub(crate) fn read_back_face_depth(
+    render_world: &mut World,
+    camera: Entity,
+) -> Option<DepthPyramidLevel> {
+    use bevy::render::view::ExtractedView;
+    let texture = camera_textures(render_world, camera)?
+        .back_faces
+        .clone()?
+        .texture;
+    let clip_from_view = render_world
+        .query::<(&bevy::render::sync_world::MainEntity, &ExtractedView)>()
+        .iter(render_world)
+        .find(|(main, _)| main.id() == camera)?
+        .1
+        .clip_from_view;
+    let size = UVec2::new(texture.width(), texture.height());
+    let depths = read_f32_texels(render_world, &texture, UVec2::ZERO, size)?;
+    // As `linear_depth_from_buffer` in ao_common.wgsl (perspective; 0 stays "none").
+    let (p22, p32) = (clip_from_view.z_axis.z, clip_from_view.w_axis.z);
+    let linear = depths
+        .into_iter()
+        .map(|d| match d > 0.0 {
+            true => p32 / (d + p22),
+            false => 0.0,
+        })
+        .collect();
+    Some((size.x, size.y, linear))
+}
+
+/// Copies `size` texels of a single-channel 32-bit float texture (colour or depth) from
+/// `origin` to the CPU, blocking.
+#[cfg(feature = "harness")]
+fn read_f32_texels(
+    render_world: &World,
+    texture: &bevy::render::render_resource::Texture,
+    origin: UVec2,
+    size: UVec2,
+) -> Option<Vec<f32>> {
+    use bevy::render::render_resource::*;
+    use bevy::render::renderer::RenderQueue;
+
+    let device = render_world.resource::<RenderDevice>().clone();
+    let queue = render_world.resource::<RenderQueue>().clone();
+    let extent = Extent3d {
+        width: size.x,
+        height: size.y,
+        depth_or_array_layers: 1,
+    };
+    let stride = (size.x * 4).div_ceil(256) * 256;
+    let buffer = device.create_buffer(&BufferDescriptor {
+        label: Some("bevy_ao_texture_readback"),
+        size: u64::from(stride * size.y),
+        usage: BufferUsages::COPY_DST | BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    let mut encoder = device.create_command_encoder(&CommandEncoderDescriptor::default());
+    encoder.copy_texture_to_buffer(
+        prepare::texel_copy_at(texture, origin),
+        TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(stride),
+                rows_per_image: None,
+            },
+        },
+        extent,
+    );
+    queue.submit([encoder.finish()]);
+    buffer.slice(..).map_async(MapMode::Read, |_| {});
+    device.poll(PollType::wait_indefinitely()).ok()?;
+    let data = buffer.slice(..).get_mapped_range().to_vec();
+    let values = (0..size.y as usize)
+        .flat_map(|y| {
+            let row = &data[y * stride as usize..];
+            row[..size.x as usize * 4]
+                .chunks_exact(4)
+                .map(|t| f32::from_le_bytes([t[0], t[1], t[2], t[3]]))
+        })
+        .collect();
+    Some(values)
 }

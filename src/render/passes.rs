@@ -70,7 +70,10 @@ pub(crate) fn ambient_occlusion_pass(
 /// written gets its value now. lavapipe (and other CPU drivers built on llvmpipe) fills in a
 /// timestamp only at the next flush, which the next timestamp write triggers: without this, a
 /// span's start is stamped after its own dispatch ran and it reports the next pass's time.
-fn resolve_timestamps(encoder: &mut CommandEncoder, diagnostics: &impl RecordDiagnostics) {
+pub(super) fn resolve_timestamps(
+    encoder: &mut CommandEncoder,
+    diagnostics: &impl RecordDiagnostics,
+) {
     diagnostics
         .time_span(encoder, "timestamp_resolve")
         .end(encoder);

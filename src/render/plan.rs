@@ -6,7 +6,9 @@ use bevy::math::UVec2;
 use bevy::render::render_resource::TextureFormat;
 
 use crate::diagnostics::AoPass;
-use crate::{AmbientOcclusion, AoAlgorithm, AoBlur, AoResolution, HbaoEstimator, NormalSource};
+use crate::{
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoResolution, AoThickness, HbaoEstimator, NormalSource,
+};
 
 /// The half-resolution grid of a viewport: half its size in each axis, rounded up (texel g
 /// takes the depth of pixel 2g).
@@ -67,6 +69,31 @@ pub(crate) fn depth_pyramid_bytes(target: UVec2) -> u64 {
     u64::from(atlas.x) * u64::from(atlas.y) * texel_bytes
 }
 
+/// Format of the back-face depth ([`AoThickness::BackFaces`](crate::AoThickness)): the same
+/// reversed-Z depth as Bevy's prepass.
+pub(crate) const BACK_FACE_DEPTH_FORMAT: TextureFormat = TextureFormat::Depth32Float;
+
+/// Size of the back-face depth texture for a render target: the AO's grid, the whole target at
+/// full resolution, half of it at half resolution (rendered from the corner, as the other
+/// half-resolution textures).
+pub(crate) fn back_face_depth_size(target: UVec2, half_resolution: bool) -> UVec2 {
+    match half_resolution {
+        true => half_size(target),
+        false => target,
+    }
+}
+
+/// What the cosine estimator takes to lie behind a sample's front depth.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub(crate) enum ThicknessSource {
+    /// Solid all the way back: the horizon.
+    Infinite,
+    /// A constant depth (in the pass's constants).
+    Constant,
+    /// The view's back-face depth texture, the constant where it holds none.
+    BackFaces,
+}
+
 /// One of a view's textures. The AO slots are in the adapter's AO format: at full resolution
 /// target-sized; at half resolution `Ao` and `Scratch` are half the target (indexed from the
 /// viewport's corner) and `Full` is target-sized. The depth pyramid is an R32Float atlas of its
@@ -111,6 +138,7 @@ pub(crate) enum AoPassKey {
         steps: u32,
         prepass_normals: bool,
         depth_pyramid: bool,
+        thickness: ThicknessSource,
     },
     /// The box blur over one noise tile.
     BlurBox,
@@ -130,6 +158,17 @@ impl AoPassKey {
         !matches!(
             self,
             Self::BlurBox | Self::Floor | Self::Upsample | Self::DepthPyramid
+        )
+    }
+
+    /// Whether the pass reads the back-face depth (binding 7).
+    pub(crate) fn reads_back_faces(self) -> bool {
+        matches!(
+            self,
+            Self::Hbao {
+                thickness: ThicknessSource::BackFaces,
+                ..
+            }
         )
     }
 
@@ -164,6 +203,9 @@ pub(crate) struct PlannedPass {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) struct PassPlan {
     passes: Vec<PlannedPass>,
+    /// Whether the view renders its meshes' back faces (a raster pass before the compute
+    /// passes, into the back-face depth texture).
+    back_faces: bool,
 }
 
 impl PassPlan {
@@ -184,6 +226,7 @@ impl PassPlan {
             };
             return Self {
                 passes: vec![floor],
+                back_faces: false,
             };
         }
         let prepass = |normals: NormalSource| normals == NormalSource::Prepass;
@@ -212,6 +255,11 @@ impl PassPlan {
                     steps: s.steps,
                     prepass_normals: prepass(s.normals),
                     depth_pyramid: s.depth_pyramid,
+                    thickness: match settings.thickness {
+                        _ if !settings.reads_thickness() => ThicknessSource::Infinite,
+                        AoThickness::BackFaces { .. } => ThicknessSource::BackFaces,
+                        _ => ThicknessSource::Constant,
+                    },
                 },
             ),
         };
@@ -272,7 +320,14 @@ impl PassPlan {
                 ..blur_pass(AoPass::Upsample, AoPassKey::Upsample, last, Full)
             });
         }
-        Self { passes }
+        let back_faces = key.reads_back_faces();
+        Self { passes, back_faces }
+    }
+
+    /// Whether the view renders its meshes' back faces into a depth texture before the compute
+    /// passes (read by the AO pass).
+    pub(crate) fn uses_back_faces(&self) -> bool {
+        self.back_faces
     }
 
     /// The passes, in order.
@@ -339,6 +394,13 @@ impl PassPlan {
                 true => depth_pyramid_bytes(target),
                 false => 0,
             }
+            + match self.uses_back_faces() {
+                true => {
+                    let texel = BACK_FACE_DEPTH_FORMAT.block_copy_size(None).unwrap_or(4);
+                    texels(back_face_depth_size(target, self.half_resolution())) * u64::from(texel)
+                }
+                false => 0,
+            }
     }
 }
 
@@ -352,6 +414,7 @@ mod tests {
             algorithm,
             blur,
             resolution: AoResolution::Full,
+            thickness: AoThickness::Infinite,
         };
         PassPlan::new(&settings, floor_only)
     }
@@ -451,6 +514,46 @@ mod tests {
         assert_eq!(
             hbao.texture_bytes(UVec2::new(1281, 721), 2),
             2 * 1281 * 721 * 2 + texels * 4
+        );
+    }
+
+    /// Back faces are planned for HBAO's cosine estimator under `BackFaces` only, and counted
+    /// at the AO's grid: 4 bytes per pixel at full resolution, per half-resolution texel at half.
+    #[test]
+    fn back_faces_only_where_read_and_counted_at_the_ao_grid() {
+        let target = UVec2::new(1281, 721);
+        let cosine = AmbientOcclusion::hbao(HbaoSettings::default()).with_blur(AoBlur::None);
+        let plain = PassPlan::new(&cosine, false);
+        for thickness in [AoThickness::Infinite, AoThickness::Constant(0.25)] {
+            let plan = PassPlan::new(&cosine.with_thickness(thickness), false);
+            assert!(!plan.uses_back_faces(), "{thickness:?}");
+            assert_eq!(
+                plan.texture_bytes(target, 2),
+                plain.texture_bytes(target, 2)
+            );
+        }
+        let back_faces = cosine.with_thickness(AoThickness::back_faces());
+        let full = PassPlan::new(&back_faces, false);
+        assert!(full.uses_back_faces());
+        assert!(full.passes()[0].key.reads_back_faces());
+        assert_eq!(
+            full.texture_bytes(target, 2),
+            plain.texture_bytes(target, 2) + 1281 * 721 * 4
+        );
+        let half = back_faces.with_resolution(AoResolution::Half);
+        let half_plain = cosine.with_resolution(AoResolution::Half);
+        assert_eq!(
+            PassPlan::new(&half, false).texture_bytes(target, 2),
+            PassPlan::new(&half_plain, false).texture_bytes(target, 2) + 641 * 361 * 4
+        );
+        // Sanitizing drops the thickness of the other estimators, so they plan none.
+        let horizon = HbaoSettings::default().with_estimator(HbaoEstimator::Horizon);
+        let horizon = AmbientOcclusion::hbao(horizon).with_thickness(AoThickness::back_faces());
+        assert!(!PassPlan::new(&horizon.sanitized().0, false).uses_back_faces());
+        assert!(!PassPlan::new(&horizon, false).uses_back_faces());
+        assert!(
+            !PassPlan::new(&back_faces, true).uses_back_faces(),
+            "floor pass"
         );
     }
 

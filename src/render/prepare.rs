@@ -20,8 +20,8 @@ use bevy::shader::ShaderDefVal;
 
 use super::constants::{self, ConstantsBuffer, ViewGeometry};
 use super::plan::{
-    AoPassKey, AoTextureSlot, DEPTH_PYRAMID_FORMAT, PassInput, PlannedPass,
-    depth_pyramid_atlas_size,
+    AoPassKey, AoTextureSlot, BACK_FACE_DEPTH_FORMAT, DEPTH_PYRAMID_FORMAT, PassInput, PlannedPass,
+    ThicknessSource, back_face_depth_size, depth_pyramid_atlas_size,
 };
 use super::{AoRenderStats, ExtractedAo};
 use crate::settings::AO_IMAGE_FORMAT;
@@ -205,7 +205,12 @@ impl AoPipelines {
             (true, false) => 5,
             (false, _) => 4,
         };
-        BindGroupLayoutDescriptor::new("bevy_ao_pass_layout", &entries[..count])
+        let mut entries = entries[..count].to_vec();
+        if key.pass.reads_back_faces() {
+            // The back-face depth: always single-sampled, it is this plugin's own texture.
+            entries.push(texture_depth_2d().build(7, ShaderStages::COMPUTE));
+        }
+        BindGroupLayoutDescriptor::new("bevy_ao_pass_layout", &entries)
     }
 
     /// The copy of `ao` (any single-channel float texture) and the view depth into an
@@ -285,9 +290,15 @@ impl SpecializedComputePipeline for AoPipelines {
                 steps,
                 prepass_normals,
                 depth_pyramid,
+                thickness,
             } => {
                 flag(prepass_normals, "NORMALS_FROM_PREPASS");
                 flag(depth_pyramid, "DEPTH_PYRAMID");
+                flag(thickness != ThicknessSource::Infinite, "THICKNESS");
+                flag(
+                    thickness == ThicknessSource::BackFaces,
+                    "THICKNESS_BACK_FACES",
+                );
                 shader_defs.push(
                     match estimator {
                         HbaoEstimator::GlSsao => "ESTIMATOR_GL_SSAO",
@@ -422,6 +433,8 @@ pub struct ViewAoTextures {
     pub full: Option<CachedTexture>,
     /// The linear-depth pyramid, only while a planned pass reads it.
     pub depth_pyramid: Option<CachedTexture>,
+    /// The nearest back faces' depth, only while the AO pass reads it.
+    pub back_faces: Option<CachedTexture>,
     /// What PBR, the copy and the debug view read: where the plan's last pass wrote.
     pub output: CachedTexture,
 }
@@ -506,6 +519,24 @@ pub(crate) fn prepare_ao_textures(
             let size = depth_pyramid_atlas_size(target);
             texture("bevy_ao_depth_pyramid", size, 1, DEPTH_PYRAMID_FORMAT)
         });
+        let back_faces = plan.uses_back_faces().then(|| {
+            texture_cache.get(
+                &device,
+                TextureDescriptor {
+                    label: Some("bevy_ao_back_face_depth"),
+                    size: back_face_depth_size(target, half).to_extents(),
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: TextureDimension::D2,
+                    format: BACK_FACE_DEPTH_FORMAT,
+                    // COPY_SRC: read back by the test harness.
+                    usage: TextureUsages::RENDER_ATTACHMENT
+                        | TextureUsages::TEXTURE_BINDING
+                        | TextureUsages::COPY_SRC,
+                    view_formats: &[],
+                },
+            )
+        });
         let output = match plan.output() {
             AoTextureSlot::Ao => &ao,
             AoTextureSlot::Scratch => scratch.as_ref().unwrap_or(&ao),
@@ -530,8 +561,12 @@ pub(crate) fn prepare_ao_textures(
             .iter()
             .map(|planned| {
                 let old = previous.next().flatten();
-                constants::encode(planned, &extracted.algorithm, &extracted.blur, geometry)
-                    .map(|bytes| ConstantsBuffer::update(old, bytes, &device, &queue))
+                constants::encode(
+                    planned,
+                    (&extracted.algorithm, &extracted.blur, extracted.thickness),
+                    geometry,
+                )
+                .map(|bytes| ConstantsBuffer::update(old, bytes, &device, &queue))
             })
             .collect();
         commands.entity(entity).insert((
@@ -540,6 +575,7 @@ pub(crate) fn prepare_ao_textures(
                 scratch,
                 full,
                 depth_pyramid,
+                back_faces,
                 output,
             },
             ViewAoConstants { buffers },
@@ -690,18 +726,25 @@ pub(crate) fn prepare_ao_bind_groups(
                     false => (&fallback.d2.texture_view, 5),
                 };
                 Some(match constants {
-                    Some(constants) => device.create_bind_group(
-                        "bevy_ao_pass_bind_group",
-                        &layout,
-                        &BindGroupEntries::sequential((
+                    Some(constants) => {
+                        let mut entries = BindGroupEntries::sequential((
                             depth,
                             input,
                             output,
                             view,
                             constants.buffer.as_entire_binding(),
                             pyramid,
-                        ))[..count],
-                    ),
+                        ))[..count]
+                            .to_vec();
+                        if planned.key.reads_back_faces() {
+                            let back_faces = textures.back_faces.as_ref()?;
+                            entries.push(BindGroupEntry {
+                                binding: 7,
+                                resource: BindingResource::TextureView(&back_faces.default_view),
+                            });
+                        }
+                        device.create_bind_group("bevy_ao_pass_bind_group", &layout, &entries)
+                    }
                     None => device.create_bind_group(
                         "bevy_ao_pass_bind_group",
                         &layout,

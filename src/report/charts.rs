@@ -38,6 +38,8 @@ fn colour(label: &str) -> RGBColor {
         "hbao-cosine" => RGBColor(23, 190, 207),
         "hbao-cosine-half" => RGBColor(0, 95, 105),
         "hbao-cosine-pyramid" => RGBColor(188, 189, 34),
+        "hbao-cosine-constant" => RGBColor(140, 86, 75),
+        "hbao-cosine-back_faces" => RGBColor(227, 119, 194),
         "floor" => RGBColor(127, 127, 127),
         "bevy_ssao" => match preset {
             "low" => RGBColor(255, 187, 120),

@@ -31,8 +31,8 @@ use crate::ground_truth::{
 };
 use crate::metrics::{AoImage, compare, compare_surface, write_masked_error_map};
 use crate::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, AoPreset, AoResolution, HbaoEstimator, HbaoSettings,
-    SsaoPlusSettings, SsaoSettings,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoPreset, AoResolution, AoThickness, HbaoEstimator,
+    HbaoSettings, SsaoPlusSettings, SsaoSettings,
 };
 use bevy::render::render_resource::TextureFormat;
 
@@ -86,9 +86,16 @@ pub enum SweepConfig {
 }
 
 impl SweepConfig {
-    /// Variant column: the HBAO estimator (`gl_ssao`, `horizon`, `cosine`), empty otherwise.
+    /// Variant column: the HBAO estimator (`gl_ssao`, `horizon`, `cosine`) with its option
+    /// (`-pyramid`, `-constant` and `-back_faces` thickness), empty otherwise.
     pub fn variant(&self) -> &'static str {
         match self {
+            SweepConfig::Ao { settings, .. } if settings.reads_thickness() => {
+                match settings.thickness {
+                    AoThickness::BackFaces { .. } => "cosine-back_faces",
+                    _ => "cosine-constant",
+                }
+            }
             SweepConfig::Ao { settings, .. } => match settings.algorithm {
                 AoAlgorithm::Hbao(h) if h.depth_pyramid => match h.estimator {
                     HbaoEstimator::GlSsao => "gl_ssao-pyramid",
@@ -240,8 +247,9 @@ impl SweepConfig {
     /// Every configuration of a report at [`REPORT_RADIUS`], each with blur off and with its
     /// default blur: SSAO, SSAO+ and HBAO's cosine estimator at each of `presets`, HBAO's
     /// gl_ssao (the seed's bias and intensity) and horizon estimators at the last of `presets`,
-    /// the cosine estimator at half resolution at each of `presets`; then Bevy's SSAO at each of
-    /// `bevy_levels`, and the floor.
+    /// the cosine estimator with the depth pyramid and with a constant and a back-face thickness
+    /// at the last of `presets`, the cosine estimator at half resolution at each of `presets`;
+    /// then Bevy's SSAO at each of `bevy_levels`, and the floor.
     pub fn all(
         presets: &[AoPreset],
         bevy_levels: &[ScreenSpaceAmbientOcclusionQualityLevel],
@@ -300,6 +308,22 @@ impl SweepConfig {
                     settings: settings.with_blur(blur),
                     preset,
                 });
+            }
+        }
+        // The cosine estimator with a finite thickness, constant (the screen-space limit's) and
+        // from back faces, at the last preset.
+        if let Some(preset) = last {
+            for thickness in [
+                AoThickness::Constant(SCREEN_LIMIT_THICKNESS),
+                AoThickness::back_faces(),
+            ] {
+                let settings = hbao(HbaoSettings::default())(preset).with_thickness(thickness);
+                for blur in [AoBlur::None, settings.blur] {
+                    configs.push(SweepConfig::Ao {
+                        settings: settings.with_blur(blur),
+                        preset,
+                    });
+                }
             }
         }
         // The cosine estimator again at half resolution: the fast path.
@@ -384,6 +408,17 @@ impl SweepPlan {
         }
     }
 
+    /// The same plan with only the configurations whose label ([`SweepConfig::label`])
+    /// contains one of `parts`, and the floor and Bevy's SSAO, which every table compares
+    /// against: a partial rerun.
+    pub fn only(mut self, parts: &[String]) -> Self {
+        self.configs.retain(|config| match config {
+            SweepConfig::Ao { .. } => parts.iter().any(|part| config.label().contains(part)),
+            SweepConfig::BevySsao(_) | SweepConfig::Floor => true,
+        });
+        self
+    }
+
     /// The same plan with only the error resolution (a scene measured for error, not scaling).
     pub fn error_only(mut self) -> Self {
         self.resolutions.clear();
@@ -411,6 +446,7 @@ impl SweepPlan {
                     || match config {
                         SweepConfig::Ao { settings, preset } => {
                             *preset == AoPreset::High
+                                && !settings.reads_thickness()
                                 && !matches!(
                                     settings.algorithm,
                                     AoAlgorithm::Hbao(h) if h.estimator != HbaoEstimator::Cosine
@@ -606,8 +642,14 @@ mod tests {
             assert_eq!(count, plan.configs.len(), "at {size}");
         }
         // SSAO, SSAO+, cosine HBAO and half-resolution cosine HBAO at 3 presets, gl_ssao,
-        // horizon and depth-pyramid cosine HBAO at High.
-        assert_eq!(plan.configs.len(), 4 * 3 * 2 + 3 * 2 + 4 + 1);
+        // horizon, depth-pyramid and the two finite-thickness cosine HBAOs at High (x 2 blurs).
+        assert_eq!(plan.configs.len(), 4 * 3 * 2 + 5 * 2 + 4 + 1);
+        // A partial rerun keeps what it names, the floor and Bevy's levels.
+        let only = plan.only(&["cosine-back_faces".into(), "hbao-cosine/high".into()]);
+        let labels: Vec<String> = only.configs.iter().map(SweepConfig::label).collect();
+        assert_eq!(labels.len(), 2 + 2 + 4 + 1, "{labels:?}");
+        assert!(labels.contains(&"hbao-cosine-back_faces/high/bilateral".to_string()));
+        assert!(labels.contains(&"hbao-cosine/high/none".to_string()));
     }
 
     #[test]
@@ -632,6 +674,10 @@ mod tests {
                 "hbao-cosine/low/bilateral",
                 "hbao-cosine-pyramid/low/none",
                 "hbao-cosine-pyramid/low/bilateral",
+                "hbao-cosine-constant/low/none",
+                "hbao-cosine-constant/low/bilateral",
+                "hbao-cosine-back_faces/low/none",
+                "hbao-cosine-back_faces/low/bilateral",
                 "hbao-cosine-half/low/none",
                 "hbao-cosine-half/low/bilateral",
                 "bevy_ssao/ultra/denoise",

@@ -11,10 +11,12 @@ mod blur;
 pub mod ranges;
 #[cfg(test)]
 mod tests;
+mod thickness;
 
 use algorithms::kernel_size_for;
 pub use algorithms::{HbaoEstimator, HbaoSettings, SsaoPlusSettings, SsaoSettings};
 pub use blur::AoBlur;
+pub use thickness::AoThickness;
 
 use bevy::core_pipeline::prepass::DepthPrepass;
 use bevy::prelude::*;
@@ -57,6 +59,9 @@ pub struct AmbientOcclusion {
     pub blur: AoBlur,
     /// The resolution AO is computed (and blurred) at.
     pub resolution: AoResolution,
+    /// What lies behind the visible surfaces: read by HBAO's cosine estimator (the other
+    /// algorithms and estimators see every surface as infinitely thick).
+    pub thickness: AoThickness,
 }
 
 impl Default for AmbientOcclusion {
@@ -73,6 +78,7 @@ impl AmbientOcclusion {
             algorithm: AoAlgorithm::Ssao(settings),
             blur: AoBlur::Box4x4,
             resolution: AoResolution::Full,
+            thickness: AoThickness::Infinite,
         }
     }
 
@@ -82,6 +88,7 @@ impl AmbientOcclusion {
             algorithm: AoAlgorithm::SsaoPlus(settings),
             blur: AoBlur::Box4x4,
             resolution: AoResolution::Full,
+            thickness: AoThickness::Infinite,
         }
     }
 
@@ -91,6 +98,7 @@ impl AmbientOcclusion {
             algorithm: AoAlgorithm::Hbao(settings),
             blur: AoBlur::bilateral(),
             resolution: AoResolution::Full,
+            thickness: AoThickness::Infinite,
         }
     }
 
@@ -106,6 +114,26 @@ impl AmbientOcclusion {
         self
     }
 
+    /// The same settings with another thickness behind visible surfaces.
+    pub fn with_thickness(mut self, thickness: AoThickness) -> Self {
+        self.thickness = thickness;
+        self
+    }
+
+    /// Whether these settings read a thickness other than infinite: HBAO with the cosine
+    /// estimator and a constant or back-face thickness.
+    pub fn reads_thickness(&self) -> bool {
+        let cosine =
+            matches!(self.algorithm, AoAlgorithm::Hbao(s) if s.estimator == HbaoEstimator::Cosine);
+        cosine && self.thickness != AoThickness::Infinite
+    }
+
+    /// Whether the camera renders its meshes' back faces for these settings (see
+    /// [`AoThickness::BackFaces`]).
+    pub fn renders_back_faces(&self) -> bool {
+        self.reads_thickness() && matches!(self.thickness, AoThickness::BackFaces { .. })
+    }
+
     /// The same settings with the algorithm's sample counts at a preset.
     pub fn with_preset(mut self, preset: AoPreset) -> Self {
         self.algorithm = self.algorithm.with_preset(preset);
@@ -118,11 +146,23 @@ impl AmbientOcclusion {
         let (blur, blur_messages) = self.blur.sanitized();
         messages.extend(blur_messages);
         let resolution = self.resolution;
+        let mut thickness = self.thickness.sanitized(&mut messages);
+        let cosine =
+            matches!(algorithm, AoAlgorithm::Hbao(s) if s.estimator == HbaoEstimator::Cosine);
+        if !cosine && thickness != AoThickness::Infinite {
+            messages.push(format!(
+                "thickness {thickness:?} is read by HBAO's cosine estimator only; {} sees \
+                 every surface as infinitely thick",
+                algorithm.name()
+            ));
+            thickness = AoThickness::Infinite;
+        }
         (
             Self {
                 algorithm,
                 blur,
                 resolution,
+                thickness,
             },
             messages,
         )

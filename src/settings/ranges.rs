@@ -17,6 +17,8 @@ pub const INTENSITY: RangeInclusive<f32> = 0.0..=16.0;
 pub const SINE_BIAS: RangeInclusive<f32> = 0.0..=0.99;
 /// HBAO's largest screen radius as a fraction of the view height.
 pub const MAX_SCREEN_RADIUS: RangeInclusive<f32> = 0.001..=1.0;
+/// Thickness assumed behind a visible surface, in metres (`AoThickness`).
+pub const THICKNESS: RangeInclusive<f32> = 1.0e-4..=1.0e4;
 /// Bilateral blur half-width in pixels.
 pub const BLUR_RADIUS: RangeInclusive<u32> = 1..=16;
 /// Bilateral blur sharpness per relative depth difference (difference / pixel depth).

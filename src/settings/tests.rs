@@ -103,9 +103,12 @@ mod unit {
                 sharpness: f32::NAN,
             },
             resolution: AoResolution::Half,
+            // Read by the cosine estimator only: the horizon estimator's is dropped.
+            thickness: AoThickness::Constant(0.1),
         };
         let (clamped, messages) = settings.sanitized();
-        assert_eq!(messages.len(), 8, "{messages:?}");
+        assert_eq!(messages.len(), 9, "{messages:?}");
+        assert_eq!(clamped.thickness, AoThickness::Infinite);
         let AoAlgorithm::Hbao(h) = clamped.algorithm else {
             unreachable!()
         };
@@ -213,10 +216,18 @@ mod properties {
             },
         };
         let resolution = [AoResolution::Full, AoResolution::Half][rng.next_u64() as usize % 2];
+        let thickness = match rng.next_u64() % 3 {
+            0 => AoThickness::Infinite,
+            1 => AoThickness::Constant(any_f32(rng)),
+            _ => AoThickness::BackFaces {
+                fallback: any_f32(rng),
+            },
+        };
         AmbientOcclusion {
             algorithm,
             blur,
             resolution,
+            thickness,
         }
     }
 
@@ -250,6 +261,13 @@ mod properties {
                     assert!(in_range(s.bias, 0.0, 0.99));
                     assert!(in_range(s.intensity, 0.0, MAX_INTENSITY));
                     assert!(in_range(s.max_screen_radius, 0.001, 1.0));
+                }
+            }
+            match clean.thickness {
+                AoThickness::Infinite => {}
+                thickness => {
+                    assert!(clean.reads_thickness(), "{input:?} -> {clean:?}");
+                    assert!(in_range(thickness.metres(), 1.0e-4, 1.0e4));
                 }
             }
             if let AoBlur::Bilateral { radius, sharpness } = clean.blur {

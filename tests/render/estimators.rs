@@ -5,7 +5,7 @@
 
 use bevy::prelude::*;
 use bevy_ao::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, HbaoEstimator, HbaoSettings, NormalSource,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoThickness, HbaoEstimator, HbaoSettings, NormalSource,
     SsaoPlusSettings,
 };
 
@@ -124,6 +124,12 @@ fn continuum_mean(settings: &HbaoSettings, pixels: &[usize]) -> f32 {
 /// one step (about 0.1 R near R), an arc error up to 0.02 at the band nearest the wall's reach;
 /// depth-buffer pixelation adds under 0.005. A missing factor in the arc integral, the wrong
 /// sign of the projected normal's angle, or "AO = 1" (off by 0.37 at c = 0.1) all fail.
+///
+/// The visibility bitmask of a finite thickness must give the same here, within the same
+/// budget plus its quantisation (each arc's ends rounded to 1/32 of a slice, unbiased, 0.002
+/// after the blur's 16 pixels): the 1 m deep wall is thicker than the radius, and the floor has
+/// no back face, so 0.25 m, back faces and infinite thickness all see the same solid. Caught:
+/// directions below the tangent plane mapped back into the hemisphere (c = 0.1 at 0.466).
 #[test]
 fn cosine_hbao_matches_the_analytic_visibility_beside_a_wall() {
     let mut harness = crease_harness();
@@ -136,20 +142,28 @@ fn cosine_hbao_matches_the_analytic_visibility_beside_a_wall() {
     let depth = depth_image(&scenes::crease_camera(), &crease_solids());
     let analytic = box_blur(&analytic, &depth, CREASE_SIZE.0, CREASE_SIZE.1);
     let mut failures = Vec::new();
-    for normals in [NormalSource::FromDepth, NormalSource::Prepass] {
+    let cases = [
+        (NormalSource::FromDepth, AoThickness::Infinite),
+        (NormalSource::Prepass, AoThickness::Infinite),
+        (NormalSource::FromDepth, AoThickness::Constant(0.25)),
+        (NormalSource::Prepass, AoThickness::back_faces()),
+    ];
+    for (normals, thickness) in cases {
         let settings = HbaoSettings {
             normals,
             ..dense_hbao(HbaoEstimator::Cosine)
         };
-        harness
-            .camera_mut()
-            .insert(AmbientOcclusion::hbao(settings).with_blur(AoBlur::Box4x4));
+        let settings = AmbientOcclusion::hbao(settings)
+            .with_blur(AoBlur::Box4x4)
+            .with_thickness(thickness);
+        harness.camera_mut().insert(settings);
         let frame = harness.render(4);
+        let case = format!("{normals:?} {}", thickness.name());
         for (c, pixels) in bands(&distances) {
             let (gpu, expected) = (mean(&frame.ao, &pixels), mean(&analytic, &pixels));
-            println!("cosine {normals:?} c = {c}: gpu {gpu:.4}, analytic {expected:.4}");
+            println!("cosine {case} c = {c}: gpu {gpu:.4}, analytic {expected:.4}");
             if (gpu - expected).abs() > 0.03 {
-                failures.push(format!("{normals:?} c = {c}: {gpu} vs {expected}"));
+                failures.push(format!("{case} c = {c}: {gpu} vs {expected}"));
             }
         }
     }

@@ -10,19 +10,20 @@ use bevy::render::gpu_readback::{Readback, ReadbackComplete};
 use bevy_ao::AoPass;
 use bevy_ao::diagnostics::{camera_passes, configuration_label, gpu_time_path};
 use bevy_ao::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, AoOutputImage, AoResolution, HbaoEstimator,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoOutputImage, AoResolution, AoThickness, HbaoEstimator,
     HbaoSettings, SsaoPlusSettings, SsaoSettings,
 };
 
 use crate::harness::{Frame, Harness, Region};
 use crate::scenes::{self, CREASE_SIZE};
 
-fn every_algorithm() -> [AmbientOcclusion; 4] {
+fn every_algorithm() -> [AmbientOcclusion; 5] {
     [
         AmbientOcclusion::ssao(SsaoSettings::default()),
         AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()),
         AmbientOcclusion::hbao(HbaoSettings::default()),
         AmbientOcclusion::hbao(HbaoSettings::default().with_depth_pyramid(true)),
+        AmbientOcclusion::hbao(HbaoSettings::default()).with_thickness(AoThickness::back_faces()),
     ]
 }
 
@@ -435,7 +436,12 @@ fn extreme_parameters_render_finite_ao() {
             ..default()
         }));
     }
-    for algorithm in cases {
+    // HBAO's cosine estimator alternates a NaN and a huge back-face fallback thickness.
+    let thicknesses = [
+        AoThickness::BackFaces { fallback: f32::NAN },
+        AoThickness::BackFaces { fallback: 1.0e9 },
+    ];
+    for (i, algorithm) in cases.into_iter().enumerate() {
         for blur in [
             AoBlur::None,
             AoBlur::Bilateral {
@@ -446,6 +452,7 @@ fn extreme_parameters_render_finite_ao() {
             let settings = AmbientOcclusion {
                 algorithm,
                 blur,
+                thickness: thicknesses[i % 2],
                 ..Default::default()
             };
             assert!(

@@ -18,4 +18,5 @@ mod reference;
 mod ssao;
 mod ssao_model;
 mod switching;
+mod thickness;
 mod timings;

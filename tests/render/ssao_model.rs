@@ -26,14 +26,27 @@ impl Aabb {
         }
     }
 
-    /// Distance along a ray to its entry into the box, if it enters in front of the origin.
-    fn entry(&self, origin: Vec3, direction: Vec3) -> Option<f32> {
+    /// Distances along a ray to where it enters and leaves the box, if it meets the box.
+    fn span(&self, origin: Vec3, direction: Vec3) -> Option<(f32, f32)> {
         let inverse = direction.recip();
         let t0 = (self.min - origin) * inverse;
         let t1 = (self.max - origin) * inverse;
         let near = t0.min(t1).max_element();
         let far = t0.max(t1).min_element();
-        (near <= far && near > 0.0).then_some(near)
+        (near <= far).then_some((near, far))
+    }
+
+    /// Distance along a ray to its entry into the box, if it enters in front of the origin.
+    fn entry(&self, origin: Vec3, direction: Vec3) -> Option<f32> {
+        let (near, _) = self.span(origin, direction)?;
+        (near > 0.0).then_some(near)
+    }
+
+    /// Distance along a ray to its exit from the box (the back face it meets), if the ray
+    /// passes through the box in front of the origin.
+    pub fn exit(&self, origin: Vec3, direction: Vec3) -> Option<f32> {
+        let (_, far) = self.span(origin, direction)?;
+        (far > 0.0).then_some(far)
     }
 }
 

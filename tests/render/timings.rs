@@ -280,9 +280,10 @@ fn sweep_measures_every_configuration() {
         all_presets_up_to_pixels: u64::MAX,
     };
     let steps = plan.steps().len();
-    // SSAO, SSAO+, HBAO's three estimators, the cosine one with the depth pyramid and at half
-    // resolution, each with and without blur; Bevy; the floor.
-    assert_eq!(steps, 2 * (7 * 2 + 1 + 1));
+    // SSAO, SSAO+, HBAO's three estimators, the cosine one with the depth pyramid, with a
+    // constant and a back-face thickness and at half resolution, each with and without blur;
+    // Bevy; the floor.
+    assert_eq!(steps, 2 * (9 * 2 + 1 + 1));
     harness.app.world_mut().resource_mut::<Sweep>().start(plan);
     let mut frames = 0;
     let results = loop {
@@ -316,7 +317,8 @@ fn sweep_measures_every_configuration() {
         // This crate's textures: the AO texture, the blur's second one, and at half resolution
         // both at a quarter of the pixels (both sizes are even) plus the full-resolution output;
         // with the depth pyramid its R32Float atlas: level 0 half the target (at least 8 a side)
-        // beside a column half as wide.
+        // beside a column half as wide; with back faces their Depth32Float texture (the AO's
+        // grid: the target here).
         let (base_w, base_h) = (row.width.div_ceil(2).max(8), row.height.div_ceil(2).max(8));
         let atlas_texels = (base_w + base_w / 2) * base_h;
         let pyramid = 4.0 * f64::from(atlas_texels) / f64::from(row.width * row.height);
@@ -333,6 +335,9 @@ fn sweep_measures_every_configuration() {
             } + match settings.algorithm {
                 bevy_ao::AoAlgorithm::Hbao(h) if h.depth_pyramid => pyramid,
                 _ => 0.0,
+            } + match settings.renders_back_faces() {
+                true => 4.0,
+                false => 0.0,
             };
             assert_eq!(row.bytes_per_pixel, Some(expected), "{label}");
         } else {

@@ -7,11 +7,17 @@
 //   falloff-weighted rises of the running maximum elevation above the tangent;
 // - ESTIMATOR_COSINE: GTAO's slice integral (Jimenez et al. 2016): per slice through the view
 //   vector the two horizon angles within the radius and the projected normal, integrated in
-//   closed form with the cosine weight, the quantity the ray-traced reference defines.
+//   closed form with the cosine weight, the quantity the ray-traced reference defines. Under
+//   THICKNESS (a constant or back-face thickness instead of solid all the way back) each
+//   sample occludes only the arc between its front and back points: a visibility bitmask of 32
+//   sectors per slice, each of equal cosine-weighted measure.
 #import bevy_ao::pass_bindings::{
     ao_output, view, PassPixel, surface_pixel, load_depth_tap, load_pyramid_tap, normal_from_depth,
     normal_from_prepass, PYRAMID_DISTANCE,
 }
+#ifdef THICKNESS_BACK_FACES
+#import bevy_ao::pass_bindings::load_back_face_depth
+#endif
 #import bevy_ao::common::{
     ScreenRect, in_rect, uv_of, view_position_from_depth, noise_tile_values,
     noise_tile_rotation, shape_visibility, view_vector, temporal_shift,
@@ -34,6 +40,8 @@ struct HbaoConstants {
     max_radius_pixels: f32,
     // 1 under an orthographic projection.
     orthographic: u32,
+    // View depth of solid behind a sample's front (THICKNESS; the fallback under back faces).
+    thickness: f32,
 }
 
 // This pass's constants (binding 4 of the shared pass layout).
@@ -134,6 +142,21 @@ struct Side {
     rise: f32,
     // Samples that fell inside the view (the rest carry no information).
     on_screen: f32,
+    // THICKNESS: the slice's occluded sectors (see `sector_bits`).
+    bits: u32,
+}
+
+// How a slice's angles map to bitmask sectors: the cosine-weighted measure from the backward
+// tangent, as a fraction of the slice's whole measure.
+struct SliceFrame {
+    // The projected normal's angle from the view vector.
+    gamma: f32,
+    // The measure from the backward tangent to the view vector, cosine_arc(gamma - pi/2).
+    lower: f32,
+    // 1 / the slice's whole measure, cos(gamma) + gamma sin(gamma).
+    inverse_total: f32,
+    // +1 marching forward (angles towards the slice's `ortho` axis), -1 backward.
+    sign: f32,
 }
 
 // A march in progress: what the direction found so far, and the last sample, relative to the
@@ -142,6 +165,8 @@ struct March {
     side: Side,
     inside: vec3<f32>,
     has_inside: bool,
+    // THICKNESS: the view depth where the last inside sample's solid ends.
+    inside_back: f32,
 }
 
 // The first of NUM_STEPS quadratically spaced steps (distance 1 + ((k + offset) / NUM_STEPS)^2
@@ -165,8 +190,9 @@ fn march(
     radius_pixels: f32,
     offset: f32,
     tangent_cos: f32,
+    frame: SliceFrame,
 ) -> Side {
-    var state = March(Side(tangent_cos, 0.0, 0.0), vec3(0.0), false);
+    var state = March(Side(tangent_cos, 0.0, 0.0, 0u), vec3(0.0), false, 0.0);
     let reach = max(radius_pixels - 1.0, 0.0);
 #ifdef DEPTH_PYRAMID
     let near = near_steps(reach, offset);
@@ -180,7 +206,12 @@ fn march(
         if !in_rect(rect, sample_local) {
             return state.side;
         }
-        visit(&state, surface, load_depth_tap(rect, sample_local));
+        let tap = load_depth_tap(rect, sample_local);
+#ifdef THICKNESS
+        visit_slab(&state, surface, frame, tap, back_depth(rect, sample_local, tap));
+#else
+        visit(&state, surface, tap);
+#endif
     }
 #ifdef DEPTH_PYRAMID
     for (; k < #{NUM_STEPS}; k++) {
@@ -190,7 +221,12 @@ fn march(
         if !in_rect(rect, sample_local) {
             return state.side;
         }
-        visit(&state, surface, load_pyramid_tap(rect, sample_local, distance));
+        let tap = load_pyramid_tap(rect, sample_local, distance);
+#ifdef THICKNESS
+        visit_slab(&state, surface, frame, tap, back_depth(rect, sample_local, tap));
+#else
+        visit(&state, surface, tap);
+#endif
     }
 #endif
     return state.side;
@@ -249,6 +285,127 @@ fn visit(state: ptr<function, March>, surface: Surface, tap: vec4<f32>) {
     }
 }
 
+// The view depth at which the solid seen by `tap` (as `load_depth_tap` returns it) ends: its
+// nearest back face where one lies behind it, else the constant thickness.
+fn back_depth(rect: ScreenRect, local: vec2<i32>, tap: vec4<f32>) -> f32 {
+    let front = -tap.z;
+#ifdef THICKNESS_BACK_FACES
+    let back = load_back_face_depth(rect, local);
+    // None behind the surface (a single plane, an open mesh): the fallback constant.
+    return select(front + constants.thickness, back, back >= front);
+#else
+    return front + constants.thickness;
+#endif
+}
+
+// The point at view depth `depth` on the line of sight through view-space point `q`.
+fn along_sight(q: vec3<f32>, depth: f32) -> vec3<f32> {
+    if constants.orthographic == 1u {
+        return vec3(q.xy, -depth);
+    }
+    return q * (depth / -q.z);
+}
+
+// The part of the segment from `a` to `b` (relative to the surface point) inside the radius:
+// its ends in xyz of `near` and `far`, `near.w` 1 where some of it is inside, else 0.
+struct Clipped {
+    near: vec4<f32>,
+    far: vec3<f32>,
+}
+
+fn clip_to_radius(a: vec3<f32>, b: vec3<f32>) -> Clipped {
+    let d = b - a;
+    let d_squared = dot(d, d);
+    let c = dot(a, a) - constants.radius_squared;
+    if d_squared <= 0.0 {
+        return Clipped(vec4(a, select(0.0, 1.0, c < 0.0)), a);
+    }
+    let half_b = dot(a, d);
+    let discriminant = half_b * half_b - d_squared * c;
+    let root = sqrt(max(discriminant, 0.0));
+    let enter = max((-half_b - root) / d_squared, 0.0);
+    let leave = min((-half_b + root) / d_squared, 1.0);
+    let inside = discriminant > 0.0 && enter < leave;
+    return Clipped(vec4(a + d * enter, select(0.0, 1.0, inside)), a + d * leave);
+}
+
+// The fraction of a slice's cosine-weighted measure from its backward tangent to the direction
+// `w` (relative to the surface point) marched on side `frame.sign`: 0 at the backward tangent,
+// 1 at the forward one (directions below the tangent plane map to it), so that equal steps
+// of it are sectors of equal weight.
+fn slice_fraction(frame: SliceFrame, surface: Surface, w: vec3<f32>) -> f32 {
+    let angle = frame.sign * acos(clamp(dot(normalize(w), surface.v), -1.0, 1.0));
+    // Below the tangent plane the measure would shrink again: nothing lies past the tangent.
+    let theta = clamp(angle, frame.gamma - 0.5 * PI, frame.gamma + 0.5 * PI);
+    let measure = frame.lower + frame.sign * cosine_arc(theta, frame.gamma);
+    return clamp(measure * frame.inverse_total, 0.0, 1.0);
+}
+
+// The sectors of 32 covering the fractions from `a` to `b` (either order), each end rounded to
+// the nearest sector boundary: an arc under half a sector sets none, so the quantisation does
+// not bias.
+fn sector_bits(a: f32, b: f32) -> u32 {
+    let first = u32(round(min(a, b) * 32.0));
+    let end = u32(round(max(a, b) * 32.0));
+    // WGSL takes shift amounts modulo 32: a full mask needs its own case.
+    let below_end = select((1u << end) - 1u, 0xffffffffu, end >= 32u);
+    let below_first = select((1u << first) - 1u, 0xffffffffu, first >= 32u);
+    return below_end & ~below_first;
+}
+
+// One sample of a march under THICKNESS: the solid it sees runs from its front point to the
+// point `back` deep on the same line of sight; the arc between them, where it lies inside the
+// radius, is occluded (even when the front is beyond it: a thick object's back can be near).
+fn visit_slab(
+    state: ptr<function, March>,
+    surface: Surface,
+    frame: SliceFrame,
+    tap: vec4<f32>,
+    back: f32,
+) {
+    (*state).side.on_screen += 1.0;
+    if tap.w == 0.0 {
+        (*state).has_inside = false;
+        return;
+    }
+    let w = tap.xyz - surface.p;
+    if dot(w, w) <= 0.0 {
+        return;
+    }
+    if dot(w, w) >= constants.radius_squared {
+        // As for the horizon: the solid of the last inside sample continued out of the radius
+        // (this sample lies in front of where that solid ends): the arc up to the crossing is
+        // occluded too.
+        let inside = (*state).inside;
+        let d = w - inside;
+        let continues = (*state).has_inside && dot(d, d) < constants.radius_squared
+            && -tap.z <= (*state).inside_back;
+        (*state).has_inside = false;
+        if continues {
+            occlude(state, surface, frame, clip_to_radius(inside, w));
+        }
+    } else {
+        (*state).inside = w;
+        (*state).has_inside = true;
+        (*state).inside_back = back;
+    }
+    occlude(state, surface, frame, clip_to_radius(w, along_sight(tap.xyz, back) - surface.p));
+}
+
+// Sets the sectors of a solid segment's part inside the radius, unless it lies below the
+// biased tangent plane (its nearer end is its highest point seen from the surface).
+fn occlude(state: ptr<function, March>, surface: Surface, frame: SliceFrame, solid: Clipped) {
+    let near = solid.near.xyz;
+    if solid.near.w == 0.0 || dot(surface.n, near) < constants.sine_bias * length(near) {
+        return;
+    }
+    let arc = sector_bits(
+        slice_fraction(frame, surface, near),
+        slice_fraction(frame, surface, solid.far),
+    );
+    (*state).side.bits |= arc;
+}
+
 // GTAO's inner integral of the cosine-weighted visible arc from the view vector to the
 // horizon angle `h`, for a projected normal at angle `gamma` (both measured from the view
 // vector within the slice).
@@ -284,10 +441,27 @@ fn slice_visibility(
         // The tangent plane bounds each side: angle gamma +- pi/2 from the view vector, whose
         // cosines are -sin(gamma) forward and sin(gamma) backward.
         let tangent_sin = sin(gamma);
+        let total = cos(gamma) + gamma * tangent_sin;
+        let frame = SliceFrame(
+            gamma,
+            cosine_arc(gamma - 0.5 * PI, gamma),
+            1.0 / max(total, 1.0e-6),
+            1.0,
+        );
         let forward =
-            march(surface, rect, local, direction, radius_pixels, offset, -tangent_sin);
-        let backward =
-            march(surface, rect, local, -direction, radius_pixels, offset, tangent_sin);
+            march(surface, rect, local, direction, radius_pixels, offset, -tangent_sin, frame);
+        var backward_frame = frame;
+        backward_frame.sign = -1.0;
+        let backward = march(
+            surface,
+            rect,
+            local,
+            -direction,
+            radius_pixels,
+            offset,
+            tangent_sin,
+            backward_frame,
+        );
 #ifdef ESTIMATOR_HORIZON
         occluded += forward.rise + backward.rise;
         unoccluded += select(0.0, 1.0, forward.on_screen > 0.0)
@@ -295,6 +469,11 @@ fn slice_visibility(
 #else
         let weight = projected_length * (forward.on_screen + backward.on_screen)
             / f32(2u * #{NUM_STEPS});
+#ifdef THICKNESS
+        let sectors = f32(countOneBits(forward.bits | backward.bits));
+        occluded += weight * total * sectors / 32.0;
+        unoccluded += weight * total;
+#else
         // Occluded arcs: from the horizon down to the tangent, zero where nothing rose.
         var arcs = 0.0;
         if forward.horizon_cos > -tangent_sin {
@@ -306,7 +485,8 @@ fn slice_visibility(
             arcs += cosine_arc(gamma - 0.5 * PI, gamma) - cosine_arc(h, gamma);
         }
         occluded += weight * max(arcs, 0.0);
-        unoccluded += weight * (cos(gamma) + gamma * tangent_sin);
+        unoccluded += weight * total;
+#endif
 #endif
     }
     if unoccluded <= 0.0 {

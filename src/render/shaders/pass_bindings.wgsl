@@ -40,6 +40,27 @@
 // texture, read at mip 0 (see `pyramid_level_origin`).
 @group(0) @binding(5) var depth_pyramid: texture_2d<f32>;
 
+// Binding 6: the depth pyramid's own pass writes its atlas there (depth_pyramid.wgsl).
+#ifdef THICKNESS_BACK_FACES
+// The nearest back face behind each pixel (reversed Z, 0 where none), rendered by the back-face
+// pass (back_faces.rs) for HBAO under `AoThickness::BackFaces`: sized to the AO's grid, target
+// pixels at full resolution, the half grid from the corner under HALF_RESOLUTION.
+@group(0) @binding(7) var back_face_depth: texture_depth_2d;
+
+// View depth of the nearest back face seen through a local pixel, 0 where there is none. Under
+// HALF_RESOLUTION the back faces were rendered at half resolution: the texel covering the pixel.
+fn load_back_face_depth(rect: ScreenRect, local: vec2<i32>) -> f32 {
+#ifdef HALF_RESOLUTION
+    let texel = local >> vec2(1u);
+#else
+    let texel = rect.origin + local;
+#endif
+    let depth = textureLoad(back_face_depth, texel, 0);
+    let z = linear_depth_from_buffer(view.clip_from_view, depth);
+    return select(z, 0.0, is_sky_depth(depth));
+}
+#endif
+
 // Levels of the pyramid (`DEPTH_PYRAMID_LEVELS` in plan.rs): depth mips 1 to 4.
 const DEPTH_PYRAMID_LEVELS: i32 = 4;
 // XeGTAO's DepthMIPSamplingOffset: a tap D pixels away reads mip log2(D) - 3.3, a block about a

@@ -1,0 +1,540 @@
+//! The back-face depth pass of [`AoThickness::BackFaces`](crate::AoThickness): the camera's
+//! visible meshes drawn once more, depth only, with front faces culled, so that each pixel knows
+//! where the solid it sees ends. A render phase of its own (as Bevy's
+//! `examples/shader_advanced/custom_render_phase.rs`), planned only for the cameras that ask for
+//! it: no other camera gets a phase, a texture or a draw.
+
+use std::ops::Range;
+
+use bevy::asset::load_embedded_asset;
+use bevy::core_pipeline::core_3d::TransparentSortingInfo3d;
+use bevy::ecs::entity::EntityHash;
+use bevy::ecs::system::{SystemParamItem, lifetimeless::SRes};
+use bevy::math::FloatOrd;
+use bevy::mesh::{BaseMeshPipelineKey, MeshVertexBufferLayoutRef};
+use bevy::pbr::{
+    self, DrawMesh, MeshInputUniform, MeshPipeline, MeshPipelineKey, MeshPipelineSystems,
+    MeshPipelineViewLayoutKey, MeshUniform, RenderMeshInstances, SetMeshBindGroup,
+    SetMeshViewBindGroup, SetMeshViewEmptyBindGroup, ViewKeyCache,
+};
+use bevy::platform::collections::HashSet;
+use bevy::prelude::*;
+use bevy::render::batching::gpu_preprocessing::{
+    BatchedInstanceBuffers, IndirectParametersCpuMetadata, UntypedPhaseIndirectParametersBuffers,
+    batch_and_prepare_sorted_render_phase,
+};
+use bevy::render::batching::{GetBatchData, GetFullBatchData};
+use bevy::render::camera::{DirtySpecializations, ExtractedCamera, PendingQueues};
+use bevy::render::diagnostic::RecordDiagnostics;
+use bevy::render::mesh::{RenderMesh, allocator::MeshAllocator};
+use bevy::render::render_asset::RenderAssets;
+use bevy::render::render_phase::{
+    AddRenderCommand, CachedRenderPipelinePhaseItem, DrawFunctionId, DrawFunctions, PhaseItem,
+    PhaseItemExtraIndex, SetItemPipeline, SortedPhaseItem, SortedRenderPhasePlugin,
+    ViewSortedRenderPhases, sort_phase_system,
+};
+use bevy::render::render_resource::*;
+use bevy::render::renderer::{RenderContext, ViewQuery};
+use bevy::render::sync_world::MainEntity;
+use bevy::render::view::{ExtractedView, RenderVisibleEntities, RetainedViewEntity};
+use bevy::render::{Extract, Render, RenderDebugFlags, RenderStartup, RenderSystems};
+use indexmap::IndexMap;
+use nonmax::NonMaxU32;
+
+use super::plan::{BACK_FACE_DEPTH_FORMAT, half_size};
+use super::{AoPipelines, ExtractedAo, ViewAoTextures};
+use crate::AmbientOcclusion;
+use crate::diagnostics::AoPass;
+
+/// Registers the phase's instance buffers and batching with Bevy (`Plugin::build`).
+pub(crate) fn build(app: &mut App) {
+    app.add_plugins(SortedRenderPhasePlugin::<BackFace3d, MeshPipeline>::new(
+        RenderDebugFlags::default(),
+    ));
+}
+
+/// Adds the phase, its pipeline and its systems to the render app (the pass itself runs in
+/// `Core3d` with the compute passes).
+pub(crate) fn add_to(render_app: &mut SubApp) {
+    render_app
+        .init_resource::<SpecializedMeshPipelines<BackFacePipeline>>()
+        .init_resource::<DrawFunctions<BackFace3d>>()
+        .add_render_command::<BackFace3d, DrawBackFaces>()
+        .init_resource::<ViewSortedRenderPhases<BackFace3d>>()
+        .init_resource::<PendingBackFaceQueues>()
+        .init_resource::<NewBackFaceViews>()
+        .add_systems(ExtractSchedule, extract_back_face_phases)
+        .add_systems(
+            Render,
+            (
+                queue_back_faces.in_set(RenderSystems::QueueMeshes),
+                sort_phase_system::<BackFace3d>.in_set(RenderSystems::PhaseSort),
+                batch_and_prepare_sorted_render_phase::<BackFace3d, BackFacePipeline>
+                    .in_set(RenderSystems::PrepareResources),
+            ),
+        )
+        .add_systems(
+            RenderStartup,
+            init_back_face_pipeline.after(MeshPipelineSystems),
+        );
+}
+
+/// One mesh of a camera's back-face pass.
+pub(crate) struct BackFace3d {
+    sorting_info: TransparentSortingInfo3d,
+    distance: FloatOrd,
+    entity: (Entity, MainEntity),
+    pipeline: CachedRenderPipelineId,
+    draw_function: DrawFunctionId,
+    batch_range: Range<u32>,
+    extra_index: PhaseItemExtraIndex,
+    indexed: bool,
+}
+
+impl PhaseItem for BackFace3d {
+    fn entity(&self) -> Entity {
+        self.entity.0
+    }
+
+    fn main_entity(&self) -> MainEntity {
+        self.entity.1
+    }
+
+    fn draw_function(&self) -> DrawFunctionId {
+        self.draw_function
+    }
+
+    fn batch_range(&self) -> &Range<u32> {
+        &self.batch_range
+    }
+
+    fn batch_range_mut(&mut self) -> &mut Range<u32> {
+        &mut self.batch_range
+    }
+
+    fn extra_index(&self) -> PhaseItemExtraIndex {
+        self.extra_index.clone()
+    }
+
+    fn batch_range_and_extra_index_mut(&mut self) -> (&mut Range<u32>, &mut PhaseItemExtraIndex) {
+        (&mut self.batch_range, &mut self.extra_index)
+    }
+}
+
+impl SortedPhaseItem for BackFace3d {
+    type SortKey = FloatOrd;
+
+    fn sort_key(&self) -> Self::SortKey {
+        self.distance
+    }
+
+    fn sort(items: &mut IndexMap<(Entity, MainEntity), Self, EntityHash>) {
+        // Front to back: the depth test then rejects most hidden fragments early.
+        items.sort_by_key(|_, item| item.distance);
+    }
+
+    fn recalculate_sort_keys(
+        items: &mut IndexMap<(Entity, MainEntity), Self, EntityHash>,
+        view: &ExtractedView,
+    ) {
+        let rangefinder = view.rangefinder3d();
+        for item in items.values_mut() {
+            item.distance = FloatOrd(-item.sorting_info.sort_distance(&rangefinder));
+        }
+    }
+
+    fn indexed(&self) -> bool {
+        self.indexed
+    }
+}
+
+impl CachedRenderPipelinePhaseItem for BackFace3d {
+    fn cached_pipeline(&self) -> CachedRenderPipelineId {
+        self.pipeline
+    }
+}
+
+/// The back-face pipeline: Bevy's mesh bindings, a vertex shader only, front faces culled.
+#[derive(Resource)]
+pub(crate) struct BackFacePipeline {
+    mesh_pipeline: MeshPipeline,
+    shader: Handle<Shader>,
+}
+
+fn init_back_face_pipeline(
+    mut commands: Commands,
+    mesh_pipeline: Res<MeshPipeline>,
+    asset_server: Res<AssetServer>,
+) {
+    commands.insert_resource(BackFacePipeline {
+        mesh_pipeline: mesh_pipeline.clone(),
+        shader: load_embedded_asset!(asset_server.as_ref(), "shaders/back_faces.wgsl"),
+    });
+}
+
+impl SpecializedMeshPipeline for BackFacePipeline {
+    type Key = MeshPipelineKey;
+
+    fn specialize(
+        &self,
+        key: Self::Key,
+        layout: &MeshVertexBufferLayoutRef,
+    ) -> Result<RenderPipelineDescriptor, SpecializedMeshPipelineError> {
+        let vertex_buffer_layout = layout
+            .0
+            .get_layout(&[Mesh::ATTRIBUTE_POSITION.at_shader_location(0)])?;
+        // The view's own bind group is bound, so its layout follows the view's key.
+        let view_layout = self
+            .mesh_pipeline
+            .get_view_layout(MeshPipelineViewLayoutKey::from(key));
+        Ok(RenderPipelineDescriptor {
+            label: Some("bevy_ao_back_face_pipeline".into()),
+            layout: vec![
+                view_layout.main_layout,
+                view_layout.empty_layout,
+                self.mesh_pipeline.mesh_layouts.model_only.clone(),
+            ],
+            vertex: VertexState {
+                shader: self.shader.clone(),
+                buffers: vec![vertex_buffer_layout],
+                ..default()
+            },
+            fragment: None,
+            primitive: PrimitiveState {
+                topology: key.primitive_topology(),
+                strip_index_format: key.strip_index_format(),
+                cull_mode: Some(Face::Front),
+                ..default()
+            },
+            // Reversed Z: the nearest back face has the greatest depth.
+            depth_stencil: Some(DepthStencilState {
+                format: BACK_FACE_DEPTH_FORMAT,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(CompareFunction::Greater),
+                stencil: default(),
+                bias: default(),
+            }),
+            // Always one sample: the texture is this plugin's, whatever the camera's MSAA.
+            multisample: MultisampleState::default(),
+            ..default()
+        })
+    }
+}
+
+/// Sets the pipeline and Bevy's view and mesh bindings, then draws the mesh.
+type DrawBackFaces = (
+    SetItemPipeline,
+    SetMeshViewBindGroup<0>,
+    SetMeshViewEmptyBindGroup<1>,
+    SetMeshBindGroup<2>,
+    DrawMesh,
+);
+
+impl GetBatchData for BackFacePipeline {
+    type Param = (
+        SRes<RenderMeshInstances>,
+        SRes<RenderAssets<RenderMesh>>,
+        SRes<MeshAllocator>,
+    );
+    // One draw per mesh asset: no multi-draw across meshes.
+    type BatchSetCompareData = AssetId<Mesh>;
+    type BatchCompareData = ();
+    type BufferData = MeshUniform;
+
+    fn get_batch_data(
+        param: &SystemParamItem<Self::Param>,
+        (_, main_entity): (Entity, MainEntity),
+    ) -> Option<(
+        Self::BufferData,
+        Option<(Self::BatchSetCompareData, Self::BatchCompareData)>,
+    )> {
+        Some((cpu_mesh_uniform(param, main_entity)?, None))
+    }
+}
+
+/// The mesh uniform of an entity when Bevy builds mesh uniforms on the CPU (`None` under GPU
+/// building, where Bevy's preprocessing writes them).
+fn cpu_mesh_uniform(
+    (mesh_instances, _, mesh_allocator): &SystemParamItem<
+        <BackFacePipeline as GetBatchData>::Param,
+    >,
+    main_entity: MainEntity,
+) -> Option<MeshUniform> {
+    let RenderMeshInstances::CpuBuilding(ref mesh_instances) = **mesh_instances else {
+        return None;
+    };
+    let mesh_instance = mesh_instances.get(&main_entity)?;
+    let first_vertex_index = mesh_allocator
+        .mesh_vertex_slice(&mesh_instance.mesh_asset_id())
+        .map_or(0, |slice| slice.range.start);
+    Some(MeshUniform::new(
+        &mesh_instance.transforms,
+        first_vertex_index,
+        mesh_instance.material_bindings_index().slot,
+        None,
+        None,
+        None,
+        None,
+    ))
+}
+
+impl GetFullBatchData for BackFacePipeline {
+    type BufferInputData = MeshInputUniform;
+
+    fn get_index_and_compare_data(
+        (mesh_instances, _, _): &SystemParamItem<Self::Param>,
+        main_entity: MainEntity,
+    ) -> Option<(
+        NonMaxU32,
+        Option<(Self::BatchSetCompareData, Self::BatchCompareData)>,
+    )> {
+        let RenderMeshInstances::GpuBuilding(ref mesh_instances) = **mesh_instances else {
+            return None;
+        };
+        let mesh_instance = mesh_instances.get(&main_entity)?;
+        Some((
+            NonMaxU32::new(mesh_instance.gpu_specific.current_uniform_index())?,
+            mesh_instance
+                .should_batch()
+                .then_some((mesh_instance.mesh_asset_id(), ())),
+        ))
+    }
+
+    fn get_binned_batch_data(
+        param: &SystemParamItem<Self::Param>,
+        main_entity: MainEntity,
+    ) -> Option<Self::BufferData> {
+        cpu_mesh_uniform(param, main_entity)
+    }
+
+    fn write_batch_indirect_parameters_metadata(
+        indexed: bool,
+        base_output_index: u32,
+        batch_set_index: Option<NonMaxU32>,
+        indirect_parameters_buffers: &mut UntypedPhaseIndirectParametersBuffers,
+        indirect_parameters_offset: u32,
+    ) {
+        let metadata = IndirectParametersCpuMetadata {
+            base_output_index,
+            batch_set_index: batch_set_index.map_or(!0, u32::from),
+        };
+        match indexed {
+            true => indirect_parameters_buffers
+                .indexed
+                .set(indirect_parameters_offset, metadata),
+            false => indirect_parameters_buffers
+                .non_indexed
+                .set(indirect_parameters_offset, metadata),
+        }
+    }
+
+    fn get_binned_index(_: &SystemParamItem<Self::Param>, _: MainEntity) -> Option<NonMaxU32> {
+        None
+    }
+}
+
+/// The views whose back-face phase is new this frame: they queue every visible mesh, not only
+/// the ones Bevy marks as changed (the meshes may have been specialized long before).
+#[derive(Default, Resource)]
+pub(crate) struct NewBackFaceViews(HashSet<RetainedViewEntity>);
+
+/// Gives a back-face phase to every active camera whose sanitized settings render back faces,
+/// and drops the phases of the others.
+pub(crate) fn extract_back_face_phases(
+    mut phases: ResMut<ViewSortedRenderPhases<BackFace3d>>,
+    mut new_views: ResMut<NewBackFaceViews>,
+    cameras: Extract<Query<(Entity, &Camera, &AmbientOcclusion), With<Camera3d>>>,
+    mut live: Local<HashSet<RetainedViewEntity>>,
+) {
+    live.clear();
+    new_views.0.clear();
+    for (main_entity, camera, settings) in &cameras {
+        if !camera.is_active || !settings.sanitized().0.renders_back_faces() {
+            continue;
+        }
+        // The camera's main view (subview 0), as Bevy's own phases key it.
+        let view = RetainedViewEntity::new(main_entity.into(), None, 0);
+        if phases.get(&view).is_none() {
+            new_views.0.insert(view);
+        }
+        phases.prepare_for_new_frame(view);
+        live.insert(view);
+    }
+    phases.retain(|view, _| live.contains(view));
+}
+
+/// Meshes that could not be queued yet (not loaded), retried next frame.
+#[derive(Default, Deref, DerefMut, Resource)]
+pub(crate) struct PendingBackFaceQueues(PendingQueues);
+
+/// Queues every visible mesh of a back-face camera, except skinned and morphed meshes (the
+/// pass draws rest poses only: those get the fallback thickness instead of a wrong back).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn queue_back_faces(
+    draw_functions: Res<DrawFunctions<BackFace3d>>,
+    mut pipelines: ResMut<SpecializedMeshPipelines<BackFacePipeline>>,
+    pipeline_cache: Res<PipelineCache>,
+    back_face_pipeline: Res<BackFacePipeline>,
+    render_meshes: Res<RenderAssets<RenderMesh>>,
+    render_mesh_instances: Res<RenderMeshInstances>,
+    batched_instance_buffers: Option<Res<BatchedInstanceBuffers<MeshUniform, MeshInputUniform>>>,
+    mut phases: ResMut<ViewSortedRenderPhases<BackFace3d>>,
+    views: Query<(&ExtractedView, &RenderVisibleEntities)>,
+    view_key_cache: Res<ViewKeyCache>,
+    dirty_specializations: Res<DirtySpecializations>,
+    mut pending: ResMut<PendingBackFaceQueues>,
+    new_views: Res<NewBackFaceViews>,
+) {
+    let draw_function = draw_functions.read().id::<DrawBackFaces>();
+    for (view, visible_entities) in &views {
+        let Some(phase) = phases.get_mut(&view.retained_view_entity) else {
+            continue;
+        };
+        let Some(&view_key) = view_key_cache.get(&view.retained_view_entity) else {
+            continue;
+        };
+        let Some(visible) = visible_entities.get::<Mesh3d>() else {
+            continue;
+        };
+        let view_pending = pending.prepare_for_new_frame(view.retained_view_entity);
+        for &main_entity in
+            dirty_specializations.iter_to_dequeue(view.retained_view_entity, visible)
+        {
+            phase.remove(Entity::PLACEHOLDER, main_entity);
+        }
+        let to_queue: Vec<_> = match new_views.0.contains(&view.retained_view_entity) {
+            true => visible.iter_visible().collect(),
+            false => dirty_specializations
+                .iter_to_queue(view.retained_view_entity, visible, &view_pending.prev_frame)
+                .collect(),
+        };
+        for (render_entity, visible_entity) in to_queue {
+            let Some(mesh_instance) = render_mesh_instances.render_mesh_queue_data(*visible_entity)
+            else {
+                view_pending
+                    .current_frame
+                    .insert((*render_entity, *visible_entity));
+                continue;
+            };
+            let Some(mesh) = render_meshes.get(mesh_instance.mesh_asset_id()) else {
+                continue;
+            };
+            let skinned = mesh.layout.0.contains(Mesh::ATTRIBUTE_JOINT_INDEX);
+            if skinned || mesh.key_bits.contains(BaseMeshPipelineKey::MORPH_TARGETS) {
+                continue;
+            }
+            let key = view_key
+                | MeshPipelineKey::from_primitive_topology_and_strip_index(
+                    mesh.primitive_topology(),
+                    mesh.index_format(),
+                );
+            let pipeline =
+                match pipelines.specialize(&pipeline_cache, &back_face_pipeline, key, &mesh.layout)
+                {
+                    Ok(id) => id,
+                    Err(err) => {
+                        error!("bevy_ao: back-face pipeline: {err}");
+                        continue;
+                    }
+                };
+            let mesh_center = pbr::get_mesh_instance_world_from_local(
+                *visible_entity,
+                mesh_instance.current_uniform_index,
+                &render_mesh_instances,
+                batched_instance_buffers.as_deref(),
+            )
+            .transform_point3(mesh.aabb_center);
+            phase.add_retained(BackFace3d {
+                sorting_info: TransparentSortingInfo3d::Sorted {
+                    mesh_center,
+                    depth_bias: 0.0,
+                },
+                distance: FloatOrd(0.0),
+                entity: (Entity::PLACEHOLDER, *visible_entity),
+                pipeline,
+                draw_function,
+                batch_range: 0..1,
+                extra_index: PhaseItemExtraIndex::None,
+                indexed: mesh.indexed(),
+            });
+        }
+    }
+}
+
+/// Renders a camera's back faces into its back-face depth texture (cleared to 0, "none"),
+/// inside the pass's own timing span: the camera's viewport at full resolution, the corner of
+/// the half-sized texture at half resolution.
+pub(crate) fn back_face_pass(
+    world: &World,
+    view: ViewQuery<(
+        &ExtractedCamera,
+        &ExtractedView,
+        &MainEntity,
+        &ExtractedAo,
+        &ViewAoTextures,
+    )>,
+    phases: Res<ViewSortedRenderPhases<BackFace3d>>,
+    ao_pipelines: Res<AoPipelines>,
+    mut ctx: RenderContext,
+) {
+    let view_entity = view.entity();
+    let (camera, extracted_view, main_entity, extracted, textures) = view.into_inner();
+    let (Some(texture), Some(phase)) = (
+        textures.back_faces.as_ref(),
+        phases.get(&extracted_view.retained_view_entity),
+    ) else {
+        return;
+    };
+    let Some(viewport_size) = camera.physical_viewport_size else {
+        return;
+    };
+    let (origin, size) = match extracted.plan.half_resolution() {
+        true => (UVec2::ZERO, half_size(viewport_size)),
+        false => (
+            camera
+                .viewport
+                .as_ref()
+                .map_or(UVec2::ZERO, |v| v.physical_position),
+            viewport_size,
+        ),
+    };
+    let diagnostics = ctx.diagnostic_recorder();
+    let diagnostics = diagnostics.as_deref();
+    let span_name = AoPass::BackFaces.span_name(main_entity.id());
+    let span = diagnostics.time_span(ctx.command_encoder(), span_name.clone());
+    if ao_pipelines.cpu_adapter {
+        super::passes::resolve_timestamps(ctx.command_encoder(), &diagnostics);
+    }
+    {
+        let mut pass = ctx.begin_tracked_render_pass(RenderPassDescriptor {
+            label: Some(&span_name),
+            color_attachments: &[],
+            depth_stencil_attachment: Some(RenderPassDepthStencilAttachment {
+                view: &texture.default_view,
+                depth_ops: Some(Operations {
+                    load: LoadOp::Clear(0.0),
+                    store: StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_viewport(
+            origin.x as f32,
+            origin.y as f32,
+            size.x as f32,
+            size.y as f32,
+            0.0,
+            1.0,
+        );
+        if let Err(err) = phase.render(&mut pass, world, view_entity) {
+            error!("bevy_ao: back-face pass: {err:?}");
+        }
+    }
+    span.end(ctx.command_encoder());
+    if ao_pipelines.cpu_adapter {
+        super::passes::resolve_timestamps(ctx.command_encoder(), &diagnostics);
+    }
+}

@@ -1,0 +1,14 @@
+// The back-face pass (back_faces.rs): each mesh's position to clip space through Bevy's mesh
+// and view bindings; depth only, no fragment stage.
+#import bevy_pbr::mesh_functions::{get_world_from_local, mesh_position_local_to_clip}
+
+struct Vertex {
+    @builtin(instance_index) instance_index: u32,
+    @location(0) position: vec3<f32>,
+}
+
+@vertex
+fn vertex(vertex: Vertex) -> @builtin(position) vec4<f32> {
+    let world_from_local = get_world_from_local(vertex.instance_index);
+    return mesh_position_local_to_clip(world_from_local, vec4(vertex.position, 1.0));
+}
