@@ -149,8 +149,10 @@ struct Side {
 // How a slice's angles map to bitmask sectors: the cosine-weighted measure from the backward
 // tangent, as a fraction of the slice's whole measure.
 struct SliceFrame {
-    // The projected normal's angle from the view vector.
+    // The projected normal's angle from the view vector, its cosine and sine.
     gamma: f32,
+    cos_gamma: f32,
+    sin_gamma: f32,
     // The measure from the backward tangent to the view vector, cosine_arc(gamma - pi/2).
     lower: f32,
     // 1 / the slice's whole measure, cos(gamma) + gamma sin(gamma).
@@ -334,10 +336,18 @@ fn clip_to_radius(a: vec3<f32>, b: vec3<f32>) -> Clipped {
 // 1 at the forward one (directions below the tangent plane map to it), so that equal steps
 // of it are sectors of equal weight.
 fn slice_fraction(frame: SliceFrame, surface: Surface, w: vec3<f32>) -> f32 {
-    let angle = frame.sign * acos(clamp(dot(normalize(w), surface.v), -1.0, 1.0));
-    // Below the tangent plane the measure would shrink again: nothing lies past the tangent.
+    let c = clamp(dot(w, surface.v) * inverseSqrt(dot(w, w)), -1.0, 1.0);
+    let angle = frame.sign * acos(c);
+    // Below the tangent plane the measure would shrink again: nothing lies past the tangent,
+    // where cos(2 theta - gamma) is -cos(gamma).
     let theta = clamp(angle, frame.gamma - 0.5 * PI, frame.gamma + 0.5 * PI);
-    let measure = frame.lower + frame.sign * cosine_arc(theta, frame.gamma);
+    // `cosine_arc` without its trigonometry: cos(2 theta - gamma) from theta's own cosine c and
+    // sine s and the slice's cos and sin of gamma (lavapipe evaluates each call in software).
+    let s = frame.sign * sqrt(max(1.0 - c * c, 0.0));
+    let unclamped = (2.0 * c * c - 1.0) * frame.cos_gamma + 2.0 * s * c * frame.sin_gamma;
+    let cos_double = select(-frame.cos_gamma, unclamped, theta == angle);
+    let arc = (frame.cos_gamma + 2.0 * theta * frame.sin_gamma - cos_double) * 0.25;
+    let measure = frame.lower + frame.sign * arc;
     return clamp(measure * frame.inverse_total, 0.0, 1.0);
 }
 
@@ -444,6 +454,8 @@ fn slice_visibility(
         let total = cos(gamma) + gamma * tangent_sin;
         let frame = SliceFrame(
             gamma,
+            cos(gamma),
+            tangent_sin,
             cosine_arc(gamma - 0.5 * PI, gamma),
             1.0 / max(total, 1.0e-6),
             1.0,
