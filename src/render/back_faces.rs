@@ -333,8 +333,8 @@ impl GetFullBatchData for BackFacePipeline {
     }
 }
 
-/// The views whose back-face phase is new this frame: they queue every visible mesh, not only
-/// the ones Bevy marks as changed (the meshes may have been specialized long before).
+/// The views whose back-face phase is new and not queued yet: they queue every visible mesh,
+/// not only the ones Bevy marks as changed (the meshes may have been specialized long before).
 #[derive(Default, Resource)]
 pub(crate) struct NewBackFaceViews(HashSet<RetainedViewEntity>);
 
@@ -347,7 +347,6 @@ pub(crate) fn extract_back_face_phases(
     mut live: Local<HashSet<RetainedViewEntity>>,
 ) {
     live.clear();
-    new_views.0.clear();
     for (main_entity, camera, settings) in &cameras {
         if !camera.is_active || !settings.sanitized().0.renders_back_faces() {
             continue;
@@ -361,6 +360,7 @@ pub(crate) fn extract_back_face_phases(
         live.insert(view);
     }
     phases.retain(|view, _| live.contains(view));
+    new_views.0.retain(|view| live.contains(view));
 }
 
 /// Meshes that could not be queued yet (not loaded), retried next frame.
@@ -383,7 +383,7 @@ pub(crate) fn queue_back_faces(
     view_key_cache: Res<ViewKeyCache>,
     dirty_specializations: Res<DirtySpecializations>,
     mut pending: ResMut<PendingBackFaceQueues>,
-    new_views: Res<NewBackFaceViews>,
+    mut new_views: ResMut<NewBackFaceViews>,
 ) {
     let draw_function = draw_functions.read().id::<DrawBackFaces>();
     for (view, visible_entities) in &views {
@@ -402,7 +402,7 @@ pub(crate) fn queue_back_faces(
         {
             phase.remove(Entity::PLACEHOLDER, main_entity);
         }
-        let to_queue: Vec<_> = match new_views.0.contains(&view.retained_view_entity) {
+        let to_queue: Vec<_> = match new_views.0.remove(&view.retained_view_entity) {
             true => visible.iter_visible().collect(),
             false => dirty_specializations
                 .iter_to_queue(view.retained_view_entity, visible, &view_pending.prev_frame)

@@ -16,7 +16,8 @@ use super::ranges::{self, clamp_value};
 #[reflect(Default, Debug, PartialEq, Clone)]
 pub enum AoThickness {
     /// Every surface is solid all the way back (the horizon estimators' assumption): the space
-    /// behind a sphere, a chair or a column reads as occluding. No extra cost.
+    /// behind a sphere, a chair or a column reads as occluding; only occluders whose visible
+    /// surface lies within the radius count. No extra cost.
     Infinite,
     /// Every surface is this many metres thick (in view depth). One guess for every object:
     /// thin chair legs and thick stairs cannot both be right.
@@ -25,8 +26,8 @@ pub enum AoThickness {
     /// at the AO's resolution (4 bytes per texel, one depth-only pass): each pixel's solid ends
     /// at the nearest back face behind it. Where there is no back face behind the visible
     /// surface (a single plane such as a floor patch, an open mesh, the sky), `fallback` metres
-    /// are assumed, as for `Constant`. Skinned and morphed meshes are drawn in their bind pose,
-    /// and transparent meshes count as solid.
+    /// are assumed, as for `Constant`. Skinned and morphed meshes are not drawn (the pass has
+    /// only rest poses; they get the fallback), and transparent meshes count as solid.
     BackFaces {
         /// The thickness where no back face lies behind the visible surface, in metres.
         fallback: f32,
