@@ -262,10 +262,7 @@ fn visit(state: ptr<function, March>, surface: Surface, tap: vec4<f32>) {
         if !(had_inside && dot(d, d) < radius_squared) {
             return;
         }
-        let b = dot(inside, d);
-        let c = dot(inside, inside) - radius_squared;
-        let u = (-b + sqrt(max(b * b - dot(d, d) * c, 0.0))) / dot(d, d);
-        w = inside + d * clamp(u, 0.0, 1.0);
+        w = clip_to_radius(inside, w).far;
         w_squared = radius_squared;
 #else
         return;
