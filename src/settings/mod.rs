@@ -123,9 +123,7 @@ impl AmbientOcclusion {
     /// Whether these settings read a thickness other than infinite: HBAO with the cosine
     /// estimator and a constant or back-face thickness.
     pub fn reads_thickness(&self) -> bool {
-        let cosine =
-            matches!(self.algorithm, AoAlgorithm::Hbao(s) if s.estimator == HbaoEstimator::Cosine);
-        cosine && self.thickness != AoThickness::Infinite
+        self.algorithm.has_thickness() && self.thickness != AoThickness::Infinite
     }
 
     /// Whether the camera renders its meshes' back faces for these settings (see
@@ -147,9 +145,7 @@ impl AmbientOcclusion {
         messages.extend(blur_messages);
         let resolution = self.resolution;
         let mut thickness = self.thickness.sanitized(&mut messages);
-        let cosine =
-            matches!(algorithm, AoAlgorithm::Hbao(s) if s.estimator == HbaoEstimator::Cosine);
-        if !cosine && thickness != AoThickness::Infinite {
+        if !algorithm.has_thickness() && thickness != AoThickness::Infinite {
             messages.push(format!(
                 "thickness {thickness:?} is read by HBAO's cosine estimator only; {} sees \
                  every surface as infinitely thick",
@@ -251,6 +247,11 @@ impl AoAlgorithm {
             Self::SsaoPlus(s) => Some(s.normals),
             Self::Hbao(s) => Some(s.normals),
         }
+    }
+
+    /// Whether the algorithm reads an [`AoThickness`]: HBAO with the cosine estimator.
+    pub fn has_thickness(&self) -> bool {
+        matches!(self, Self::Hbao(s) if s.estimator == HbaoEstimator::Cosine)
     }
 
     /// Whether the algorithm reads Bevy's normal prepass (the plugin then adds `NormalPrepass`
