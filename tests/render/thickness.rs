@@ -255,6 +255,19 @@ fn region_errors(
 /// front and back: 0.01 allowed). "Measurably off" is beyond this by more than 0.03.
 const BACK_FACE_TOLERANCE: f32 = 0.05;
 
+/// A region's two claims: back faces within [`BACK_FACE_TOLERANCE`] of the truth, the constant
+/// off by more than the tolerance plus 0.03 (measurably wrong).
+fn assert_back_faces_beat_the_constant(case: &str, (back_faces, constant, truth): (f32, f32, f32)) {
+    assert!(
+        (back_faces - truth).abs() < BACK_FACE_TOLERANCE,
+        "{case}: back faces {back_faces} vs {truth}"
+    );
+    assert!(
+        (constant - truth).abs() > BACK_FACE_TOLERANCE + 0.03,
+        "{case}: 0.25 m {constant} vs {truth}"
+    );
+}
+
 /// Around a cube 10 cm before a wall, seen head-on, the wall is dark from the cube's back
 /// (0.4 m behind its visible face, 0.1 m from the wall): one depth layer sees only the front,
 /// 0.5 m away, beyond the radius. With back faces the wall's mean AO is within
@@ -278,14 +291,7 @@ fn back_faces_darken_the_wall_behind_a_cube_as_the_truth_does() {
         "wall around the cube ({pixels} px): back faces {back_faces}, 0.25 m {constant}, truth {truth}"
     );
     assert!(pixels > 800, "{pixels} wall pixels");
-    assert!(
-        (back_faces - truth).abs() < BACK_FACE_TOLERANCE,
-        "back faces {back_faces} vs {truth}"
-    );
-    assert!(
-        (constant - truth).abs() > BACK_FACE_TOLERANCE + 0.03,
-        "0.25 m {constant} vs {truth}"
-    );
+    assert_back_faces_beat_the_constant("wall", (back_faces, constant, truth));
 }
 
 /// Under the 4 cm seat of a chair, the floor sees the seat above it and open space between:
@@ -321,13 +327,7 @@ fn back_faces_keep_the_space_under_a_chair_seat_open() {
             "under the seat, {resolution:?} ({pixels} px): back faces {back_faces}, 0.25 m {constant}, truth {truth}"
         );
         assert!(pixels > 500, "{pixels} floor pixels");
-        assert!(
-            (back_faces - truth).abs() < BACK_FACE_TOLERANCE,
-            "{resolution:?}: back faces {back_faces} vs {truth}"
-        );
-        assert!(
-            (constant - truth).abs() > BACK_FACE_TOLERANCE + 0.03,
-            "{resolution:?}: 0.25 m {constant} vs {truth}"
-        );
+        let case = format!("{resolution:?}");
+        assert_back_faces_beat_the_constant(&case, (back_faces, constant, truth));
     }
 }
