@@ -17,16 +17,10 @@ fn is_sky_depth(depth: f32) -> bool {
     return depth <= 0.0;
 }
 
-// View-space position of a pixel from its UV and depth-buffer value; works for any projection.
-fn view_position_from_depth(view_from_clip: mat4x4<f32>, uv: vec2<f32>, depth: f32) -> vec3<f32> {
-    let view_h = view_from_clip * vec4(ndc_from_uv(uv), depth, 1.0);
-    return view_h.xyz / view_h.w;
-}
-
 // Positive linear view depth of a depth-buffer value, from the projection's depth row alone:
 // Bevy's perspective maps view depth z to P32 / z - P22 (reversed, finite or infinite far),
-// its orthographic projection to P32 - P22 z. A divide at most, where the matrix product of
-// `view_position_from_depth` costs sixteen multiplies.
+// its orthographic projection to P32 - P22 z. A divide at most, where inverting the whole
+// projection per tap costs sixteen multiplies and a divide more (every pass reads depth here).
 fn linear_depth_from_buffer(clip_from_view: mat4x4<f32>, depth: f32) -> f32 {
     let p22 = clip_from_view[2][2];
     let p32 = clip_from_view[3][2];
@@ -50,11 +44,6 @@ fn view_position_from_linear_depth(clip_from_view: mat4x4<f32>, uv: vec2<f32>, z
     return vec3(z * (ndc + shift) / scale, -z);
 }
 
-// View-space z (negative in front of the camera) of a depth-buffer value at a given UV.
-fn view_z_from_depth(view_from_clip: mat4x4<f32>, uv: vec2<f32>, depth: f32) -> f32 {
-    return view_position_from_depth(view_from_clip, uv, depth).z;
-}
-
 // The view's rectangle inside the target-sized prepass and AO textures. Pixels called `local`
 // count from the rectangle's corner; texture loads and stores use `origin + local`.
 struct ScreenRect {
@@ -75,11 +64,6 @@ fn in_rect(rect: ScreenRect, local: vec2<i32>) -> bool {
 // UV (0..1 across the view) of a local pixel's centre.
 fn uv_of(rect: ScreenRect, local: vec2<i32>) -> vec2<f32> {
     return (vec2<f32>(local) + 0.5) / rect.size;
-}
-
-// Positive linear view depth of a depth-buffer value (0 for sky is never passed here).
-fn linear_depth(view_from_clip: mat4x4<f32>, uv: vec2<f32>, depth: f32) -> f32 {
-    return -view_z_from_depth(view_from_clip, uv, depth);
 }
 
 // Unit vector from a view-space point towards the camera: along -position under perspective,
@@ -109,8 +93,13 @@ fn is_orthographic(clip_from_view: mat4x4<f32>) -> bool {
 
 // Projects a view-space point; xy = UV, z = clip w (<= 0 means behind the camera).
 fn project_to_uv(clip_from_view: mat4x4<f32>, position: vec3<f32>) -> vec3<f32> {
-    let clip = clip_from_view * vec4(position, 1.0);
-    return vec3(uv_from_ndc(clip.xy / clip.w), clip.w);
+    // The entries of Bevy's projections that are not zero (as `view_position_from_linear_depth`
+    // assumes): a third of the full matrix product.
+    let m = clip_from_view;
+    let clip_xy = vec2(m[0][0], m[1][1]) * position.xy + vec2(m[2][0], m[2][1]) * position.z
+        + vec2(m[3][0], m[3][1]);
+    let w = m[2][3] * position.z + m[3][3];
+    return vec3(uv_from_ndc(clip_xy / w), w);
 }
 
 // True when a UV lies inside the view; samples outside carry no information and are skipped.

@@ -6,7 +6,7 @@
     ao_output, view, PassPixel, surface_pixel, load_input, load_grid_depth, in_grid, grid_texel,
     grid_local,
 }
-#import bevy_ao::common::{uv_of, is_sky_depth, linear_depth}
+#import bevy_ao::common::{is_sky_depth, linear_depth_from_buffer}
 
 // `BilateralConstants` in constants.rs.
 struct BilateralConstants {
@@ -28,7 +28,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let rect = here.rect;
-    let center_depth = linear_depth(view.view_from_clip, uv_of(rect, here.local), here.depth);
+    let center_depth = linear_depth_from_buffer(view.clip_from_view, here.depth);
     // Relative, not per metre: a slanted floor far away differs by more metres per texel than
     // one nearby, and an absolute scale would switch the blur off there.
     let sharpness = constants.sharpness / center_depth;
@@ -50,8 +50,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         if is_sky_depth(sample_depth_value) {
             continue;
         }
-        let sample_depth =
-            linear_depth(view.view_from_clip, uv_of(rect, grid_local(g)), sample_depth_value);
+        let sample_depth = linear_depth_from_buffer(view.clip_from_view, sample_depth_value);
         let depth_difference = (sample_depth - center_depth) * sharpness;
         let fr = f32(r);
         let weight = exp2(-fr * fr * falloff - depth_difference * depth_difference);

@@ -1,7 +1,7 @@
 // Copies the AO texture and the view depth into a user-visible Rg32Float image (readback,
 // display, comparison with a reference): r = AO, g = view depth (0 on sky).
 #import bevy_render::view::View
-#import bevy_ao::common::{screen_rect, in_rect, uv_of, is_sky_depth, linear_depth}
+#import bevy_ao::common::{screen_rect, in_rect, is_sky_depth, linear_depth_from_buffer}
 
 // Depth prepass of the view (reversed Z); sample 0 under MSAA, as the AO passes read.
 #ifdef MULTISAMPLED_DEPTH
@@ -28,7 +28,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let depth = textureLoad(depth_texture, pixel, 0);
     var view_depth = 0.0;
     if !is_sky_depth(depth) {
-        view_depth = linear_depth(view.view_from_clip, uv_of(rect, local), depth);
+        view_depth = linear_depth_from_buffer(view.clip_from_view, depth);
     }
     textureStore(ao_image, local, vec4(ao, view_depth, 0.0, 1.0));
 }

@@ -12,14 +12,14 @@
 //   sample occludes only the arc between its front and back points: a visibility bitmask of 32
 //   sectors per slice, each of equal cosine-weighted measure.
 #import bevy_ao::pass_bindings::{
-    ao_output, view, PassPixel, surface_pixel, load_depth_tap, load_pyramid_tap, normal_from_depth,
+    ao_output, view, PassPixel, surface_pixel, load_depth_tap, load_view_position, load_pyramid_tap, normal_from_depth,
     normal_from_prepass, PYRAMID_DISTANCE,
 }
 #ifdef THICKNESS_BACK_FACES
 #import bevy_ao::pass_bindings::load_back_face_depth
 #endif
 #import bevy_ao::common::{
-    ScreenRect, in_rect, uv_of, view_position_from_depth, noise_tile_values,
+    ScreenRect, in_rect, noise_tile_values,
     noise_tile_rotation, shape_visibility, view_vector, temporal_shift,
 }
 
@@ -98,9 +98,12 @@ fn gl_ssao_visibility(
 #endif
     var ao = 0.0;
     var on_screen = 0.0;
+    let start = first_direction(rotation, #{NUM_DIRECTIONS}, true);
+    var direction = start[0];
     for (var d = 0u; d < #{NUM_DIRECTIONS}; d++) {
-        let angle = TAU * (f32(d) + rotation) / f32(#{NUM_DIRECTIONS});
-        let direction = vec2(cos(angle), sin(angle));
+        if d > 0u {
+            direction = rotated(direction, start[1]);
+        }
         // A per-pixel start offset so the steps of neighbouring pixels interleave.
         var s = 0u;
         for (; s < near; s++) {
@@ -333,18 +336,8 @@ fn clip_to_radius(a: vec3<f32>, b: vec3<f32>) -> Clipped {
 // 1 at the forward one (directions below the tangent plane map to it), so that equal steps
 // of it are sectors of equal weight.
 fn slice_fraction(frame: SliceFrame, surface: Surface, w: vec3<f32>) -> f32 {
-    let c = clamp(dot(w, surface.v) * inverseSqrt(dot(w, w)), -1.0, 1.0);
-    let angle = frame.sign * acos(c);
-    // Below the tangent plane the measure would shrink again: nothing lies past the tangent,
-    // where cos(2 theta - gamma) is -cos(gamma).
-    let theta = clamp(angle, frame.gamma - 0.5 * PI, frame.gamma + 0.5 * PI);
-    // `cosine_arc` without its trigonometry: cos(2 theta - gamma) from theta's own cosine c and
-    // sine s and the slice's cos and sin of gamma (lavapipe evaluates each call in software).
-    let s = frame.sign * sqrt(max(1.0 - c * c, 0.0));
-    let unclamped = (2.0 * c * c - 1.0) * frame.cos_gamma + 2.0 * s * c * frame.sin_gamma;
-    let cos_double = select(-frame.cos_gamma, unclamped, theta == angle);
-    let arc = (frame.cos_gamma + 2.0 * theta * frame.sin_gamma - cos_double) * 0.25;
-    let measure = frame.lower + frame.sign * arc;
+    let c = dot(w, surface.v) * inverseSqrt(dot(w, w));
+    let measure = frame.lower + frame.sign * cosine_arc(frame, c);
     return clamp(measure * frame.inverse_total, 0.0, 1.0);
 }
 
@@ -413,11 +406,43 @@ fn occlude(state: ptr<function, March>, surface: Surface, frame: SliceFrame, sol
     (*state).side.bits |= arc;
 }
 
-// GTAO's inner integral of the cosine-weighted visible arc from the view vector to the
-// horizon angle `h`, for a projected normal at angle `gamma` (both measured from the view
-// vector within the slice).
-fn cosine_arc(h: f32, gamma: f32) -> f32 {
-    return (cos(gamma) + 2.0 * h * sin(gamma) - cos(2.0 * h - gamma)) * 0.25;
+// GTAO's inner integral of the cosine-weighted arc from the view vector to the angle
+// theta = frame.sign * acos(c) within the slice, (cos(gamma) + 2 theta sin(gamma)
+// - cos(2 theta - gamma)) / 4, with cos(2 theta - gamma) from theta's cosine c and sine and the
+// slice's cos and sin of gamma: one acos, no other trigonometry. Past the tangent plane the
+// integral would shrink again: angles below it count as the tangent (cos(2 theta - gamma) is
+// -cos(gamma) there).
+fn cosine_arc(frame: SliceFrame, c_unclamped: f32) -> f32 {
+    let c = clamp(c_unclamped, -1.0, 1.0);
+    let angle = frame.sign * acos(c);
+    let theta = clamp(angle, frame.gamma - 0.5 * PI, frame.gamma + 0.5 * PI);
+    let s = frame.sign * sqrt(max(1.0 - c * c, 0.0));
+    let unclamped = (2.0 * c * c - 1.0) * frame.cos_gamma + 2.0 * s * c * frame.sin_gamma;
+    let cos_double = select(-frame.cos_gamma, unclamped, theta == angle);
+    return (frame.cos_gamma + 2.0 * theta * frame.sin_gamma - cos_double) * 0.25;
+}
+
+// `cosine_arc` at the tangent plane on the frame's side, theta = gamma + sign pi / 2.
+fn tangent_arc(frame: SliceFrame) -> f32 {
+    return (2.0 * frame.cos_gamma + (2.0 * frame.gamma + frame.sign * PI) * frame.sin_gamma)
+        * 0.25;
+}
+
+// The first of `count` screen directions spread over a half (slices) or the full circle, at
+// `rotation` of the span between two, and the turn from one to the next as its cosine and
+// sine: later directions rotate the vector rather than call cos and sin again.
+fn first_direction(rotation: f32, count: u32, full_circle: bool) -> mat2x2<f32> {
+    let span = select(PI, TAU, full_circle) / f32(count);
+    let angle = span * rotation;
+    return mat2x2(vec2(cos(angle), sin(angle)), vec2(cos(span), sin(span)));
+}
+
+// `direction` turned by the angle whose cosine and sine are `turn`.
+fn rotated(direction: vec2<f32>, turn: vec2<f32>) -> vec2<f32> {
+    return vec2(
+        direction.x * turn.x - direction.y * turn.y,
+        direction.x * turn.y + direction.y * turn.x,
+    );
 }
 
 // The horizon and cosine estimators: ceil(NUM_DIRECTIONS / 2) slices through the view vector,
@@ -435,28 +460,32 @@ fn slice_visibility(
     let slices = (#{NUM_DIRECTIONS} + 1u) / 2u;
     var occluded = 0.0;
     var unoccluded = 0.0;
+    let start = first_direction(rotation, slices, false);
+    var direction = start[0];
     for (var k = 0u; k < slices; k++) {
-        let phi = PI * (f32(k) + rotation) / f32(slices);
+        if k > 0u {
+            direction = rotated(direction, start[1]);
+        }
         // Pixel rows grow downwards, view-space y upwards.
-        let direction = vec2(cos(phi), sin(phi));
         let axis_in_view = vec3(direction.x, -direction.y, 0.0);
         let ortho = normalize(axis_in_view - surface.v * dot(axis_in_view, surface.v));
         let slice_normal = cross(surface.v, ortho);
         let projected = surface.n - slice_normal * dot(surface.n, slice_normal);
         let projected_length = length(projected);
-        let gamma = atan2(dot(projected, ortho), dot(projected, surface.v));
+        // The projected normal's angle from the view vector; its cosine and sine from the
+        // projection itself (it lies in the plane of the view vector and `ortho`).
+        let along_view = dot(projected, surface.v);
+        let along_ortho = dot(projected, ortho);
+        let gamma = atan2(along_ortho, along_view);
+        let inverse_length = 1.0 / max(projected_length, 1.0e-12);
+        let cos_gamma = along_view * inverse_length;
         // The tangent plane bounds each side: angle gamma +- pi/2 from the view vector, whose
         // cosines are -sin(gamma) forward and sin(gamma) backward.
-        let tangent_sin = sin(gamma);
-        let total = cos(gamma) + gamma * tangent_sin;
-        let frame = SliceFrame(
-            gamma,
-            cos(gamma),
-            tangent_sin,
-            cosine_arc(gamma - 0.5 * PI, gamma),
-            1.0 / max(total, 1.0e-6),
-            1.0,
-        );
+        let tangent_sin = along_ortho * inverse_length;
+        let total = cos_gamma + gamma * tangent_sin;
+        var frame = SliceFrame(gamma, cos_gamma, tangent_sin, 0.0, 1.0 / max(total, 1.0e-6), -1.0);
+        frame.lower = tangent_arc(frame);
+        frame.sign = 1.0;
         let forward =
             march(surface, rect, local, direction, radius_pixels, offset, -tangent_sin, frame);
         var backward_frame = frame;
@@ -486,12 +515,10 @@ fn slice_visibility(
         // Occluded arcs: from the horizon down to the tangent, zero where nothing rose.
         var arcs = 0.0;
         if forward.horizon_cos > -tangent_sin {
-            let h = acos(clamp(forward.horizon_cos, -1.0, 1.0));
-            arcs += cosine_arc(gamma + 0.5 * PI, gamma) - cosine_arc(h, gamma);
+            arcs += tangent_arc(frame) - cosine_arc(frame, forward.horizon_cos);
         }
         if backward.horizon_cos > tangent_sin {
-            let h = -acos(clamp(backward.horizon_cos, -1.0, 1.0));
-            arcs += cosine_arc(gamma - 0.5 * PI, gamma) - cosine_arc(h, gamma);
+            arcs += tangent_arc(backward_frame) - cosine_arc(backward_frame, backward.horizon_cos);
         }
         occluded += weight * max(arcs, 0.0);
         unoccluded += weight * total;
@@ -514,7 +541,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let local = here.local;
     let pixel = here.pixel;
     let texel = here.texel;
-    let p = view_position_from_depth(view.view_from_clip, uv_of(rect, local), here.depth);
+    let p = load_view_position(rect, local);
 #ifdef NORMALS_FROM_PREPASS
     let n = normal_from_prepass(pixel, p);
 #else

@@ -4,7 +4,7 @@
 
 #import bevy_render::view::View
 #import bevy_ao::common::{
-    ScreenRect, screen_rect, in_rect, is_sky_depth, uv_of, view_position_from_depth,
+    ScreenRect, screen_rect, in_rect, is_sky_depth, uv_of,
     linear_depth_from_buffer, view_position_from_linear_depth,
 }
 
@@ -132,8 +132,8 @@ fn load_input(pixel: vec2<i32>) -> vec4<f32> {
 
 // View-space position of a local pixel's centre, read from the depth prepass.
 fn load_view_position(rect: ScreenRect, local: vec2<i32>) -> vec3<f32> {
-    let depth = load_depth(rect.origin + local);
-    return view_position_from_depth(view.view_from_clip, uv_of(rect, local), depth);
+    let z = linear_depth_from_buffer(view.clip_from_view, load_depth(rect.origin + local));
+    return view_position_from_linear_depth(view.clip_from_view, uv_of(rect, local), z);
 }
 
 // Surface normal from neighbouring depths (gl_ssao's ReconstructNormal): per axis, the

@@ -3,10 +3,11 @@
 // With HEMISPHERE: SSAO+ (seed, listing 3), the kernel is a hemisphere around the surface
 // normal and a range check fades occluders much farther away in depth than the radius.
 #import bevy_ao::pass_bindings::{
-    ao_output, view, PassPixel, surface_pixel, load_depth, normal_from_depth, normal_from_prepass,
+    ao_output, view, PassPixel, surface_pixel, load_depth, load_view_position, normal_from_depth,
+    normal_from_prepass,
 }
 #import bevy_ao::common::{
-    uv_of, is_sky_depth, view_position_from_depth, view_z_from_depth, project_to_uv,
+    is_sky_depth, linear_depth_from_buffer, project_to_uv,
     uv_on_screen, noise_tile_direction, noise_tile_rotation, shape_visibility, temporal_shift,
     temporal_salt,
     tangent_frame,
@@ -37,7 +38,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let local = here.local;
     let pixel = here.pixel;
     let depth = here.depth;
-    let origin = view_position_from_depth(view.view_from_clip, uv_of(rect, local), depth);
+    let origin = load_view_position(rect, local);
 #ifdef HEMISPHERE
 #ifdef NORMALS_FROM_PREPASS
     let normal = normal_from_prepass(pixel, origin);
@@ -73,7 +74,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         if is_sky_depth(scene_depth) {
             continue;
         }
-        let scene_z = view_z_from_depth(view.view_from_clip, uv_of(rect, sample_local), scene_depth);
+        let scene_z = -linear_depth_from_buffer(view.clip_from_view, scene_depth);
         var occlusion = select(0.0, 1.0, scene_z >= sample_position.z + constants.depth_bias);
 #ifdef HEMISPHERE
         // Range check: an occluder far in front of the surface (a foreground object) is not in

@@ -6,7 +6,7 @@
     ao_output, view, PassPixel, surface_pixel, load_input, load_depth, half_grid_size,
     half_grid_local,
 }
-#import bevy_ao::common::{uv_of, is_sky_depth, linear_depth}
+#import bevy_ao::common::{is_sky_depth, linear_depth_from_buffer}
 
 // Weight exp2(-(sharpness * depth difference / depth)^2): half at a 5 % difference, below 1e-4
 // at 20 %, so a floor's neighbouring texels blend and a silhouette's do not.
@@ -21,7 +21,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let rect = here.rect;
-    let depth = linear_depth(view.view_from_clip, uv_of(rect, here.local), here.depth);
+    let depth = linear_depth_from_buffer(view.clip_from_view, here.depth);
     // Texel g of the half grid took local pixel 2g: this pixel lies at local / 2 on that grid.
     let base = here.local / 2;
     let half_size = half_grid_size(rect);
@@ -43,7 +43,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             if is_sky_depth(texel_depth_value) {
                 continue;
             }
-            let texel_depth = linear_depth(view.view_from_clip, uv_of(rect, local), texel_depth_value);
+            let texel_depth = linear_depth_from_buffer(view.clip_from_view, texel_depth_value);
             let difference = abs(texel_depth - depth) / depth;
             let ao = load_input(g).r;
             if difference < nearest_difference {
