@@ -12,7 +12,7 @@
 //   sample occludes only the arc between its front and back points: a visibility bitmask of 32
 //   sectors per slice, each of equal cosine-weighted measure.
 #import bevy_ao::pass_bindings::{
-    ao_output, view, PassPixel, surface_pixel, load_depth_tap, load_view_position, load_pyramid_tap, normal_from_depth,
+    ao_output, view, PassPixel, surface_pixel_by_layer, load_depth_tap, load_view_position, load_pyramid_tap, normal_from_depth,
     normal_from_prepass, PYRAMID_DISTANCE,
 }
 #ifdef THICKNESS_BACK_FACES
@@ -534,7 +534,7 @@ fn slice_visibility(
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var here: PassPixel;
-    if !surface_pixel(id, &here) {
+    if !surface_pixel_by_layer(id, &here) {
         return;
     }
     let rect = here.rect;
@@ -568,8 +568,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     // Rotations stratified over the 4x4 tile (the box blur averages all 16); offsets hashed.
     let shift = temporal_shift(view.frame_count);
-    let rotation = fract(noise_tile_rotation(id.xy) + shift.x);
-    let offset = fract(noise_tile_values(id.xy, 0u).y + shift.y);
+    let tile = vec2<u32>(here.grid);
+    let rotation = fract(noise_tile_rotation(tile) + shift.x);
+    let offset = fract(noise_tile_values(tile, 0u).y + shift.y);
 #ifdef ESTIMATOR_GL_SSAO
     let visibility = gl_ssao_visibility(surface, rect, local, radius_pixels, rotation, offset);
 #else

@@ -258,8 +258,28 @@ struct PassPixel {
 // Resolves an invocation to its texel; false when there is nothing to compute: outside the
 // view's grid, or sky, which every pass stores as 1 (unoccluded) so no pass darkens or blurs it.
 fn surface_pixel(id: vec3<u32>, here: ptr<function, PassPixel>) -> bool {
+    return surface_texel(vec2<i32>(id.xy), here);
+}
+
+// `surface_pixel` for the AO passes, whose invocations take the grid layer by layer: the 16
+// interleaved layers of texels whose coordinates agree modulo 4 one after the other, each
+// texel of a layer at 4 texels from the next. A layer's texels share their 4x4-tile noise, so
+// neighbouring invocations march the same directions at the same offsets and their taps lie
+// side by side in memory (gl_ssao's deinterleaving, without copying depth into layers). Every
+// texel keeps the noise, and so the AO, it has in grid order.
+fn surface_pixel_by_layer(id: vec3<u32>, here: ptr<function, PassPixel>) -> bool {
+    let layer_size = max((grid_size(screen_rect(view.viewport)) + 3) / 4, vec2(1));
+    let invocation = vec2<i32>(id.xy);
+    let layer = invocation / layer_size;
+    if any(layer >= vec2(4)) {
+        return false;
+    }
+    return surface_texel((invocation - layer * layer_size) * 4 + layer, here);
+}
+
+// `surface_pixel` of a grid texel.
+fn surface_texel(grid: vec2<i32>, here: ptr<function, PassPixel>) -> bool {
     let rect = screen_rect(view.viewport);
-    let grid = vec2<i32>(id.xy);
     if !in_grid(rect, grid) {
         return false;
     }

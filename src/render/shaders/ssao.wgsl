@@ -3,7 +3,7 @@
 // With HEMISPHERE: SSAO+ (seed, listing 3), the kernel is a hemisphere around the surface
 // normal and a range check fades occluders much farther away in depth than the radius.
 #import bevy_ao::pass_bindings::{
-    ao_output, view, PassPixel, surface_pixel, load_depth, load_view_position, normal_from_depth,
+    ao_output, view, PassPixel, surface_pixel_by_layer, load_depth, load_view_position, normal_from_depth,
     normal_from_prepass,
 }
 #import bevy_ao::common::{
@@ -31,7 +31,7 @@ struct KernelConstants {
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var here: PassPixel;
-    if !surface_pixel(id, &here) {
+    if !surface_pixel_by_layer(id, &here) {
         return;
     }
     let rect = here.rect;
@@ -47,10 +47,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 #endif
     // A per-pixel rotation of the hemisphere about the normal, stratified over the 4x4 tile so
     // the box blur averages 16 evenly spaced rotations.
-    let rotation = fract(noise_tile_rotation(id.xy) + temporal_shift(view.frame_count).x);
+    let rotation = fract(noise_tile_rotation(vec2<u32>(here.grid)) + temporal_shift(view.frame_count).x);
     let frame = tangent_frame(normal, rotation);
 #else
-    let random = noise_tile_direction(id.xy, temporal_salt(view.frame_count));
+    let random = noise_tile_direction(vec2<u32>(here.grid), temporal_salt(view.frame_count));
 #endif
 
     var occluded = 0.0;
