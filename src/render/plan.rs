@@ -315,10 +315,8 @@ impl PassPlan {
         }
         if half_resolution {
             let last = passes.last().map_or(Ao, |p| p.output);
-            passes.push(PlannedPass {
-                half_resolution: false,
-                ..blur_pass(AoPass::Upsample, AoPassKey::Upsample, last, Full)
-            });
+            // One invocation per half-resolution texel, writing its 2x2 full-resolution pixels.
+            passes.push(blur_pass(AoPass::Upsample, AoPassKey::Upsample, last, Full));
         }
         let back_faces = key.reads_back_faces();
         Self { passes, back_faces }
@@ -472,8 +470,8 @@ mod tests {
             let plan = PassPlan::new(&settings, false);
             let (upsample, rest) = plan.ao_passes().split_last().unwrap();
             assert_eq!(upsample.pass, AoPass::Upsample);
-            assert!(!upsample.half_resolution);
-            assert!(rest.iter().all(|p| p.half_resolution));
+            // The upsample too runs on the half grid: each texel writes its 2x2 pixels.
+            assert!(plan.ao_passes().iter().all(|p| p.half_resolution));
             assert_eq!(
                 upsample.input,
                 PassInput::Texture(rest.last().unwrap().output)
