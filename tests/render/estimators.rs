@@ -110,7 +110,7 @@ fn continuum_mean(settings: &HbaoSettings, pixels: &[usize]) -> f32 {
         .iter()
         .map(|&i| {
             let (x, y) = (i as u32 % camera.width, i as u32 / camera.width);
-            predicted_hbao(&camera, &boxes, settings, Vec3::Y, (x, y), sampling).unwrap()
+            predicted_hbao(&camera, &boxes, settings, Vec3::Y, (x, y), sampling, None).unwrap()
         })
         .sum::<f32>()
         / pixels.len() as f32
@@ -254,7 +254,8 @@ fn twin_errors(frame: &Frame, twin: impl Fn(u32, u32) -> f32) -> (f32, f32) {
 /// changes one pixel by 1/64 for SSAO+ and about 0.02 for HBAO, and a band holds over 40
 /// pixels); mean |error| under 0.01. Dropping gl_ssao's factor 2 or its 1 / (1 - bias),
 /// SSAO+'s range check, the cosine estimator's crossing of the radius, or shifting the noise by
-/// a pixel fails.
+/// a pixel fails. The cosine estimator also runs with a constant thickness (its visibility
+/// bitmask), with and without the pyramid.
 #[test]
 fn hbao_estimators_and_ssao_plus_match_their_cpu_twins() {
     let mut harness = crease_harness();
@@ -277,25 +278,38 @@ fn hbao_estimators_and_ssao_plus_match_their_cpu_twins() {
         ..HbaoSettings::default()
     }
     .with_depth_pyramid(true);
-    for hbao in [
-        hbao,
-        HbaoSettings::default().with_estimator(HbaoEstimator::Horizon),
-        HbaoSettings::default(),
-        hbao.with_depth_pyramid(true),
-        wide,
+    // The cosine estimator's bitmask with a constant thickness, thinner than the wall: the
+    // space the wall's 0.1 m slab leaves open behind it counts as open.
+    let slab = AoThickness::Constant(0.1);
+    for (hbao, thickness) in [
+        (hbao, AoThickness::Infinite),
+        (
+            HbaoSettings::default().with_estimator(HbaoEstimator::Horizon),
+            AoThickness::Infinite,
+        ),
+        (HbaoSettings::default(), AoThickness::Infinite),
+        (hbao.with_depth_pyramid(true), AoThickness::Infinite),
+        (wide, AoThickness::Infinite),
+        (HbaoSettings::default(), slab),
+        (wide, slab),
     ] {
         harness.camera_mut().insert(AmbientOcclusion {
             algorithm: AoAlgorithm::Hbao(hbao),
             blur: AoBlur::None,
+            thickness,
             ..Default::default()
         });
         let frame = harness.render(4);
         let sampling = Sampling::Shader(&pyramid);
+        let metres = match thickness {
+            AoThickness::Infinite => None,
+            finite => Some(finite.metres()),
+        };
         let (mean_abs, worst_band) = twin_errors(&frame, |x, y| {
-            predicted_hbao(&camera, &boxes, &hbao, Vec3::Y, (x, y), sampling).unwrap()
+            predicted_hbao(&camera, &boxes, &hbao, Vec3::Y, (x, y), sampling, metres).unwrap()
         });
         let name = format!(
-            "{} radius {} pyramid {}",
+            "{} radius {} pyramid {} thickness {metres:?}",
             hbao.estimator.name(),
             hbao.radius,
             hbao.depth_pyramid

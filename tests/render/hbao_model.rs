@@ -6,6 +6,7 @@
 //! `Sampling::Continuum` it
 //! evaluates the estimator's own integral: many slices, many steps, exact sub-pixel positions,
 //! so sampling error vanishes and what remains is the estimator's definition on exact geometry.
+//! With a constant thickness it models the cosine estimator's visibility bitmask (`THICKNESS`).
 
 use std::f32::consts::{PI, TAU};
 
@@ -177,6 +178,56 @@ struct Side {
     horizon_cos: f32,
     rise: f32,
     on_screen: f32,
+    /// The occluded sectors of the bitmask (thickness only).
+    bits: u32,
+}
+
+/// How a slice's angles map to the bitmask's sectors, as the shader's `SliceFrame`: the
+/// projected normal's angle, the side marched (+1 forward, -1 backward), the measure from the
+/// backward tangent to the view vector and 1 / the slice's whole measure.
+#[derive(Clone, Copy)]
+struct SliceFrame {
+    gamma: f32,
+    sign: f32,
+    lower: f32,
+    inverse_total: f32,
+}
+
+impl SliceFrame {
+    /// The fraction of the slice's cosine-weighted measure from the backward tangent to the
+    /// direction `w` on this side (angles past the tangent count as the tangent).
+    fn fraction(&self, v: Vec3, w: Vec3) -> f32 {
+        let angle = self.sign * (w.dot(v) / w.length()).clamp(-1.0, 1.0).acos();
+        let theta = angle.clamp(self.gamma - 0.5 * PI, self.gamma + 0.5 * PI);
+        let measure = self.lower + self.sign * cosine_arc(theta, self.gamma);
+        (measure * self.inverse_total).clamp(0.0, 1.0)
+    }
+}
+
+/// The shader's `sector_bits`: the sectors of 32 from fraction `a` to `b`, ends rounded.
+fn sector_bits(a: f32, b: f32) -> u32 {
+    let first = (a.min(b) * 32.0).round_ties_even() as u32;
+    let end = (a.max(b) * 32.0).round_ties_even() as u32;
+    let below = |k: u32| if k >= 32 { u32::MAX } else { (1u32 << k) - 1 };
+    below(end) & !below(first)
+}
+
+/// The shader's `clip_to_radius`: the part of the segment from `a` to `b` inside the radius,
+/// `None` where none is.
+fn clip_to_radius(a: Vec3, b: Vec3, radius_squared: f32) -> (Option<Vec3>, Vec3) {
+    let d = b - a;
+    let d2 = d.length_squared();
+    let c = a.length_squared() - radius_squared;
+    if d2 <= 0.0 {
+        return ((c < 0.0).then_some(a), a);
+    }
+    let half_b = a.dot(d);
+    let discriminant = half_b * half_b - d2 * c;
+    let root = discriminant.max(0.0).sqrt();
+    let enter = ((-half_b - root) / d2).max(0.0);
+    let leave = ((-half_b + root) / d2).min(1.0);
+    let near = (discriminant > 0.0 && enter < leave).then_some(a + d * enter);
+    (near, a + d * leave)
 }
 
 /// What `hbao.wgsl` writes at pixel (x, y) of a floor or wall point with world normal
@@ -188,6 +239,7 @@ pub fn predicted_hbao(
     normal: Vec3,
     (x, y): (u32, u32),
     sampling: Sampling,
+    thickness: Option<f32>,
 ) -> Option<f32> {
     let view = View {
         camera,
@@ -240,6 +292,7 @@ pub fn predicted_hbao(
             rotation,
             offset,
             sampling,
+            thickness,
         ),
     };
     Some(if settings.intensity <= 0.0 {
@@ -320,14 +373,25 @@ fn march(
     offset: f32,
     tangent_cos: f32,
     sampling: Sampling,
+    slab: Option<(f32, SliceFrame)>,
 ) -> Side {
     let mut side = Side {
         horizon_cos: tangent_cos,
         rise: 0.0,
         on_screen: 0.0,
+        bits: 0,
     };
     let radius_squared = settings.radius * settings.radius;
     let mut inside: Option<Vec3> = None;
+    // Thickness: where the last inside sample's solid ends (view depth).
+    let mut inside_back = 0.0;
+    let occlude = |side: &mut Side, frame: &SliceFrame, (near, far): (Option<Vec3>, Vec3)| {
+        let Some(near) = near else { return };
+        if n.dot(near) < settings.bias * near.length() {
+            return;
+        }
+        side.bits |= sector_bits(frame.fraction(v, near), frame.fraction(v, far));
+    };
     let steps = match sampling {
         Sampling::Shader(_) => settings.steps,
         Sampling::Continuum { steps, .. } => steps,
@@ -356,6 +420,32 @@ fn march(
             inside = None;
             continue;
         };
+        if let Some((thickness, frame)) = slab {
+            // visit_slab: the solid from the tap's front to `thickness` deeper on its sight line.
+            let w = s - p;
+            if w.length_squared() <= 0.0 {
+                continue;
+            }
+            let back = -s.z + thickness;
+            if w.length_squared() >= radius_squared {
+                let continues = inside.take().filter(|last| {
+                    (w - *last).length_squared() < radius_squared && -s.z <= inside_back
+                });
+                if let Some(last) = continues {
+                    occlude(&mut side, &frame, clip_to_radius(last, w, radius_squared));
+                }
+            } else {
+                inside = Some(w);
+                inside_back = back;
+            }
+            let back_point = s * (back / -s.z) - p;
+            occlude(
+                &mut side,
+                &frame,
+                clip_to_radius(w, back_point, radius_squared),
+            );
+            continue;
+        }
         let mut w = s - p;
         let mut w2 = w.length_squared();
         if w2 <= 0.0 {
@@ -409,6 +499,7 @@ fn slices(
     rotation: f32,
     offset: f32,
     sampling: Sampling,
+    thickness: Option<f32>,
 ) -> f32 {
     let (slices, steps) = match sampling {
         Sampling::Shader(_) => (settings.directions.div_ceil(2), settings.steps),
@@ -423,7 +514,14 @@ fn slices(
         let slice_normal = v.cross(ortho);
         let projected = n - slice_normal * n.dot(slice_normal);
         let gamma = projected.dot(ortho).atan2(projected.dot(v));
-        let march = |direction: Vec2, tangent_cos: f32| {
+        let total = gamma.cos() + gamma * gamma.sin();
+        let frame = |sign: f32| SliceFrame {
+            gamma,
+            sign,
+            lower: cosine_arc(gamma - 0.5 * PI, gamma),
+            inverse_total: 1.0 / total.max(1e-6),
+        };
+        let march = |direction: Vec2, tangent_cos: f32, sign: f32| {
             march(
                 view,
                 settings,
@@ -436,16 +534,23 @@ fn slices(
                 offset,
                 tangent_cos,
                 sampling,
+                thickness.map(|t| (t, frame(sign))),
             )
         };
-        let forward = march(direction, -gamma.sin());
-        let backward = march(-direction, gamma.sin());
+        let forward = march(direction, -gamma.sin(), 1.0);
+        let backward = march(-direction, gamma.sin(), -1.0);
         if settings.estimator == HbaoEstimator::Horizon {
             occluded += forward.rise + backward.rise;
             unoccluded += f32::from(forward.on_screen > 0.0) + f32::from(backward.on_screen > 0.0);
         } else {
             let weight =
                 projected.length() * (forward.on_screen + backward.on_screen) / (2 * steps) as f32;
+            if thickness.is_some() {
+                let sectors = (forward.bits | backward.bits).count_ones() as f32;
+                occluded += weight * total * sectors / 32.0;
+                unoccluded += weight * total;
+                continue;
+            }
             let mut arcs = 0.0;
             if forward.horizon_cos > -gamma.sin() {
                 let h = forward.horizon_cos.clamp(-1.0, 1.0).acos();
@@ -456,7 +561,7 @@ fn slices(
                 arcs += cosine_arc(gamma - 0.5 * PI, gamma) - cosine_arc(h, gamma);
             }
             occluded += weight * f32::max(arcs, 0.0);
-            unoccluded += weight * (gamma.cos() + gamma * gamma.sin());
+            unoccluded += weight * total;
         }
     }
     if unoccluded <= 0.0 {

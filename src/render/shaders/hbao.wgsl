@@ -12,8 +12,8 @@
 //   sample occludes only the arc between its front and back points: a visibility bitmask of 32
 //   sectors per slice, each of equal cosine-weighted measure.
 #import bevy_ao::pass_bindings::{
-    ao_output, view, PassPixel, surface_pixel_by_layer, load_depth_tap, load_view_position, load_pyramid_tap, normal_from_depth,
-    normal_from_prepass, PYRAMID_DISTANCE,
+    ao_output, view, PassPixel, surface_pixel_by_layer, load_depth_tap, load_view_position,
+    load_pyramid_tap, normal_from_depth, normal_from_prepass, PYRAMID_DISTANCE,
 }
 #ifdef THICKNESS_BACK_FACES
 #import bevy_ao::pass_bindings::load_back_face_depth
@@ -483,6 +483,7 @@ fn slice_visibility(
         // cosines are -sin(gamma) forward and sin(gamma) backward.
         let tangent_sin = along_ortho * inverse_length;
         let total = cos_gamma + gamma * tangent_sin;
+        // `lower` is the backward side's tangent arc: computed with the sign set to backward.
         var frame = SliceFrame(gamma, cos_gamma, tangent_sin, 0.0, 1.0 / max(total, 1.0e-6), -1.0);
         frame.lower = tangent_arc(frame);
         frame.sign = 1.0;
