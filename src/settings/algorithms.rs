@@ -180,8 +180,8 @@ pub struct HbaoSettings {
     /// Read taps 20 or more pixels away from a linear-depth pyramid (XeGTAO's prefilter: the
     /// depth buffer's mips 1 to 4, each texel the mean depth of its block), one extra pass per
     /// frame and a texture of 0.375 texels per pixel (R32Float). Off by default: on lavapipe
-    /// HBAO with it is 1.2 to 1.5 times slower up to 1440x810 and only about even from
-    /// 1920x1080 up (README), and no GPU, where the cache savings it is built for would show,
+    /// HBAO with it is 1.1 to 1.4 times slower up to 800x600 and only about even from
+    /// 1440x810 up (README), and no GPU, where the cache savings it is built for would show,
     /// has measured it yet.
     pub depth_pyramid: bool,
 }
