@@ -12,7 +12,7 @@
 //   sample occludes only the arc between its front and back points: a visibility bitmask of 32
 //   sectors per slice, each of equal cosine-weighted measure.
 #import bevy_ao::pass_bindings::{
-    ao_output, view, PassPixel, surface_pixel_by_layer, load_depth_tap, load_view_position,
+    ao_output, view, PassPixel, surface_pixel_by_layer, load_depth_tap, view_position_at,
     load_pyramid_tap, normal_from_depth, normal_from_prepass, PYRAMID_DISTANCE,
 }
 #ifdef THICKNESS_BACK_FACES
@@ -542,7 +542,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let local = here.local;
     let pixel = here.pixel;
     let texel = here.texel;
-    let p = load_view_position(rect, local);
+    let p = view_position_at(rect, local, here.depth);
 #ifdef NORMALS_FROM_PREPASS
     let n = normal_from_prepass(pixel, p);
 #else

@@ -98,9 +98,14 @@ fn tap_mip(distance: f32) -> i32 {
 // w 1, or w 0 on sky.
 fn load_depth_tap(rect: ScreenRect, local: vec2<i32>) -> vec4<f32> {
     let depth = load_depth(rect.origin + local);
-    let z = linear_depth_from_buffer(view.clip_from_view, depth);
-    let position = view_position_from_linear_depth(view.clip_from_view, uv_of(rect, local), z);
+    let position = view_position_at(rect, local, depth);
     return select(vec4(position, 1.0), vec4(0.0), is_sky_depth(depth));
+}
+
+// View-space position of a local pixel's centre whose depth-buffer value is `depth`.
+fn view_position_at(rect: ScreenRect, local: vec2<i32>, depth: f32) -> vec3<f32> {
+    let z = linear_depth_from_buffer(view.clip_from_view, depth);
+    return view_position_from_linear_depth(view.clip_from_view, uv_of(rect, local), z);
 }
 
 // What a far tap at a local pixel, `distance` pixels from the shaded pixel, sees, from the
@@ -128,12 +133,6 @@ fn load_depth(pixel: vec2<i32>) -> f32 {
 // The input texture at a target pixel (sample 0 under MSAA).
 fn load_input(pixel: vec2<i32>) -> vec4<f32> {
     return textureLoad(input_texture, pixel, 0);
-}
-
-// View-space position of a local pixel's centre, read from the depth prepass.
-fn load_view_position(rect: ScreenRect, local: vec2<i32>) -> vec3<f32> {
-    let z = linear_depth_from_buffer(view.clip_from_view, load_depth(rect.origin + local));
-    return view_position_from_linear_depth(view.clip_from_view, uv_of(rect, local), z);
 }
 
 // Surface normal from neighbouring depths (gl_ssao's ReconstructNormal): per axis, the
@@ -164,25 +163,17 @@ fn depth_difference(
     center: vec3<f32>,
     axis: vec2<i32>,
 ) -> vec3<f32> {
-    var forward = vec3(0.0);
-    var backward = vec3(0.0);
-    let forward_ok = surface_at(rect, local + axis);
-    let backward_ok = surface_at(rect, local - axis);
-    if forward_ok {
-        forward = load_view_position(rect, local + axis) - center;
-    }
-    if backward_ok {
-        backward = center - load_view_position(rect, local - axis);
-    }
+    // Each neighbour's depth read once, for the surface test and its position.
+    let forward_tap = load_depth_tap(rect, local + axis);
+    let backward_tap = load_depth_tap(rect, local - axis);
+    let forward_ok = in_rect(rect, local + axis) && forward_tap.w > 0.0;
+    let backward_ok = in_rect(rect, local - axis) && backward_tap.w > 0.0;
+    let forward = select(vec3(0.0), forward_tap.xyz - center, forward_ok);
+    let backward = select(vec3(0.0), center - backward_tap.xyz, backward_ok);
     if forward_ok && (!backward_ok || dot(forward, forward) < dot(backward, backward)) {
         return forward;
     }
     return backward;
-}
-
-// True when a local pixel is inside the view and not sky.
-fn surface_at(rect: ScreenRect, local: vec2<i32>) -> bool {
-    return in_rect(rect, local) && !is_sky_depth(load_depth(rect.origin + local));
 }
 
 // View-space normal from Bevy's normal prepass (world normal stored as n * 0.5 + 0.5), turned

@@ -3,8 +3,8 @@
 // With HEMISPHERE: SSAO+ (seed, listing 3), the kernel is a hemisphere around the surface
 // normal and a range check fades occluders much farther away in depth than the radius.
 #import bevy_ao::pass_bindings::{
-    ao_output, view, PassPixel, surface_pixel_by_layer, load_depth, load_view_position, normal_from_depth,
-    normal_from_prepass,
+    ao_output, view, PassPixel, surface_pixel_by_layer, load_depth, view_position_at,
+    normal_from_depth, normal_from_prepass,
 }
 #import bevy_ao::common::{
     is_sky_depth, linear_depth_from_buffer, project_to_uv,
@@ -37,8 +37,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let rect = here.rect;
     let local = here.local;
     let pixel = here.pixel;
-    let depth = here.depth;
-    let origin = load_view_position(rect, local);
+    let origin = view_position_at(rect, local, here.depth);
+    let tile = vec2<u32>(here.grid);
 #ifdef HEMISPHERE
 #ifdef NORMALS_FROM_PREPASS
     let normal = normal_from_prepass(pixel, origin);
@@ -47,10 +47,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 #endif
     // A per-pixel rotation of the hemisphere about the normal, stratified over the 4x4 tile so
     // the box blur averages 16 evenly spaced rotations.
-    let rotation = fract(noise_tile_rotation(vec2<u32>(here.grid)) + temporal_shift(view.frame_count).x);
+    let rotation = fract(noise_tile_rotation(tile) + temporal_shift(view.frame_count).x);
     let frame = tangent_frame(normal, rotation);
 #else
-    let random = noise_tile_direction(vec2<u32>(here.grid), temporal_salt(view.frame_count));
+    let random = noise_tile_direction(tile, temporal_salt(view.frame_count));
 #endif
 
     var occluded = 0.0;
