@@ -460,10 +460,8 @@ fn march(
             else {
                 continue;
             };
-            let d = w - last;
-            let (b, c) = (last.dot(d), last.length_squared() - radius_squared);
-            let u = (-b + (b * b - d.length_squared() * c).max(0.0).sqrt()) / d.length_squared();
-            w = last + d * u.clamp(0.0, 1.0);
+            // As the shader: where the segment from the inside sample leaves the radius.
+            w = clip_to_radius(last, w, radius_squared).1;
             w2 = radius_squared;
         } else {
             inside = Some(w);
