@@ -40,8 +40,6 @@ pub(crate) struct HbaoConstants {
     pixels_per_metre: f32,
     /// Largest screen radius in pixels (`max_screen_radius` x viewport height).
     max_radius_pixels: f32,
-    /// 1 under an orthographic projection: the radius's screen size does not shrink with depth.
-    orthographic: u32,
     /// View depth (metres) of solid behind a sample's front depth, where the pass reads a
     /// constant thickness (or a back-face depth is missing); unused for infinite thickness.
     thickness: f32,
@@ -67,13 +65,6 @@ pub(crate) struct ViewGeometry {
     pub height: f32,
 }
 
-impl ViewGeometry {
-    fn orthographic(&self) -> bool {
-        // Bevy's convention: an orthographic projection keeps w = 1.
-        self.clip_from_view.w_axis.w == 1.0
-    }
-}
-
 /// The bytes of a pass's constants, or `None` for a pass without any.
 pub(crate) fn encode(
     planned: &PlannedPass,
@@ -92,7 +83,6 @@ pub(crate) fn encode(
                 intensity: s.intensity,
                 pixels_per_metre: 0.5 * view.height * view.clip_from_view.y_axis.y,
                 max_radius_pixels: s.max_screen_radius * view.height,
-                orthographic: u32::from(view.orthographic()),
                 // Finite for every source that reads it (sanitized into range).
                 thickness: thickness.metres().min(*crate::ranges::THICKNESS.end()),
             }))

@@ -14,9 +14,6 @@ use bevy::render::sync_world::MainEntity;
 
 use crate::diagnostics::AoPass;
 
-/// Threads per workgroup side of every AO compute shader.
-const WORKGROUP_SIZE: u32 = 8;
-
 /// Computes the view's AO texture from its prepass, then blurs it: one compute pass each,
 /// each in its own timing span.
 pub(crate) fn ambient_occlusion_pass(
@@ -55,11 +52,14 @@ pub(crate) fn ambient_occlusion_pass(
             pipeline,
             bind_group,
             view_offset: view_offset.offset,
-            // One invocation per texel of the pass's grid.
-            size: match planned.half_resolution {
-                true => super::plan::half_size(size),
-                false => size,
-            },
+            // The pass's grid: the viewport, or the half-resolution grid.
+            workgroups: super::plan::workgroups(
+                planned.key.pass,
+                match planned.half_resolution {
+                    true => super::plan::half_size(size),
+                    false => size,
+                },
+            ),
             resolve_timestamps_eagerly: ao_pipelines.cpu_adapter,
         };
         pass.record(encoder, &diagnostics);
@@ -85,7 +85,7 @@ struct ViewportPass<'a> {
     pipeline: &'a ComputePipeline,
     bind_group: &'a BindGroup,
     view_offset: u32,
-    size: UVec2,
+    workgroups: UVec2,
     /// See [`resolve_timestamps`]; set on CPU adapters only.
     resolve_timestamps_eagerly: bool,
 }
@@ -107,11 +107,7 @@ impl ViewportPass<'_> {
             });
             pass.set_pipeline(self.pipeline);
             pass.set_bind_group(0, self.bind_group, &[self.view_offset]);
-            pass.dispatch_workgroups(
-                self.size.x.div_ceil(WORKGROUP_SIZE),
-                self.size.y.div_ceil(WORKGROUP_SIZE),
-                1,
-            );
+            pass.dispatch_workgroups(self.workgroups.x, self.workgroups.y, 1);
         }
         span.end(encoder);
         if self.resolve_timestamps_eagerly {
@@ -177,7 +173,7 @@ fn record_copy(
         pipeline,
         bind_group: &copy.bind_group,
         view_offset: view_offset.offset,
-        size,
+        workgroups: size.map(|n| n.div_ceil(super::plan::WORKGROUP_SIZE)),
         resolve_timestamps_eagerly: pipelines.cpu_adapter,
     };
     pass.record(ctx.command_encoder(), &diagnostics);

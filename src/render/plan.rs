@@ -16,6 +16,22 @@ pub(crate) fn half_size(size: UVec2) -> UVec2 {
     (size + 1) / 2
 }
 
+/// Invocations per workgroup side of every compute pass.
+pub(crate) const WORKGROUP_SIZE: u32 = 8;
+
+/// Texels per side of the tiles whose 16 interleaved layers the AO passes take one workgroup
+/// each (`surface_pixel_by_layer` in pass_bindings.wgsl): 4x4 layers of 8x8 invocations.
+pub(crate) const INTERLEAVED_TILE: u32 = 4 * WORKGROUP_SIZE;
+
+/// Workgroups a pass dispatches over a grid of `size` texels: one invocation per texel, or for
+/// the passes that take the grid layer by layer, whole tiles (the last ones partly outside).
+pub(crate) fn workgroups(key: AoPassKey, size: UVec2) -> UVec2 {
+    match key.interleaved() {
+        true => size.map(|n| n.div_ceil(INTERLEAVED_TILE) * (INTERLEAVED_TILE / WORKGROUP_SIZE)),
+        false => size.map(|n| n.div_ceil(WORKGROUP_SIZE)),
+    }
+}
+
 /// Levels of the depth pyramid: the depth buffer's mips 1 to 4 (mip 0 is the depth buffer
 /// itself, which the passes read directly), as XeGTAO's five levels.
 pub(crate) const DEPTH_PYRAMID_LEVELS: u32 = 4;
@@ -153,6 +169,12 @@ pub(crate) enum AoPassKey {
 }
 
 impl AoPassKey {
+    /// Whether the pass takes its grid layer by layer, tile by tile (the AO passes: neighbouring
+    /// invocations share their noise and so march side by side).
+    pub(crate) fn interleaved(self) -> bool {
+        matches!(self, Self::Kernel { .. } | Self::Hbao { .. })
+    }
+
     /// Whether the pass's shader reads a constants struct (binding 4).
     pub(crate) fn has_constants(self) -> bool {
         !matches!(
@@ -586,5 +608,59 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The texel `surface_pixel_by_layer` (pass_bindings.wgsl) gives global invocation `id`.
+    fn layered_texel(id: UVec2) -> UVec2 {
+        let workgroup = id / WORKGROUP_SIZE;
+        let lane = id % WORKGROUP_SIZE;
+        (workgroup / 4) * INTERLEAVED_TILE + lane * 4 + workgroup % 4
+    }
+
+    #[test]
+    fn layered_dispatch_reaches_every_texel_once() {
+        let hbao = AoPassKey::Hbao {
+            estimator: crate::HbaoEstimator::Cosine,
+            directions: 4,
+            steps: 4,
+            prepass_normals: false,
+            depth_pyramid: false,
+            thickness: ThicknessSource::Infinite,
+        };
+        // Sizes round, odd and below, at and above whole tiles.
+        for size in [
+            (1, 1),
+            (7, 3),
+            (31, 33),
+            (32, 32),
+            (33, 65),
+            (100, 17),
+            (960, 540),
+        ] {
+            let size = UVec2::from(size);
+            let invocations = workgroups(hbao, size) * WORKGROUP_SIZE;
+            let mut hits = vec![0u32; (size.x * size.y) as usize];
+            for y in 0..invocations.y {
+                for x in 0..invocations.x {
+                    let texel = layered_texel(UVec2::new(x, y));
+                    if texel.cmplt(size).all() {
+                        hits[(texel.y * size.x + texel.x) as usize] += 1;
+                    }
+                }
+            }
+            assert!(
+                hits.iter().all(|&h| h == 1),
+                "{size}: a texel missed or repeated"
+            );
+            // A workgroup's invocations share a layer: their texels agree modulo 4.
+            let lanes: Vec<UVec2> = (0..8)
+                .map(|x| layered_texel(UVec2::new(8 + x, 16)))
+                .collect();
+            assert!(lanes.iter().all(|t| *t % 4 == lanes[0] % 4));
+        }
+        assert_eq!(
+            workgroups(AoPassKey::BlurBox, UVec2::new(33, 8)),
+            UVec2::new(5, 1)
+        );
     }
 }

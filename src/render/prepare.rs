@@ -56,18 +56,20 @@ pub(crate) struct AoPipelines {
 /// multisampled (the depth and normal prepasses of an MSAA camera).
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 pub(crate) struct AoPipelineKey {
-    pass: AoPassKey,
+    pub(crate) pass: AoPassKey,
     multisampled_depth: bool,
     multisampled_input: bool,
     /// The AO pass of a TAA camera: its noise changes every frame.
     temporal_noise: bool,
     /// The pass runs on the half-resolution grid.
     half_resolution: bool,
+    /// The view's projection is orthographic: every depth read compiles one projection only.
+    orthographic: bool,
 }
 
 impl AoPipelineKey {
-    /// The key of a planned pass on a view.
-    pub(crate) fn new(planned: &PlannedPass, view: &ExtractedAo) -> Self {
+    /// The key of a planned pass on a view whose projection is `clip_from_view`.
+    pub(crate) fn new(planned: &PlannedPass, view: &ExtractedAo, clip_from_view: &Mat4) -> Self {
         let samples = view.samples;
         Self {
             pass: planned.key,
@@ -79,6 +81,8 @@ impl AoPipelineKey {
                     AoPassKey::Kernel { .. } | AoPassKey::Hbao { .. }
                 ),
             half_resolution: planned.half_resolution,
+            // Bevy's convention: an orthographic projection keeps w = 1.
+            orthographic: clip_from_view.w_axis.w == 1.0,
         }
     }
 }
@@ -262,6 +266,10 @@ impl SpecializedComputePipeline for AoPipelines {
         if pipeline_key.half_resolution {
             shader_defs.push("HALF_RESOLUTION".into());
         }
+        shader_defs.push(match pipeline_key.orthographic {
+            true => "PROJECTION_ORTHOGRAPHIC".into(),
+            false => "PROJECTION_PERSPECTIVE".into(),
+        });
         if self.ao_format == TextureFormat::R16Float {
             shader_defs.push("AO_TEXTURE_R16FLOAT".into());
         }
@@ -366,6 +374,8 @@ impl SpecializedRenderPipeline for AoPipelines {
 /// One planned pass's pipeline on a view.
 pub struct PassPipeline {
     pub id: CachedComputePipelineId,
+    /// What it was specialized on (its bind group layout follows from it).
+    pub(crate) key: AoPipelineKey,
     /// Its timing span.
     pub span_name: String,
     /// It runs on the half-resolution grid (its dispatch covers half the viewport).
@@ -389,19 +399,21 @@ pub(crate) fn prepare_ao_pipelines(
         Entity,
         &MainEntity,
         &ExtractedAo,
+        &ExtractedView,
         &ViewTarget,
         Has<AoDebugView>,
     )>,
 ) {
-    for (entity, camera, extracted, target, debug_view) in &views {
+    for (entity, camera, extracted, view, target, debug_view) in &views {
         let passes = extracted
             .plan
             .passes()
             .iter()
             .map(|planned| {
-                let key = AoPipelineKey::new(planned, extracted);
+                let key = AoPipelineKey::new(planned, extracted, &view.clip_from_view);
                 PassPipeline {
                     id: compute.specialize(&pipeline_cache, &pipelines, key),
+                    key,
                     span_name: planned.pass.span_name(camera.id()),
                     half_resolution: planned.half_resolution,
                 }
@@ -700,7 +712,8 @@ pub(crate) fn prepare_ao_bind_groups(
             .passes()
             .iter()
             .zip(&constants.buffers)
-            .map(|(planned, constants)| {
+            .zip(&view_pipelines.passes)
+            .map(|((planned, constants), pipeline)| {
                 let input = match planned.input {
                     PassInput::Nothing => Some(&fallback.d2.texture_view),
                     // None while the normal prepass is being added to the camera.
@@ -708,9 +721,8 @@ pub(crate) fn prepare_ao_bind_groups(
                     PassInput::Texture(slot) => textures.slot(slot),
                 }?;
                 let view = view_binding.clone();
-                let layout = pipeline_cache.get_bind_group_layout(
-                    &pipelines.pass_layout(AoPipelineKey::new(planned, extracted)),
-                );
+                let layout =
+                    pipeline_cache.get_bind_group_layout(&pipelines.pass_layout(pipeline.key));
                 if planned.key == AoPassKey::DepthPyramid {
                     let pyramid = textures.slot(AoTextureSlot::DepthPyramid)?;
                     return Some(device.create_bind_group(

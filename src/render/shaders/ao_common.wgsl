@@ -2,11 +2,6 @@
 // and the final shaping of visibility.
 #define_import_path bevy_ao::common
 
-// Texture UV (0,0 top-left) to normalized device coordinates (y up).
-fn ndc_from_uv(uv: vec2<f32>) -> vec2<f32> {
-    return vec2(uv.x * 2.0 - 1.0, 1.0 - uv.y * 2.0);
-}
-
 // Normalized device coordinates to texture UV.
 fn uv_from_ndc(ndc: vec2<f32>) -> vec2<f32> {
     return vec2(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
@@ -30,40 +25,55 @@ fn linear_depth_from_buffer(clip_from_view: mat4x4<f32>, depth: f32) -> f32 {
     return p32 / (depth + p22);
 }
 
-// View-space position at positive linear view depth `z` on the line of sight through `uv`:
-// the inverse of Bevy's projections (no skew; the third column's x and y carry TAA's jitter
-// under perspective, the fourth column's under orthographic).
-fn view_position_from_linear_depth(clip_from_view: mat4x4<f32>, uv: vec2<f32>, z: f32) -> vec3<f32> {
-    let ndc = ndc_from_uv(uv);
-    let scale = vec2(clip_from_view[0][0], clip_from_view[1][1]);
-    if is_orthographic(clip_from_view) {
-        let shift = vec2(clip_from_view[3][0], clip_from_view[3][1]);
-        return vec3((ndc - shift) / scale, -z);
-    }
-    let shift = vec2(clip_from_view[2][0], clip_from_view[2][1]);
-    return vec3(z * (ndc + shift) / scale, -z);
-}
-
 // The view's rectangle inside the target-sized prepass and AO textures. Pixels called `local`
-// count from the rectangle's corner; texture loads and stores use `origin + local`.
+// count from the rectangle's corner; texture loads and stores use `origin + local`. It carries
+// the inverse of Bevy's projections folded per view (no skew; the third column's x and y carry
+// TAA's jitter under perspective, the fourth column's under orthographic): a local pixel's view
+// xy at linear depth z is (local * unproject_scale + unproject_bias) * z under perspective and
+// without the z under orthographic, one multiply-add per tap (see `view_position_of`).
 struct ScreenRect {
     origin: vec2<i32>,
     size: vec2<f32>,
+    unproject_scale: vec2<f32>,
+    unproject_bias: vec2<f32>,
+    // 1 under perspective, 0 under orthographic (a constant in a specialized AO pass).
+    perspective: f32,
 }
 
-// The rectangle of a view from `View::viewport` (x, y, width, height in physical pixels).
-fn screen_rect(viewport: vec4<f32>) -> ScreenRect {
-    return ScreenRect(vec2<i32>(viewport.xy), viewport.zw);
+// The rectangle of a view from `View::viewport` (x, y, width, height in physical pixels) and
+// its projection.
+fn screen_rect(viewport: vec4<f32>, clip_from_view: mat4x4<f32>) -> ScreenRect {
+    let size = viewport.zw;
+    let scale = vec2(clip_from_view[0][0], clip_from_view[1][1]);
+    let orthographic = is_orthographic(clip_from_view);
+    // ndc = (2 (local + 0.5) / size.x - 1, 1 - 2 (local + 0.5) / size.y); xy = (ndc + shift) / scale
+    // under perspective (times z), (ndc - shift) / scale under orthographic.
+    let shift = select(
+        vec2(clip_from_view[2][0], clip_from_view[2][1]),
+        -vec2(clip_from_view[3][0], clip_from_view[3][1]),
+        orthographic,
+    );
+    let unproject_scale = vec2(2.0, -2.0) / (size * scale);
+    let unproject_bias = (vec2(1.0 / size.x - 1.0, 1.0 - 1.0 / size.y) + shift) / scale;
+    return ScreenRect(
+        vec2<i32>(viewport.xy),
+        size,
+        unproject_scale,
+        unproject_bias,
+        select(1.0, 0.0, orthographic),
+    );
+}
+
+// View-space position at positive linear view depth `z` on the line of sight through the point
+// `local` (in pixels from the view's corner; a pixel's centre is at its integer coordinates).
+fn view_position_of(rect: ScreenRect, local: vec2<f32>, z: f32) -> vec3<f32> {
+    let along_sight = mix(1.0, z, rect.perspective);
+    return vec3((local * rect.unproject_scale + rect.unproject_bias) * along_sight, -z);
 }
 
 // True when a local pixel lies inside the view.
 fn in_rect(rect: ScreenRect, local: vec2<i32>) -> bool {
     return all(local >= vec2(0)) && all(local < vec2<i32>(rect.size));
-}
-
-// UV (0..1 across the view) of a local pixel's centre.
-fn uv_of(rect: ScreenRect, local: vec2<i32>) -> vec2<f32> {
-    return (vec2<f32>(local) + 0.5) / rect.size;
 }
 
 // Unit vector from a view-space point towards the camera: along -position under perspective,
@@ -86,9 +96,17 @@ fn tangent_frame(normal: vec3<f32>, rotation: f32) -> mat3x3<f32> {
     return mat3x3(tangent, cross(normal, tangent), normal);
 }
 
-// True for an orthographic projection (Bevy's convention: clip_from_view[3][3] == 1).
+// True for an orthographic projection (Bevy's convention: clip_from_view[3][3] == 1). The AO
+// passes are specialized on it (PROJECTION_ORTHOGRAPHIC or PROJECTION_PERSPECTIVE), so their
+// every depth read compiles one side only: lavapipe runs both sides of a branch.
 fn is_orthographic(clip_from_view: mat4x4<f32>) -> bool {
+#ifdef PROJECTION_ORTHOGRAPHIC
+    return true;
+#else ifdef PROJECTION_PERSPECTIVE
+    return false;
+#else
     return clip_from_view[3][3] == 1.0;
+#endif
 }
 
 // Projects a view-space point; xy = UV, z = clip w (<= 0 means behind the camera).

@@ -18,7 +18,7 @@
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let rect = screen_rect(view.viewport);
+    let rect = screen_rect(view.viewport, view.clip_from_view);
     let local = vec2<i32>(id.xy);
     if !in_rect(rect, local) || any(id.xy >= textureDimensions(ao_image)) {
         return;

@@ -27,7 +27,7 @@ fn mean_of_surfaces(values: vec4<f32>) -> f32 {
 
 // The linear depth of a local pixel, 0 outside the view or on sky.
 fn surface_depth(local: vec2<i32>) -> f32 {
-    let rect = screen_rect(view.viewport);
+    let rect = screen_rect(view.viewport, view.clip_from_view);
     if !in_rect(rect, local) {
         return 0.0;
     }

@@ -20,7 +20,7 @@
 #endif
 #import bevy_ao::common::{
     ScreenRect, in_rect, noise_tile_values,
-    noise_tile_rotation, shape_visibility, view_vector, temporal_shift,
+    noise_tile_rotation, shape_visibility, view_vector, temporal_shift, is_orthographic,
 }
 
 // `HbaoConstants` in constants.rs, built on the CPU per view.
@@ -38,8 +38,6 @@ struct HbaoConstants {
     pixels_per_metre: f32,
     // Largest screen radius in pixels.
     max_radius_pixels: f32,
-    // 1 under an orthographic projection.
-    orthographic: u32,
     // View depth of solid behind a sample's front (THICKNESS; the fallback under back faces).
     thickness: f32,
 }
@@ -302,7 +300,7 @@ fn back_depth(rect: ScreenRect, local: vec2<i32>, tap: vec4<f32>) -> f32 {
 
 // The point at view depth `depth` on the line of sight through view-space point `q`.
 fn along_sight(q: vec3<f32>, depth: f32) -> vec3<f32> {
-    if constants.orthographic == 1u {
+    if is_orthographic(view.clip_from_view) {
         return vec3(q.xy, -depth);
     }
     return q * (depth / -q.z);
@@ -552,7 +550,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 
     // World radius to pixels: divided by depth under perspective, constant under orthographic.
     var radius_pixels = constants.radius * constants.pixels_per_metre;
-    if constants.orthographic == 0u {
+    if !is_orthographic(view.clip_from_view) {
 #ifdef ESTIMATOR_GL_SSAO
         radius_pixels /= -p.z;
 #else

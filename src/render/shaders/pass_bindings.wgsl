@@ -4,8 +4,7 @@
 
 #import bevy_render::view::View
 #import bevy_ao::common::{
-    ScreenRect, screen_rect, in_rect, is_sky_depth, uv_of,
-    linear_depth_from_buffer, view_position_from_linear_depth,
+    ScreenRect, screen_rect, in_rect, is_sky_depth, linear_depth_from_buffer, view_position_of,
 }
 
 // Depth prepass of the view (reversed Z), sized to the render target. Under MSAA it is
@@ -105,7 +104,7 @@ fn load_depth_tap(rect: ScreenRect, local: vec2<i32>) -> vec4<f32> {
 // View-space position of a local pixel's centre whose depth-buffer value is `depth`.
 fn view_position_at(rect: ScreenRect, local: vec2<i32>, depth: f32) -> vec3<f32> {
     let z = linear_depth_from_buffer(view.clip_from_view, depth);
-    return view_position_from_linear_depth(view.clip_from_view, uv_of(rect, local), z);
+    return view_position_of(rect, vec2<f32>(local), z);
 }
 
 // What a far tap at a local pixel, `distance` pixels from the shaded pixel, sees, from the
@@ -119,9 +118,15 @@ fn load_pyramid_tap(rect: ScreenRect, local: vec2<i32>, distance: f32) -> vec4<f
     let base = pyramid_base_size(textureDimensions(depth_pyramid));
     let texel = min(local >> vec2(u32(mip)), (base >> vec2(u32(level))) - 1);
     let z = textureLoad(depth_pyramid, pyramid_level_origin(base, level) + texel, 0).r;
-    let uv = (vec2<f32>(texel) + 0.5) * f32(1 << u32(mip)) / rect.size;
-    let position = view_position_from_linear_depth(view.clip_from_view, uv, z);
+    // The block's centre, in local pixels.
+    let center = (vec2<f32>(texel) + 0.5) * f32(1 << u32(mip)) - 0.5;
+    let position = view_position_of(rect, center, z);
     return select(vec4(0.0), vec4(position, 1.0), z > 0.0);
+}
+
+// This view's rectangle and folded inverse projection.
+fn view_rect() -> ScreenRect {
+    return screen_rect(view.viewport, view.clip_from_view);
 }
 
 // The depth-buffer value of a target pixel (sample 0 under MSAA; the last argument is the
@@ -252,25 +257,26 @@ fn surface_pixel(id: vec3<u32>, here: ptr<function, PassPixel>) -> bool {
     return surface_texel(vec2<i32>(id.xy), here);
 }
 
-// `surface_pixel` for the AO passes, whose invocations take the grid layer by layer: the 16
-// interleaved layers of texels whose coordinates agree modulo 4 one after the other, each
-// texel of a layer at 4 texels from the next. A layer's texels share their 4x4-tile noise, so
-// neighbouring invocations march the same directions at the same offsets and their taps lie
-// side by side in memory (gl_ssao's deinterleaving, without copying depth into layers). Every
-// texel keeps the noise, and so the AO, it has in grid order.
+// `surface_pixel` for the AO passes, whose invocations take the grid layer by layer, tile by
+// tile: each 32x32-texel tile is split into the 16 interleaved layers of texels whose
+// coordinates agree modulo 4, and each 8x8 workgroup takes one layer of one tile (workgroup g:
+// tile g / 4, layer g % 4; `INTERLEAVED_TILE` in plan.rs dispatches them). A layer's texels
+// share their 4x4-tile noise, so a workgroup's invocations march the same directions at the
+// same offsets and their taps lie side by side in memory (gl_ssao's deinterleaving, without
+// copying depth into layers), and the 16 workgroups of a tile run one after another over the
+// same cached depth: a layer spanning the whole view streamed it from memory once per layer.
+// Every texel keeps the noise, and so the AO, it has in grid order.
 fn surface_pixel_by_layer(id: vec3<u32>, here: ptr<function, PassPixel>) -> bool {
-    let layer_size = max((grid_size(screen_rect(view.viewport)) + 3) / 4, vec2(1));
-    let invocation = vec2<i32>(id.xy);
-    let layer = invocation / layer_size;
-    if any(layer >= vec2(4)) {
-        return false;
-    }
-    return surface_texel((invocation - layer * layer_size) * 4 + layer, here);
+    let workgroup = vec2<i32>(id.xy >> vec2(3u));
+    let lane = vec2<i32>(id.xy & vec2(7u));
+    let tile = workgroup >> vec2(2u);
+    let layer = workgroup & vec2(3);
+    return surface_texel(tile * 32 + lane * 4 + layer, here);
 }
 
 // `surface_pixel` of a grid texel.
 fn surface_texel(grid: vec2<i32>, here: ptr<function, PassPixel>) -> bool {
-    let rect = screen_rect(view.viewport);
+    let rect = view_rect();
     if !in_grid(rect, grid) {
         return false;
     }

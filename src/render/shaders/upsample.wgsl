@@ -58,7 +58,7 @@ fn blend(texels: Texels, depth: f32, o: vec2<i32>) -> f32 {
 
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let rect = screen_rect(view.viewport);
+    let rect = screen_rect(view.viewport, view.clip_from_view);
     let half_size = half_grid_size(rect);
     let g = vec2<i32>(id.xy);
     if any(g >= half_size) {
