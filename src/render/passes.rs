@@ -173,7 +173,7 @@ fn record_copy(
         pipeline,
         bind_group: &copy.bind_group,
         view_offset: view_offset.offset,
-        workgroups: size.map(|n| n.div_ceil(super::plan::WORKGROUP_SIZE)),
+        workgroups: super::plan::texel_workgroups(size),
         resolve_timestamps_eagerly: pipelines.cpu_adapter,
     };
     pass.record(ctx.command_encoder(), &diagnostics);

@@ -28,8 +28,13 @@ pub(crate) const INTERLEAVED_TILE: u32 = 4 * WORKGROUP_SIZE;
 pub(crate) fn workgroups(key: AoPassKey, size: UVec2) -> UVec2 {
     match key.interleaved() {
         true => size.map(|n| n.div_ceil(INTERLEAVED_TILE) * (INTERLEAVED_TILE / WORKGROUP_SIZE)),
-        false => size.map(|n| n.div_ceil(WORKGROUP_SIZE)),
+        false => texel_workgroups(size),
     }
+}
+
+/// Workgroups of one invocation per texel over a grid of `size` texels.
+pub(crate) fn texel_workgroups(size: UVec2) -> UVec2 {
+    size.map(|n| n.div_ceil(WORKGROUP_SIZE))
 }
 
 /// Levels of the depth pyramid: the depth buffer's mips 1 to 4 (mip 0 is the depth buffer
@@ -652,12 +657,12 @@ mod tests {
                 hits.iter().all(|&h| h == 1),
                 "{size}: a texel missed or repeated"
             );
-            // A workgroup's invocations share a layer: their texels agree modulo 4.
-            let lanes: Vec<UVec2> = (0..8)
-                .map(|x| layered_texel(UVec2::new(8 + x, 16)))
-                .collect();
-            assert!(lanes.iter().all(|t| *t % 4 == lanes[0] % 4));
         }
+        // A workgroup's invocations share a layer: their texels agree modulo 4.
+        let lanes: Vec<UVec2> = (0..8)
+            .map(|x| layered_texel(UVec2::new(8 + x, 16)))
+            .collect();
+        assert!(lanes.iter().all(|t| *t % 4 == lanes[0] % 4));
         assert_eq!(
             workgroups(AoPassKey::BlurBox, UVec2::new(33, 8)),
             UVec2::new(5, 1)
