@@ -226,13 +226,17 @@ fn no_dark_frames_while_pipelines_compile() {
             .map(|c| crate::harness::luminance(*c))
             .collect()
     };
-    // Every pipeline of the default HBAO and of Bevy's PBR with and without AO compiled.
+    // Two equal readbacks in a row, lit image and AO, and AO from a pass (the fill of 1 is
+    // stable too while compiling; without AO the image keeps the last copy): the pipelines in
+    // use have compiled.
     let wait_until_stable = |harness: &mut Harness| -> Frame {
         let mut previous: Option<Frame> = None;
         for _ in 0..400 {
             if let Some(frame) = harness.next_readback() {
                 let drawn = luminance(&frame).iter().sum::<f32>() > 0.0;
-                if drawn && previous.as_ref().is_some_and(|p| p.lit == frame.lit) {
+                let same = |p: &Frame| p.lit == frame.lit && p.ao == frame.ao;
+                let occluded = frame.ao.iter().any(|&v| v < 0.9);
+                if drawn && occluded && previous.as_ref().is_some_and(same) {
                     return frame;
                 }
                 previous = Some(frame);
@@ -240,13 +244,15 @@ fn no_dark_frames_while_pipelines_compile() {
         }
         panic!("the image never settled");
     };
-    // The AO image keeps this while no copy runs (the camera without AO).
-    let old_ao = wait_until_stable(&mut harness).ao;
+    wait_until_stable(&mut harness);
     harness.camera_mut().remove::<AmbientOcclusion>();
     for _ in 0..10 {
         harness.update();
     }
     let plain = wait_until_stable(&mut harness);
+    // The AO image keeps this while no copy runs (the camera without AO). Taken here, not
+    // before the removal: a copy of the default's AO may land after that frame was read.
+    let old_ao = plain.ao.clone();
     let (plain_lit, settled_lit) = (luminance(&plain), luminance(&settled));
     harness.camera_mut().insert(settings);
     let (mut filled_frames, mut frames, mut is_settled) = (0, 0, false);
