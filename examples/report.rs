@@ -125,7 +125,13 @@ fn run() -> Result<(), String> {
     let args = parse_args()?;
     let started = Instant::now();
     // The harness's own camera stays off: the sweep brings its own.
-    let mut harness = harness::Harness::try_new(16, 16, |_, _| {})?;
+    // As shipped: the shader checks would keep the AO textures in a wider format than a game's.
+    let mut harness = harness::Harness::try_with_options(
+        16,
+        16,
+        harness::HarnessOptions::as_shipped(),
+        |_, _| {},
+    )?;
     harness.camera_mut().get_mut::<Camera>().unwrap().is_active = false;
     let device = DeviceInfo::from_world(harness.app.world()).ok_or("no render adapter")?;
     let out = args.out.clone().unwrap_or_else(|| {

@@ -132,6 +132,39 @@ pub enum PipelineCompilation {
     Asynchronous,
 }
 
+/// How a harness's app is built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct HarnessOptions {
+    /// When pipelines compile.
+    pub pipelines: PipelineCompilation,
+    /// The AO shaders' debug checks. The default flags NaN and infinite AO (tests), which keeps
+    /// the AO textures in a float format; [`HarnessOptions::as_shipped`] has none, like a game.
+    pub checks: crate::AoShaderChecks,
+}
+
+impl Default for HarnessOptions {
+    fn default() -> Self {
+        Self {
+            pipelines: PipelineCompilation::Synchronous,
+            // NaN or infinite AO shows as NON_FINITE_SENTINEL in readbacks, not a clamped 0.
+            checks: crate::AoShaderChecks {
+                flag_non_finite: true,
+            },
+        }
+    }
+}
+
+impl HarnessOptions {
+    /// What a game runs: no shader checks, so AO textures take the device's narrowest format
+    /// (the report measures this).
+    pub fn as_shipped() -> Self {
+        Self {
+            checks: crate::AoShaderChecks::default(),
+            ..default()
+        }
+    }
+}
+
 /// A headless app with one camera that renders into an image.
 pub struct Harness {
     /// The app; `update` through [`Harness::update`] to catch render errors.
@@ -148,16 +181,17 @@ impl Harness {
     /// An app rendering `width` x `height` pixels; `scene` spawns meshes and lights, and gets the
     /// camera entity to add components to (its transform is up to the scene).
     pub fn new(width: u32, height: u32, scene: impl FnOnce(&mut World, Entity)) -> Self {
-        Self::with_pipelines(width, height, PipelineCompilation::Synchronous, scene)
+        Self::with_options(width, height, HarnessOptions::default(), scene)
     }
 
-    /// Like [`Harness::new`], with pipelines compiled as `compilation` says.
-    pub fn with_pipelines(
+    /// Like [`Harness::new`], built as `options` say.
+    pub fn with_options(
         width: u32,
         height: u32,
-        compilation: PipelineCompilation,
+        options: HarnessOptions,
         scene: impl FnOnce(&mut World, Entity),
     ) -> Self {
+        let compilation = options.pipelines;
         let gpu = gpu_lock();
         let mut app = App::new();
         let plugins = DefaultPlugins
@@ -197,10 +231,7 @@ impl Harness {
                 ..default()
             })
         };
-        // NaN or infinite AO shows as NON_FINITE_SENTINEL in readbacks instead of a clamped 0.
-        app.insert_resource(crate::AoShaderChecks {
-            flag_non_finite: true,
-        });
+        app.insert_resource(options.checks);
         app.add_plugins((
             plugins,
             RenderDiagnosticsPlugin,
@@ -272,8 +303,18 @@ impl Harness {
         height: u32,
         scene: impl FnOnce(&mut World, Entity),
     ) -> Result<Self, String> {
+        Self::try_with_options(width, height, HarnessOptions::default(), scene)
+    }
+
+    /// Like [`Harness::try_new`], built as `options` say.
+    pub fn try_with_options(
+        width: u32,
+        height: u32,
+        options: HarnessOptions,
+        scene: impl FnOnce(&mut World, Entity),
+    ) -> Result<Self, String> {
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            Self::new(width, height, scene)
+            Self::with_options(width, height, options, scene)
         }))
         .map_err(|_| {
             "no usable GPU adapter: install a Vulkan driver (without a GPU, Debian's \

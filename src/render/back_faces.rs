@@ -1,5 +1,5 @@
 //! The back-face depth pass of [`AoThickness::BackFaces`](crate::AoThickness): the camera's
-//! visible meshes drawn once more, depth only, with front faces culled, so that each pixel knows
+//! visible meshes drawn once more, their depth only, with front faces culled, so that each pixel knows
 //! where the solid it sees ends. A render phase of its own (as Bevy's
 //! `examples/shader_advanced/custom_render_phase.rs`), planned only for the cameras that ask for
 //! it: no other camera gets a phase, a texture or a draw.
@@ -154,7 +154,8 @@ impl CachedRenderPipelinePhaseItem for BackFace3d {
     }
 }
 
-/// The back-face pipeline: Bevy's mesh bindings, a vertex shader only, front faces culled.
+/// The back-face pipeline: Bevy's mesh bindings, front faces culled, each fragment's depth
+/// max-blended into one half-float channel.
 #[derive(Resource)]
 pub(crate) struct BackFacePipeline {
     mesh_pipeline: MeshPipeline,
@@ -199,21 +200,31 @@ impl SpecializedMeshPipeline for BackFacePipeline {
                 buffers: vec![vertex_buffer_layout],
                 ..default()
             },
-            fragment: None,
+            // Reversed Z: the nearest back face has the greatest depth, which max blending
+            // keeps (no depth buffer: see BACK_FACE_DEPTH_FORMAT).
+            fragment: Some(FragmentState {
+                shader: self.shader.clone(),
+                targets: vec![Some(ColorTargetState {
+                    format: BACK_FACE_DEPTH_FORMAT,
+                    blend: Some(BlendState {
+                        color: BlendComponent {
+                            src_factor: BlendFactor::One,
+                            dst_factor: BlendFactor::One,
+                            operation: BlendOperation::Max,
+                        },
+                        alpha: BlendComponent::REPLACE,
+                    }),
+                    write_mask: ColorWrites::RED,
+                })],
+                ..default()
+            }),
             primitive: PrimitiveState {
                 topology: key.primitive_topology(),
                 strip_index_format: key.strip_index_format(),
                 cull_mode: Some(Face::Front),
                 ..default()
             },
-            // Reversed Z: the nearest back face has the greatest depth.
-            depth_stencil: Some(DepthStencilState {
-                format: BACK_FACE_DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(CompareFunction::Greater),
-                stencil: default(),
-                bias: default(),
-            }),
+            depth_stencil: None,
             // Always one sample: the texture is this plugin's, whatever the camera's MSAA.
             multisample: MultisampleState::default(),
             ..default()
@@ -508,15 +519,17 @@ pub(crate) fn back_face_pass(
     {
         let mut pass = ctx.begin_tracked_render_pass(RenderPassDescriptor {
             label: Some(&span_name),
-            color_attachments: &[],
-            depth_stencil_attachment: Some(RenderPassDepthStencilAttachment {
+            // Cleared to 0, the far plane: no back face.
+            color_attachments: &[Some(RenderPassColorAttachment {
                 view: &texture.default_view,
-                depth_ops: Some(Operations {
-                    load: LoadOp::Clear(0.0),
+                depth_slice: None,
+                resolve_target: None,
+                ops: Operations {
+                    load: LoadOp::Clear(LinearRgba::NONE.into()),
                     store: StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
+                },
+            })],
+            depth_stencil_attachment: None,
             timestamp_writes: None,
             occlusion_query_set: None,
             multiview_mask: None,

@@ -13,7 +13,7 @@ use bevy::asset::embedded_asset;
 use bevy::core_pipeline::schedule::{Core3d, Core3dSystems};
 use bevy::prelude::*;
 use bevy::render::extract_component::ExtractComponentPlugin;
-use bevy::render::render_resource::{TextureFormat, TextureUsages};
+use bevy::render::render_resource::{TextureFormat, TextureUsages, WgpuFeatures};
 use bevy::render::renderer::{RenderAdapter, RenderDevice};
 use bevy::render::{GpuResourceAppExt, Render, RenderApp, RenderSystems};
 use bevy::shader::load_shader_library;
@@ -32,15 +32,30 @@ pub struct AoRenderStats {
     pub ao_texture_bytes: u64,
 }
 
-/// The format of every AO texture on an adapter: half float where a compute shader can write it
-/// (half the bandwidth of single float; 11 mantissa bits are ample for visibility), else single
-/// float.
-pub fn ao_texture_format(adapter: &RenderAdapter) -> TextureFormat {
-    let r16_storage = adapter
-        .get_texture_format_features(TextureFormat::R16Float)
-        .allowed_usages
-        .contains(TextureUsages::STORAGE_BINDING);
-    if r16_storage {
+/// The format of every AO texture on a device: the narrowest one a compute shader can write.
+/// R8Unorm where the device stores it (one byte per texel; visibility steps of 1/255 sit below
+/// what indirect light shows and the blurs' noise), else R16Float (11 mantissa bits), else
+/// R32Float. [`AoShaderChecks::flag_non_finite`] writes -1, which only a float format keeps,
+/// so it skips R8Unorm.
+pub fn ao_texture_format(
+    adapter: &RenderAdapter,
+    device: &RenderDevice,
+    checks: AoShaderChecks,
+) -> TextureFormat {
+    // Beyond WebGPU's storage formats: the device must honour the adapter's own format table.
+    let adapter_formats = device
+        .features()
+        .contains(WgpuFeatures::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES);
+    let storable = |format: TextureFormat| {
+        adapter_formats
+            && adapter
+                .get_texture_format_features(format)
+                .allowed_usages
+                .contains(TextureUsages::STORAGE_BINDING)
+    };
+    if !checks.flag_non_finite && storable(TextureFormat::R8Unorm) {
+        TextureFormat::R8Unorm
+    } else if storable(TextureFormat::R16Float) {
         TextureFormat::R16Float
     } else {
         TextureFormat::R32Float
@@ -184,7 +199,7 @@ pub(crate) fn read_back_face_depth(
         .1
         .clip_from_view;
     let size = UVec2::new(texture.width(), texture.height());
-    let depths = read_f32_texels(render_world, &texture, UVec2::ZERO, size)?;
+    let depths = read_r16_float_texels(render_world, &texture, size)?;
     // As `linear_depth_from_buffer` in ao_common.wgsl (perspective; 0 stays "none").
     let (p22, p32) = (clip_from_view.z_axis.z, clip_from_view.w_axis.z);
     let linear = depths
@@ -197,6 +212,39 @@ pub(crate) fn read_back_face_depth(
     Some((size.x, size.y, linear))
 }
 
+/// Copies the first `size` texels of an R16Float texture to the CPU as `f32`, blocking.
+#[cfg(feature = "harness")]
+fn read_r16_float_texels(
+    render_world: &World,
+    texture: &bevy::render::render_resource::Texture,
+    size: UVec2,
+) -> Option<Vec<f32>> {
+    let bytes = read_texel_bytes(render_world, texture, UVec2::ZERO, size, 2)?;
+    Some(
+        bytes
+            .chunks_exact(2)
+            .map(|t| f32_from_half_bits(u16::from_le_bytes([t[0], t[1]])))
+            .collect(),
+    )
+}
+
+/// IEEE 754 binary16 to f32 (subnormals, infinities and NaN included).
+#[cfg(feature = "harness")]
+fn f32_from_half_bits(bits: u16) -> f32 {
+    let mantissa = f32::from(bits & 0x3ff);
+    let magnitude = match ((bits >> 10) & 0x1f, bits & 0x3ff) {
+        (0, _) => mantissa * 2f32.powi(-24),
+        (31, 0) => f32::INFINITY,
+        (31, _) => f32::NAN,
+        (exponent, _) => (1.0 + mantissa / 1024.0) * 2f32.powi(i32::from(exponent) - 15),
+    };
+    if bits >> 15 == 1 {
+        -magnitude
+    } else {
+        magnitude
+    }
+}
+
 /// Copies `size` texels of a single-channel 32-bit float texture (colour or depth) from
 /// `origin` to the CPU, blocking.
 #[cfg(feature = "harness")]
@@ -206,6 +254,24 @@ fn read_f32_texels(
     origin: UVec2,
     size: UVec2,
 ) -> Option<Vec<f32>> {
+    let bytes = read_texel_bytes(render_world, texture, origin, size, 4)?;
+    Some(
+        bytes
+            .chunks_exact(4)
+            .map(|t| f32::from_le_bytes([t[0], t[1], t[2], t[3]]))
+            .collect(),
+    )
+}
+
+/// The bytes of `size` texels of `texel_bytes` each from `origin`, rows packed, blocking.
+#[cfg(feature = "harness")]
+fn read_texel_bytes(
+    render_world: &World,
+    texture: &bevy::render::render_resource::Texture,
+    origin: UVec2,
+    size: UVec2,
+    texel_bytes: u32,
+) -> Option<Vec<u8>> {
     use bevy::render::render_resource::*;
     use bevy::render::renderer::RenderQueue;
 
@@ -216,7 +282,7 @@ fn read_f32_texels(
         height: size.y,
         depth_or_array_layers: 1,
     };
-    let stride = (size.x * 4).div_ceil(256) * 256;
+    let stride = (size.x * texel_bytes).div_ceil(256) * 256;
     let buffer = device.create_buffer(&BufferDescriptor {
         label: Some("bevy_ao_texture_readback"),
         size: u64::from(stride * size.y),
@@ -240,13 +306,10 @@ fn read_f32_texels(
     buffer.slice(..).map_async(MapMode::Read, |_| {});
     device.poll(PollType::wait_indefinitely()).ok()?;
     let data = buffer.slice(..).get_mapped_range().to_vec();
-    let values = (0..size.y as usize)
-        .flat_map(|y| {
-            let row = &data[y * stride as usize..];
-            row[..size.x as usize * 4]
-                .chunks_exact(4)
-                .map(|t| f32::from_le_bytes([t[0], t[1], t[2], t[3]]))
-        })
-        .collect();
-    Some(values)
+    let row_bytes = (size.x * texel_bytes) as usize;
+    Some(
+        (0..size.y as usize)
+            .flat_map(|y| data[y * stride as usize..][..row_bytes].iter().copied())
+            .collect(),
+    )
 }

@@ -91,8 +91,11 @@ pub(crate) fn depth_pyramid_bytes(target: UVec2) -> u64 {
 }
 
 /// Format of the back-face depth ([`AoThickness::BackFaces`](crate::AoThickness)): the same
-/// reversed-Z depth as Bevy's prepass.
-pub(crate) const BACK_FACE_DEPTH_FORMAT: TextureFormat = TextureFormat::Depth32Float;
+/// reversed-Z depth as Bevy's prepass (near / z in perspective), kept by max blending in a
+/// half-float colour target instead of a 4-byte depth buffer. A float's relative step is the
+/// same at every distance, so the linear depth keeps it too (at most 2^-10 z: 3 mm at 3 m, 1 cm
+/// at 10 m); Depth16Unorm would lose 15 cm at 10 m.
+pub(crate) const BACK_FACE_DEPTH_FORMAT: TextureFormat = TextureFormat::R16Float;
 
 /// Size of the back-face depth texture for a render target: the AO's grid, the whole target at
 /// full resolution, half of it at half resolution (rendered from the corner, as the other
@@ -543,7 +546,7 @@ mod tests {
     }
 
     /// Back faces are planned for HBAO's cosine estimator under `BackFaces` only, and counted
-    /// at the AO's grid: 4 bytes per pixel at full resolution, per half-resolution texel at half.
+    /// at the AO's grid: 2 bytes per pixel at full resolution, per half-resolution texel at half.
     #[test]
     fn back_faces_only_where_read_and_counted_at_the_ao_grid() {
         let target = UVec2::new(1281, 721);
@@ -563,13 +566,13 @@ mod tests {
         assert!(full.passes()[0].key.reads_back_faces());
         assert_eq!(
             full.texture_bytes(target, 2),
-            plain.texture_bytes(target, 2) + 1281 * 721 * 4
+            plain.texture_bytes(target, 2) + 1281 * 721 * 2
         );
         let half = back_faces.with_resolution(AoResolution::Half);
         let half_plain = cosine.with_resolution(AoResolution::Half);
         assert_eq!(
             PassPlan::new(&half, false).texture_bytes(target, 2),
-            PassPlan::new(&half_plain, false).texture_bytes(target, 2) + 641 * 361 * 4
+            PassPlan::new(&half_plain, false).texture_bytes(target, 2) + 641 * 361 * 2
         );
         // Sanitizing drops the thickness of the other estimators, so they plan none.
         let horizon = HbaoSettings::default().with_estimator(HbaoEstimator::Horizon);

@@ -96,7 +96,15 @@ fn depth_entry(multisampled: bool) -> BindGroupLayoutEntryBuilder {
 
 impl FromWorld for AoPipelines {
     fn from_world(world: &mut World) -> Self {
-        let ao_format = super::ao_texture_format(world.resource::<RenderAdapter>());
+        let checks = world
+            .get_resource::<AoShaderChecks>()
+            .copied()
+            .unwrap_or_default();
+        let ao_format = super::ao_texture_format(
+            world.resource::<RenderAdapter>(),
+            world.resource::<RenderDevice>(),
+            checks,
+        );
         let copy_layouts = [false, true].map(|multisampled| {
             BindGroupLayoutDescriptor::new(
                 "bevy_ao_copy_layout",
@@ -149,10 +157,7 @@ impl FromWorld for AoPipelines {
             copy_pipelines,
             cpu_adapter: world.resource::<RenderAdapterInfo>().device_type
                 == wgpu_types::DeviceType::Cpu,
-            checks: world
-                .get_resource::<AoShaderChecks>()
-                .copied()
-                .unwrap_or_default(),
+            checks,
         }
     }
 }
@@ -212,7 +217,10 @@ impl AoPipelines {
         let mut entries = entries[..count].to_vec();
         if key.pass.reads_back_faces() {
             // The back-face depth: always single-sampled, it is this plugin's own texture.
-            entries.push(texture_depth_2d().build(7, ShaderStages::COMPUTE));
+            entries.push(
+                texture_2d(TextureSampleType::Float { filterable: false })
+                    .build(7, ShaderStages::COMPUTE),
+            );
         }
         BindGroupLayoutDescriptor::new("bevy_ao_pass_layout", &entries)
     }
@@ -270,9 +278,11 @@ impl SpecializedComputePipeline for AoPipelines {
             true => "PROJECTION_ORTHOGRAPHIC".into(),
             false => "PROJECTION_PERSPECTIVE".into(),
         });
-        if self.ao_format == TextureFormat::R16Float {
-            shader_defs.push("AO_TEXTURE_R16FLOAT".into());
-        }
+        shader_defs.push(match self.ao_format {
+            TextureFormat::R8Unorm => "AO_TEXTURE_R8UNORM".into(),
+            TextureFormat::R16Float => "AO_TEXTURE_R16FLOAT".into(),
+            _ => "AO_TEXTURE_R32FLOAT".into(),
+        });
         if self.checks.flag_non_finite {
             shader_defs.push("FLAG_NON_FINITE".into());
         }
@@ -623,6 +633,7 @@ fn fill_with_unoccluded(
         return;
     };
     let one: &[u8] = match format {
+        TextureFormat::R8Unorm => &[0xff],
         TextureFormat::R16Float => &[0x00, 0x3c],
         _ => &[0x00, 0x00, 0x80, 0x3f],
     };

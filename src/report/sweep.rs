@@ -9,7 +9,7 @@ use bevy::core_pipeline::tonemapping::Tonemapping;
 use bevy::prelude::*;
 use bevy::render::gpu_readback::{Readback, ReadbackComplete};
 use bevy::render::render_resource::TextureFormat;
-use bevy::render::renderer::RenderAdapter;
+use bevy::render::renderer::{RenderAdapter, RenderDevice};
 
 use super::{SweepConfig, SweepPlan};
 use crate::diagnostics::{AoPass, AoTimings, TimingStats};
@@ -302,9 +302,15 @@ fn drive_sweep(world: &mut World) {
         Some((ao, depth)) => (Some(ao), Some(depth)),
         None => (None, None),
     };
+    // The format the plugin chose: it depends on the device and on the shader checks.
+    let checks = world
+        .get_resource::<crate::AoShaderChecks>()
+        .copied()
+        .unwrap_or_default();
     let ao_format = world
         .get_resource::<RenderAdapter>()
-        .map(crate::ao_texture_format)
+        .zip(world.get_resource::<RenderDevice>())
+        .map(|(adapter, device)| crate::ao_texture_format(adapter, device, checks))
         .filter(|_| !matches!(config, SweepConfig::BevySsao(_)));
     let row = SweepRow {
         config: config.clone(),

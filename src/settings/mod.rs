@@ -314,7 +314,9 @@ pub enum NormalSource {
 #[reflect(Resource, Default, Debug, PartialEq, Clone)]
 pub struct AoShaderChecks {
     /// Writes [`NON_FINITE_SENTINEL`] where an AO pass computed a NaN or infinite visibility,
-    /// instead of clamping it into [0, 1] (where a NaN becomes a plausible-looking 0 or 1).
+    /// instead of clamping it into [0, 1] (where a NaN becomes a plausible-looking 0 or 1). The
+    /// sentinel needs a float format: while on, AO textures are never R8Unorm
+    /// ([`ao_texture_format`](crate::ao_texture_format)).
     pub flag_non_finite: bool,
 }
 

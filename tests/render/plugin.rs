@@ -3,13 +3,14 @@
 use bevy::anti_alias::taa::TemporalAntiAliasing;
 use bevy::prelude::*;
 use bevy::render::render_resource::TextureFormat;
-use bevy::render::renderer::RenderAdapter;
+use bevy::render::renderer::{RenderAdapter, RenderDevice};
 use bevy_ao::ground_truth::{ReferenceCamera, ReferenceScene, ReferenceSettings, render_reference};
 use bevy_ao::{
-    AmbientOcclusion, AoBlur, AoDebugView, AoPreset, HbaoSettings, SsaoPlusSettings, SsaoSettings,
+    AmbientOcclusion, AoBlur, AoDebugView, AoPreset, AoResolution, HbaoSettings, SsaoPlusSettings,
+    SsaoSettings,
 };
 
-use crate::harness::{Frame, Harness, PipelineCompilation};
+use crate::harness::{Frame, Harness, HarnessOptions, PipelineCompilation};
 use crate::scenes::{self, CREASE_SIZE};
 
 /// The debug view replaces the camera's image with the AO texture: every pixel's grey level is
@@ -168,6 +169,87 @@ fn msaa_cameras_get_the_same_ao() {
     }
 }
 
+/// As shipped (no shader checks) the AO textures are R8Unorm where the device stores it, as
+/// lavapipe does, and hold 1 byte per texel; every algorithm's AO, through each blur and at half
+/// resolution, equals the checked harness's R16Float AO within what the narrower format adds:
+/// each pass that writes AO rounds to one of the two nearest steps of 1/255 (Vulkan does not
+/// require the nearest; lavapipe is off by up to 0.0024 after one write) and the passes after it
+/// are weighted means (linear in AO), so the error sums over the writing passes, plus
+/// R16Float's own step (at most 1/2048 below 1) per pass on the reference's side. Bugs caught: a
+/// channel or format mismatch, the fill of 1 written in another format's bytes, a pass left on
+/// R16Float.
+#[test]
+fn shipped_ao_textures_are_r8unorm_and_match_r16float_within_rounding() {
+    let hbao = AmbientOcclusion::hbao(HbaoSettings::default());
+    let configs = [
+        // (settings, passes that write AO)
+        (AmbientOcclusion::ssao(SsaoSettings::default()), 2),
+        (AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()), 2),
+        (hbao, 3),
+        (hbao.with_blur(AoBlur::None), 1),
+        (hbao.with_resolution(AoResolution::Half), 4),
+        (
+            AmbientOcclusion::hbao(HbaoSettings::default().with_depth_pyramid(true)),
+            3,
+        ),
+    ];
+    let render_all = |options: HarnessOptions| -> (TextureFormat, Vec<(Frame, u64)>) {
+        let mut harness =
+            Harness::with_options(CREASE_SIZE.0, CREASE_SIZE.1, options, |world, camera| {
+                scenes::crease_scene(world, camera, 1500.0, 0.0)
+            });
+        let world = harness.app.world();
+        let format = bevy_ao::ao_texture_format(
+            world.resource::<RenderAdapter>(),
+            world.resource::<RenderDevice>(),
+            options.checks,
+        );
+        let frames = configs
+            .iter()
+            .map(|(settings, _)| {
+                harness.camera_mut().insert(*settings);
+                let frame = harness.render(4);
+                (frame, harness.render_stats().ao_texture_bytes)
+            })
+            .collect();
+        (format, frames)
+    };
+    let (checked_format, checked) = render_all(HarnessOptions::default());
+    let (shipped_format, shipped) = render_all(HarnessOptions::as_shipped());
+    assert_eq!(checked_format, TextureFormat::R16Float);
+    assert_eq!(shipped_format, TextureFormat::R8Unorm);
+    let target = UVec2::new(CREASE_SIZE.0, CREASE_SIZE.1);
+    for (((settings, writes), (r16, r16_bytes)), (r8, r8_bytes)) in
+        configs.iter().zip(&checked).zip(&shipped)
+    {
+        let name = format!("{:?}", settings.algorithm);
+        assert_eq!(
+            (*r16_bytes, *r8_bytes),
+            (
+                bevy_ao::ao_texture_bytes(settings, target, TextureFormat::R16Float),
+                bevy_ao::ao_texture_bytes(settings, target, TextureFormat::R8Unorm),
+            ),
+            "{name}"
+        );
+        assert!(
+            r16.ao.iter().any(|&v| v < 0.8),
+            "{name}: no occlusion to compare"
+        );
+        let tolerance = *writes as f32 * (1.0 / 255.0 + 1.0 / 2048.0);
+        let worst = r16
+            .ao
+            .iter()
+            .zip(&r8.ao)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f32::max);
+        println!("{name} ({writes} writes): worst {worst:.5}, tolerance {tolerance:.5}");
+        assert!(
+            worst <= tolerance,
+            "{name}: R8Unorm AO off by {worst} (tolerance {tolerance})"
+        );
+    }
+}
+
 /// An inactive camera does no AO work; reactivating it resumes.
 #[test]
 fn inactive_cameras_do_no_ao_work() {
@@ -208,10 +290,13 @@ fn no_dark_frames_while_pipelines_compile() {
         world.entity_mut(camera).insert(settings);
     })
     .render(4);
-    let mut harness = Harness::with_pipelines(
+    let mut harness = Harness::with_options(
         CREASE_SIZE.0,
         CREASE_SIZE.1,
-        PipelineCompilation::Asynchronous,
+        HarnessOptions {
+            pipelines: PipelineCompilation::Asynchronous,
+            ..default()
+        },
         |world, camera| {
             scene(world, camera);
             world

@@ -88,8 +88,9 @@ fn chair_camera() -> Pinhole {
 /// a cube before the 1 m deep crease wall, seen low enough that rays leaving the cube's back
 /// enter the wall, the exit from the first box a ray meets (the cube's, not the wall's: the
 /// nearest, not the farthest); nothing (0) on the floor plane, which has no back face, and on
-/// sky. Analytic exits through pixel centres, within 1e-4 of the view depth (Depth32Float,
-/// reversed Z: 1e-7 relative at these depths), on every pixel whose four neighbours meet the
+/// sky. Analytic exits through pixel centres, within 1e-4 of the view depth plus the storage's
+/// step (R16Float reversed Z: one step of its 10 stored significand bits, at most 2^-10 of the
+/// depth, since the conversion may round either way), on every pixel whose four neighbours meet the
 /// same box (silhouette pixels are the rasteriser's coverage rule, not the pass). Caught:
 /// culling back faces (the front depth, off by the box's depth), the farthest back face
 /// (the wall's exit behind the cube), a viewport at the wrong offset.
@@ -152,7 +153,7 @@ fn back_faces_of_closed_boxes_are_their_far_sides() {
                 Some(_) => checked += 1,
                 None => empty += 1,
             }
-            if (stored - expected).abs() > 1e-4 * expected.max(1.0) {
+            if (stored - expected).abs() > 1e-4 * expected.max(1.0) + expected / 1024.0 {
                 failures.push(format!("({x}, {y}): {stored} vs {expected}"));
             }
         }

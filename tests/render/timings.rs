@@ -317,8 +317,8 @@ fn sweep_measures_every_configuration() {
         // This crate's textures: the AO texture, the blur's second one, and at half resolution
         // both at a quarter of the pixels (both sizes are even) plus the full-resolution output;
         // with the depth pyramid its R32Float atlas: level 0 half the target (at least 8 a side)
-        // beside a column half as wide; with back faces their Depth32Float texture (the AO's
-        // grid: the target here).
+        // beside a column half as wide; with back faces their R16Float texture (the AO's grid:
+        // the target here).
         let (base_w, base_h) = (row.width.div_ceil(2).max(8), row.height.div_ceil(2).max(8));
         let atlas_texels = (base_w + base_w / 2) * base_h;
         let pyramid = 4.0 * f64::from(atlas_texels) / f64::from(row.width * row.height);
@@ -336,7 +336,7 @@ fn sweep_measures_every_configuration() {
                 bevy_ao::AoAlgorithm::Hbao(h) if h.depth_pyramid => pyramid,
                 _ => 0.0,
             } + match settings.renders_back_faces() {
-                true => 4.0,
+                true => 2.0,
                 false => 0.0,
             };
             assert_eq!(row.bytes_per_pixel, Some(expected), "{label}");

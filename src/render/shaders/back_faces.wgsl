@@ -1,5 +1,6 @@
 // The back-face pass (back_faces.rs): each mesh's position to clip space through Bevy's mesh
-// and view bindings; depth only, no fragment stage.
+// and view bindings; the fragment writes its reversed-Z depth, which max blending keeps for the
+// nearest back face (BACK_FACE_DEPTH_FORMAT in plan.rs says why not a depth buffer).
 #import bevy_pbr::mesh_functions::{get_world_from_local, mesh_position_local_to_clip}
 
 struct Vertex {
@@ -11,4 +12,9 @@ struct Vertex {
 fn vertex(vertex: Vertex) -> @builtin(position) vec4<f32> {
     let world_from_local = get_world_from_local(vertex.instance_index);
     return mesh_position_local_to_clip(world_from_local, vec4(vertex.position, 1.0));
+}
+
+@fragment
+fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    return vec4(position.z, 0.0, 0.0, 0.0);
 }

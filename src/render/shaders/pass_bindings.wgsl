@@ -25,7 +25,9 @@
 #endif
 // The pass's output, visibility in [0, 1]: sized to the render target, a view writing only its
 // viewport; under HALF_RESOLUTION half the target, written from its corner (see `grid_texel`).
-#ifdef AO_TEXTURE_R16FLOAT
+#ifdef AO_TEXTURE_R8UNORM
+@group(0) @binding(2) var ao_output: texture_storage_2d<r8unorm, write>;
+#else ifdef AO_TEXTURE_R16FLOAT
 @group(0) @binding(2) var ao_output: texture_storage_2d<r16float, write>;
 #else
 @group(0) @binding(2) var ao_output: texture_storage_2d<r32float, write>;
@@ -44,7 +46,7 @@
 // The nearest back face behind each pixel (reversed Z, 0 where none), rendered by the back-face
 // pass (back_faces.rs) for HBAO under `AoThickness::BackFaces`: sized to the AO's grid, target
 // pixels at full resolution, the half grid from the corner under HALF_RESOLUTION.
-@group(0) @binding(7) var back_face_depth: texture_depth_2d;
+@group(0) @binding(7) var back_face_depth: texture_2d<f32>;
 
 // View depth of the nearest back face seen through a local pixel, 0 where there is none. Under
 // HALF_RESOLUTION the back faces were rendered at half resolution: the texel covering the pixel.
@@ -54,7 +56,7 @@ fn load_back_face_depth(rect: ScreenRect, local: vec2<i32>) -> f32 {
 #else
     let texel = rect.origin + local;
 #endif
-    let depth = textureLoad(back_face_depth, texel, 0);
+    let depth = textureLoad(back_face_depth, texel, 0).r;
     let z = linear_depth_from_buffer(view.clip_from_view, depth);
     return select(z, 0.0, is_sky_depth(depth));
 }
