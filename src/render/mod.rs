@@ -223,26 +223,9 @@ fn read_r16_float_texels(
     Some(
         bytes
             .chunks_exact(2)
-            .map(|t| f32_from_half_bits(u16::from_le_bytes([t[0], t[1]])))
+            .map(|t| half::f16::from_le_bytes([t[0], t[1]]).to_f32())
             .collect(),
     )
-}
-
-/// IEEE 754 binary16 to f32 (subnormals, infinities and NaN included).
-#[cfg(feature = "harness")]
-fn f32_from_half_bits(bits: u16) -> f32 {
-    let mantissa = f32::from(bits & 0x3ff);
-    let magnitude = match ((bits >> 10) & 0x1f, bits & 0x3ff) {
-        (0, _) => mantissa * 2f32.powi(-24),
-        (31, 0) => f32::INFINITY,
-        (31, _) => f32::NAN,
-        (exponent, _) => (1.0 + mantissa / 1024.0) * 2f32.powi(i32::from(exponent) - 15),
-    };
-    if bits >> 15 == 1 {
-        -magnitude
-    } else {
-        magnitude
-    }
 }
 
 /// Copies `size` texels of a single-channel 32-bit float texture (colour or depth) from
