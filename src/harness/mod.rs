@@ -90,6 +90,14 @@ impl Frame {
     }
 }
 
+/// The largest |a - b| over paired values (0 for empty slices).
+pub fn max_abs_difference(a: &[f32], b: &[f32]) -> f32 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f32::max)
+}
+
 /// Rec. 709 luminance of linear RGB.
 pub fn luminance(c: [f32; 3]) -> f32 {
     0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]

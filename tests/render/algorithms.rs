@@ -324,12 +324,7 @@ fn half_resolution_blurs_and_upsample_match_their_cpu_twins_and_keep_depth_edges
         .collect();
     let half_depth = half_grid(&depth, w, h);
     let texels: Vec<Vec<f32>> = frames.iter().map(|f| half_grid(&f.ao, w, h)).collect();
-    let max_error = |a: &[f32], b: &[f32]| {
-        a.iter()
-            .zip(b)
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f32::max)
-    };
+    let max_error = crate::harness::max_abs_difference;
     // R16Float AO: 2^-11 relative per stored value, through up to three passes.
     const TOLERANCE: f32 = 3e-3;
     for (frame, half) in frames.iter().zip(&texels) {

@@ -236,12 +236,7 @@ fn shipped_ao_textures_are_r8unorm_and_match_r16float_within_rounding() {
             "{name}: no occlusion to compare"
         );
         let tolerance = *writes as f32 * (1.0 / 255.0 + 1.0 / 2048.0);
-        let worst = r16
-            .ao
-            .iter()
-            .zip(&r8.ao)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f32::max);
+        let worst = crate::harness::max_abs_difference(&r16.ao, &r8.ao);
         println!("{name} ({writes} writes): worst {worst:.5}, tolerance {tolerance:.5}");
         assert!(
             worst <= tolerance,
@@ -365,12 +360,7 @@ fn no_dark_frames_while_pipelines_compile() {
                 .zip(&settled.ao)
                 .filter(|(a, b)| a != b)
                 .count();
-            let worst = frame
-                .ao
-                .iter()
-                .zip(&settled.ao)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f32::max);
+            let worst = crate::harness::max_abs_difference(&frame.ao, &settled.ao);
             eprintln!(
                 "frame {frames}: {differ} pixels differ from settled, worst {worst}, min {}",
                 frame.ao.iter().copied().fold(1.0, f32::min)

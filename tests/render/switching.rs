@@ -64,12 +64,7 @@ fn switching_every_frame_stays_correct_and_bounded() {
         if step % 25 == 24 {
             let frame = harness.render_after_change();
             frames += 3;
-            let difference = frame
-                .ao
-                .iter()
-                .zip(&references[index])
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f32::max);
+            let difference = crate::harness::max_abs_difference(&frame.ao, &references[index]);
             assert!(
                 difference < 1e-3,
                 "step {step}: {:?} differs from its reference by {difference}",
