@@ -25,7 +25,7 @@ pub enum AoPass {
     /// The back faces of the camera's meshes, a depth-only raster pass
     /// ([`AoThickness::BackFaces`](crate::AoThickness)).
     BackFaces,
-    /// The linear-depth pyramid the HBAO pass reads its far taps from.
+    /// The linear-depth pyramid the AO pass reads its far taps from.
     DepthPyramid,
     /// Full-sphere SSAO.
     Ssao,
@@ -137,8 +137,8 @@ pub fn camera_passes(
 }
 
 /// The configuration a camera's timings are filed under: the algorithm (with HBAO's
-/// estimator), its sample counts, the blur and a half resolution, e.g.
-/// `hbao-cosine 8x12 bilateral` or `ssao 16 none half`.
+/// estimator), its sample counts, the depth pyramid, the blur, a half resolution and a
+/// thickness, e.g. `hbao-cosine 8x12 bilateral` or `ssao 16 pyramid none half`.
 pub fn configuration_label(settings: &AmbientOcclusion) -> String {
     let settings = settings.sanitized().0;
     let (algorithm, counts) = match settings.algorithm {
@@ -146,11 +146,12 @@ pub fn configuration_label(settings: &AmbientOcclusion) -> String {
         AoAlgorithm::SsaoPlus(s) => ("ssao_plus".to_string(), s.kernel_size.to_string()),
         AoAlgorithm::Hbao(h) => (
             format!("hbao-{}", h.estimator.name()),
-            match h.depth_pyramid {
-                true => format!("{}x{} pyramid", h.directions, h.steps),
-                false => format!("{}x{}", h.directions, h.steps),
-            },
+            format!("{}x{}", h.directions, h.steps),
         ),
+    };
+    let pyramid = match settings.depth_pyramid {
+        true => " pyramid",
+        false => "",
     };
     let resolution = match settings.resolution {
         AoResolution::Full => "",
@@ -162,7 +163,7 @@ pub fn configuration_label(settings: &AmbientOcclusion) -> String {
         AoThickness::BackFaces { .. } => " back_faces".to_string(),
     };
     format!(
-        "{algorithm} {counts} {}{resolution}{thickness}",
+        "{algorithm} {counts}{pyramid} {}{resolution}{thickness}",
         settings.blur.name()
     )
 }
@@ -620,6 +621,13 @@ mod tests {
         assert_eq!(configuration_label(&low), "ssao 16 none");
         let half = low.with_resolution(AoResolution::Half);
         assert_eq!(configuration_label(&half), "ssao 16 none half");
+        let pyramid = half.with_depth_pyramid(true);
+        assert_eq!(configuration_label(&pyramid), "ssao 16 pyramid none half");
+        let pyramid = hbao.with_depth_pyramid(true);
+        assert_eq!(
+            configuration_label(&pyramid),
+            "hbao-cosine 8x12 pyramid bilateral"
+        );
     }
 
     #[test]

@@ -124,6 +124,19 @@ mod tests {
         }
     }
 
+    /// The kernel shaders split the kernel into near and far taps at the first point long
+    /// enough to read the depth pyramid: that needs lengths in order.
+    #[test]
+    fn kernel_lengths_never_decrease() {
+        for count in [1, 2, 16, 64, 256] {
+            for kernel in [sphere_kernel(count), hemisphere_kernel(count)] {
+                for pair in kernel.windows(2) {
+                    assert!(pair[0].length() <= pair[1].length(), "{count}: {pair:?}");
+                }
+            }
+        }
+    }
+
     #[test]
     fn hemisphere_kernel_lies_in_the_upper_unit_hemisphere() {
         let kernel = hemisphere_kernel(256);

@@ -574,12 +574,8 @@ mod tests {
         apply_and_check(&mut app, |m| m.ao_enabled = true, "AO on");
         let half = |m: &mut MenuState| m.ours.resolution = bevy_ao::AoResolution::Half;
         apply_and_check(&mut app, half, "half resolution");
-        let pyramid = |m: &mut MenuState| {
-            if let bevy_ao::AoAlgorithm::Hbao(hbao) = &mut m.ours.algorithm {
-                hbao.depth_pyramid = true;
-            }
-        };
-        apply_and_check(&mut app, pyramid, "HBAO's depth pyramid");
+        let pyramid = |m: &mut MenuState| m.ours.depth_pyramid = true;
+        apply_and_check(&mut app, pyramid, "the depth pyramid");
         let back_faces = |m: &mut MenuState| m.ours.thickness = bevy_ao::AoThickness::back_faces();
         apply_and_check(&mut app, back_faces, "back-face thickness");
         apply_and_check(&mut app, |m| m.choose(AoSource::Bevy, None), "Bevy's SSAO");

@@ -189,7 +189,6 @@ pub fn parameter_ui(ui: &mut egui::Ui, state: &mut MenuState) {
                 ui.selectable_value(&mut hbao.estimator, estimator, estimator.name());
             }
         });
-        ui.checkbox(&mut hbao.depth_pyramid, "far taps from the depth pyramid");
         if hbao.estimator == HbaoEstimator::Cosine {
             let thickness = &mut state.ours.thickness;
             ui.horizontal(|ui| {
@@ -222,6 +221,10 @@ pub fn parameter_ui(ui: &mut egui::Ui, state: &mut MenuState) {
         ui.selectable_value(&mut state.ours.resolution, AoResolution::Full, "full");
         ui.selectable_value(&mut state.ours.resolution, AoResolution::Half, "half");
     });
+    ui.checkbox(
+        &mut state.ours.depth_pyramid,
+        "far taps from the depth pyramid",
+    );
     let (radius, sharpness) = menu::bilateral_controls();
     count_ui(ui, state, &radius);
     slider_ui(ui, state, &sharpness);

@@ -14,7 +14,8 @@ use crate::{AoAlgorithm, AoBlur, AoThickness, MAX_KERNEL_SIZE, kernel};
 /// `KernelConstants` in `ssao.wgsl`: SSAO and SSAO+.
 #[derive(ShaderType)]
 pub(crate) struct KernelConstants {
-    /// xyz: kernel point (SSAO: unit ball; SSAO+: unit hemisphere around +z); w unused.
+    /// xyz: kernel point (SSAO: unit ball; SSAO+: unit hemisphere around +z); w: its length,
+    /// which grows with the index (the depth pyramid's split into near and far taps).
     kernel: [Vec4; MAX_KERNEL_SIZE as usize],
     /// Radius of the kernel in metres.
     radius: f32,
@@ -122,7 +123,7 @@ fn kernel_constants(algorithm: &AoAlgorithm) -> KernelConstants {
     };
     let mut kernel = [Vec4::ZERO; MAX_KERNEL_SIZE as usize];
     for (slot, point) in kernel.iter_mut().zip(points) {
-        *slot = point.extend(0.0);
+        *slot = point.extend(point.length());
     }
     KernelConstants {
         kernel,

@@ -148,11 +148,13 @@ pub(crate) enum PassInput {
 /// What changes a compute pass's shader: the pass, its loop bounds and its normal source.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 pub(crate) enum AoPassKey {
-    /// SSAO (`hemisphere` false) or SSAO+ (true) with `kernel_size` samples.
+    /// SSAO (`hemisphere` false) or SSAO+ (true) with `kernel_size` samples, far taps from the
+    /// depth pyramid or not.
     Kernel {
         hemisphere: bool,
         kernel_size: u32,
         prepass_normals: bool,
+        depth_pyramid: bool,
     },
     /// HBAO with an estimator and `directions` x `steps` samples, far taps from the depth
     /// pyramid or not.
@@ -202,11 +204,14 @@ impl AoPassKey {
         )
     }
 
-    /// Whether the pass reads the depth pyramid (binding 5): HBAO that asks for it.
+    /// Whether the pass reads the depth pyramid (binding 5): an AO pass that asks for it.
     pub(crate) fn reads_depth_pyramid(self) -> bool {
         matches!(
             self,
-            Self::Hbao {
+            Self::Kernel {
+                depth_pyramid: true,
+                ..
+            } | Self::Hbao {
                 depth_pyramid: true,
                 ..
             }
@@ -267,6 +272,7 @@ impl PassPlan {
                     hemisphere: false,
                     kernel_size: s.kernel_size,
                     prepass_normals: false,
+                    depth_pyramid: settings.depth_pyramid,
                 },
             ),
             AoAlgorithm::SsaoPlus(s) => (
@@ -275,6 +281,7 @@ impl PassPlan {
                     hemisphere: true,
                     kernel_size: s.kernel_size,
                     prepass_normals: prepass(s.normals),
+                    depth_pyramid: settings.depth_pyramid,
                 },
             ),
             AoAlgorithm::Hbao(s) => (
@@ -284,7 +291,7 @@ impl PassPlan {
                     directions: s.directions,
                     steps: s.steps,
                     prepass_normals: prepass(s.normals),
-                    depth_pyramid: s.depth_pyramid,
+                    depth_pyramid: settings.depth_pyramid,
                     thickness: match settings.thickness {
                         _ if !settings.reads_thickness() => ThicknessSource::Infinite,
                         AoThickness::BackFaces { .. } => ThicknessSource::BackFaces,
@@ -443,6 +450,7 @@ mod tests {
             blur,
             resolution: AoResolution::Full,
             thickness: AoThickness::Infinite,
+            depth_pyramid: false,
         };
         PassPlan::new(&settings, floor_only)
     }
@@ -535,14 +543,29 @@ mod tests {
         assert_eq!(depth_pyramid_bytes(UVec2::new(1281, 721)), texels * 4);
         // A 1 x 1 target still gets every level: 8 x 8 down to 1 x 1, in 12 x 8.
         assert_eq!(depth_pyramid_bytes(UVec2::ONE), 12 * 8 * 4);
-        let pyramid = HbaoSettings::default().with_depth_pyramid(true);
-        let hbao = PassPlan::new(&AmbientOcclusion::hbao(pyramid), false);
-        assert_eq!(passes(&hbao)[..2], [AoPass::DepthPyramid, AoPass::Hbao]);
-        assert!(hbao.passes()[1].key.reads_depth_pyramid());
-        assert_eq!(
-            hbao.texture_bytes(UVec2::new(1281, 721), 2),
-            2 * 1281 * 721 * 2 + texels * 4
-        );
+        // Every algorithm reads it when asked: the pyramid pass first, then the AO pass.
+        for (settings, pass) in [
+            (
+                AmbientOcclusion::ssao(SsaoSettings::default()),
+                AoPass::Ssao,
+            ),
+            (
+                AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()),
+                AoPass::SsaoPlus,
+            ),
+            (
+                AmbientOcclusion::hbao(HbaoSettings::default()),
+                AoPass::Hbao,
+            ),
+        ] {
+            let plan = PassPlan::new(&settings.with_depth_pyramid(true), false);
+            assert_eq!(passes(&plan)[..2], [AoPass::DepthPyramid, pass]);
+            assert!(plan.passes()[1].key.reads_depth_pyramid());
+            assert_eq!(
+                plan.texture_bytes(UVec2::new(1281, 721), 2),
+                2 * 1281 * 721 * 2 + texels * 4
+            );
+        }
     }
 
     /// Back faces are planned for HBAO's cosine estimator under `BackFaces` only, and counted

@@ -296,9 +296,11 @@ impl SpecializedComputePipeline for AoPipelines {
                 hemisphere,
                 kernel_size,
                 prepass_normals,
+                depth_pyramid,
             } => {
                 flag(hemisphere, "HEMISPHERE");
                 flag(prepass_normals, "NORMALS_FROM_PREPASS");
+                flag(depth_pyramid, "DEPTH_PYRAMID");
                 shader_defs.push(ShaderDefVal::UInt("KERNEL_SIZE".into(), kernel_size));
                 ("bevy_ao_kernel_pipeline", &self.ssao_shader)
             }

@@ -33,6 +33,8 @@ fn colour(label: &str) -> RGBColor {
     match series {
         "ssao" => RGBColor(31, 119, 180),
         "ssao_plus" => RGBColor(44, 160, 44),
+        "ssao-pyramid" => RGBColor(105, 170, 220),
+        "ssao_plus-pyramid" => RGBColor(120, 210, 110),
         "hbao" | "hbao-gl_ssao" => RGBColor(214, 39, 40),
         "hbao-horizon" => RGBColor(148, 103, 189),
         "hbao-cosine" => RGBColor(23, 190, 207),

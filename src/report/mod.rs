@@ -87,7 +87,8 @@ pub enum SweepConfig {
 
 impl SweepConfig {
     /// Variant column: the HBAO estimator (`gl_ssao`, `horizon`, `cosine`) with its option
-    /// (`-pyramid`, `-constant` and `-back_faces` thickness), empty otherwise.
+    /// (`-pyramid`, `-constant` and `-back_faces` thickness); for SSAO and SSAO+ `pyramid` or
+    /// empty.
     pub fn variant(&self) -> &'static str {
         match self {
             SweepConfig::Ao { settings, .. } if settings.reads_thickness() => {
@@ -97,12 +98,13 @@ impl SweepConfig {
                 }
             }
             SweepConfig::Ao { settings, .. } => match settings.algorithm {
-                AoAlgorithm::Hbao(h) if h.depth_pyramid => match h.estimator {
+                AoAlgorithm::Hbao(h) if settings.depth_pyramid => match h.estimator {
                     HbaoEstimator::GlSsao => "gl_ssao-pyramid",
                     HbaoEstimator::Horizon => "horizon-pyramid",
                     HbaoEstimator::Cosine => "cosine-pyramid",
                 },
                 AoAlgorithm::Hbao(h) => h.estimator.name(),
+                _ if settings.depth_pyramid => "pyramid",
                 _ => "",
             },
             _ => "",
@@ -248,7 +250,8 @@ impl SweepConfig {
     /// default blur: SSAO, SSAO+ and HBAO's cosine estimator at each of `presets`, HBAO's
     /// gl_ssao (the seed's bias and intensity) and horizon estimators at the last of `presets`,
     /// the cosine estimator with the depth pyramid and with a constant and a back-face thickness
-    /// at the last of `presets`, the cosine estimator at half resolution at each of `presets`;
+    /// at the last of `presets`, SSAO and SSAO+ with the pyramid and their box blur at the last
+    /// of `presets`, the cosine estimator at half resolution at each of `presets`;
     /// then Bevy's SSAO at each of `bevy_levels`, and the floor.
     pub fn all(
         presets: &[AoPreset],
@@ -300,12 +303,22 @@ impl SweepConfig {
                 }
             }
         }
-        // The cosine estimator with far taps from the depth pyramid, at the last preset.
+        // The cosine estimator with far taps from the depth pyramid, at the last preset; SSAO
+        // and SSAO+ with it at their default blur (what the pyramid changes is the AO pass).
         if let Some(preset) = last {
-            let settings = hbao(HbaoSettings::default().with_depth_pyramid(true))(preset);
+            let settings = hbao(HbaoSettings::default())(preset).with_depth_pyramid(true);
             for blur in [AoBlur::None, settings.blur] {
                 configs.push(SweepConfig::Ao {
                     settings: settings.with_blur(blur),
+                    preset,
+                });
+            }
+            for settings in [
+                AmbientOcclusion::ssao(SsaoSettings::default()),
+                AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()),
+            ] {
+                configs.push(SweepConfig::Ao {
+                    settings: settings.with_preset(preset).with_depth_pyramid(true),
                     preset,
                 });
             }
@@ -635,15 +648,16 @@ mod tests {
             .map(|(c, _)| &plan.configs[*c])
             .collect();
         // SSAO, SSAO+ and cosine HBAO at full and half resolution and with the depth pyramid x
-        // 2 blurs at High, 4 Bevy levels, the floor.
-        assert_eq!(at_4k.len(), 10 + 4 + 1);
+        // 2 blurs at High, SSAO and SSAO+ with the pyramid, 4 Bevy levels, the floor.
+        assert_eq!(at_4k.len(), 10 + 2 + 4 + 1);
         for size in [UVec2::new(1440, 810), COMPARISON_RESOLUTION] {
             let count = steps.iter().filter(|(_, r)| *r == size).count();
             assert_eq!(count, plan.configs.len(), "at {size}");
         }
         // SSAO, SSAO+, cosine HBAO and half-resolution cosine HBAO at 3 presets, gl_ssao,
-        // horizon, depth-pyramid and the two finite-thickness cosine HBAOs at High (x 2 blurs).
-        assert_eq!(plan.configs.len(), 4 * 3 * 2 + 5 * 2 + 4 + 1);
+        // horizon, depth-pyramid and the two finite-thickness cosine HBAOs at High (x 2 blurs),
+        // SSAO and SSAO+ with the pyramid at High.
+        assert_eq!(plan.configs.len(), 4 * 3 * 2 + 5 * 2 + 2 + 4 + 1);
         // A partial rerun keeps what it names, the floor and Bevy's levels.
         let only = plan.only(&["cosine-back_faces".into(), "hbao-cosine/high".into()]);
         let labels: Vec<String> = only.configs.iter().map(SweepConfig::label).collect();
@@ -674,6 +688,8 @@ mod tests {
                 "hbao-cosine/low/bilateral",
                 "hbao-cosine-pyramid/low/none",
                 "hbao-cosine-pyramid/low/bilateral",
+                "ssao-pyramid/low/box",
+                "ssao_plus-pyramid/low/box",
                 "hbao-cosine-constant/low/none",
                 "hbao-cosine-constant/low/bilateral",
                 "hbao-cosine-back_faces/low/none",

@@ -177,13 +177,6 @@ pub struct HbaoSettings {
     pub max_screen_radius: f32,
     /// Where the surface normal comes from (gl_ssao reconstructs it from depth).
     pub normals: NormalSource,
-    /// Read taps 20 or more pixels away from a linear-depth pyramid (XeGTAO's prefilter: the
-    /// depth buffer's mips 1 to 4, each texel the mean depth of its block), one extra pass per
-    /// frame and a texture of 0.375 texels per pixel (R32Float). Off by default: on lavapipe
-    /// HBAO with it is 1.1 to 1.4 times slower up to 800x600 and only about even from
-    /// 1440x810 up (README), and no GPU, where the cache savings it is built for would show,
-    /// has measured it yet.
-    pub depth_pyramid: bool,
 }
 
 impl Default for HbaoSettings {
@@ -198,7 +191,6 @@ impl Default for HbaoSettings {
             intensity: 1.0,
             max_screen_radius: 0.25,
             normals: NormalSource::FromDepth,
-            depth_pyramid: false,
         }
     }
 }
@@ -221,14 +213,6 @@ impl HbaoSettings {
     /// The same settings with another estimator.
     pub fn with_estimator(self, estimator: HbaoEstimator) -> Self {
         Self { estimator, ..self }
-    }
-
-    /// The same settings with far taps read from the depth pyramid, or not.
-    pub fn with_depth_pyramid(self, depth_pyramid: bool) -> Self {
-        Self {
-            depth_pyramid,
-            ..self
-        }
     }
 
     /// Directions and steps of a preset. gl_ssao keeps the seed's counts; the horizon and
@@ -264,7 +248,6 @@ impl HbaoSettings {
                 messages,
             ),
             normals: self.normals,
-            depth_pyramid: self.depth_pyramid,
         }
     }
 }

@@ -62,6 +62,13 @@ pub struct AmbientOcclusion {
     /// What lies behind the visible surfaces: read by HBAO's cosine estimator (the other
     /// algorithms and estimators see every surface as infinitely thick).
     pub thickness: AoThickness,
+    /// Read far taps from a linear-depth pyramid (XeGTAO's prefilter): one extra pass per frame
+    /// reduces the depth buffer to its mips 1 to 4, each texel the mean view depth of its
+    /// block (R32Float, 0.375 texels per pixel), and every algorithm reads a tap 20 or more
+    /// pixels away from the mip its distance picks (`log2(distance) - 3.3`). Off by default:
+    /// on lavapipe it costs 1.0 to 1.2 times the plain passes (README), and no GPU, where the
+    /// cache savings it is built for would show, has measured it yet.
+    pub depth_pyramid: bool,
 }
 
 impl Default for AmbientOcclusion {
@@ -79,6 +86,7 @@ impl AmbientOcclusion {
             blur: AoBlur::Box4x4,
             resolution: AoResolution::Full,
             thickness: AoThickness::Infinite,
+            depth_pyramid: false,
         }
     }
 
@@ -89,6 +97,7 @@ impl AmbientOcclusion {
             blur: AoBlur::Box4x4,
             resolution: AoResolution::Full,
             thickness: AoThickness::Infinite,
+            depth_pyramid: false,
         }
     }
 
@@ -99,6 +108,7 @@ impl AmbientOcclusion {
             blur: AoBlur::bilateral(),
             resolution: AoResolution::Full,
             thickness: AoThickness::Infinite,
+            depth_pyramid: false,
         }
     }
 
@@ -117,6 +127,12 @@ impl AmbientOcclusion {
     /// The same settings with another thickness behind visible surfaces.
     pub fn with_thickness(mut self, thickness: AoThickness) -> Self {
         self.thickness = thickness;
+        self
+    }
+
+    /// The same settings with far taps read from the depth pyramid, or not.
+    pub fn with_depth_pyramid(mut self, depth_pyramid: bool) -> Self {
+        self.depth_pyramid = depth_pyramid;
         self
     }
 
@@ -159,6 +175,7 @@ impl AmbientOcclusion {
                 blur,
                 resolution,
                 thickness,
+                depth_pyramid: self.depth_pyramid,
             },
             messages,
         )

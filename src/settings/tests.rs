@@ -96,7 +96,6 @@ mod unit {
                 intensity: -1.0,
                 max_screen_radius: 0.0,
                 normals: NormalSource::FromDepth,
-                depth_pyramid: true,
             }),
             blur: AoBlur::Bilateral {
                 radius: 0,
@@ -105,6 +104,7 @@ mod unit {
             resolution: AoResolution::Half,
             // Read by the cosine estimator only: the horizon estimator's is dropped.
             thickness: AoThickness::Constant(0.1),
+            depth_pyramid: true,
         };
         let (clamped, messages) = settings.sanitized();
         assert_eq!(messages.len(), 9, "{messages:?}");
@@ -196,7 +196,6 @@ mod properties {
                 normals,
             }),
             _ => AoAlgorithm::Hbao(HbaoSettings {
-                depth_pyramid: rng.next_u64().is_multiple_of(2),
                 estimator: HbaoEstimator::ALL[rng.next_u64() as usize % 3],
                 directions: any_count(rng),
                 steps: any_count(rng),
@@ -228,6 +227,7 @@ mod properties {
             blur,
             resolution,
             thickness,
+            depth_pyramid: rng.next_u64().is_multiple_of(2),
         }
     }
 

@@ -480,8 +480,8 @@ fn mean_of_surfaces(values: impl IntoIterator<Item = f32>) -> f32 {
 /// float rounding (relative 1e-5 for the sums and the two linearisations of depth, the copy's
 /// through the inverse projection, the pyramid's through the depth row). The levels have the sizes the plan
 /// allocates (half the target, halved per level). The nearest depth instead of the mean, a block
-/// shifted by a pixel, or sky counted as depth 0 in the mean all fail. SSAO, and HBAO without
-/// `depth_pyramid`, build none.
+/// shifted by a pixel, or sky counted as depth 0 in the mean all fail. Cameras without
+/// `depth_pyramid` build none.
 #[test]
 fn depth_pyramid_levels_are_the_means_of_the_level_below() {
     let (w, h) = (203u32, 117u32);
@@ -492,10 +492,8 @@ fn depth_pyramid_levels_are_the_means_of_the_level_below() {
         transform.rotate_local_z(10f32.to_radians());
         world.entity_mut(camera).insert(transform);
     });
-    let hbao = HbaoSettings::default().with_depth_pyramid(true);
-    harness
-        .camera_mut()
-        .insert(AmbientOcclusion::hbao(hbao).with_blur(AoBlur::None));
+    let hbao = AmbientOcclusion::hbao(HbaoSettings::default()).with_depth_pyramid(true);
+    harness.camera_mut().insert(hbao.with_blur(AoBlur::None));
     let frame = harness.render(4);
     let levels = harness
         .depth_pyramid()

@@ -250,12 +250,14 @@ fn twin_errors(frame: &Frame, twin: impl Fn(u32, u32) -> f32) -> (f32, f32) {
 /// HBAO (each estimator, gl_ssao with the seed's bias and intensity) and SSAO+, unblurred, pixel
 /// by pixel against CPU twins of their shaders with exact depth at pixel centres: the same
 /// noise, samples and arithmetic, so only float rounding and the reconstructed normal (exact on
-/// these planes) differ. Band means within 0.02 (a sample flipping across the depth test
-/// changes one pixel by 1/64 for SSAO+ and about 0.02 for HBAO, and a band holds over 40
-/// pixels); mean |error| under 0.01. Dropping gl_ssao's factor 2 or its 1 / (1 - bias),
+/// these planes) differ. HBAO's band means within 0.02 (a sample flipping across the depth test
+/// changes one pixel by about 0.02, and a band holds over 40 pixels), SSAO+'s within 0.001
+/// (a flip changes a pixel by 1/64); mean |error| under 0.01. Dropping gl_ssao's factor 2 or its 1 / (1 - bias),
 /// SSAO+'s range check, the cosine estimator's crossing of the radius, or shifting the noise by
 /// a pixel fails. The cosine estimator also runs with a constant thickness (its visibility
-/// bitmask), with and without the pyramid.
+/// bitmask), with and without the pyramid. SSAO+ runs plain and with the pyramid (at 0.5 and
+/// 1.5 m): reading two mips too coarse (bands off by 0.002 to 0.004) or splitting near from
+/// far taps at half the distance (0.0019) fails.
 #[test]
 fn hbao_estimators_and_ssao_plus_match_their_cpu_twins() {
     let mut harness = crease_harness();
@@ -276,31 +278,29 @@ fn hbao_estimators_and_ssao_plus_match_their_cpu_twins() {
     let wide = HbaoSettings {
         radius: 3.0 * RADIUS,
         ..HbaoSettings::default()
-    }
-    .with_depth_pyramid(true);
+    };
     // The cosine estimator's bitmask with a constant thickness, thinner than the wall: the
     // space the wall's 0.1 m slab leaves open behind it counts as open.
     let slab = AoThickness::Constant(0.1);
-    for (hbao, thickness) in [
-        (hbao, AoThickness::Infinite),
-        (
-            HbaoSettings::default().with_estimator(HbaoEstimator::Horizon),
-            AoThickness::Infinite,
-        ),
-        (HbaoSettings::default(), AoThickness::Infinite),
-        (hbao.with_depth_pyramid(true), AoThickness::Infinite),
-        (wide, AoThickness::Infinite),
-        (HbaoSettings::default(), slab),
-        (wide, slab),
+    let horizon = HbaoSettings::default().with_estimator(HbaoEstimator::Horizon);
+    for (hbao, depth_pyramid, thickness) in [
+        (hbao, false, AoThickness::Infinite),
+        (horizon, false, AoThickness::Infinite),
+        (HbaoSettings::default(), false, AoThickness::Infinite),
+        (hbao, true, AoThickness::Infinite),
+        (wide, true, AoThickness::Infinite),
+        (HbaoSettings::default(), false, slab),
+        (wide, true, slab),
     ] {
         harness.camera_mut().insert(AmbientOcclusion {
             algorithm: AoAlgorithm::Hbao(hbao),
             blur: AoBlur::None,
             thickness,
+            depth_pyramid,
             ..Default::default()
         });
         let frame = harness.render(4);
-        let sampling = Sampling::Shader(&pyramid);
+        let sampling = Sampling::Shader(depth_pyramid.then_some(&pyramid));
         let metres = match thickness {
             AoThickness::Infinite => None,
             finite => Some(finite.metres()),
@@ -312,25 +312,42 @@ fn hbao_estimators_and_ssao_plus_match_their_cpu_twins() {
             "{} radius {} pyramid {} thickness {metres:?}",
             hbao.estimator.name(),
             hbao.radius,
-            hbao.depth_pyramid
+            depth_pyramid
         );
         println!("{name} twin: mean |e| {mean_abs:.4}, worst band {worst_band:.4}");
         if mean_abs > 0.01 || worst_band > 0.02 {
             failures.push(format!("{name}: {mean_abs}, {worst_band}"));
         }
     }
-    harness.camera_mut().insert(AmbientOcclusion {
-        algorithm: AoAlgorithm::SsaoPlus(ssao_plus),
-        blur: AoBlur::None,
-        ..Default::default()
-    });
-    let frame = harness.render(4);
-    let (mean_abs, worst_band) = twin_errors(&frame, |x, y| {
-        predicted_ssao_plus(&camera, &boxes, &ssao_plus, Vec3::Y, x, y).unwrap()
-    });
-    println!("ssao+ twin: mean |e| {mean_abs:.4}, worst band {worst_band:.4}");
-    if mean_abs > 0.01 || worst_band > 0.02 {
-        failures.push(format!("ssao+: {mean_abs}, {worst_band}"));
+    // SSAO+ plain and with the pyramid: at the radius its points 0.4 or more long read it, at
+    // three times the radius all but the shortest sixth.
+    let wide_ssao_plus = SsaoPlusSettings {
+        radius: 3.0 * RADIUS,
+        ..ssao_plus
+    };
+    for (settings, depth_pyramid) in [
+        (ssao_plus, false),
+        (ssao_plus, true),
+        (wide_ssao_plus, true),
+    ] {
+        harness.camera_mut().insert(AmbientOcclusion {
+            algorithm: AoAlgorithm::SsaoPlus(settings),
+            blur: AoBlur::None,
+            depth_pyramid,
+            ..Default::default()
+        });
+        let frame = harness.render(4);
+        let sampling = depth_pyramid.then_some(&pyramid);
+        let (mean_abs, worst_band) = twin_errors(&frame, |x, y| {
+            predicted_ssao_plus(&camera, &boxes, &settings, sampling, Vec3::Y, x, y).unwrap()
+        });
+        let name = format!("ssao+ radius {} pyramid {depth_pyramid}", settings.radius);
+        println!("{name} twin: mean |e| {mean_abs:.4}, worst band {worst_band:.4}");
+        // Flips across the depth test have either sign: a band's mean moves by 1/64 / 40
+        // (0.0004) per net flip; two net flips are allowed.
+        if mean_abs > 0.01 || worst_band > 0.001 {
+            failures.push(format!("{name}: {mean_abs}, {worst_band}"));
+        }
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }

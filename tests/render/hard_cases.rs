@@ -17,12 +17,13 @@ use bevy_ao::{
 use crate::harness::{Frame, Harness, Region};
 use crate::scenes::{self, CREASE_SIZE};
 
-fn every_algorithm() -> [AmbientOcclusion; 5] {
+fn every_algorithm() -> [AmbientOcclusion; 6] {
     [
         AmbientOcclusion::ssao(SsaoSettings::default()),
         AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()),
+        AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()).with_depth_pyramid(true),
         AmbientOcclusion::hbao(HbaoSettings::default()),
-        AmbientOcclusion::hbao(HbaoSettings::default().with_depth_pyramid(true)),
+        AmbientOcclusion::hbao(HbaoSettings::default()).with_depth_pyramid(true),
         AmbientOcclusion::hbao(HbaoSettings::default()).with_thickness(AoThickness::back_faces()),
     ]
 }
@@ -362,9 +363,15 @@ fn far_depths_stay_finite_and_unbanded() {
             }),
             AmbientOcclusion::hbao(HbaoSettings {
                 radius,
-                depth_pyramid: true,
                 ..default()
-            }),
+            })
+            .with_depth_pyramid(true),
+            AmbientOcclusion::ssao(SsaoSettings {
+                radius,
+                bias: 0.05 * radius,
+                ..default()
+            })
+            .with_depth_pyramid(true),
         ];
         for settings in scaled {
             harness
@@ -432,7 +439,6 @@ fn extreme_parameters_render_finite_ao() {
             radius,
             bias: -1.0,
             intensity,
-            depth_pyramid: i.is_multiple_of(2),
             ..default()
         }));
     }
@@ -453,6 +459,8 @@ fn extreme_parameters_render_finite_ao() {
                 algorithm,
                 blur,
                 thickness: thicknesses[i % 2],
+                // Every algorithm with and without far taps from the pyramid.
+                depth_pyramid: (i / 3).is_multiple_of(2),
                 ..Default::default()
             };
             assert!(

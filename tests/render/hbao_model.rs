@@ -20,8 +20,9 @@ use crate::ssao_model::{Aabb, first_hit};
 /// How the model samples.
 #[derive(Clone, Copy, Debug)]
 pub enum Sampling<'a> {
-    /// Exactly as the shader: its slices, steps, noise, pixel rounding and depth pyramid.
-    Shader(&'a DepthPyramid),
+    /// Exactly as the shader: its slices, steps, noise and pixel rounding, far taps from the
+    /// depth pyramid where it reads one.
+    Shader(Option<&'a DepthPyramid>),
     /// The estimator's integral: `slices` slices of `steps` steps per side at exact positions.
     Continuum { slices: u32, steps: u32 },
 }
@@ -80,7 +81,7 @@ fn position(
 /// pyramid, as in `pass_bindings.wgsl`.
 const PYRAMID_LEVELS: usize = 4;
 const DEPTH_MIP_OFFSET: f32 = 3.3;
-const PYRAMID_DISTANCE: f32 = 19.70;
+pub const PYRAMID_DISTANCE: f32 = 19.70;
 
 /// A CPU build of `depth_pyramid.wgsl` for a full-target camera: level l holds the depth
 /// buffer's mip l + 1, the mean of the surface depths below each texel, computed in f32 over
@@ -162,7 +163,7 @@ impl DepthPyramid {
     /// The shader's `load_pyramid_tap` for the tap at pixel (x, y), `distance` pixels away:
     /// the block's centre (pixel units) and mean linear depth, `None` where it holds no surface.
     /// Blocks a level does not store read the last stored one.
-    fn tap(&self, x: u32, y: u32, distance: f32) -> Option<(Vec2, f32)> {
+    pub fn tap(&self, x: u32, y: u32, distance: f32) -> Option<(Vec2, f32)> {
         let mip = (distance.max(1.0).log2() - DEPTH_MIP_OFFSET).floor();
         let mip = mip.clamp(1.0, PYRAMID_LEVELS as f32) as u32;
         let (w, h, values) = &self.levels[mip as usize - 1];
@@ -246,8 +247,8 @@ pub fn predicted_hbao(
         boxes,
         view_from_world: camera.transform.compute_affine().inverse(),
         pyramid: match sampling {
-            Sampling::Shader(pyramid) if settings.depth_pyramid => Some(pyramid),
-            _ => None,
+            Sampling::Shader(pyramid) => pyramid,
+            Sampling::Continuum { .. } => None,
         },
     };
     let centre = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);

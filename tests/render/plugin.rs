@@ -189,7 +189,7 @@ fn shipped_ao_textures_are_r8unorm_and_match_r16float_within_rounding() {
         (hbao.with_blur(AoBlur::None), 1),
         (hbao.with_resolution(AoResolution::Half), 4),
         (
-            AmbientOcclusion::hbao(HbaoSettings::default().with_depth_pyramid(true)),
+            AmbientOcclusion::hbao(HbaoSettings::default()).with_depth_pyramid(true),
             3,
         ),
     ];

@@ -9,6 +9,7 @@ use bevy_ao::kernel::{
 };
 use bevy_ao::{SsaoPlusSettings, SsaoSettings};
 
+use crate::hbao_model::{DepthPyramid, PYRAMID_DISTANCE};
 use crate::scenes::{CREASE_FLOOR, CREASE_WALL, Pinhole};
 
 /// An axis-aligned solid box.
@@ -117,6 +118,7 @@ pub fn predicted_ssao_plus(
     camera: &Pinhole,
     boxes: &[Aabb],
     settings: &SsaoPlusSettings,
+    pyramid: Option<&DepthPyramid>,
     normal: Vec3,
     x: u32,
     y: u32,
@@ -131,6 +133,10 @@ pub fn predicted_ssao_plus(
     let origin = view_from_world.transform_point3(eye + ray * first_hit(boxes, eye, ray)?);
     let n = view_from_world.transform_vector3(normal).normalize();
     let frame = tangent_frame(n, noise_tile_rotation(x, y));
+    // The shader's split: kernel points nominally PYRAMID_DISTANCE pixels away or more (their
+    // length times the radius in pixels at the origin's depth) read the pyramid.
+    let project_x = |view: Vec3| camera.project(camera.transform.transform_point(view)).x;
+    let radius_pixels = (project_x(origin + Vec3::X * settings.radius) - project_x(origin)).abs();
     let (mut occluded, mut valid) = (0.0f32, 0u32);
     for point in hemisphere_kernel(settings.kernel_size as usize) {
         let sample = origin + frame * point * settings.radius;
@@ -143,7 +149,17 @@ pub fn predicted_ssao_plus(
             continue;
         }
         valid += 1;
-        let Some(scene_z) = view_z(pixel.x as u32, pixel.y as u32) else {
+        let (px, py) = (pixel.x as u32, pixel.y as u32);
+        let far = point.length() * radius_pixels >= PYRAMID_DISTANCE;
+        let scene_z = match pyramid {
+            Some(pyramid) if far => {
+                let distance =
+                    (Vec2::new(px as f32, py as f32) - Vec2::new(x as f32, y as f32)).length();
+                pyramid.tap(px, py, distance).map(|(_, depth)| -depth)
+            }
+            _ => view_z(px, py),
+        };
+        let Some(scene_z) = scene_z else {
             continue;
         };
         if scene_z >= sample.z + settings.bias {

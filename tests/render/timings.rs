@@ -282,8 +282,8 @@ fn sweep_measures_every_configuration() {
     let steps = plan.steps().len();
     // SSAO, SSAO+, HBAO's three estimators, the cosine one with the depth pyramid, with a
     // constant and a back-face thickness and at half resolution, each with and without blur;
-    // Bevy; the floor.
-    assert_eq!(steps, 2 * (9 * 2 + 1 + 1));
+    // SSAO and SSAO+ with the pyramid; Bevy; the floor.
+    assert_eq!(steps, 2 * (9 * 2 + 2 + 1 + 1));
     harness.app.world_mut().resource_mut::<Sweep>().start(plan);
     let mut frames = 0;
     let results = loop {
@@ -332,9 +332,9 @@ fn sweep_measures_every_configuration() {
             let expected = match settings.resolution {
                 AoResolution::Full => working * texel,
                 AoResolution::Half => (working / 4.0 + 1.0) * texel,
-            } + match settings.algorithm {
-                bevy_ao::AoAlgorithm::Hbao(h) if h.depth_pyramid => pyramid,
-                _ => 0.0,
+            } + match settings.depth_pyramid {
+                true => pyramid,
+                false => 0.0,
             } + match settings.renders_back_faces() {
                 true => 2.0,
                 false => 0.0,
