@@ -369,7 +369,8 @@ pub struct SweepPlan {
     pub resolutions: Vec<UVec2>,
     /// The resolution at which AO images are kept for the error comparison (also timed).
     pub error_resolution: UVec2,
-    /// Timing samples per step, after warm-up.
+    /// Timing samples per step, after warm-up ([`FLOOR_SAMPLE_FACTOR`] times as many for the
+    /// floor).
     pub samples: usize,
     /// Resolutions above this many pixels are timed only for the high preset of SSAO, SSAO+
     /// and HBAO's cosine estimator (and Bevy's SSAO and the floor): the scaling lines need
@@ -377,7 +378,21 @@ pub struct SweepPlan {
     pub all_presets_up_to_pixels: u64,
 }
 
+/// The floor is the ruler of the "times the floor" goals and costs a few milliseconds a frame:
+/// its median over 5 samples moved from 10 to 18.5 ms between runs at 1920x1080 on lavapipe,
+/// so it takes this many times the samples of the other configurations.
+pub const FLOOR_SAMPLE_FACTOR: usize = 8;
+
 impl SweepPlan {
+    /// Timing samples for a configuration: [`samples`](Self::samples), times
+    /// [`FLOOR_SAMPLE_FACTOR`] for the floor.
+    pub fn samples_for(&self, config: &SweepConfig) -> usize {
+        match config {
+            SweepConfig::Floor => self.samples * FLOOR_SAMPLE_FACTOR,
+            _ => self.samples,
+        }
+    }
+
     /// A few minutes on 2 cores with lavapipe: high presets, 320x180 and 640x360.
     pub fn quick(scene: impl Into<String>, camera_pose: Transform) -> Self {
         Self {
@@ -642,6 +657,7 @@ mod tests {
         let plan = SweepPlan::full("s", Transform::IDENTITY);
         let steps = plan.steps();
         assert_eq!(steps[0].1, plan.error_resolution);
+        assert_eq!(plan.samples_for(&SweepConfig::Floor), 8 * plan.samples);
         let at_4k: Vec<&SweepConfig> = steps
             .iter()
             .filter(|(_, r)| *r == UVec2::new(3840, 2160))

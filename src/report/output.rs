@@ -433,8 +433,8 @@ fn to_markdown(
     for note in notes {
         let _ = writeln!(md, "- {note}");
     }
-    md += "\nTimes are GPU times in ms (median over the samples after warm-up; total = sum of \
-           the AO passes' medians).\n\n";
+    md += "\nTimes are GPU times in ms (median over the samples after warm-up, the `samples` \
+           column: the floor takes 8 times as many; total = sum of the AO passes' medians).\n\n";
     md += &COLUMN_DEFINITIONS
         .replace("OCCLUDED", &OCCLUDED_BELOW.to_string())
         .replace("OPEN", &OPEN_FROM.to_string());

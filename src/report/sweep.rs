@@ -267,13 +267,14 @@ fn drive_sweep(world: &mut World) {
             (pass, stats)
         })
         .collect();
+    let samples = plan.samples_for(config);
     let timed = passes
         .iter()
-        .all(|(_, s)| s.is_some_and(|s| s.count >= plan.samples));
+        .all(|(_, s)| s.is_some_and(|s| s.count >= samples));
     let sweep = world.resource::<Sweep>();
     let captured = sweep.captured.lock().unwrap().clone();
     let have_capture = !capture || (frames > CAPTURE_AFTER_FRAMES && captured.is_some());
-    let limit = timings.warmup_samples as u32 + 3 * plan.samples as u32 + 40;
+    let limit = timings.warmup_samples as u32 + 3 * samples as u32 + 40;
     if !(timed && have_capture) && frames < limit {
         return;
     }
@@ -288,7 +289,7 @@ fn drive_sweep(world: &mut World) {
                 .map(|(_, s)| s.map_or(0, |s| s.count))
                 .min()
                 .unwrap_or(0),
-            plan.samples
+            samples
         );
     }
     let step = sweep.step.as_ref().unwrap();

@@ -280,6 +280,7 @@ fn sweep_measures_every_configuration() {
         all_presets_up_to_pixels: u64::MAX,
     };
     let steps = plan.steps().len();
+    let plan_samples = plan.samples;
     // SSAO, SSAO+, HBAO's three estimators, the cosine one with the depth pyramid, with a
     // constant and a back-face thickness and at half resolution, each with and without blur;
     // SSAO and SSAO+ with the pyramid; Bevy; the floor.
@@ -306,10 +307,18 @@ fn sweep_measures_every_configuration() {
     assert_eq!(results.rows.len(), steps);
     for row in &results.rows {
         let label = format!("{} {}x{}", row.config.label(), row.width, row.height);
+        // The floor, the ruler of the report's "times the floor" goals, takes 8 times the
+        // samples.
+        let samples = plan_samples
+            * if row.config == SweepConfig::Floor {
+                8
+            } else {
+                1
+            };
         assert!(
             row.passes
                 .iter()
-                .all(|(_, s)| s.is_some_and(|s| s.count >= 2)),
+                .all(|(_, s)| s.is_some_and(|s| s.count >= samples)),
             "{label}: {:?}",
             row.passes
         );
