@@ -5,7 +5,7 @@
 //! from a CPU driver never mix.
 //!
 //! ```text
-//! cargo run --release --example report --features tools -- [--quick] [--out DIR]
+//! cargo run --example report --features tools -- [--quick] [--out DIR]
 //!     [--gltf FILE [--camera X,Y,Z,TX,TY,TZ]] [--rays N] [--thickness METRES]
 //!     [--only TEXT[,TEXT...]]
 //! ```

@@ -2,14 +2,15 @@
 // kernel points around the surface point that lie behind the depth buffer is the occlusion.
 // With HEMISPHERE: SSAO+ (seed, listing 3), the kernel is a hemisphere around the surface
 // normal and a range check fades occluders much farther away in depth than the radius.
+// With DEPTH_PYRAMID: kernel points nominally PYRAMID_DISTANCE pixels away or more read the
+// depth pyramid instead of the depth buffer.
 #import bevy_ao::pass_bindings::{
-    ao_output, view, PassPixel, surface_pixel_by_layer, load_depth,
-    view_position_at, normal_from_depth, normal_from_prepass, load_pyramid_tap, PYRAMID_DISTANCE,
+    ao_output, view, PassPixel, surface_pixel_by_layer, load_depth, view_position_at,
+    normal_from_depth, normal_from_prepass, load_pyramid_tap, PYRAMID_DISTANCE,
 }
 #import bevy_ao::common::{
-    ScreenRect, is_sky_depth, linear_depth_from_buffer, project_to_uv,
-    uv_on_screen, noise_tile_direction, noise_tile_rotation, shape_visibility, temporal_shift,
-    temporal_salt,
+    ScreenRect, is_sky_depth, linear_depth_from_buffer, project_to_uv, uv_on_screen,
+    noise_tile_direction, noise_tile_rotation, shape_visibility, temporal_shift, temporal_salt,
     tangent_frame,
 }
 
