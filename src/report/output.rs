@@ -8,7 +8,7 @@ use bevy::prelude::*;
 use bevy::render::renderer::RenderAdapterInfo;
 
 use super::table;
-use super::{SweepConfig, SweepRow};
+use super::{FLOOR_SAMPLE_FACTOR, SweepConfig, SweepRow};
 use crate::AoBlur;
 use crate::AoPreset;
 use crate::metrics::{Metrics, OCCLUDED_BELOW, OPEN_FROM, SurfaceMetrics};
@@ -433,8 +433,12 @@ fn to_markdown(
     for note in notes {
         let _ = writeln!(md, "- {note}");
     }
-    md += "\nTimes are GPU times in ms (median over the samples after warm-up, the `samples` \
-           column: the floor takes 8 times as many; total = sum of the AO passes' medians).\n\n";
+    let _ = writeln!(
+        md,
+        "\nTimes are GPU times in ms (median over the samples after warm-up, the `samples` \
+         column: the floor takes {FLOOR_SAMPLE_FACTOR} times as many; total = sum of the AO \
+         passes' medians).\n"
+    );
     md += &COLUMN_DEFINITIONS
         .replace("OCCLUDED", &OCCLUDED_BELOW.to_string())
         .replace("OPEN", &OPEN_FROM.to_string());

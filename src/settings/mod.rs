@@ -66,8 +66,9 @@ pub struct AmbientOcclusion {
     /// reduces the depth buffer to its mips 1 to 4, each texel the mean view depth of its
     /// block (R32Float, 0.375 texels per pixel), and every algorithm reads a tap 20 or more
     /// pixels away from the mip its distance picks (`log2(distance) - 3.3`). Off by default:
-    /// on lavapipe it costs 1.0 to 1.2 times the plain passes (README), and no GPU, where the
-    /// cache savings it is built for would show, has measured it yet.
+    /// on lavapipe it gains SSAO and SSAO+ nothing and HBAO from 0.76x to 1.17x depending on
+    /// the run (README), and no GPU, where the cache savings it is built for would show, has
+    /// measured it yet.
     pub depth_pyramid: bool,
 }
 
