@@ -197,6 +197,15 @@ fn run() -> Result<(), String> {
             true => plan,
             false => plan.only(&args.only),
         };
+        let size = plan.round_resolution;
+        if plan.rounds > 1 && plan.resolutions.contains(&size) {
+            notes.push(format!(
+                "{name} at {}x{}: every configuration ran in {} interleaved rounds; each time is \
+                 the median of the rounds' medians, its p95 the largest round's, `samples` their \
+                 sum.",
+                size.x, size.y, plan.rounds
+            ));
+        }
         harness.app.world_mut().resource_mut::<Sweep>().start(plan);
         let mut shown = usize::MAX;
         let results = loop {

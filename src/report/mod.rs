@@ -15,8 +15,8 @@ mod table;
 
 pub use output::{DeviceInfo, ReportRow, ScreenLimitRow, fit_exponent, pareto_front, write_report};
 pub use sweep::{
-    Sweep, SweepPlugin, SweepProgress, SweepResults, SweepRow, decode_ao_readback, target_image,
-    unpadded_rows,
+    Sweep, SweepPlugin, SweepProgress, SweepResults, SweepRow, decode_ao_readback, merge_rounds,
+    target_image, unpadded_rows,
 };
 
 use bevy::pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityLevel};
@@ -376,12 +376,23 @@ pub struct SweepPlan {
     /// and HBAO's cosine estimator (and Bevy's SSAO and the floor): the scaling lines need
     /// them, and a 4K frame takes seconds on a CPU driver.
     pub all_presets_up_to_pixels: u64,
+    /// The resolution whose steps run in [`rounds`](Self::rounds) interleaved rounds.
+    pub round_resolution: UVec2,
+    /// Rounds at [`round_resolution`](Self::round_resolution): every configuration once per
+    /// round, their rows merged into one (the median of the rounds' medians), so a slow minute
+    /// of a shared machine shifts every configuration a little instead of the few it lands on
+    /// (the same pass moved by 20 % between neighbouring steps of one run on lavapipe). 1 runs
+    /// each step once.
+    pub rounds: usize,
 }
 
 /// The floor is the ruler of the "times the floor" goals and costs a few milliseconds a frame:
 /// its median over 5 samples moved from 10 to 18.5 ms between runs at 1920x1080 on lavapipe,
 /// so it takes this many times the samples of the other configurations.
 pub const FLOOR_SAMPLE_FACTOR: usize = 8;
+
+/// Interleaved rounds of the full plan at [`COMPARISON_RESOLUTION`] ([`SweepPlan::rounds`]).
+pub const FULL_PLAN_ROUNDS: usize = 3;
 
 impl SweepPlan {
     /// Timing samples for a configuration: [`samples`](Self::samples), times
@@ -409,6 +420,8 @@ impl SweepPlan {
             error_resolution: QUICK_RESOLUTION,
             samples: 5,
             all_presets_up_to_pixels: u64::MAX,
+            round_resolution: COMPARISON_RESOLUTION,
+            rounds: 1,
         }
     }
 
@@ -433,6 +446,9 @@ impl SweepPlan {
             samples: 5,
             all_presets_up_to_pixels: COMPARISON_RESOLUTION.x as u64
                 * COMPARISON_RESOLUTION.y as u64,
+            // The goals' ratios are read at 1080p: three rounds, the fewest a median has.
+            round_resolution: COMPARISON_RESOLUTION,
+            rounds: FULL_PLAN_ROUNDS,
         }
     }
 
@@ -453,7 +469,9 @@ impl SweepPlan {
         self
     }
 
-    /// Every (configuration, resolution) step; the error resolution comes first.
+    /// Every (configuration, resolution) step; the error resolution comes first, and the
+    /// round resolution's configurations come [`rounds`](Self::rounds) times over, round after
+    /// round. A finished sweep has one row per distinct step ([`merge_rounds`]).
     pub fn steps(&self) -> Vec<(usize, UVec2)> {
         let mut resolutions = vec![self.error_resolution];
         resolutions.extend(
@@ -462,9 +480,14 @@ impl SweepPlan {
                 .filter(|r| **r != self.error_resolution),
         );
         let limit = self.all_presets_up_to_pixels;
+        let configs = self.configs.len();
+        let rounds = |r: UVec2| match r == self.round_resolution {
+            true => self.rounds.max(1),
+            false => 1,
+        };
         resolutions
             .iter()
-            .flat_map(|&r| (0..self.configs.len()).map(move |c| (c, r)))
+            .flat_map(|&r| (0..rounds(r) * configs).map(move |i| (i % configs, r)))
             .filter(|&(c, r)| {
                 let pixels = u64::from(r.x) * u64::from(r.y);
                 // Above the limit: the high preset only, and of HBAO's estimators only the
@@ -666,9 +689,18 @@ mod tests {
         // SSAO, SSAO+ and cosine HBAO at full and half resolution and with the depth pyramid x
         // 2 blurs at High, SSAO and SSAO+ with the pyramid, 4 Bevy levels, the floor.
         assert_eq!(at_4k.len(), 10 + 2 + 4 + 1);
-        for size in [UVec2::new(1440, 810), COMPARISON_RESOLUTION] {
-            let count = steps.iter().filter(|(_, r)| *r == size).count();
-            assert_eq!(count, plan.configs.len(), "at {size}");
+        for (size, rounds) in [(UVec2::new(1440, 810), 1), (COMPARISON_RESOLUTION, 3)] {
+            let at_size: Vec<usize> = steps
+                .iter()
+                .filter(|(_, r)| *r == size)
+                .map(|(c, _)| *c)
+                .collect();
+            assert_eq!(at_size.len(), rounds * plan.configs.len(), "at {size}");
+            // Round after round: every configuration once before any twice.
+            let first_round: Vec<usize> = (0..plan.configs.len()).collect();
+            for round in at_size.chunks(plan.configs.len()) {
+                assert_eq!(round, first_round, "at {size}");
+            }
         }
         // SSAO, SSAO+, cosine HBAO and half-resolution cosine HBAO at 3 presets, gl_ssao,
         // horizon, depth-pyramid and the two finite-thickness cosine HBAOs at High (x 2 blurs),

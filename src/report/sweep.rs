@@ -397,6 +397,106 @@ fn finish(world: &mut World, camera: Entity) {
     sweep.camera = None;
     sweep.plan = None;
     sweep.step = None;
-    let results = std::mem::take(&mut sweep.results);
+    let mut results = std::mem::take(&mut sweep.results);
+    results.rows = merge_rounds(&sweep.steps, std::mem::take(&mut results.rows));
     sweep.finished = Some(results);
+}
+
+/// One row per distinct step of `steps` (`rows[i]` measured `steps[i]`), in the order each
+/// first ran: a step run in several rounds ([`SweepPlan::rounds`]) gets per pass the median of
+/// the rounds' medians (the mean of the middle two for an even count), the largest of their
+/// 95th percentiles and the sum of their samples; its frame time is the rounds' median, its AO
+/// image the first round's that has one.
+pub fn merge_rounds(steps: &[(usize, UVec2)], rows: Vec<SweepRow>) -> Vec<SweepRow> {
+    let mut rounds: Vec<((usize, UVec2), Vec<SweepRow>)> = Vec::new();
+    for (step, row) in steps.iter().zip(rows) {
+        match rounds.iter_mut().find(|(s, _)| s == step) {
+            Some((_, of_step)) => of_step.push(row),
+            None => rounds.push((*step, vec![row])),
+        }
+    }
+    rounds
+        .into_iter()
+        .map(|(_, of_step)| merge_step(of_step))
+        .collect()
+}
+
+/// The rows of one step's rounds as one row (see [`merge_rounds`]).
+fn merge_step(mut rounds: Vec<SweepRow>) -> SweepRow {
+    if rounds.len() == 1 {
+        return rounds.remove(0);
+    }
+    let median = |values: Vec<f64>| TimingStats::of(values).map_or(f64::NAN, |s| s.median_ms);
+    let mut merged = rounds[0].clone();
+    for (index, (_, stats)) in merged.passes.iter_mut().enumerate() {
+        let of_pass: Option<Vec<TimingStats>> =
+            rounds.iter().map(|row| row.passes[index].1).collect();
+        // A pass some round did not time stays untimed, as in that round.
+        *stats = of_pass.map(|all| TimingStats {
+            median_ms: median(all.iter().map(|s| s.median_ms).collect()),
+            p95_ms: all
+                .iter()
+                .map(|s| s.p95_ms)
+                .fold(f64::NEG_INFINITY, f64::max),
+            count: all.iter().map(|s| s.count).sum(),
+        });
+    }
+    merged.frame_ms = median(rounds.iter().map(|row| row.frame_ms).collect());
+    merged.ao = rounds.iter_mut().find_map(|row| row.ao.take());
+    merged
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A floor row of `size` whose one pass has these statistics.
+    fn row(size: u32, median_ms: f64, p95_ms: f64, frame_ms: f64, ao: Option<f32>) -> SweepRow {
+        let stats = TimingStats {
+            median_ms,
+            p95_ms,
+            count: 5,
+        };
+        SweepRow {
+            config: SweepConfig::Floor,
+            width: size,
+            height: size,
+            passes: vec![(AoPass::Floor, Some(stats))],
+            frame_ms,
+            ao: ao.map(|v| vec![v]),
+            bytes_per_pixel: Some(1.0),
+            ao_format: None,
+        }
+    }
+
+    #[test]
+    fn rounds_merge_into_the_median_of_their_medians() {
+        let (a, b) = (UVec2::splat(8), UVec2::splat(16));
+        // Step a once, step b in three rounds, the middle one slow (a busy machine).
+        let steps = [(0, a), (1, b), (0, b), (1, b), (0, b), (1, b)];
+        let rows = vec![
+            row(8, 1.0, 1.5, 10.0, Some(0.5)),
+            row(16, 10.0, 11.0, 20.0, None),
+            row(16, 2.0, 2.5, 20.0, None),
+            row(16, 30.0, 40.0, 90.0, Some(0.25)),
+            row(16, 4.0, 4.5, 20.0, None),
+            row(16, 12.0, 13.0, 25.0, None),
+        ];
+        let merged = merge_rounds(&steps, rows);
+        // One row per distinct step, in the order each first ran.
+        assert_eq!(merged.len(), 3);
+        let stats = |r: &SweepRow| r.passes[0].1.unwrap();
+        assert_eq!(stats(&merged[0]).median_ms, 1.0, "a single round is kept");
+        // Config 1 at b: rounds 10, 30, 12 -> 12 (not the mean, 17.3); p95 the largest, 40;
+        // samples 3 x 5; frame time the median, 25; the AO image of the round that had one.
+        let slow = &merged[1];
+        assert_eq!(stats(slow).median_ms, 12.0);
+        assert_eq!(stats(slow).p95_ms, 40.0);
+        assert_eq!(stats(slow).count, 15);
+        assert_eq!(slow.frame_ms, 25.0);
+        assert_eq!(slow.ao, Some(vec![0.25]));
+        // Config 0 at b: rounds 2 and 4 (odd steps interleaved with config 1's) -> 3.
+        assert_eq!(stats(&merged[2]).median_ms, 3.0);
+        assert_eq!(merged[2].ao, None);
+    }
 }

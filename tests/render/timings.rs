@@ -278,13 +278,18 @@ fn sweep_measures_every_configuration() {
         error_resolution: UVec2::new(64, 48),
         samples: 2,
         all_presets_up_to_pixels: u64::MAX,
+        // The timed resolution in two interleaved rounds, merged into one row per step.
+        round_resolution: UVec2::new(96, 64),
+        rounds: 2,
     };
     let steps = plan.steps().len();
     let plan_samples = plan.samples;
     // SSAO, SSAO+, HBAO's three estimators, the cosine one with the depth pyramid, with a
     // constant and a back-face thickness and at half resolution, each with and without blur;
-    // SSAO and SSAO+ with the pyramid; Bevy; the floor.
-    assert_eq!(steps, 2 * (9 * 2 + 2 + 1 + 1));
+    // SSAO and SSAO+ with the pyramid; Bevy; the floor: once at the error resolution, twice at
+    // the timed one.
+    let configs = 9 * 2 + 2 + 1 + 1;
+    assert_eq!(steps, 3 * configs);
     harness.app.world_mut().resource_mut::<Sweep>().start(plan);
     let mut frames = 0;
     let results = loop {
@@ -304,17 +309,18 @@ fn sweep_measures_every_configuration() {
             break results;
         }
     };
-    assert_eq!(results.rows.len(), steps);
+    assert_eq!(results.rows.len(), 2 * configs);
     for row in &results.rows {
         let label = format!("{} {}x{}", row.config.label(), row.width, row.height);
         // The floor, the ruler of the report's "times the floor" goals, takes 8 times the
-        // samples.
+        // samples; the two rounds' samples add up.
         let samples = plan_samples
             * if row.config == SweepConfig::Floor {
                 8
             } else {
                 1
-            };
+            }
+            * if row.width == 96 { 2 } else { 1 };
         assert!(
             row.passes
                 .iter()
