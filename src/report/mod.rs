@@ -381,8 +381,8 @@ pub struct SweepPlan {
     /// Rounds at [`round_resolution`](Self::round_resolution): every configuration once per
     /// round, their rows merged into one (the median of the rounds' medians), so a slow minute
     /// of a shared machine shifts every configuration a little instead of the few it lands on
-    /// (the same pass moved by 20 % between neighbouring steps of one run on lavapipe). 1 runs
-    /// each step once.
+    /// (the same pass moved by 20 % between neighbouring steps of one run on lavapipe). 1 (or
+    /// 0) runs each step once.
     pub rounds: usize,
 }
 

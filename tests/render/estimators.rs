@@ -254,8 +254,8 @@ fn twin_errors(frame: &Frame, twin: impl Fn(u32, u32) -> f32) -> (f32, f32) {
 /// changes one pixel by about 0.02, and a band holds over 40 pixels), SSAO+'s within 0.001
 /// (a flip changes a pixel by 1/64); mean |error| under 0.01. Dropping gl_ssao's factor 2 or
 /// its 1 / (1 - bias), SSAO+'s range check, the cosine estimator's crossing of the radius, or
-/// shifting the noise by a pixel fails. The cosine estimator also runs with a constant thickness (its visibility
-/// bitmask), with and without the pyramid. SSAO+ runs plain and with the pyramid (at 0.5 and
+/// shifting the noise by a pixel fails. The cosine estimator also runs with a constant
+/// thickness (its visibility bitmask), with and without the pyramid. SSAO+ runs plain and with the pyramid (at 0.5 and
 /// 1.5 m): reading two mips too coarse (bands off by 0.002 to 0.004) or splitting near from
 /// far taps at half the distance (0.0019) fails.
 #[test]
