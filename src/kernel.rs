@@ -81,13 +81,18 @@ pub fn noise_tile_values(x: u32, y: u32) -> [f32; 3] {
     ]
 }
 
-/// The 4x4 Bayer ordering behind [`noise_tile_rotation`].
-const BAYER_4X4: [u32; 16] = [0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5];
+/// The 4x4 Bayer matrix entry of a pixel, as `noise_tile_rotation` in `ao_common.wgsl` builds
+/// it from bits (a table is a per-lane memory lookup on lavapipe): the bit-reversed interleave
+/// of x ^ y and y.
+fn bayer_4x4(x: u32, y: u32) -> u32 {
+    let v = x ^ y;
+    ((v & 1) << 3) | ((y & 1) << 2) | (v & 2) | ((y >> 1) & 1)
+}
 
 /// CPU twin of `noise_tile_rotation` in `ao_common.wgsl`: the rotation (in turns, 0..1) of the
 /// pixel's samples, one of 16 evenly spaced strata per 4x4 tile.
 pub fn noise_tile_rotation(x: u32, y: u32) -> f32 {
-    (BAYER_4X4[((y & 3) * 4 + (x & 3)) as usize] as f32 + 0.5) / 16.0
+    (bayer_4x4(x, y) as f32 + 0.5) / 16.0
 }
 
 /// CPU twin of `noise_tile_direction` in `ao_common.wgsl`: the unit vector that the shaders
@@ -165,6 +170,14 @@ mod tests {
 
     /// Each 4x4 tile holds each of the 16 rotation strata exactly once, so the box blur averages
     /// evenly spaced rotations (a hashed rotation repeats some and misses others).
+    /// The bit formula is the 4x4 Bayer matrix (Bayer 1973), row by row.
+    #[test]
+    fn bayer_bits_are_the_bayer_matrix() {
+        const BAYER_4X4: [u32; 16] = [0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5];
+        let from_bits: Vec<u32> = (0..16).map(|i| bayer_4x4(i % 4 + 4, i / 4 + 8)).collect();
+        assert_eq!(from_bits, BAYER_4X4);
+    }
+
     #[test]
     fn noise_tile_rotations_are_the_16_strata() {
         let mut strata: Vec<u32> = (0..16)

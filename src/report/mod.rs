@@ -120,10 +120,19 @@ impl SweepConfig {
         }
     }
 
-    /// Preset column: `low`, `medium`, `high` (Bevy: also `ultra`), `-` for the floor.
+    /// Preset column: `low`, `medium`, `high` (Bevy: also `ultra`), `-` for the floor; an HBAO
+    /// configuration whose counts are not its preset's shows them as `{directions}x{steps}`.
     pub fn preset(&self) -> String {
         match self {
-            SweepConfig::Ao { preset, .. } => format!("{preset:?}").to_lowercase(),
+            SweepConfig::Ao { settings, preset } => match settings.algorithm {
+                AoAlgorithm::Hbao(h)
+                    if (h.directions, h.steps)
+                        != HbaoSettings::counts_for(h.estimator, *preset) =>
+                {
+                    format!("{}x{}", h.directions, h.steps)
+                }
+                _ => format!("{preset:?}").to_lowercase(),
+            },
             SweepConfig::BevySsao(quality) => match quality {
                 ScreenSpaceAmbientOcclusionQualityLevel::Custom {
                     slice_count,
@@ -251,8 +260,9 @@ impl SweepConfig {
     /// gl_ssao (the seed's bias and intensity) and horizon estimators at the last of `presets`,
     /// the cosine estimator with the depth pyramid and with a constant and a back-face thickness
     /// at the last of `presets`, SSAO and SSAO+ with the pyramid and their box blur at the last
-    /// of `presets`, the cosine estimator at half resolution at each of `presets`;
-    /// then Bevy's SSAO at each of `bevy_levels`, and the floor.
+    /// of `presets`, the cosine estimator at half resolution at each of `presets` and, where
+    /// `presets` has the low one, at one slice of [`CHEAPEST_HBAO_STEPS`] steps; then Bevy's
+    /// SSAO at each of `bevy_levels`, and the floor.
     pub fn all(
         presets: &[AoPreset],
         bevy_levels: &[ScreenSpaceAmbientOcclusionQualityLevel],
@@ -350,6 +360,24 @@ impl SweepConfig {
                 });
             }
         }
+        // The cheapest HBAO, below the low preset: one slice (2 directions) of
+        // CHEAPEST_HBAO_STEPS steps per side at half resolution, for a budget of a few
+        // milliseconds (tagged with the low preset, labelled by its counts).
+        if presets.contains(&AoPreset::Low) {
+            let settings = AmbientOcclusion::hbao(HbaoSettings {
+                radius: REPORT_RADIUS,
+                directions: 2,
+                steps: CHEAPEST_HBAO_STEPS,
+                ..HbaoSettings::default()
+            })
+            .with_resolution(AoResolution::Half);
+            for blur in [AoBlur::None, settings.blur] {
+                configs.push(SweepConfig::Ao {
+                    settings: settings.with_blur(blur),
+                    preset: AoPreset::Low,
+                });
+            }
+        }
         configs.extend(bevy_levels.iter().map(|q| SweepConfig::BevySsao(*q)));
         configs.push(SweepConfig::Floor);
         configs
@@ -390,6 +418,10 @@ pub struct SweepPlan {
 /// its median over 5 samples moved from 10 to 18.5 ms between runs at 1920x1080 on lavapipe,
 /// so it takes this many times the samples of the other configurations.
 pub const FLOOR_SAMPLE_FACTOR: usize = 8;
+
+/// Steps per side of the report's cheapest HBAO configuration (one slice at half resolution,
+/// `hbao-cosine-half/2x4`): as many as the low preset's, on half its slices.
+pub const CHEAPEST_HBAO_STEPS: u32 = 4;
 
 /// Interleaved rounds of the full plan at [`COMPARISON_RESOLUTION`] ([`SweepPlan::rounds`]).
 pub const FULL_PLAN_ROUNDS: usize = 3;
@@ -704,8 +736,8 @@ mod tests {
         }
         // SSAO, SSAO+, cosine HBAO and half-resolution cosine HBAO at 3 presets, gl_ssao,
         // horizon, depth-pyramid and the two finite-thickness cosine HBAOs at High (x 2 blurs),
-        // SSAO and SSAO+ with the pyramid at High.
-        assert_eq!(plan.configs.len(), 4 * 3 * 2 + 5 * 2 + 2 + 4 + 1);
+        // SSAO and SSAO+ with the pyramid at High, the cheapest HBAO (x 2 blurs).
+        assert_eq!(plan.configs.len(), 4 * 3 * 2 + 5 * 2 + 2 + 2 + 4 + 1);
         // A partial rerun keeps what it names, the floor and Bevy's levels.
         let only = plan.only(&["cosine-back_faces".into(), "hbao-cosine/high".into()]);
         let labels: Vec<String> = only.configs.iter().map(SweepConfig::label).collect();
@@ -744,6 +776,8 @@ mod tests {
                 "hbao-cosine-back_faces/low/bilateral",
                 "hbao-cosine-half/low/none",
                 "hbao-cosine-half/low/bilateral",
+                "hbao-cosine-half/2x4/none",
+                "hbao-cosine-half/2x4/bilateral",
                 "bevy_ssao/ultra/denoise",
                 "floor/-/none"
             ]

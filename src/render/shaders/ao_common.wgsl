@@ -143,10 +143,13 @@ fn noise_tile_index(pixel: vec2<u32>) -> u32 {
 }
 
 // A rotation in [0, 1), one of 16 evenly spaced strata per 4x4 tile (a Bayer ordering, so
-// neighbours differ most): the box blur averages every rotation exactly once.
+// neighbours differ most): the box blur averages every rotation exactly once. The 4x4 Bayer
+// matrix from its bits, the bit-reversed interleave of x ^ y and y (`bayer_4x4` in kernel.rs):
+// lavapipe indexes a local array per lane through memory.
 fn noise_tile_rotation(pixel: vec2<u32>) -> f32 {
-    var bayer = array<u32, 16>(0u, 8u, 2u, 10u, 12u, 4u, 14u, 6u, 3u, 11u, 1u, 9u, 15u, 7u, 13u, 5u);
-    return (f32(bayer[noise_tile_index(pixel)]) + 0.5) / 16.0;
+    let v = pixel.x ^ pixel.y;
+    let bayer = ((v & 1u) << 3u) | ((pixel.y & 1u) << 2u) | (v & 2u) | ((pixel.y >> 1u) & 1u);
+    return (f32(bayer) + 0.5) / 16.0;
 }
 
 // The noise's shift this frame: zero without TEMPORAL_NOISE (a fixed pattern, as the blurs

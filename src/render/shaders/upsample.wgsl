@@ -7,7 +7,9 @@
 #import bevy_ao::pass_bindings::{
     ao_output, view, load_input, load_depth, half_grid_size, half_grid_local,
 }
-#import bevy_ao::common::{screen_rect, in_rect, is_sky_depth, linear_depth_from_buffer}
+#import bevy_ao::common::{
+    ScreenRect, screen_rect, in_rect, is_sky_depth, linear_depth_from_buffer,
+}
 
 // Weight exp2(-(sharpness * depth difference / depth)^2): half at a 5 % difference, below 1e-4
 // at 20 %, so a floor's neighbouring texels blend and a silhouette's do not.
@@ -15,45 +17,66 @@ const DEPTH_SHARPNESS: f32 = 20.0;
 // Below this total weight no texel is on the pixel's surface.
 const MIN_WEIGHT: f32 = 1.0e-3;
 
-// The texels g + (i & 1, i >> 1) an invocation blends: AO, and linear depth (0 where the
-// texel is sky or outside the view's half grid, so it never takes part).
+// The texels g + (i & 1, i >> 1) an invocation blends, i = 0..3 in x, y, z, w: AO, and
+// linear depth (0 where the texel is sky or outside the view's half grid, so it never takes
+// part).
 struct Texels {
-    ao: array<f32, 4>,
-    depth: array<f32, 4>,
+    ao: vec4<f32>,
+    depth: vec4<f32>,
 }
 
-// The visibility of a pixel at linear depth `depth` and offset `o` (0 or 1 per axis) from the
-// invocation's texel g: texel g alone at o = 0, half of g and of its neighbour per axis at 1.
-fn blend(texels: Texels, depth: f32, o: vec2<i32>) -> f32 {
-    let fraction = vec2<f32>(o) * 0.5;
-    var sum = 0.0;
-    var weight_sum = 0.0;
-    var nearest_ao = 1.0;
-    var nearest_difference = 3.4e38;
-    for (var i = 0; i < 4; i++) {
-        let x = i & 1;
-        let y = i >> 1u;
-        let bilinear = select(1.0 - fraction.x, fraction.x, x == 1)
-            * select(1.0 - fraction.y, fraction.y, y == 1);
-        let texel_depth = texels.depth[i];
-        if bilinear <= 0.0 || texel_depth <= 0.0 {
-            continue;
-        }
-        let difference = abs(texel_depth - depth) / depth;
-        let ao = texels.ao[i];
-        if difference < nearest_difference {
-            nearest_difference = difference;
-            nearest_ao = ao;
-        }
-        let d = difference * DEPTH_SHARPNESS;
-        let weight = bilinear * exp2(-d * d);
-        sum += ao * weight;
-        weight_sum += weight;
+// A pixel's blend in progress: the weighted sum of AO and its weight, and the AO of the texel
+// nearest in depth so far.
+struct Blend {
+    sum: f32,
+    weight: f32,
+    nearest_ao: f32,
+    nearest_difference: f32,
+}
+
+fn empty_blend() -> Blend {
+    return Blend(0.0, 0.0, 1.0, 3.4e38);
+}
+
+// Adds a texel of AO `ao` at linear depth `texel_depth` (0: it takes no part) with bilinear
+// weight `bilinear` to the blend of a pixel at linear depth `depth`.
+fn add_texel(blend: ptr<function, Blend>, ao: f32, texel_depth: f32, depth: f32, bilinear: f32) {
+    if texel_depth <= 0.0 {
+        return;
     }
-    if weight_sum >= MIN_WEIGHT {
-        return sum / weight_sum;
+    let difference = abs(texel_depth - depth) / depth;
+    if difference < (*blend).nearest_difference {
+        (*blend).nearest_difference = difference;
+        (*blend).nearest_ao = ao;
     }
-    return nearest_ao;
+    let d = difference * DEPTH_SHARPNESS;
+    let weight = bilinear * exp2(-d * d);
+    (*blend).sum += ao * weight;
+    (*blend).weight += weight;
+}
+
+// The blend's visibility: the weighted mean, or the nearest texel's where no texel is on the
+// pixel's surface.
+fn resolve(blend: Blend) -> f32 {
+    if blend.weight >= MIN_WEIGHT {
+        return blend.sum / blend.weight;
+    }
+    return blend.nearest_ao;
+}
+
+// The linear depth of the pixel at offset `o` from the invocation's corner pixel 2g, 0 on sky.
+fn pixel_depth(rect: ScreenRect, corner: vec2<i32>, o: vec2<i32>) -> f32 {
+    let value = load_depth(rect.origin + corner + o);
+    return select(linear_depth_from_buffer(view.clip_from_view, value), 0.0, is_sky_depth(value));
+}
+
+// Stores a pixel's visibility where it lies in the view; sky (depth 0) stays unoccluded, as
+// every pass stores it.
+fn store_pixel(rect: ScreenRect, corner: vec2<i32>, o: vec2<i32>, depth: f32, visibility: f32) {
+    if in_rect(rect, corner + o) {
+        let stored = select(visibility, 1.0, depth <= 0.0);
+        textureStore(ao_output, rect.origin + corner + o, vec4(stored));
+    }
 }
 
 @compute @workgroup_size(8, 8, 1)
@@ -75,19 +98,27 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         texels.depth[i] = select(0.0, linear_depth_from_buffer(view.clip_from_view, value), on_surface);
         texels.ao[i] = load_input(stored).r;
     }
-    for (var i = 0; i < 4; i++) {
-        let o = vec2(i & 1, i >> 1u);
-        let local = half_grid_local(g) + o;
-        if !in_rect(rect, local) {
-            continue;
-        }
-        let pixel = rect.origin + local;
-        let value = load_depth(pixel);
-        // Sky stays unoccluded, as every pass stores it.
-        var visibility = 1.0;
-        if !is_sky_depth(value) {
-            visibility = blend(texels, linear_depth_from_buffer(view.clip_from_view, value), o);
-        }
-        textureStore(ao_output, pixel, vec4(visibility));
-    }
+    let corner = half_grid_local(g);
+    // Pixel 2g is texel g's own: bilinear weight 1 and depth difference 0 leave its AO as it
+    // is, and its depth is the texel's, already read.
+    store_pixel(rect, corner, vec2(0, 0), texels.depth.x, texels.ao.x);
+    // A pixel between two texels takes half of each, the one between four a quarter: only the
+    // bilinear weights that are not zero, added in the order of i.
+    let right_depth = pixel_depth(rect, corner, vec2(1, 0));
+    var right = empty_blend();
+    add_texel(&right, texels.ao.x, texels.depth.x, right_depth, 0.5);
+    add_texel(&right, texels.ao.y, texels.depth.y, right_depth, 0.5);
+    store_pixel(rect, corner, vec2(1, 0), right_depth, resolve(right));
+    let below_depth = pixel_depth(rect, corner, vec2(0, 1));
+    var below = empty_blend();
+    add_texel(&below, texels.ao.x, texels.depth.x, below_depth, 0.5);
+    add_texel(&below, texels.ao.z, texels.depth.z, below_depth, 0.5);
+    store_pixel(rect, corner, vec2(0, 1), below_depth, resolve(below));
+    let diagonal_depth = pixel_depth(rect, corner, vec2(1, 1));
+    var diagonal = empty_blend();
+    add_texel(&diagonal, texels.ao.x, texels.depth.x, diagonal_depth, 0.25);
+    add_texel(&diagonal, texels.ao.y, texels.depth.y, diagonal_depth, 0.25);
+    add_texel(&diagonal, texels.ao.z, texels.depth.z, diagonal_depth, 0.25);
+    add_texel(&diagonal, texels.ao.w, texels.depth.w, diagonal_depth, 0.25);
+    store_pixel(rect, corner, vec2(1, 1), diagonal_depth, resolve(diagonal));
 }
