@@ -212,11 +212,14 @@ impl AoResolution {
 #[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 #[reflect(Default, Debug, PartialEq, Clone)]
 pub enum AoPreset {
-    /// About a quarter of the seed's samples.
+    /// About a quarter of the high preset's samples (SSAO and SSAO+ 16, gl_ssao 4 x 3; HBAO's
+    /// cosine and horizon estimators a sixth, 4 directions x 4 steps).
     Low,
-    /// About half of the seed's samples.
+    /// About half of the high preset's samples (SSAO and SSAO+ 32, gl_ssao 6 x 4; cosine and
+    /// horizon a third, 4 x 8).
     Medium,
-    /// The seed's sample counts (the `Default` of each settings type).
+    /// The `Default` of each settings type: the seed's counts for SSAO, SSAO+ (64) and gl_ssao
+    /// (8 x 4), 8 directions x 12 steps for the cosine and horizon estimators.
     #[default]
     High,
 }
