@@ -168,8 +168,6 @@ mod tests {
         }
     }
 
-    /// Each 4x4 tile holds each of the 16 rotation strata exactly once, so the box blur averages
-    /// evenly spaced rotations (a hashed rotation repeats some and misses others).
     /// The bit formula is the 4x4 Bayer matrix (Bayer 1973), row by row.
     #[test]
     fn bayer_bits_are_the_bayer_matrix() {
@@ -178,6 +176,8 @@ mod tests {
         assert_eq!(from_bits, BAYER_4X4);
     }
 
+    /// Each 4x4 tile holds each of the 16 rotation strata exactly once, so the box blur averages
+    /// evenly spaced rotations (a hashed rotation repeats some and misses others).
     #[test]
     fn noise_tile_rotations_are_the_16_strata() {
         let mut strata: Vec<u32> = (0..16)

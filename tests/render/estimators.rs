@@ -255,9 +255,9 @@ fn twin_errors(frame: &Frame, twin: impl Fn(u32, u32) -> f32) -> (f32, f32) {
 /// (a flip changes a pixel by 1/64); mean |error| under 0.01. Dropping gl_ssao's factor 2 or
 /// its 1 / (1 - bias), SSAO+'s range check, the cosine estimator's crossing of the radius, or
 /// shifting the noise by a pixel fails. The cosine estimator also runs with a constant
-/// thickness (its visibility bitmask), with and without the pyramid. SSAO+ runs plain and with the pyramid (at 0.5 and
-/// 1.5 m): reading two mips too coarse (bands off by 0.002 to 0.004) or splitting near from
-/// far taps at half the distance (0.0019) fails.
+/// thickness (its visibility bitmask), with and without the pyramid. SSAO+ runs plain and with
+/// the pyramid (at 0.5 and 1.5 m): reading two mips too coarse (bands off by 0.002 to 0.004) or
+/// splitting near from far taps at half the distance (0.0019) fails.
 #[test]
 fn hbao_estimators_and_ssao_plus_match_their_cpu_twins() {
     let mut harness = crease_harness();

@@ -64,10 +64,15 @@ fn resolve(blend: Blend) -> f32 {
     return blend.nearest_ao;
 }
 
-// The linear depth of the pixel at offset `o` from the invocation's corner pixel 2g, 0 on sky.
-fn pixel_depth(rect: ScreenRect, corner: vec2<i32>, o: vec2<i32>) -> f32 {
-    let value = load_depth(rect.origin + corner + o);
+// The linear depth of a target pixel, 0 on sky.
+fn surface_depth(pixel: vec2<i32>) -> f32 {
+    let value = load_depth(pixel);
     return select(linear_depth_from_buffer(view.clip_from_view, value), 0.0, is_sky_depth(value));
+}
+
+// `surface_depth` of the pixel at offset `o` from the invocation's corner pixel 2g.
+fn pixel_depth(rect: ScreenRect, corner: vec2<i32>, o: vec2<i32>) -> f32 {
+    return surface_depth(rect.origin + corner + o);
 }
 
 // Stores a pixel's visibility where it lies in the view; sky (depth 0) stays unoccluded, as
@@ -93,9 +98,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let inside = all(t < half_size);
         // Outside the half grid: read texel g instead and leave it out.
         let stored = select(g, t, inside);
-        let value = load_depth(rect.origin + half_grid_local(stored));
-        let on_surface = inside && !is_sky_depth(value);
-        texels.depth[i] = select(0.0, linear_depth_from_buffer(view.clip_from_view, value), on_surface);
+        texels.depth[i] = select(0.0, surface_depth(rect.origin + half_grid_local(stored)), inside);
         texels.ao[i] = load_input(stored).r;
     }
     let corner = half_grid_local(g);
