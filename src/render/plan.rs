@@ -641,11 +641,31 @@ mod tests {
         }
     }
 
-    /// The texel `surface_pixel_by_layer` (pass_bindings.wgsl) gives global invocation `id`.
-    fn layered_texel(id: UVec2) -> UVec2 {
-        let workgroup = id / WORKGROUP_SIZE;
-        let lane = id % WORKGROUP_SIZE;
-        (workgroup / 4) * INTERLEAVED_TILE + lane * 4 + workgroup % 4
+    /// Tiles per column strip in the order the AO passes take their tiles (`STRIP_TILES` in
+    /// pass_bindings.wgsl): the workgroups in flight read a block of depth about this many
+    /// tiles wide. Strips of 2, 8 and 16 tiles timed within 3 % of each other on lavapipe at
+    /// 1920x1080; 8 keeps a GPU's thousand-odd workgroups in flight (60-odd tiles) in a
+    /// near-square block.
+    const STRIP_TILES: u32 = 8;
+
+    /// The texel `surface_pixel_by_layer` (pass_bindings.wgsl) gives invocation `lane` of
+    /// workgroup `group` in a dispatch of `groups` workgroups.
+    fn layered_texel(group: UVec2, groups: UVec2, lane: UVec2) -> UVec2 {
+        let index = group.y * groups.x + group.x;
+        let (layer, tile_index) = (index % 16, index / 16);
+        let tiles = groups / 4;
+        let strip = tile_index / (STRIP_TILES * tiles.y);
+        let in_strip = tile_index % (STRIP_TILES * tiles.y);
+        let width = STRIP_TILES.min(tiles.x - strip * STRIP_TILES);
+        let tile = UVec2::new(strip * STRIP_TILES + in_strip % width, in_strip / width);
+        tile * INTERLEAVED_TILE + lane * 4 + UVec2::new(layer % 4, layer / 4)
+    }
+
+    #[test]
+    fn shader_strip_width_is_the_plans() {
+        let source = include_str!("shaders/pass_bindings.wgsl");
+        let line = format!("const STRIP_TILES: u32 = {STRIP_TILES}u;");
+        assert!(source.contains(&line), "pass_bindings.wgsl lacks `{line}`");
     }
 
     #[test]
@@ -658,7 +678,8 @@ mod tests {
             depth_pyramid: false,
             thickness: ThicknessSource::Infinite,
         };
-        // Sizes round, odd and below, at and above whole tiles.
+        // Sizes round, odd and below, at and above whole tiles, one strip and several with a
+        // narrower last one (300: 10 tiles, 960: 30).
         for size in [
             (1, 1),
             (7, 3),
@@ -666,14 +687,15 @@ mod tests {
             (32, 32),
             (33, 65),
             (100, 17),
+            (300, 100),
             (960, 540),
         ] {
             let size = UVec2::from(size);
-            let invocations = workgroups(hbao, size) * WORKGROUP_SIZE;
+            let groups = workgroups(hbao, size);
             let mut hits = vec![0u32; (size.x * size.y) as usize];
-            for y in 0..invocations.y {
-                for x in 0..invocations.x {
-                    let texel = layered_texel(UVec2::new(x, y));
+            for group in (0..groups.y).flat_map(|y| (0..groups.x).map(move |x| UVec2::new(x, y))) {
+                for lane in (0..8).flat_map(|y| (0..8).map(move |x| UVec2::new(x, y))) {
+                    let texel = layered_texel(group, groups, lane);
                     if texel.cmplt(size).all() {
                         hits[(texel.y * size.x + texel.x) as usize] += 1;
                     }
@@ -684,9 +706,20 @@ mod tests {
                 "{size}: a texel missed or repeated"
             );
         }
+        // By linear index: a tile's 16 layers in a row, then the next tile across the strip,
+        // and after `STRIP_TILES` tiles the strip's next row (960x540: 120x68 workgroups).
+        let groups = workgroups(hbao, UVec2::new(960, 540));
+        let tile_of = |index: u32| {
+            let group = UVec2::new(index % groups.x, index / groups.x);
+            layered_texel(group, groups, UVec2::ZERO) / INTERLEAVED_TILE
+        };
+        assert!((0..16).all(|i| tile_of(i) == UVec2::ZERO));
+        assert_eq!(tile_of(16), UVec2::new(1, 0));
+        assert_eq!(tile_of(16 * STRIP_TILES), UVec2::new(0, 1));
+        assert_eq!(tile_of(16 * STRIP_TILES * 17), UVec2::new(STRIP_TILES, 0));
         // A workgroup's invocations share a layer: their texels agree modulo 4.
         let lanes: Vec<UVec2> = (0..8)
-            .map(|x| layered_texel(UVec2::new(8 + x, 16)))
+            .map(|x| layered_texel(UVec2::new(5, 2), groups, UVec2::new(x, x / 2)))
             .collect();
         assert!(lanes.iter().all(|t| *t % 4 == lanes[0] % 4));
         assert_eq!(

@@ -531,9 +531,13 @@ fn slice_visibility(
 }
 
 @compute @workgroup_size(8, 8, 1)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+fn main(
+    @builtin(workgroup_id) group: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+    @builtin(local_invocation_id) lane: vec3<u32>,
+) {
     var here: PassPixel;
-    if !surface_pixel_by_layer(id, &here) {
+    if !surface_pixel_by_layer(group, groups, lane, &here) {
         return;
     }
     let rect = here.rect;

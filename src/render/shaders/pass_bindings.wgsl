@@ -259,21 +259,37 @@ fn surface_pixel(id: vec3<u32>, here: ptr<function, PassPixel>) -> bool {
     return surface_texel(vec2<i32>(id.xy), here);
 }
 
-// `surface_pixel` for the AO passes, whose invocations take the grid layer by layer, tile by
+// Tiles per column strip in the order the AO passes take their tiles (why 8: `STRIP_TILES` in
+// plan.rs's tests, which model this order and check the two agree).
+const STRIP_TILES: u32 = 8u;
+
+// `surface_pixel` for the AO passes, whose workgroups take the grid layer by layer, tile by
 // tile: each 32x32-texel tile is split into the 16 interleaved layers of texels whose
-// coordinates agree modulo 4, and each 8x8 workgroup takes one layer of one tile (workgroup g:
-// tile g / 4, layer g % 4; `INTERLEAVED_TILE` in plan.rs dispatches them). A layer's texels
-// share their 4x4-tile noise, so a workgroup's invocations march the same directions at the
-// same offsets and their taps lie side by side in memory (gl_ssao's deinterleaving, without
-// copying depth into layers), and the 16 workgroups of a tile run one after another over the
-// same cached depth: a layer spanning the whole view streamed it from memory once per layer.
-// Every texel keeps the noise, and so the AO, it has in grid order.
-fn surface_pixel_by_layer(id: vec3<u32>, here: ptr<function, PassPixel>) -> bool {
-    let workgroup = vec2<i32>(id.xy >> vec2(3u));
-    let lane = vec2<i32>(id.xy & vec2(7u));
-    let tile = workgroup >> vec2(2u);
-    let layer = workgroup & vec2(3);
-    return surface_texel(tile * 32 + lane * 4 + layer, here);
+// coordinates agree modulo 4, and each 8x8 workgroup takes one layer of one tile. A layer's
+// texels share their 4x4-tile noise, so a workgroup's invocations march the same directions at
+// the same offsets and their taps lie side by side in memory (gl_ssao's deinterleaving, without
+// copying depth into layers). Workgroups start roughly in the order of their linear index
+// (row-major), so the tile comes from that index: a tile's 16 layers are consecutive, and the
+// tiles run down column strips `STRIP_TILES` wide (Bavoil's thread-group ID swizzle), so the
+// taps of the workgroups in flight stay in a block a few tiles wide instead of rows spanning
+// the view. Every texel keeps the noise, and so the AO, it has in grid order.
+fn surface_pixel_by_layer(
+    group: vec3<u32>,
+    groups: vec3<u32>,
+    lane: vec3<u32>,
+    here: ptr<function, PassPixel>,
+) -> bool {
+    let index = group.y * groups.x + group.x;
+    let layer = index % 16u;
+    let tile_index = index / 16u;
+    // Dispatches are whole tiles (`workgroups` in plan.rs); the last strip may be narrower.
+    let tiles = groups.xy / 4u;
+    let strip = tile_index / (STRIP_TILES * tiles.y);
+    let in_strip = tile_index % (STRIP_TILES * tiles.y);
+    let width = min(STRIP_TILES, tiles.x - strip * STRIP_TILES);
+    let tile = vec2(strip * STRIP_TILES + in_strip % width, in_strip / width);
+    let grid = tile * 32u + lane.xy * 4u + vec2(layer % 4u, layer / 4u);
+    return surface_texel(vec2<i32>(grid), here);
 }
 
 // `surface_pixel` of a grid texel.
