@@ -162,6 +162,17 @@ pub fn fit_exponent(points: &[(f64, f64)]) -> Option<f64> {
     (logs.len() >= 2 && sxx > 1e-12).then(|| sxy / sxx)
 }
 
+/// The points of a scaling series at the seed's resolutions, 360x800 (288 000 pixels) and
+/// larger: the range issue #12's exponent goal is stated over, without the smaller sizes where
+/// a pass's fixed cost flattens the curve.
+pub(super) fn seed_range(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let smallest = super::SEED_RESOLUTIONS
+        .iter()
+        .map(|r| f64::from(r.x) * f64::from(r.y))
+        .fold(f64::INFINITY, f64::min);
+    points.iter().copied().filter(|p| p.0 >= smallest).collect()
+}
+
 /// Indices of the points (time, error) no other point beats in both (lower is better), sorted
 /// by time.
 pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
@@ -525,14 +536,16 @@ fn to_markdown(
     let series = scaling_series(rows);
     if !series.is_empty() {
         md += "\n## Scaling with resolution\n\nFitted exponent of GPU time against pixel count \
-               (1.0 = linear), per line of `time_vs_resolution.png`:\n\n| series | exponent | \
-               smallest | largest |\n|---|---:|---:|---:|\n";
+               (1.0 = linear), per line of `time_vs_resolution.png`, over every resolution and \
+               over the seed's (360x800 and up):\n\n| series | exponent | from 360x800 | \
+               smallest | largest |\n|---|---:|---:|---:|---:|\n";
         for (label, points) in &series {
             let (first, last) = (points[0], points[points.len() - 1]);
             let _ = writeln!(
                 md,
-                "| {label} | {} | {:.3} ms @ {:.0} px | {:.3} ms @ {:.0} px |",
+                "| {label} | {} | {} | {:.3} ms @ {:.0} px | {:.3} ms @ {:.0} px |",
                 fmt(fit_exponent(points), 3),
+                fmt(fit_exponent(&seed_range(points)), 3),
                 first.1,
                 first.0,
                 last.1,
@@ -565,6 +578,23 @@ mod tests {
         assert!((fit_exponent(&sqrt).unwrap() - 0.5).abs() < 1e-9);
         assert_eq!(fit_exponent(&[(1e4, 1.0)]), None);
         assert_eq!(fit_exponent(&[(1e4, 1.0), (1e4, 2.0)]), None);
+    }
+
+    /// Bug guarded: the seed-range exponent fitting 320x180 or 640x360 too (this series is
+    /// flat below 360x800 and linear from it), or dropping 360x800 itself (then two points).
+    #[test]
+    fn seed_range_exponent_starts_at_360x800() {
+        let points = [
+            (320.0 * 180.0, 5.0),
+            (640.0 * 360.0, 5.0),
+            (360.0 * 800.0, 1e-5 * 288_000.0),
+            (800.0 * 600.0, 1e-5 * 480_000.0),
+            (1920.0 * 1080.0, 1e-5 * 2_073_600.0),
+        ];
+        let seed = seed_range(&points);
+        assert_eq!(seed.len(), 3);
+        assert!((fit_exponent(&seed).unwrap() - 1.0).abs() < 1e-9);
+        assert!(fit_exponent(&points).unwrap() < 0.9);
     }
 
     /// Bug guarded: a comparison that pairs a configuration's skill with another one's time, or
