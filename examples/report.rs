@@ -21,12 +21,14 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use bevy_ao::harness::{self, gltf};
+use bevy_ao::harness::{self, gltf, temporal};
 
 use bevy::prelude::*;
+use bevy_ao::AoTemporal;
 use bevy_ao::ground_truth::ReferenceScene;
 use bevy_ao::report::{
-    DeviceInfo, EvaluateOptions, SCREEN_LIMIT_THICKNESS, Sweep, SweepPlan, evaluate, write_report,
+    CameraMotion, DeviceInfo, EvaluateOptions, HistoryScore, REPORT_RADIUS, ReportRow,
+    SCREEN_LIMIT_THICKNESS, Sweep, SweepConfig, SweepPlan, evaluate, write_report,
 };
 use bevy_ao::scenes::BenchScene;
 
@@ -206,7 +208,11 @@ fn run() -> Result<(), String> {
                 size.x, size.y, plan.rounds
             ));
         }
-        harness.app.world_mut().resource_mut::<Sweep>().start(plan);
+        harness
+            .app
+            .world_mut()
+            .resource_mut::<Sweep>()
+            .start(plan.clone());
         let mut shown = usize::MAX;
         let results = loop {
             harness.update();
@@ -243,7 +249,13 @@ fn run() -> Result<(), String> {
             scene.triangle_count(),
             reference_start.elapsed().as_secs_f64()
         );
-        rows.extend(evaluated.rows);
+        let mut scene_rows = evaluated.rows;
+        score_histories(&mut harness, &plan, &scene, rays, &mut scene_rows)?;
+        println!(
+            "[{:>4.0} s] {name}: temporal rows done",
+            started.elapsed().as_secs_f64()
+        );
+        rows.extend(scene_rows);
         screen_limits.extend(evaluated.screen_limits);
     }
     notes.push(format!(
@@ -253,6 +265,80 @@ fn run() -> Result<(), String> {
     ));
     write_report(&out, &device, &rows, &screen_limits, &notes)?;
     println!("report: wrote {}", out.join("report.md").display());
+    Ok(())
+}
+
+/// Replaces each configuration with a history's one-frame score (the sweep caught it a few
+/// frames into its history) with its exact still-camera rows after each of
+/// [`temporal::STILL_FRAMES`] and its camera-path row, and adds the path row of the same
+/// configuration without a history (its disoccluded error on the history's disoccluded pixels).
+fn score_histories(
+    harness: &mut harness::Harness,
+    plan: &SweepPlan,
+    scene: &ReferenceScene,
+    rays: u32,
+    rows: &mut Vec<ReportRow>,
+) -> Result<(), String> {
+    let mut references = None;
+    for config in &plan.configs {
+        let Some(settings) = config.temporal_settings() else {
+            continue;
+        };
+        let scored_at = |rows: &[ReportRow], config: &SweepConfig| {
+            rows.iter().position(|r| {
+                r.row.config == *config
+                    && r.radius.is_some()
+                    && UVec2::new(r.row.width, r.row.height) == plan.error_resolution
+            })
+        };
+        let Some(index) = scored_at(rows, config) else {
+            continue;
+        };
+        let template = rows.remove(index);
+        let scores = temporal::score(
+            harness,
+            settings,
+            plan.camera_pose,
+            plan.error_resolution,
+            (scene, REPORT_RADIUS, rays),
+            &mut references,
+        )?;
+        let row = |surface, history| ReportRow {
+            surface: Some(surface),
+            history: Some(history),
+            metrics: None,
+            rmse_vs_screen_limit: None,
+            error_map: None,
+            ..template.clone()
+        };
+        for (frames, surface) in scores.still {
+            let history = HistoryScore {
+                camera: CameraMotion::Still,
+                frames,
+                skill_min: None,
+                disoccluded_error: None,
+            };
+            rows.push(row(surface, history));
+        }
+        rows.push(row(scores.path.0, scores.path.1));
+        // The same pass without a history, timed by the sweep when the plan has it.
+        let single = match config {
+            SweepConfig::Ao { preset, .. } => SweepConfig::Ao {
+                settings: settings.with_temporal(AoTemporal::Off),
+                preset: *preset,
+            },
+            _ => unreachable!("only ours keep a history"),
+        };
+        if let Some(index) = scored_at(rows, &single) {
+            let mut single_row = rows[index].clone();
+            single_row.surface = Some(scores.single_frame_path.0);
+            single_row.history = Some(scores.single_frame_path.1);
+            single_row.metrics = None;
+            single_row.rmse_vs_screen_limit = None;
+            single_row.error_map = None;
+            rows.push(single_row);
+        }
+    }
     Ok(())
 }
 

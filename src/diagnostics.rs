@@ -39,6 +39,11 @@ pub enum AoPass {
     BlurBilateralX,
     /// The bilateral blur's vertical pass.
     BlurBilateralY,
+    /// The temporal accumulation into the reprojected history ([`AoTemporal`](crate::AoTemporal)).
+    Temporal,
+    /// Bevy's motion-vector prepass, which a history needs: Bevy records no span for it, so
+    /// only the report fills it in, from frame times with and without it.
+    MotionVectors,
     /// The depth-aware upsample from half resolution.
     Upsample,
     /// The copy into an [`AoOutputImage`].
@@ -51,7 +56,7 @@ pub enum AoPass {
 
 impl AoPass {
     /// Every pass, in the order a frame runs them.
-    pub const ALL: [AoPass; 13] = [
+    pub const ALL: [AoPass; 15] = [
         AoPass::Floor,
         AoPass::BackFaces,
         AoPass::DepthPyramid,
@@ -61,6 +66,8 @@ impl AoPass {
         AoPass::BlurBox,
         AoPass::BlurBilateralX,
         AoPass::BlurBilateralY,
+        AoPass::Temporal,
+        AoPass::MotionVectors,
         AoPass::Upsample,
         AoPass::BevySsao,
         AoPass::CopyToImage,
@@ -79,6 +86,8 @@ impl AoPass {
             AoPass::BlurBox => "blur_box",
             AoPass::BlurBilateralX => "blur_bilateral_x",
             AoPass::BlurBilateralY => "blur_bilateral_y",
+            AoPass::Temporal => "temporal",
+            AoPass::MotionVectors => "motion_vectors",
             AoPass::Upsample => "upsample",
             AoPass::CopyToImage => "copy_to_image",
             AoPass::DebugView => "debug_view",
@@ -162,8 +171,12 @@ pub fn configuration_label(settings: &AmbientOcclusion) -> String {
         AoThickness::Constant(metres) => format!(" thickness {metres}"),
         AoThickness::BackFaces { .. } => " back_faces".to_string(),
     };
+    let temporal = match settings.temporal.max_frames() {
+        Some(frames) => format!(" temporal {frames}"),
+        None => String::new(),
+    };
     format!(
-        "{algorithm} {counts}{pyramid} {}{resolution}{thickness}",
+        "{algorithm} {counts}{pyramid} {}{resolution}{thickness}{temporal}",
         settings.blur.name()
     )
 }
@@ -627,6 +640,11 @@ mod tests {
         assert_eq!(
             configuration_label(&pyramid),
             "hbao-cosine 8x12 pyramid bilateral"
+        );
+        let temporal = half.with_temporal(crate::AoTemporal::accumulate());
+        assert_eq!(
+            configuration_label(&temporal),
+            "ssao 16 none half temporal 16"
         );
     }
 

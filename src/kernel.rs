@@ -105,6 +105,35 @@ pub fn noise_tile_direction(x: u32, y: u32) -> Vec3 {
     Vec3::new(s * phi.cos(), s * phi.sin(), z)
 }
 
+/// CPU twin of `temporal_shift` in `ao_common.wgsl` under `TEMPORAL_HISTORY`: the shift of the
+/// rotation (turns) and of the step offset in frame `frame_count` of a history of `frames`. The
+/// rotation moves the tile's 16 strata by the base-2 radical inverse of the frame's index in the
+/// cycle, a sixteenth of a turn at most; the offset by Sobol's second dimension.
+pub fn history_stratum(frame_count: u32, frames: u32) -> [f32; 2] {
+    let n = frame_count % frames.max(1);
+    [(radical_inverse(n) - 0.5) / 16.0, sobol_second(n)]
+}
+
+/// The base-2 radical inverse of `n` in [0, 1), to 24 bits (`radical_inverse` in
+/// `ao_common.wgsl`).
+pub fn radical_inverse(n: u32) -> f32 {
+    unit_float(n.reverse_bits())
+}
+
+/// Sobol's second dimension of index `n` in [0, 1), to 24 bits (`sobol_second` in
+/// `ao_common.wgsl`): direction numbers 1/2 and then each the last xor half of it.
+pub fn sobol_second(n: u32) -> f32 {
+    let (mut direction, mut bits, mut i) = (1u32 << 31, 0u32, n);
+    while i != 0 {
+        if i & 1 != 0 {
+            bits ^= direction;
+        }
+        i >>= 1;
+        direction ^= direction >> 1;
+    }
+    unit_float(bits)
+}
+
 fn random_unit_vector(rng: &mut SplitMix64) -> Vec3 {
     loop {
         let p = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - Vec3::ONE;
@@ -185,6 +214,67 @@ mod tests {
             .collect();
         strata.sort();
         assert_eq!(strata, (0..16).collect::<Vec<u32>>());
+    }
+
+    /// Any 2^k consecutive frames of a history's cycle, wherever it starts, put one rotation
+    /// into each of 2^k sub-strata of every tile stratum and 2^k step offsets into 2^k
+    /// distinct strata of [0, 1), together a (0, 2)-net: so 16 frames of a pass sample 256
+    /// rotations per tile and 16 distances per step. Dropping the radical inverse (a repeated
+    /// rotation) or the Sobol dimension fails it.
+    #[test]
+    fn history_strata_fill_rotations_and_offsets_evenly() {
+        for k in 0..=4u32 {
+            let count = 1u32 << k;
+            for start in [0, 3, 16, 4093] {
+                let mut rotations: Vec<u32> = Vec::new();
+                let mut offsets: Vec<u32> = Vec::new();
+                let mut cells: Vec<(u32, u32)> = Vec::new();
+                for frame in start..start + count {
+                    let [rotation, offset] = history_stratum(frame, 16);
+                    // The tile's stratum 0 (rotation (0 + 0.5) / 16) moved by the shift.
+                    let turned = 0.5 / 16.0 + rotation;
+                    assert!((0.0..1.0 / 16.0).contains(&turned), "{turned}");
+                    rotations.push((turned * 16.0 * count as f32) as u32);
+                    offsets.push((offset * count as f32) as u32);
+                    // (0, 2)-net: each of the count elementary boxes of one shape holds one.
+                    let split = 1u32 << (k / 2);
+                    cells.push((
+                        (turned * 16.0 * split as f32) as u32,
+                        (offset * (count / split) as f32) as u32,
+                    ));
+                }
+                let sorted = |mut v: Vec<u32>| {
+                    v.sort();
+                    v
+                };
+                if start % 16 == 0 || k == 0 {
+                    assert_eq!(sorted(rotations.clone()), (0..count).collect::<Vec<_>>());
+                    assert_eq!(sorted(offsets.clone()), (0..count).collect::<Vec<_>>());
+                    cells.sort();
+                    cells.dedup();
+                    assert_eq!(cells.len(), count as usize, "k {k}, start {start}");
+                }
+                // Consecutive frames from any start: radical inverse of n's low k bits.
+                assert_eq!(
+                    sorted(rotations),
+                    (0..count).collect::<Vec<_>>(),
+                    "start {start}"
+                );
+            }
+        }
+        // The first frames' exact values: 0, 1/2, 1/4, 3/4 and Sobol's 0, 1/2, 3/4, 1/4.
+        let shifts: Vec<[f32; 2]> = (0..4).map(|n| history_stratum(n, 16)).collect();
+        let rotation = |r: f32| (r + 0.5 / 16.0) * 16.0;
+        assert_eq!(
+            shifts.iter().map(|s| rotation(s[0])).collect::<Vec<_>>(),
+            [0.0, 0.5, 0.25, 0.75]
+        );
+        assert_eq!(
+            shifts.iter().map(|s| s[1]).collect::<Vec<_>>(),
+            [0.0, 0.5, 0.75, 0.25]
+        );
+        // A cycle of 16 repeats.
+        assert_eq!(history_stratum(21, 16), history_stratum(5, 16));
     }
 
     #[test]

@@ -45,12 +45,12 @@ pub use render::{AoRenderStats, ao_texture_bytes, ao_texture_format};
 pub use settings::ranges;
 pub use settings::{
     AmbientOcclusion, AoAlgorithm, AoBlur, AoDebugView, AoOutputImage, AoPreset, AoResolution,
-    AoShaderChecks, AoThickness, HbaoEstimator, HbaoSettings, MAX_BLUR_RADIUS, MAX_DIRECTIONS,
-    MAX_INTENSITY, MAX_KERNEL_SIZE, MAX_RADIUS, MAX_STEPS, MIN_RADIUS, NON_FINITE_SENTINEL,
-    NormalSource, SsaoPlusSettings, SsaoSettings,
+    AoShaderChecks, AoTemporal, AoThickness, HbaoEstimator, HbaoSettings, MAX_BLUR_RADIUS,
+    MAX_DIRECTIONS, MAX_INTENSITY, MAX_KERNEL_SIZE, MAX_RADIUS, MAX_STEPS, MIN_RADIUS,
+    NON_FINITE_SENTINEL, NormalSource, SsaoPlusSettings, SsaoSettings,
 };
 
-use bevy::core_pipeline::prepass::NormalPrepass;
+use bevy::core_pipeline::prepass::{MotionVectorPrepass, NormalPrepass};
 use bevy::pbr::ScreenSpaceAmbientOcclusion;
 use bevy::prelude::*;
 
@@ -64,12 +64,14 @@ impl Plugin for AmbientOcclusionPlugin {
             .register_type::<AoDebugView>()
             .register_type::<AoOutputImage>()
             .register_type::<AoFloorPass>()
+            .register_type::<AoTemporal>()
             .add_systems(
                 PostUpdate,
                 (
                     warn_about_invalid_settings,
                     warn_about_camera_setup,
                     manage_normal_prepass,
+                    manage_motion_vector_prepass,
                 ),
             );
         render::build(app);
@@ -81,13 +83,18 @@ impl Plugin for AmbientOcclusionPlugin {
 }
 
 /// On a camera: the plugin added its `NormalPrepass` (and takes it away when no longer read).
-#[derive(Component)]
+#[derive(Component, Default)]
 struct NormalPrepassAddedByAo;
+
+/// On a camera: the plugin added its `MotionVectorPrepass` (and takes it away when no longer
+/// read).
+#[derive(Component, Default)]
+struct MotionVectorPrepassAddedByAo;
 
 /// Gives a camera a normal prepass while its algorithm reads one, and removes a normal prepass
 /// the plugin added once nothing reads it, so no camera pays for normals it does not use.
 fn manage_normal_prepass(
-    mut commands: Commands,
+    commands: Commands,
     changed: Query<
         (
             Entity,
@@ -97,27 +104,71 @@ fn manage_normal_prepass(
         ),
         Changed<AmbientOcclusion>,
     >,
-    mut removed: RemovedComponents<AmbientOcclusion>,
+    removed: RemovedComponents<AmbientOcclusion>,
     added_by_us: Query<(), (With<NormalPrepassAddedByAo>, Without<AmbientOcclusion>)>,
 ) {
-    for (camera, settings, has_normals, added) in &changed {
-        let needs_normals = settings.algorithm.reads_prepass_normals();
-        if needs_normals && !has_normals {
-            commands
-                .entity(camera)
-                .insert((NormalPrepass, NormalPrepassAddedByAo));
-        } else if !needs_normals && added {
-            commands
-                .entity(camera)
-                .remove::<(NormalPrepass, NormalPrepassAddedByAo)>();
+    manage_prepass::<NormalPrepass, NormalPrepassAddedByAo>(
+        commands,
+        changed,
+        removed,
+        added_by_us,
+        |settings| settings.algorithm.reads_prepass_normals(),
+    );
+}
+
+/// Gives a camera a motion-vector prepass while its history reprojects with one, and removes
+/// one the plugin added once nothing reads it.
+fn manage_motion_vector_prepass(
+    commands: Commands,
+    changed: Query<
+        (
+            Entity,
+            &AmbientOcclusion,
+            Has<MotionVectorPrepass>,
+            Has<MotionVectorPrepassAddedByAo>,
+        ),
+        Changed<AmbientOcclusion>,
+    >,
+    removed: RemovedComponents<AmbientOcclusion>,
+    added_by_us: Query<
+        (),
+        (
+            With<MotionVectorPrepassAddedByAo>,
+            Without<AmbientOcclusion>,
+        ),
+    >,
+) {
+    manage_prepass::<MotionVectorPrepass, MotionVectorPrepassAddedByAo>(
+        commands,
+        changed,
+        removed,
+        added_by_us,
+        AmbientOcclusion::reads_motion_vectors,
+    );
+}
+
+/// Adds the prepass component `P` (with the marker `M`) to a camera whose settings `need` it,
+/// and removes a `P` the plugin added once the settings no longer need it or the camera's AO is
+/// removed. A `P` the user added stays.
+fn manage_prepass<P: Component + Default, M: Component + Default>(
+    mut commands: Commands,
+    changed: Query<(Entity, &AmbientOcclusion, Has<P>, Has<M>), Changed<AmbientOcclusion>>,
+    mut removed: RemovedComponents<AmbientOcclusion>,
+    added_by_us: Query<(), (With<M>, Without<AmbientOcclusion>)>,
+    need: impl Fn(&AmbientOcclusion) -> bool,
+) {
+    for (camera, settings, has_prepass, added) in &changed {
+        let needed = need(settings);
+        if needed && !has_prepass {
+            commands.entity(camera).insert((P::default(), M::default()));
+        } else if !needed && added {
+            commands.entity(camera).remove::<(P, M)>();
         }
     }
     // A camera whose component was removed and re-added within the frame was handled above.
     for camera in removed.read() {
         if added_by_us.contains(camera) {
-            commands
-                .entity(camera)
-                .remove::<(NormalPrepass, NormalPrepassAddedByAo)>();
+            commands.entity(camera).remove::<(P, M)>();
         }
     }
 }

@@ -576,6 +576,8 @@ mod tests {
         apply_and_check(&mut app, half, "half resolution");
         let pyramid = |m: &mut MenuState| m.ours.depth_pyramid = true;
         apply_and_check(&mut app, pyramid, "the depth pyramid");
+        let temporal = |m: &mut MenuState| m.ours.temporal = bevy_ao::AoTemporal::accumulate();
+        apply_and_check(&mut app, temporal, "the temporal history");
         let back_faces = |m: &mut MenuState| m.ours.thickness = bevy_ao::AoThickness::back_faces();
         apply_and_check(&mut app, back_faces, "back-face thickness");
         apply_and_check(&mut app, |m| m.choose(AoSource::Bevy, None), "Bevy's SSAO");

@@ -6,7 +6,7 @@ use bevy::prelude::*;
 use bevy_ao::diagnostics::AoPass;
 use bevy_ao::harness::gltf;
 use bevy_ao::report::{SEED_RESOLUTIONS, Sweep};
-use bevy_ao::{AoResolution, AoThickness, AoTimings, HbaoEstimator, NormalSource};
+use bevy_ao::{AoResolution, AoTemporal, AoThickness, AoTimings, HbaoEstimator, NormalSource};
 use bevy_egui::EguiContexts;
 use bevy_egui::egui::{self, Color32, Pos2, Rect};
 
@@ -225,6 +225,16 @@ pub fn parameter_ui(ui: &mut egui::Ui, state: &mut MenuState) {
         &mut state.ours.depth_pyramid,
         "far taps from the depth pyramid",
     );
+    let mut temporal = state.ours.temporal != AoTemporal::Off;
+    if ui
+        .checkbox(&mut temporal, "history over frames (temporal)")
+        .changed()
+    {
+        state.ours.temporal = match temporal {
+            true => AoTemporal::accumulate(),
+            false => AoTemporal::Off,
+        };
+    }
     let (radius, sharpness) = menu::bilateral_controls();
     count_ui(ui, state, &radius);
     slider_ui(ui, state, &sharpness);

@@ -3,7 +3,10 @@
 //! with the scenes of known geometry the tests, the examples and the report share.
 
 pub mod fixtures;
+/// A texel of a camera's AO history as [`Harness::history`] reads it back.
+pub use crate::render::HistoryTexel;
 pub mod gltf;
+pub mod temporal;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
@@ -421,6 +424,33 @@ impl Harness {
     pub fn back_face_depth(&mut self) -> Option<crate::render::DepthPyramidLevel> {
         let camera = self.camera;
         crate::render::read_back_face_depth(self.render_world_mut(), camera)
+    }
+
+    /// The camera's newest AO history after the last frame (width, height, texels row-major on
+    /// the AO's grid), or `None` when its settings keep none.
+    pub fn history(&mut self) -> Option<(u32, u32, Vec<crate::render::HistoryTexel>)> {
+        self.history_of(self.camera)
+    }
+
+    /// [`Harness::history`] of any camera.
+    pub fn history_of(
+        &mut self,
+        camera: Entity,
+    ) -> Option<(u32, u32, Vec<crate::render::HistoryTexel>)> {
+        crate::render::read_history(self.render_world_mut(), camera)
+    }
+
+    /// The final AO and view depth (0 on sky) that camera `camera` (any camera with an
+    /// [`AoOutputImage`]) copied out in the last frame, exactly that frame's, row-major.
+    pub fn output_now(&mut self, camera: Entity) -> Option<(Vec<f32>, Vec<f32>)> {
+        crate::render::read_output_image(self.render_world_mut(), camera)
+    }
+
+    /// What the camera's AO pass itself wrote in the last frame, before any blur or history
+    /// (width, height, texels row-major on the AO's grid).
+    pub fn ao_pass_output(&mut self) -> Option<(u32, u32, Vec<f32>)> {
+        let camera = self.camera;
+        crate::render::read_ao_pass_output(self.render_world_mut(), camera)
     }
 
     /// The render world, to inspect what the render app holds.

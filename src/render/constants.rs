@@ -9,7 +9,7 @@ use bevy::render::render_resource::{Buffer, BufferDescriptor, BufferUsages, Shad
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 
 use super::plan::{AoPassKey, PlannedPass};
-use crate::{AoAlgorithm, AoBlur, AoThickness, MAX_KERNEL_SIZE, kernel};
+use crate::{AoAlgorithm, AoBlur, AoTemporal, AoThickness, MAX_KERNEL_SIZE, kernel};
 
 /// `KernelConstants` in `ssao.wgsl`: SSAO and SSAO+.
 #[derive(ShaderType)]
@@ -57,6 +57,21 @@ pub(crate) struct BilateralConstants {
     sharpness: f32,
 }
 
+/// `TemporalConstants` in `temporal.wgsl`.
+#[derive(ShaderType)]
+pub(crate) struct TemporalConstants {
+    /// A view-space point of this frame in last frame's view space (a static world).
+    previous_view_from_view: Mat4,
+    /// The most frames the history averages.
+    max_frames: f32,
+    /// 0 on a camera's first frame and after a cut.
+    history_valid: u32,
+    /// How far the history may lie outside this frame's 3x3 neighbourhood.
+    clamp_margin: f32,
+    /// The largest distance from the surface's plane, over view depth, of a kept history tap.
+    plane_tolerance: f32,
+}
+
 /// What a view's constants depend on besides the settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct ViewGeometry {
@@ -64,6 +79,10 @@ pub(crate) struct ViewGeometry {
     pub clip_from_view: Mat4,
     /// Viewport height in physical pixels.
     pub height: f32,
+    /// This frame's view space to last frame's (identity without a history).
+    pub previous_view_from_view: Mat4,
+    /// Whether the history may be read this frame (see `ViewAoHistory`).
+    pub history_valid: bool,
 }
 
 /// The bytes of a pass's constants, or `None` for a pass without any.
@@ -101,6 +120,13 @@ pub(crate) fn encode(
                 sharpness,
             }))
         }
+        (AoPassKey::Temporal { frames }, _, _) => Some(bytes(&TemporalConstants {
+            previous_view_from_view: view.previous_view_from_view,
+            max_frames: frames as f32,
+            history_valid: u32::from(view.history_valid),
+            clamp_margin: AoTemporal::CLAMP_MARGIN,
+            plane_tolerance: AoTemporal::PLANE_TOLERANCE,
+        })),
         _ => None,
     }
 }

@@ -40,6 +40,7 @@ impl SyncComponent for AmbientOcclusion {
         prepare::ViewAoConstants,
         prepare::ViewAoBindGroups,
         pbr_slot::BorrowedSlot,
+        super::ViewAoHistory,
     );
 }
 

@@ -8,6 +8,7 @@ pub(crate) mod passes;
 pub(crate) mod pbr_slot;
 pub(crate) mod plan;
 mod prepare;
+mod temporal;
 
 use bevy::asset::embedded_asset;
 use bevy::core_pipeline::schedule::{Core3d, Core3dSystems};
@@ -21,6 +22,9 @@ use bevy::shader::load_shader_library;
 use crate::{AmbientOcclusion, AoDebugView, AoOutputImage, AoShaderChecks};
 pub(crate) use extract::ExtractedAo;
 pub(crate) use prepare::{AoPipelines, ViewAoTextures};
+#[cfg(feature = "harness")]
+pub use temporal::HistoryTexel;
+pub(crate) use temporal::ViewAoHistory;
 
 /// Render-world counters of what the plugin prepared in the last frame, for tests and tools
 /// (read it from the render sub-app's world).
@@ -85,6 +89,7 @@ pub(crate) fn build(app: &mut App) {
     embedded_asset!(app, "shaders/upsample.wgsl");
     embedded_asset!(app, "shaders/depth_pyramid.wgsl");
     embedded_asset!(app, "shaders/back_faces.wgsl");
+    embedded_asset!(app, "shaders/temporal.wgsl");
     back_faces::build(app);
     app.add_plugins((
         ExtractComponentPlugin::<AmbientOcclusion>::default(),
@@ -177,6 +182,88 @@ pub(crate) fn read_depth_pyramid(
             Some((size.x, size.y, values))
         })
         .collect()
+}
+
+/// Reads back the [`AoOutputImage`] of the camera `camera` (a main-world entity) as the last
+/// frame's copy pass wrote it: the final AO and the view depth (0 on sky), row-major; `None`
+/// until the image exists on the GPU. A blocking copy, so the values are exactly that frame's
+/// (a `Readback` arrives frames later).
+#[cfg(feature = "harness")]
+pub(crate) fn read_output_image(
+    render_world: &mut World,
+    camera: Entity,
+) -> Option<(Vec<f32>, Vec<f32>)> {
+    use bevy::render::render_asset::RenderAssets;
+    use bevy::render::sync_world::MainEntity;
+    use bevy::render::texture::GpuImage;
+    let handle = render_world
+        .query::<(&MainEntity, &AoOutputImage)>()
+        .iter(render_world)
+        .find(|(main, _)| main.id() == camera)?
+        .1
+        .0
+        .clone();
+    let texture = render_world
+        .resource::<RenderAssets<GpuImage>>()
+        .get(&handle)?
+        .texture
+        .clone();
+    let size = UVec2::new(texture.width(), texture.height());
+    let bytes = read_texel_bytes(render_world, &texture, UVec2::ZERO, size, 8)?;
+    let value = |t: &[u8]| f32::from_le_bytes([t[0], t[1], t[2], t[3]]);
+    Some(
+        bytes
+            .chunks_exact(8)
+            .map(|t| (value(&t[..4]), value(&t[4..])))
+            .unzip(),
+    )
+}
+
+/// Reads back what the AO pass itself wrote this frame for the camera `camera` (a main-world
+/// entity), before any blur or history: width, height and the texels row-major (the AO's
+/// grid, target-sized at full resolution); `None` when it has no AO textures. A blocking copy
+/// for tests.
+#[cfg(feature = "harness")]
+pub(crate) fn read_ao_pass_output(
+    render_world: &mut World,
+    camera: Entity,
+) -> Option<(u32, u32, Vec<f32>)> {
+    let texture = camera_textures(render_world, camera)?.ao.texture.clone();
+    let size = UVec2::new(texture.width(), texture.height());
+    let values = match texture.format() {
+        TextureFormat::R16Float => read_r16_float_texels(render_world, &texture, size)?,
+        TextureFormat::R32Float => read_f32_texels(render_world, &texture, UVec2::ZERO, size)?,
+        _ => read_texel_bytes(render_world, &texture, UVec2::ZERO, size, 1)?
+            .into_iter()
+            .map(|b| f32::from(b) / 255.0)
+            .collect(),
+    };
+    Some((size.x, size.y, values))
+}
+
+/// Reads back the newest history of the camera `camera` (a main-world entity) after a frame:
+/// width, height and the texels row-major, on the AO's grid; `None` without a history. A
+/// blocking copy for tests.
+#[cfg(feature = "harness")]
+pub(crate) fn read_history(
+    render_world: &mut World,
+    camera: Entity,
+) -> Option<(u32, u32, Vec<HistoryTexel>)> {
+    use bevy::render::sync_world::MainEntity;
+    let texture = render_world
+        .query::<(&MainEntity, &ViewAoHistory)>()
+        .iter(render_world)
+        .find(|(main, _)| main.id() == camera)?
+        .1
+        .written()
+        .clone();
+    let size = UVec2::new(texture.width(), texture.height());
+    let bytes = read_texel_bytes(render_world, &texture, UVec2::ZERO, size, 4)?;
+    let texels = bytes
+        .chunks_exact(4)
+        .map(|t| HistoryTexel::unpack(u32::from_le_bytes([t[0], t[1], t[2], t[3]])))
+        .collect();
+    Some((size.x, size.y, texels))
 }
 
 /// Reads back the back-face depth of the camera `camera` (a main-world entity) after a frame,

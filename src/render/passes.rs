@@ -7,9 +7,9 @@ use bevy::render::render_resource::*;
 use bevy::render::renderer::{RenderContext, ViewQuery};
 use bevy::render::view::{ViewTarget, ViewUniformOffset};
 
-use super::AoPipelines;
 use super::pbr_slot::BevySsaoCopy;
 use super::prepare::{CopyBinding, ViewAoBindGroups, ViewAoPipelines};
+use super::{AoPipelines, ViewAoHistory};
 use bevy::render::sync_world::MainEntity;
 
 use crate::diagnostics::AoPass;
@@ -22,12 +22,13 @@ pub(crate) fn ambient_occlusion_pass(
         &ViewAoPipelines,
         &ViewAoBindGroups,
         &ViewUniformOffset,
+        Option<&ViewAoHistory>,
     )>,
     ao_pipelines: Res<AoPipelines>,
     pipeline_cache: Res<PipelineCache>,
     mut ctx: RenderContext,
 ) {
-    let (camera, pipelines, bind_groups, view_offset) = view.into_inner();
+    let (camera, pipelines, bind_groups, view_offset, history) = view.into_inner();
     let Some(size) = camera.physical_viewport_size else {
         return;
     };
@@ -63,6 +64,10 @@ pub(crate) fn ambient_occlusion_pass(
             resolve_timestamps_eagerly: ao_pipelines.cpu_adapter,
         };
         pass.record(encoder, &diagnostics);
+    }
+    // The history this frame writes may be read next frame.
+    if let Some(history) = history {
+        history.mark_run();
     }
 }
 

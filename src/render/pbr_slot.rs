@@ -29,10 +29,20 @@
 //! Costs: one extra run of `prepare_mesh_view_bind_groups` per frame while any camera uses AO,
 //! and Bevy's SSAO pipeline compiled once for the donors. The `pbr_slot` render tests fail
 //! loudly if a Bevy upgrade changes any of this.
+//!
+//! One more piece of Bevy's internals lives here: Bevy 0.19.1 gives a view with a
+//! `MotionVectorPrepass` a background-motion-vectors pipeline and bind group and never takes
+//! them off when the prepass goes, so the next prepass draws that pipeline into a pass without
+//! a motion-vector target (a validation error that stops the app). The plugin adds and removes
+//! the prepass with the history ([`AoTemporal`](crate::AoTemporal)), so it removes them
+//! ([`drop_stale_background_motion_vectors`]).
 
 use bevy::camera::{CameraOutputMode, MsaaWriteback};
-use bevy::core_pipeline::prepass::NormalPrepass;
 use bevy::core_pipeline::prepass::ViewPrepassTextures;
+use bevy::core_pipeline::prepass::background_motion_vectors::{
+    BackgroundMotionVectorsBindGroup, BackgroundMotionVectorsPipelineId,
+};
+use bevy::core_pipeline::prepass::{MotionVectorPrepass, NormalPrepass};
 use bevy::core_pipeline::schedule::{Core3d, Core3dSystems};
 use bevy::ecs::schedule::ScheduleLabel;
 use bevy::ecs::schedule::common_conditions::any_with_component;
@@ -263,6 +273,29 @@ fn prepare_bevy_ssao_copy(
 }
 
 /// Adds the slot systems to the render app at the points Bevy's PBR expects.
+/// Takes Bevy's background-motion-vectors pipeline and bind group off views that no longer have
+/// a motion-vector prepass (Bevy inserts them while one exists and never removes them).
+fn drop_stale_background_motion_vectors(
+    mut commands: Commands,
+    stale: Query<
+        Entity,
+        (
+            Or<(
+                With<BackgroundMotionVectorsPipelineId>,
+                With<BackgroundMotionVectorsBindGroup>,
+            )>,
+            Without<MotionVectorPrepass>,
+        ),
+    >,
+) {
+    for view in &stale {
+        commands.entity(view).remove::<(
+            BackgroundMotionVectorsPipelineId,
+            BackgroundMotionVectorsBindGroup,
+        )>();
+    }
+}
+
 pub(crate) fn add_systems(render_app: &mut SubApp) {
     render_app.init_schedule(DonorSchedule);
     render_app.add_systems(
@@ -286,6 +319,7 @@ pub(crate) fn add_systems(render_app: &mut SubApp) {
                 .before(RenderSystems::Render)
                 .run_if(any_with_component::<SlotDonor>),
             prepare_bevy_ssao_copy.in_set(RenderSystems::PrepareBindGroups),
+            drop_stale_background_motion_vectors.in_set(RenderSystems::PrepareBindGroups),
         ),
     );
     // Bevy's `ssao` system is private: after the main pass its AO is certainly written.

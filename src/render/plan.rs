@@ -7,7 +7,8 @@ use bevy::render::render_resource::TextureFormat;
 
 use crate::diagnostics::AoPass;
 use crate::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, AoResolution, AoThickness, HbaoEstimator, NormalSource,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoResolution, AoTemporal, AoThickness, HbaoEstimator,
+    NormalSource,
 };
 
 /// The half-resolution grid of a viewport: half its size in each axis, rounded up (texel g
@@ -89,6 +90,12 @@ pub(crate) fn depth_pyramid_bytes(target: UVec2) -> u64 {
     let atlas = depth_pyramid_atlas_size(target);
     u64::from(atlas.x) * u64::from(atlas.y) * texel_bytes
 }
+
+/// Format of the temporal history: one `u32` per AO texel packing the accumulated visibility
+/// (12-bit unorm), the frames it averages (4 bits, 1 to 16; 0 where none) and the view depth of
+/// the surface it saw (binary16) for the disocclusion test (`pack_history` in temporal.wgsl).
+/// R32Uint is a storage format on every WebGPU device.
+pub(crate) const HISTORY_FORMAT: TextureFormat = TextureFormat::R32Uint;
 
 /// Format of the back-face depth ([`AoThickness::BackFaces`](crate::AoThickness)): the same
 /// reversed-Z depth as Bevy's prepass (near / z in perspective), kept by max blending in a
@@ -172,6 +179,9 @@ pub(crate) enum AoPassKey {
     BlurBilateral { horizontal: bool },
     /// The joint bilateral upsample from half resolution.
     Upsample,
+    /// The temporal accumulation: blends the AO into the reprojected history, whose sample
+    /// sequence has `frames` strata.
+    Temporal { frames: u32 },
     /// The depth pyramid's reduction of the depth buffer.
     DepthPyramid,
     /// The [`AoFloorPass`](crate::diagnostics::AoFloorPass) benchmark.
@@ -350,6 +360,21 @@ impl PassPlan {
                 ),
             ]),
         }
+        if let AoTemporal::Accumulate { max_frames } = settings.temporal {
+            // After the blur, on the AO's grid: the history keeps the spatially filtered AO, and
+            // at half resolution it costs a quarter of the texels.
+            let last = passes.last().map_or(Ao, |p| p.output);
+            let other = match last {
+                Ao => Scratch,
+                _ => Ao,
+            };
+            passes.push(blur_pass(
+                AoPass::Temporal,
+                AoPassKey::Temporal { frames: max_frames },
+                last,
+                other,
+            ));
+        }
         if half_resolution {
             let last = passes.last().map_or(Ao, |p| p.output);
             // One invocation per half-resolution texel, writing its 2x2 full-resolution pixels.
@@ -363,6 +388,15 @@ impl PassPlan {
     /// passes (read by the AO pass).
     pub(crate) fn uses_back_faces(&self) -> bool {
         self.back_faces
+    }
+
+    /// The length of the temporal pass's sample sequence, `None` without a history: the AO
+    /// pass then takes its noise from that sequence.
+    pub(crate) fn history_frames(&self) -> Option<u32> {
+        self.passes.iter().find_map(|p| match p.key {
+            AoPassKey::Temporal { frames } => Some(frames),
+            _ => None,
+        })
     }
 
     /// The passes, in order.
@@ -429,6 +463,18 @@ impl PassPlan {
                 true => depth_pyramid_bytes(target),
                 false => 0,
             }
+            + match self.history_frames() {
+                // Two histories (last frame's, read; this frame's, written) on the AO's grid.
+                Some(_) => {
+                    let grid = match self.half_resolution() {
+                        true => half_size(target),
+                        false => target,
+                    };
+                    let texel = HISTORY_FORMAT.block_copy_size(None).unwrap_or(4);
+                    2 * texels(grid) * u64::from(texel)
+                }
+                None => 0,
+            }
             + match self.uses_back_faces() {
                 true => {
                     let texel = BACK_FACE_DEPTH_FORMAT.block_copy_size(None).unwrap_or(4);
@@ -451,6 +497,7 @@ mod tests {
             resolution: AoResolution::Full,
             thickness: AoThickness::Infinite,
             depth_pyramid: false,
+            temporal: AoTemporal::Off,
         };
         PassPlan::new(&settings, floor_only)
     }
@@ -606,6 +653,67 @@ mod tests {
             !PassPlan::new(&back_faces, true).uses_back_faces(),
             "floor pass"
         );
+    }
+
+    /// The temporal pass runs after the blur on the AO's grid (before the upsample at half
+    /// resolution), reads what the pass before it wrote into the other AO texture, and its two
+    /// histories count at 4 bytes per AO texel.
+    #[test]
+    fn temporal_follows_the_blur_on_the_grid_and_counts_two_histories() {
+        let target = UVec2::new(1281, 721);
+        for half in [false, true] {
+            for blur in [AoBlur::None, AoBlur::Box4x4, AoBlur::bilateral()] {
+                let resolution = match half {
+                    true => AoResolution::Half,
+                    false => AoResolution::Full,
+                };
+                let plain = AmbientOcclusion::hbao(HbaoSettings::default())
+                    .with_blur(blur)
+                    .with_resolution(resolution);
+                let temporal = plain.with_temporal(AoTemporal::Accumulate { max_frames: 8 });
+                let (before, after) = (
+                    PassPlan::new(&plain, false),
+                    PassPlan::new(&temporal, false),
+                );
+                assert_eq!(before.history_frames(), None);
+                assert_eq!(after.history_frames(), Some(8));
+                let names = passes(&after);
+                let at = names.iter().position(|&p| p == AoPass::Temporal).unwrap();
+                // Everything before it is the plain plan's, up to (not including) the upsample.
+                assert_eq!(names[..at], passes(&before)[..at]);
+                assert_eq!(names.len(), passes(&before).len() + 1);
+                let temporal_pass = after.passes()[at];
+                assert_eq!(temporal_pass.half_resolution, half);
+                assert_eq!(
+                    temporal_pass.input,
+                    PassInput::Texture(after.passes()[at - 1].output)
+                );
+                assert_ne!(
+                    temporal_pass.input,
+                    PassInput::Texture(temporal_pass.output)
+                );
+                if half {
+                    assert_eq!(names.last(), Some(&AoPass::Upsample));
+                } else {
+                    assert_eq!(after.output(), temporal_pass.output);
+                }
+                let grid = match half {
+                    true => 641 * 361,
+                    false => 1281 * 721,
+                };
+                // Blur none now needs the scratch texture as the temporal pass's output.
+                let scratch = match (blur, half) {
+                    (AoBlur::None, true) => 641 * 361,
+                    (AoBlur::None, false) => 1281 * 721,
+                    _ => 0,
+                };
+                assert_eq!(
+                    after.texture_bytes(target, 1),
+                    before.texture_bytes(target, 1) + scratch + 2 * 4 * grid,
+                    "{blur:?} half {half}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -3,6 +3,7 @@
 use bevy::asset::load_embedded_asset;
 use bevy::core_pipeline::FullscreenShader;
 use bevy::core_pipeline::prepass::ViewPrepassTextures;
+use bevy::diagnostic::FrameCount;
 use bevy::image::ToExtents;
 use bevy::prelude::*;
 use bevy::render::camera::ExtractedCamera;
@@ -20,9 +21,10 @@ use bevy::shader::ShaderDefVal;
 
 use super::constants::{self, ConstantsBuffer, ViewGeometry};
 use super::plan::{
-    AoPassKey, AoTextureSlot, BACK_FACE_DEPTH_FORMAT, DEPTH_PYRAMID_FORMAT, PassInput, PlannedPass,
-    ThicknessSource, back_face_depth_size, depth_pyramid_atlas_size,
+    AoPassKey, AoTextureSlot, BACK_FACE_DEPTH_FORMAT, DEPTH_PYRAMID_FORMAT, HISTORY_FORMAT,
+    PassInput, PlannedPass, ThicknessSource, back_face_depth_size, depth_pyramid_atlas_size,
 };
+use super::temporal::{HistoryFrame, ViewAoHistory};
 use super::{AoRenderStats, ExtractedAo};
 use crate::settings::AO_IMAGE_FORMAT;
 use crate::{AoDebugView, AoOutputImage, AoShaderChecks, HbaoEstimator};
@@ -42,6 +44,7 @@ pub(crate) struct AoPipelines {
     floor_shader: Handle<Shader>,
     upsample_shader: Handle<Shader>,
     depth_pyramid_shader: Handle<Shader>,
+    temporal_shader: Handle<Shader>,
     debug_shader: Handle<Shader>,
     fullscreen: FullscreenShader,
     /// AO and depth to [`AoOutputImage`] copies, single-sampled and multisampled depth.
@@ -61,6 +64,9 @@ pub(crate) struct AoPipelineKey {
     multisampled_input: bool,
     /// The AO pass of a TAA camera: its noise changes every frame.
     temporal_noise: bool,
+    /// The AO pass of a camera with a history: its noise takes the history's sequence of this
+    /// many strata.
+    history_frames: Option<u32>,
     /// The pass runs on the half-resolution grid.
     half_resolution: bool,
     /// The view's projection is orthographic: every depth read compiles one projection only.
@@ -71,15 +77,16 @@ impl AoPipelineKey {
     /// The key of a planned pass on a view whose projection is `clip_from_view`.
     pub(crate) fn new(planned: &PlannedPass, view: &ExtractedAo, clip_from_view: &Mat4) -> Self {
         let samples = view.samples;
+        let ao_pass = matches!(
+            planned.key,
+            AoPassKey::Kernel { .. } | AoPassKey::Hbao { .. }
+        );
         Self {
             pass: planned.key,
             multisampled_depth: samples > 1,
             multisampled_input: samples > 1 && planned.input == PassInput::PrepassNormals,
-            temporal_noise: view.temporal_noise
-                && matches!(
-                    planned.key,
-                    AoPassKey::Kernel { .. } | AoPassKey::Hbao { .. }
-                ),
+            temporal_noise: view.temporal_noise && ao_pass,
+            history_frames: view.plan.history_frames().filter(|_| ao_pass),
             half_resolution: planned.half_resolution,
             // Bevy's convention: an orthographic projection keeps w = 1.
             orthographic: clip_from_view.w_axis.w == 1.0,
@@ -152,6 +159,7 @@ impl FromWorld for AoPipelines {
             floor_shader: load_embedded_asset!(world, "shaders/floor.wgsl"),
             upsample_shader: load_embedded_asset!(world, "shaders/upsample.wgsl"),
             depth_pyramid_shader: load_embedded_asset!(world, "shaders/depth_pyramid.wgsl"),
+            temporal_shader: load_embedded_asset!(world, "shaders/temporal.wgsl"),
             debug_shader: load_embedded_asset!(world, "shaders/debug_view.wgsl"),
             fullscreen: world.resource::<FullscreenShader>().clone(),
             copy_pipelines,
@@ -192,9 +200,39 @@ impl AoPipelines {
                 ),
             );
         }
+        let float_texture = texture_2d(TextureSampleType::Float { filterable: false });
+        if let AoPassKey::Temporal { .. } = key.pass {
+            // Motion vectors are multisampled exactly when depth is (the camera's MSAA).
+            let motion_vectors = match key.multisampled_depth {
+                true => texture_2d_multisampled(TextureSampleType::Float { filterable: false }),
+                false => float_texture,
+            };
+            return BindGroupLayoutDescriptor::new(
+                "bevy_ao_temporal_layout",
+                &BindGroupLayoutEntries::with_indices(
+                    ShaderStages::COMPUTE,
+                    (
+                        (0, depth_entry(key.multisampled_depth)),
+                        (1, float_texture),
+                        (
+                            2,
+                            texture_storage_2d(self.ao_format, StorageTextureAccess::WriteOnly),
+                        ),
+                        (3, uniform_buffer::<ViewUniform>(true)),
+                        (4, uniform_buffer_sized(false, None)),
+                        (8, motion_vectors),
+                        (9, texture_2d(TextureSampleType::Uint)),
+                        (
+                            10,
+                            texture_storage_2d(HISTORY_FORMAT, StorageTextureAccess::WriteOnly),
+                        ),
+                    ),
+                ),
+            );
+        }
         let input = match key.multisampled_input {
             true => texture_2d_multisampled(TextureSampleType::Float { filterable: false }),
-            false => texture_2d(TextureSampleType::Float { filterable: false }),
+            false => float_texture,
         };
         let entries = BindGroupLayoutEntries::sequential(
             ShaderStages::COMPUTE,
@@ -271,6 +309,10 @@ impl SpecializedComputePipeline for AoPipelines {
         if pipeline_key.temporal_noise {
             shader_defs.push("TEMPORAL_NOISE".into());
         }
+        if let Some(frames) = pipeline_key.history_frames {
+            shader_defs.push("TEMPORAL_HISTORY".into());
+            shader_defs.push(ShaderDefVal::UInt("HISTORY_FRAMES".into(), frames));
+        }
         if pipeline_key.half_resolution {
             shader_defs.push("HALF_RESOLUTION".into());
         }
@@ -334,6 +376,7 @@ impl SpecializedComputePipeline for AoPipelines {
             AoPassKey::BlurBox => ("bevy_ao_blur_box_pipeline", &self.blur_box_shader),
             AoPassKey::Floor => ("bevy_ao_floor_pipeline", &self.floor_shader),
             AoPassKey::Upsample => ("bevy_ao_upsample_pipeline", &self.upsample_shader),
+            AoPassKey::Temporal { .. } => ("bevy_ao_temporal_pipeline", &self.temporal_shader),
             AoPassKey::DepthPyramid => {
                 ("bevy_ao_depth_pyramid_pipeline", &self.depth_pyramid_shader)
             }
@@ -487,17 +530,19 @@ pub(crate) fn prepare_ao_textures(
     queue: Res<RenderQueue>,
     pipelines: Res<AoPipelines>,
     mut stats: ResMut<AoRenderStats>,
+    frame_count: Res<FrameCount>,
     mut views: Query<(
         Entity,
         &ExtractedCamera,
         &ExtractedView,
         &ExtractedAo,
         Option<&mut ViewAoConstants>,
+        Option<&mut ViewAoHistory>,
     )>,
 ) {
     *stats = AoRenderStats::default();
     let texel_bytes = u64::from(pipelines.ao_format.block_copy_size(None).unwrap_or(4));
-    for (entity, camera, view, extracted, constants) in &mut views {
+    for (entity, camera, view, extracted, constants, history) in &mut views {
         // Target-sized, like the prepass textures: PBR reads AO at framebuffer coordinates, and
         // a viewport's pixels sit at its offset inside the target.
         let Some(target) = camera.physical_target_size else {
@@ -572,9 +617,39 @@ pub(crate) fn prepare_ao_textures(
         stats.views += 1;
         stats.ao_texture_bytes += plan.texture_bytes(target, texel_bytes);
 
+        let (previous_view_from_view, history_valid) = match plan.history_frames() {
+            Some(_) => {
+                let frame = HistoryFrame {
+                    world_from_view: view.world_from_view.to_matrix(),
+                    clip_from_view: view.clip_from_view,
+                    viewport: view.viewport,
+                    settings: extracted.clone(),
+                };
+                match history {
+                    Some(mut history) if history.size() == ao_size => {
+                        history.begin_frame(frame_count.0, frame)
+                    }
+                    // New, or resized with the target: zeroed textures, no history.
+                    _ => {
+                        let mut history = ViewAoHistory::new(&device, ao_size);
+                        let started = history.begin_frame(frame_count.0, frame);
+                        commands.entity(entity).insert(history);
+                        started
+                    }
+                }
+            }
+            None => {
+                if history.is_some() {
+                    commands.entity(entity).remove::<ViewAoHistory>();
+                }
+                (Mat4::IDENTITY, false)
+            }
+        };
         let geometry = ViewGeometry {
             clip_from_view: view.clip_from_view,
             height: view.viewport.w as f32,
+            previous_view_from_view,
+            history_valid,
         };
         let mut previous = constants
             .map(|mut c| std::mem::take(&mut c.buffers))
@@ -685,6 +760,7 @@ pub(crate) fn prepare_ao_bind_groups(
         Option<&AoOutputImage>,
         Has<AoDebugView>,
         &ViewAoPipelines,
+        Option<&ViewAoHistory>,
     )>,
 ) {
     let Some(view_binding) = view_uniforms.uniforms.binding() else {
@@ -700,6 +776,7 @@ pub(crate) fn prepare_ao_bind_groups(
         output_image,
         debug_view,
         view_pipelines,
+        history,
     ) in &views
     {
         // Until every pass can run (pipelines compiling, a prepass texture not there yet) the
@@ -736,6 +813,24 @@ pub(crate) fn prepare_ao_bind_groups(
                 let view = view_binding.clone();
                 let layout =
                     pipeline_cache.get_bind_group_layout(&pipelines.pass_layout(pipeline.key));
+                if let AoPassKey::Temporal { .. } = planned.key {
+                    let (read, write) = history?.read_and_write();
+                    return Some(device.create_bind_group(
+                        "bevy_ao_temporal_bind_group",
+                        &layout,
+                        &BindGroupEntries::with_indices((
+                            (0, depth),
+                            (1, input),
+                            (2, textures.slot(planned.output)?),
+                            (3, view),
+                            (4, constants.as_ref()?.buffer.as_entire_binding()),
+                            // None while the motion-vector prepass is being added.
+                            (8, prepass.motion_vectors_view()?),
+                            (9, read),
+                            (10, write),
+                        )),
+                    ));
+                }
                 if planned.key == AoPassKey::DepthPyramid {
                     let pyramid = textures.slot(AoTextureSlot::DepthPyramid)?;
                     return Some(device.create_bind_group(

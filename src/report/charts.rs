@@ -39,10 +39,12 @@ fn colour(label: &str) -> RGBColor {
         "hbao-horizon" => RGBColor(148, 103, 189),
         "hbao-cosine" => RGBColor(23, 190, 207),
         "hbao-cosine-half" => RGBColor(0, 95, 105),
+        "hbao-cosine-half-temporal" => RGBColor(0, 160, 90),
         "hbao-cosine-pyramid" => RGBColor(188, 189, 34),
         "hbao-cosine-constant" => RGBColor(140, 86, 75),
         "hbao-cosine-back_faces" => RGBColor(227, 119, 194),
         "floor" => RGBColor(127, 127, 127),
+        "floor-motion_vectors" => RGBColor(90, 90, 90),
         "bevy_ssao" => match preset {
             "low" => RGBColor(255, 187, 120),
             "medium" => RGBColor(255, 152, 60),

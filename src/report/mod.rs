@@ -13,7 +13,10 @@ mod output;
 mod sweep;
 mod table;
 
-pub use output::{DeviceInfo, ReportRow, ScreenLimitRow, fit_exponent, pareto_front, write_report};
+pub use output::{
+    CameraMotion, DeviceInfo, HistoryScore, ReportRow, ScreenLimitRow, fit_exponent, pareto_front,
+    write_report,
+};
 pub use sweep::{
     Sweep, SweepPlugin, SweepProgress, SweepResults, SweepRow, decode_ao_readback, merge_rounds,
     target_image, unpadded_rows,
@@ -31,8 +34,8 @@ use crate::ground_truth::{
 };
 use crate::metrics::{AoImage, compare, compare_surface, write_masked_error_map};
 use crate::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, AoPreset, AoResolution, AoThickness, HbaoEstimator,
-    HbaoSettings, SsaoPlusSettings, SsaoSettings,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoPreset, AoResolution, AoTemporal, AoThickness,
+    HbaoEstimator, HbaoSettings, SsaoPlusSettings, SsaoSettings,
 };
 use bevy::render::render_resource::TextureFormat;
 
@@ -83,6 +86,10 @@ pub enum SweepConfig {
     BevySsao(ScreenSpaceAmbientOcclusionQualityLevel),
     /// The floor pass: read depth, write AO.
     Floor,
+    /// The floor pass on a camera that also renders Bevy's motion-vector prepass: its frame
+    /// time less the floor's is what the prepass costs a camera with a history (Bevy gives the
+    /// prepass no span of its own).
+    FloorMotionVectors,
 }
 
 impl SweepConfig {
@@ -117,6 +124,7 @@ impl SweepConfig {
             SweepConfig::Ao { settings, .. } => settings.algorithm.name(),
             SweepConfig::BevySsao(_) => "bevy_ssao",
             SweepConfig::Floor => "floor",
+            SweepConfig::FloorMotionVectors => "floor-motion_vectors",
         }
     }
 
@@ -140,7 +148,7 @@ impl SweepConfig {
                 } => format!("{slice_count}x{samples_per_slice_side}"),
                 other => format!("{other:?}").to_lowercase(),
             },
-            SweepConfig::Floor => "-".into(),
+            SweepConfig::Floor | SweepConfig::FloorMotionVectors => "-".into(),
         }
     }
 
@@ -149,7 +157,7 @@ impl SweepConfig {
         match self {
             SweepConfig::Ao { settings, .. } => settings.blur.name(),
             SweepConfig::BevySsao(_) => "denoise",
-            SweepConfig::Floor => "none",
+            SweepConfig::Floor | SweepConfig::FloorMotionVectors => "none",
         }
     }
 
@@ -161,16 +169,32 @@ impl SweepConfig {
         }
     }
 
-    /// The algorithm with its variant, if any, and `-half` at half resolution (`ssao`,
-    /// `hbao-cosine`, `hbao-cosine-half`).
+    /// The algorithm with its variant, if any, `-half` at half resolution and `-temporal` with
+    /// a history (`ssao`, `hbao-cosine`, `hbao-cosine-half`, `hbao-cosine-half-temporal`).
     pub fn series_name(&self) -> String {
         let name = match self.variant() {
             "" => self.algorithm().to_string(),
             variant => format!("{}-{variant}", self.algorithm()),
         };
-        match self.resolution() {
+        let name = match self.resolution() {
             "half" => format!("{name}-half"),
             _ => name,
+        };
+        match self {
+            SweepConfig::Ao { settings, .. } if settings.temporal != AoTemporal::Off => {
+                format!("{name}-temporal")
+            }
+            _ => name,
+        }
+    }
+
+    /// The settings of one of ours that keeps a history, `None` for every other row.
+    pub fn temporal_settings(&self) -> Option<AmbientOcclusion> {
+        match self {
+            SweepConfig::Ao { settings, .. } if settings.temporal != AoTemporal::Off => {
+                Some(*settings)
+            }
+            _ => None,
         }
     }
 
@@ -179,8 +203,8 @@ impl SweepConfig {
     pub fn bytes_per_pixel(&self, size: UVec2, format: TextureFormat) -> Option<f64> {
         let bytes = match self {
             SweepConfig::Ao { settings, .. } => crate::ao_texture_bytes(settings, size, format),
-            // One target-sized texture, nothing else.
-            SweepConfig::Floor => {
+            // One target-sized texture, nothing else (the motion vectors are Bevy's).
+            SweepConfig::Floor | SweepConfig::FloorMotionVectors => {
                 u64::from(format.block_copy_size(None)?) * u64::from(size.x) * u64::from(size.y)
             }
             SweepConfig::BevySsao(_) => return None,
@@ -201,7 +225,7 @@ impl SweepConfig {
                 crate::diagnostics::camera_passes(settings, false, false, false)
             }
             SweepConfig::BevySsao(_) => vec![AoPass::BevySsao],
-            SweepConfig::Floor => vec![AoPass::Floor],
+            SweepConfig::Floor | SweepConfig::FloorMotionVectors => vec![AoPass::Floor],
         }
     }
 
@@ -214,7 +238,7 @@ impl SweepConfig {
                 AoAlgorithm::Hbao(s) => s.radius,
             },
             SweepConfig::BevySsao(_) => BEVY_SSAO_RADIUS,
-            SweepConfig::Floor => REPORT_RADIUS,
+            SweepConfig::Floor | SweepConfig::FloorMotionVectors => REPORT_RADIUS,
         }
     }
 
@@ -225,6 +249,8 @@ impl SweepConfig {
             SweepConfig::Ao { .. } => vec![self.radius()],
             SweepConfig::BevySsao(_) => vec![BEVY_SSAO_RADIUS, REPORT_RADIUS],
             SweepConfig::Floor => vec![REPORT_RADIUS, BEVY_SSAO_RADIUS],
+            // The same image as the floor's: timed, not scored again.
+            SweepConfig::FloorMotionVectors => Vec::new(),
         }
     }
 
@@ -249,6 +275,15 @@ impl SweepConfig {
             SweepConfig::Floor => {
                 camera.insert((
                     AmbientOcclusion::ssao(SsaoSettings::default()),
+                    crate::AoFloorPass,
+                ));
+            }
+            // Settings with a history make the plugin add the motion-vector prepass; the floor
+            // pass runs alone all the same.
+            SweepConfig::FloorMotionVectors => {
+                camera.insert((
+                    AmbientOcclusion::ssao(SsaoSettings::default())
+                        .with_temporal(AoTemporal::accumulate()),
                     crate::AoFloorPass,
                 ));
             }
@@ -377,9 +412,24 @@ impl SweepConfig {
                     preset: AoPreset::Low,
                 });
             }
+            // The same two and the half-resolution low preset with a history: cheap passes
+            // whose frames add up.
+            let low =
+                hbao(HbaoSettings::default())(AoPreset::Low).with_resolution(AoResolution::Half);
+            for base in [settings, low] {
+                for blur in [AoBlur::None, base.blur] {
+                    configs.push(SweepConfig::Ao {
+                        settings: base.with_blur(blur).with_temporal(AoTemporal::accumulate()),
+                        preset: AoPreset::Low,
+                    });
+                }
+            }
         }
         configs.extend(bevy_levels.iter().map(|q| SweepConfig::BevySsao(*q)));
         configs.push(SweepConfig::Floor);
+        if configs.iter().any(|c| c.temporal_settings().is_some()) {
+            configs.push(SweepConfig::FloorMotionVectors);
+        }
         configs
     }
 }
@@ -431,7 +481,9 @@ impl SweepPlan {
     /// [`FLOOR_SAMPLE_FACTOR`] for the floor.
     pub fn samples_for(&self, config: &SweepConfig) -> usize {
         match config {
-            SweepConfig::Floor => self.samples * FLOOR_SAMPLE_FACTOR,
+            SweepConfig::Floor | SweepConfig::FloorMotionVectors => {
+                self.samples * FLOOR_SAMPLE_FACTOR
+            }
             _ => self.samples,
         }
     }
@@ -491,6 +543,12 @@ impl SweepPlan {
         self.configs.retain(|config| match config {
             SweepConfig::Ao { .. } => parts.iter().any(|part| config.label().contains(part)),
             SweepConfig::BevySsao(_) | SweepConfig::Floor => true,
+            // The motion vectors' cost, while a configuration with a history stays.
+            SweepConfig::FloorMotionVectors => parts.iter().any(|part| {
+                SweepConfig::all(&AoPreset::ALL, &[])
+                    .iter()
+                    .any(|c| c.temporal_settings().is_some() && c.label().contains(part))
+            }),
         });
         self
     }
@@ -535,6 +593,8 @@ impl SweepPlan {
                                     AoAlgorithm::Hbao(h) if h.estimator != HbaoEstimator::Cosine
                                 )
                         }
+                        // Only the configurations with a history need it, none timed above.
+                        SweepConfig::FloorMotionVectors => false,
                         _ => true,
                     }
             })
@@ -645,6 +705,12 @@ pub fn evaluate(
                 .push(ReportRow::unscored(&results.scene, row));
             continue;
         };
+        if row.config.scored_radii().is_empty() {
+            evaluation
+                .rows
+                .push(ReportRow::unscored(&results.scene, row));
+            continue;
+        }
         let image = AoImage::new(row.width, row.height, ao.clone()).map_err(|e| e.to_string())?;
         for radius in row.config.scored_radii() {
             if !references.iter().any(|r| r.radius == radius) {
@@ -684,10 +750,55 @@ pub fn evaluate(
                 surface: Some(surface),
                 rmse_vs_screen_limit: Some(against_limit.rmse_surface),
                 error_map,
+                history: None,
             });
         }
     }
+    add_motion_vector_cost(&mut evaluation.rows);
     Ok(evaluation)
+}
+
+/// Adds to every row of a configuration with a history the cost of Bevy's motion-vector
+/// prepass at its scene and resolution, as an [`AoPass::MotionVectors`] pass: the median frame
+/// time of [`SweepConfig::FloorMotionVectors`] less the [`SweepConfig::Floor`]'s (at least 0),
+/// where both were measured.
+pub fn add_motion_vector_cost(rows: &mut [ReportRow]) {
+    let frame_ms = |rows: &[ReportRow], scene: &str, size: (u32, u32), config: &SweepConfig| {
+        rows.iter()
+            .find(|r| {
+                r.scene == scene && (r.row.width, r.row.height) == size && r.row.config == *config
+            })
+            .map(|r| {
+                (
+                    r.row.frame_ms,
+                    r.row
+                        .passes
+                        .first()
+                        .and_then(|p| p.1)
+                        .map_or(0, |s| s.count),
+                )
+            })
+    };
+    let costs: Vec<Option<crate::diagnostics::TimingStats>> = rows
+        .iter()
+        .map(|r| {
+            r.row.config.temporal_settings()?;
+            let size = (r.row.width, r.row.height);
+            let (floor, count) = frame_ms(rows, &r.scene, size, &SweepConfig::Floor)?;
+            let (with, _) = frame_ms(rows, &r.scene, size, &SweepConfig::FloorMotionVectors)?;
+            let ms = (with - floor).max(0.0);
+            Some(crate::diagnostics::TimingStats {
+                median_ms: ms,
+                p95_ms: ms,
+                count,
+            })
+        })
+        .collect();
+    for (row, cost) in rows.iter_mut().zip(costs) {
+        if let Some(cost) = cost {
+            row.row.passes.push((AoPass::MotionVectors, Some(cost)));
+        }
+    }
 }
 
 /// Letters, digits, `-` and `_` only (a scene name may come from a user's file name).
@@ -736,14 +847,78 @@ mod tests {
         }
         // SSAO, SSAO+, cosine HBAO and half-resolution cosine HBAO at 3 presets, gl_ssao,
         // horizon, depth-pyramid and the two finite-thickness cosine HBAOs at High (x 2 blurs),
-        // SSAO and SSAO+ with the pyramid at High, the cheapest HBAO (x 2 blurs).
-        assert_eq!(plan.configs.len(), 4 * 3 * 2 + 5 * 2 + 2 + 2 + 4 + 1);
+        // SSAO and SSAO+ with the pyramid at High, the cheapest HBAO and it and half-resolution
+        // Low with a history (x 2 blurs).
+        assert_eq!(plan.configs.len(), 4 * 3 * 2 + 5 * 2 + 2 + 2 + 4 + 4 + 2);
         // A partial rerun keeps what it names, the floor and Bevy's levels.
-        let only = plan.only(&["cosine-back_faces".into(), "hbao-cosine/high".into()]);
+        let only = plan
+            .clone()
+            .only(&["cosine-back_faces".into(), "hbao-cosine/high".into()]);
         let labels: Vec<String> = only.configs.iter().map(SweepConfig::label).collect();
         assert_eq!(labels.len(), 2 + 2 + 4 + 1, "{labels:?}");
         assert!(labels.contains(&"hbao-cosine-back_faces/high/bilateral".to_string()));
         assert!(labels.contains(&"hbao-cosine/high/none".to_string()));
+        // Naming a configuration with a history keeps the motion vectors' floor too.
+        let temporal = plan.only(&["temporal/2x4".into()]);
+        let labels: Vec<String> = temporal.configs.iter().map(SweepConfig::label).collect();
+        assert_eq!(labels.len(), 2 + 4 + 2, "{labels:?}");
+        assert!(labels.contains(&"floor-motion_vectors/-/none".to_string()));
+    }
+
+    /// The motion vectors cost what the floor's frame gains with them, added to the rows with a
+    /// history only, at the scene and size where both floors ran.
+    #[test]
+    fn motion_vector_cost_is_the_floors_frame_time_difference() {
+        use crate::diagnostics::TimingStats;
+        let row = |config: &SweepConfig, width: u32, frame_ms: f64| {
+            ReportRow::unscored(
+                "s",
+                &SweepRow {
+                    config: config.clone(),
+                    width,
+                    height: 8,
+                    passes: vec![(AoPass::Floor, TimingStats::of([1.0, 1.0]))],
+                    frame_ms,
+                    ao: None,
+                    bytes_per_pixel: None,
+                    ao_format: None,
+                },
+            )
+        };
+        let plain = AmbientOcclusion::hbao(HbaoSettings::default());
+        let temporal = SweepConfig::Ao {
+            settings: plain.with_temporal(AoTemporal::accumulate()),
+            preset: AoPreset::High,
+        };
+        let plain = SweepConfig::Ao {
+            settings: plain,
+            preset: AoPreset::High,
+        };
+        let mut rows = vec![
+            row(&SweepConfig::Floor, 8, 10.0),
+            row(&SweepConfig::FloorMotionVectors, 8, 13.5),
+            row(&temporal, 8, 50.0),
+            row(&plain, 8, 40.0),
+            // At 16 pixels wide no floor ran: no cost is known.
+            row(&temporal, 16, 50.0),
+        ];
+        add_motion_vector_cost(&mut rows);
+        let expected = TimingStats {
+            median_ms: 3.5,
+            p95_ms: 3.5,
+            count: 2,
+        };
+        assert_eq!(
+            rows[2].row.passes.last(),
+            Some(&(AoPass::MotionVectors, Some(expected)))
+        );
+        assert_eq!(rows[2].row.total_median_ms(), Some(4.5));
+        assert_eq!(rows[3].row.passes.len(), 1, "no history, no motion vectors");
+        assert_eq!(
+            rows[4].row.passes.len(),
+            1,
+            "no floors measured at that size"
+        );
     }
 
     #[test]
@@ -778,8 +953,13 @@ mod tests {
                 "hbao-cosine-half/low/bilateral",
                 "hbao-cosine-half/2x4/none",
                 "hbao-cosine-half/2x4/bilateral",
+                "hbao-cosine-half-temporal/2x4/none",
+                "hbao-cosine-half-temporal/2x4/bilateral",
+                "hbao-cosine-half-temporal/low/none",
+                "hbao-cosine-half-temporal/low/bilateral",
                 "bevy_ssao/ultra/denoise",
-                "floor/-/none"
+                "floor/-/none",
+                "floor-motion_vectors/-/none"
             ]
         );
         assert!(configs.iter().all(|c| c.radius() == REPORT_RADIUS

@@ -83,6 +83,43 @@ pub struct ReportRow {
     pub rmse_vs_screen_limit: Option<f64>,
     /// The error map's path relative to the report's folder.
     pub error_map: Option<String>,
+    /// For a configuration with a history, how its camera moved and what it scored there
+    /// (`None`: a still camera scored on one frame, as every other row).
+    pub history: Option<HistoryScore>,
+}
+
+/// How the camera of a temporal row moved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CameraMotion {
+    /// A still camera, scored a given number of frames after its history started.
+    Still,
+    /// A scripted orbit, every frame scored against its own reference.
+    Path,
+}
+
+impl CameraMotion {
+    /// `still` or `path`, the `camera` column.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Still => "still",
+            Self::Path => "path",
+        }
+    }
+}
+
+/// What a temporal row measured beyond its error metrics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HistoryScore {
+    /// How the camera moved.
+    pub camera: CameraMotion,
+    /// Still: the frames since the history started (the history's length when scored).
+    /// Path: the frames along the path, each scored.
+    pub frames: u32,
+    /// Path: the lowest per-frame skill (the row's skill is the per-frame mean).
+    pub skill_min: Option<f64>,
+    /// Path: the mean |AO - reference| on the pixels whose history started over in their
+    /// frame (for a row without a history: on the same pixels of the history's run).
+    pub disoccluded_error: Option<f64>,
 }
 
 impl ReportRow {
@@ -96,6 +133,7 @@ impl ReportRow {
             surface: None,
             rmse_vs_screen_limit: None,
             error_map: None,
+            history: None,
         }
     }
 
@@ -104,10 +142,27 @@ impl ReportRow {
         self.surface.map(|s| s.skill).filter(|s| s.is_finite())
     }
 
-    /// `algorithm/preset/blur` with the scored radius when there is one (`.../r0.73`).
+    /// `algorithm/preset/blur` with the scored radius when there is one (`.../r0.73`), and a
+    /// temporal row's camera (`still 16`, `path`).
     pub fn label(&self) -> String {
-        match self.radius {
+        let label = match self.radius {
             Some(radius) => format!("{} r{radius:.2}", self.row.config.label()),
+            None => self.row.config.label(),
+        };
+        match self.history {
+            Some(h) if h.camera == CameraMotion::Still => format!("{label} still {}", h.frames),
+            Some(h) => format!("{label} {}", h.camera.name()),
+            None => label,
+        }
+    }
+
+    /// The configuration's label with a temporal row's camera, without the radius.
+    pub fn configuration_label(&self) -> String {
+        match self.history {
+            Some(h) if h.camera == CameraMotion::Still => {
+                format!("{} still {}", self.row.config.label(), h.frames)
+            }
+            Some(h) => format!("{} {}", self.row.config.label(), h.camera.name()),
             None => self.row.config.label(),
         }
     }
@@ -270,7 +325,7 @@ fn comparison_section(md: &mut String, rows: &[ReportRow], scene: &str, size: UV
         let _ = writeln!(
             md,
             "| {} | {} | {} | {:.3} | {} | {} | {} | {} |",
-            c.scored.row.config.label(),
+            c.scored.configuration_label(),
             c.scored.row.config.resolution(),
             fmt(c.scored.radius.map(f64::from), 4),
             c.ms,
@@ -330,6 +385,7 @@ pub(super) fn scaling_series(rows: &[ReportRow]) -> Vec<(String, Vec<(f64, f64)>
         let config = &r.row.config;
         let chosen = match config {
             SweepConfig::BevySsao(_) | SweepConfig::Floor => true,
+            SweepConfig::FloorMotionVectors => false,
             SweepConfig::Ao { settings, preset } => {
                 *preset == AoPreset::High && settings.blur == AoBlur::None
             }

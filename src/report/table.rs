@@ -7,7 +7,7 @@ use std::path::Path;
 use serde::Serialize;
 use serde_json::{Map, Value};
 
-use super::output::{DeviceInfo, ReportRow, ScreenLimitRow};
+use super::output::{CameraMotion, DeviceInfo, ReportRow, ScreenLimitRow};
 use crate::diagnostics::{AoPass, TimingStats};
 
 /// One value of a row, numbers already rounded to their column's digits.
@@ -113,6 +113,25 @@ pub(super) fn columns() -> Vec<Column> {
         column("blur", text(|r| r.row.config.blur().into())),
         column("resolution", text(|r| r.row.config.resolution().into())),
         column("radius", |r| Cell::number(r.radius.map(f64::from), 4)),
+        // A row without a history is one frame of a still camera.
+        column(
+            "camera",
+            text(|r| r.history.map_or("still", |h| h.camera.name()).into()),
+        ),
+        column("frames", |r| {
+            Cell::Integer(match r.history {
+                None => Some(1),
+                Some(h) if h.camera == CameraMotion::Still => Some(h.frames.into()),
+                Some(_) => None,
+            })
+        }),
+        column("path_frames", |r| {
+            Cell::Integer(
+                r.history
+                    .filter(|h| h.camera == CameraMotion::Path)
+                    .map(|h| h.frames.into()),
+            )
+        }),
         column("width", |r| Cell::Integer(Some(r.row.width.into()))),
         column("height", |r| Cell::Integer(Some(r.row.height.into()))),
         column("pixels", |r| {
@@ -157,6 +176,12 @@ pub(super) fn columns() -> Vec<Column> {
     columns.extend([
         column("rmse_vs_screen_limit", |r| {
             Cell::number(r.rmse_vs_screen_limit, 5)
+        }),
+        column("skill_min", |r| {
+            Cell::number(r.history.and_then(|h| h.skill_min), 5)
+        }),
+        column("disoccluded_error", |r| {
+            Cell::number(r.history.and_then(|h| h.disoccluded_error), 5)
         }),
         column(
             "error_map",

@@ -9,6 +9,7 @@
 mod algorithms;
 mod blur;
 pub mod ranges;
+mod temporal;
 #[cfg(test)]
 mod tests;
 mod thickness;
@@ -16,6 +17,7 @@ mod thickness;
 use algorithms::kernel_size_for;
 pub use algorithms::{HbaoEstimator, HbaoSettings, SsaoPlusSettings, SsaoSettings};
 pub use blur::AoBlur;
+pub use temporal::AoTemporal;
 pub use thickness::AoThickness;
 
 use bevy::core_pipeline::prepass::DepthPrepass;
@@ -48,7 +50,8 @@ pub(crate) const AO_IMAGE_FORMAT: bevy::render::render_resource::TextureFormat =
 /// prepass, compute AO once per pixel, and PBR applies it to all of the pixel's samples.
 ///
 /// Requires a depth prepass. A normal prepass is added only while the chosen algorithm reads
-/// prepass normals (see [`AoAlgorithm::reads_prepass_normals`]) and removed again after.
+/// prepass normals (see [`AoAlgorithm::reads_prepass_normals`]), a motion-vector prepass only
+/// while the history is on ([`AoTemporal`]), and each is removed again after.
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug, PartialEq, Clone)]
 #[require(DepthPrepass)]
@@ -70,6 +73,8 @@ pub struct AmbientOcclusion {
     /// the run (README), and no GPU, where the cache savings it is built for would show, has
     /// measured it yet.
     pub depth_pyramid: bool,
+    /// Whether the AO keeps a reprojected history across frames (off by default).
+    pub temporal: AoTemporal,
 }
 
 impl Default for AmbientOcclusion {
@@ -88,6 +93,7 @@ impl AmbientOcclusion {
             resolution: AoResolution::Full,
             thickness: AoThickness::Infinite,
             depth_pyramid: false,
+            temporal: AoTemporal::Off,
         }
     }
 
@@ -99,6 +105,7 @@ impl AmbientOcclusion {
             resolution: AoResolution::Full,
             thickness: AoThickness::Infinite,
             depth_pyramid: false,
+            temporal: AoTemporal::Off,
         }
     }
 
@@ -110,6 +117,7 @@ impl AmbientOcclusion {
             resolution: AoResolution::Full,
             thickness: AoThickness::Infinite,
             depth_pyramid: false,
+            temporal: AoTemporal::Off,
         }
     }
 
@@ -137,6 +145,18 @@ impl AmbientOcclusion {
         self
     }
 
+    /// The same settings with another temporal history setting.
+    pub fn with_temporal(mut self, temporal: AoTemporal) -> Self {
+        self.temporal = temporal;
+        self
+    }
+
+    /// Whether the camera needs Bevy's motion-vector prepass for these settings (the history
+    /// reprojects with it).
+    pub fn reads_motion_vectors(&self) -> bool {
+        self.temporal != AoTemporal::Off
+    }
+
     /// Whether these settings read a thickness other than infinite: HBAO with the cosine
     /// estimator and a constant or back-face thickness.
     pub fn reads_thickness(&self) -> bool {
@@ -161,6 +181,7 @@ impl AmbientOcclusion {
         let (blur, blur_messages) = self.blur.sanitized();
         messages.extend(blur_messages);
         let resolution = self.resolution;
+        let temporal = self.temporal.sanitized(&mut messages);
         let mut thickness = self.thickness.sanitized(&mut messages);
         if !algorithm.has_thickness() && thickness != AoThickness::Infinite {
             messages.push(format!(
@@ -177,6 +198,7 @@ impl AmbientOcclusion {
                 resolution,
                 thickness,
                 depth_pyramid: self.depth_pyramid,
+                temporal,
             },
             messages,
         )

@@ -19,6 +19,8 @@ pub const SINE_BIAS: RangeInclusive<f32> = 0.0..=0.99;
 pub const MAX_SCREEN_RADIUS: RangeInclusive<f32> = 0.001..=1.0;
 /// Thickness assumed behind a visible surface, in metres (`AoThickness`).
 pub const THICKNESS: RangeInclusive<f32> = 1.0e-4..=1.0e4;
+/// Frames an AO history averages at most (`AoTemporal`): its texels count up to 16 frames.
+pub const HISTORY_FRAMES: RangeInclusive<u32> = 1..=16;
 /// Bilateral blur half-width in pixels.
 pub const BLUR_RADIUS: RangeInclusive<u32> = 1..=16;
 /// Bilateral blur sharpness per relative depth difference (difference / pixel depth).

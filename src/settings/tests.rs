@@ -105,10 +105,18 @@ mod unit {
             // Read by the cosine estimator only: the horizon estimator's is dropped.
             thickness: AoThickness::Constant(0.1),
             depth_pyramid: true,
+            temporal: AoTemporal::Accumulate { max_frames: 0 },
         };
         let (clamped, messages) = settings.sanitized();
-        assert_eq!(messages.len(), 9, "{messages:?}");
+        assert_eq!(messages.len(), 10, "{messages:?}");
         assert_eq!(clamped.thickness, AoThickness::Infinite);
+        assert_eq!(clamped.temporal, AoTemporal::Accumulate { max_frames: 1 });
+        let long = settings.with_temporal(AoTemporal::Accumulate { max_frames: 17 });
+        assert_eq!(
+            long.sanitized().0.temporal,
+            AoTemporal::Accumulate { max_frames: 16 },
+            "a history counts 16 frames at most"
+        );
         let AoAlgorithm::Hbao(h) = clamped.algorithm else {
             unreachable!()
         };
@@ -222,12 +230,19 @@ mod properties {
                 fallback: any_f32(rng),
             },
         };
+        let temporal = match rng.next_u64() % 2 {
+            0 => AoTemporal::Off,
+            _ => AoTemporal::Accumulate {
+                max_frames: any_count(rng),
+            },
+        };
         AmbientOcclusion {
             algorithm,
             blur,
             resolution,
             thickness,
             depth_pyramid: rng.next_u64().is_multiple_of(2),
+            temporal,
         }
     }
 
@@ -269,6 +284,9 @@ mod properties {
                     assert!(clean.reads_thickness(), "{input:?} -> {clean:?}");
                     assert!(in_range(thickness.metres(), 1.0e-4, 1.0e4));
                 }
+            }
+            if let AoTemporal::Accumulate { max_frames } = clean.temporal {
+                assert!(crate::ranges::HISTORY_FRAMES.contains(&max_frames));
             }
             if let AoBlur::Bilateral { radius, sharpness } = clean.blur {
                 assert!((1..=MAX_BLUR_RADIUS).contains(&radius));

@@ -15,7 +15,7 @@ use crate::scenes::{self, CREASE_SIZE, FLOOR_SIZE, GRAZING_SIZE};
 use crate::ssao_model::{box_blur, crease_solids, depth_image, first_hit, predicted_ssao_plus};
 
 /// The radius of every test here (the report's).
-const RADIUS: f32 = 0.5;
+pub(crate) const RADIUS: f32 = 0.5;
 /// Distances from the wall as fractions c = d / R of the radius, 0.1 to 1.2 (beyond 1 nothing
 /// occludes).
 const WALL_DISTANCES: [f32; 5] = [0.1, 0.3, 0.6, 0.9, 1.2];
@@ -23,7 +23,7 @@ const WALL_DISTANCES: [f32; 5] = [0.1, 0.3, 0.6, 0.9, 1.2];
 const BAND: f32 = 0.03;
 
 /// Cosine-weighted visibility within R of a floor point at c = d / R from an infinite wall.
-fn wall_visibility(c: f32) -> f32 {
+pub(crate) fn wall_visibility(c: f32) -> f32 {
     let c = c.min(1.0);
     1.0 - (c.acos() - c * (1.0 - c * c).sqrt()) / std::f32::consts::PI
 }
@@ -56,7 +56,7 @@ fn crease_distances() -> Vec<Option<(f32, bool)>> {
 
 /// Per crease-scene pixel: its distance from the wall as c = d / R, where it is floor with
 /// |x| < 0.6, else `None`.
-fn wall_distances() -> Vec<Option<f32>> {
+pub(crate) fn wall_distances() -> Vec<Option<f32>> {
     crease_distances()
         .into_iter()
         .map(|d| d.filter(|(_, floor)| *floor).map(|(c, _)| c))
@@ -81,7 +81,7 @@ fn mean(values: &[f32], pixels: &[usize]) -> f32 {
     pixels.iter().map(|&i| values[i]).sum::<f32>() / pixels.len() as f32
 }
 
-fn crease_harness() -> Harness {
+pub(crate) fn crease_harness() -> Harness {
     Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
     })
@@ -220,7 +220,7 @@ fn horizon_hbao_matches_its_own_integral_beside_a_wall() {
 
 /// Mean |GPU - twin| over the crease floor (|x| < 0.6, up to 1.2 R from the wall) and the
 /// largest band-mean difference.
-fn twin_errors(frame: &Frame, twin: impl Fn(u32, u32) -> f32) -> (f32, f32) {
+pub(crate) fn twin_errors(frame: &Frame, twin: impl Fn(u32, u32) -> f32) -> (f32, f32) {
     let distances = wall_distances();
     let floor: Vec<usize> = (0..distances.len())
         .filter(|&i| distances[i].is_some_and(|d| d <= 1.25))

@@ -11,7 +11,7 @@
 use std::f32::consts::{PI, TAU};
 
 use bevy::prelude::*;
-use bevy_ao::kernel::{noise_tile_rotation, noise_tile_values};
+use bevy_ao::kernel::{history_stratum, noise_tile_rotation, noise_tile_values};
 use bevy_ao::{HbaoEstimator, HbaoSettings};
 
 use crate::scenes::Pinhole;
@@ -23,6 +23,9 @@ pub enum Sampling<'a> {
     /// Exactly as the shader: its slices, steps, noise and pixel rounding, far taps from the
     /// depth pyramid where it reads one.
     Shader(Option<&'a DepthPyramid>),
+    /// As `Shader` without a pyramid, in frame `frame_count` of a history of `frames`: the
+    /// noise moved by that frame's stratum (`history_stratum`).
+    HistoryFrame { frame_count: u32, frames: u32 },
     /// The estimator's integral: `slices` slices of `steps` steps per side at exact positions.
     Continuum { slices: u32, steps: u32 },
 }
@@ -248,7 +251,7 @@ pub fn predicted_hbao(
         view_from_world: camera.transform.compute_affine().inverse(),
         pyramid: match sampling {
             Sampling::Shader(pyramid) => pyramid,
-            Sampling::Continuum { .. } => None,
+            Sampling::HistoryFrame { .. } | Sampling::Continuum { .. } => None,
         },
     };
     let centre = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
@@ -269,6 +272,18 @@ pub fn predicted_hbao(
     }
     let (rotation, offset) = match sampling {
         Sampling::Shader(_) => (noise_tile_rotation(x, y), noise_tile_values(x, y)[1]),
+        Sampling::HistoryFrame {
+            frame_count,
+            frames,
+        } => {
+            // As `temporal_shift` under TEMPORAL_HISTORY, and the shader's `fract`s.
+            let [rotation, offset] = history_stratum(frame_count, frames);
+            let fract = |v: f32| v - v.floor();
+            (
+                fract(noise_tile_rotation(x, y) + rotation),
+                fract(noise_tile_values(x, y)[1] + offset),
+            )
+        }
         Sampling::Continuum { .. } => (0.5, 0.5),
     };
     let visibility = match settings.estimator {
@@ -394,7 +409,7 @@ fn march(
         side.bits |= sector_bits(frame.fraction(v, near), frame.fraction(v, far));
     };
     let steps = match sampling {
-        Sampling::Shader(_) => settings.steps,
+        Sampling::Shader(_) | Sampling::HistoryFrame { .. } => settings.steps,
         Sampling::Continuum { steps, .. } => steps,
     };
     let reach = (radius_pixels - 1.0).max(0.0);
@@ -404,7 +419,7 @@ fn march(
         let t = (k as f32 + offset) / steps as f32;
         let distance = 1.0 + t * t * (radius_pixels - 1.0).max(0.0);
         let sample = match sampling {
-            Sampling::Shader(_) => {
+            Sampling::Shader(_) | Sampling::HistoryFrame { .. } => {
                 step_pixel(centre.x as u32, centre.y as u32, direction, distance)
             }
             Sampling::Continuum { .. } => centre + direction * t * radius_pixels,
@@ -501,7 +516,9 @@ fn slices(
     thickness: Option<f32>,
 ) -> f32 {
     let (slices, steps) = match sampling {
-        Sampling::Shader(_) => (settings.directions.div_ceil(2), settings.steps),
+        Sampling::Shader(_) | Sampling::HistoryFrame { .. } => {
+            (settings.directions.div_ceil(2), settings.steps)
+        }
         Sampling::Continuum { slices, steps } => (slices, steps),
     };
     let (mut occluded, mut unoccluded) = (0.0, 0.0);

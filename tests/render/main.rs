@@ -18,5 +18,6 @@ mod reference;
 mod ssao;
 mod ssao_model;
 mod switching;
+mod temporal;
 mod thickness;
 mod timings;

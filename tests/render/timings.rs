@@ -286,9 +286,9 @@ fn sweep_measures_every_configuration() {
     let plan_samples = plan.samples;
     // SSAO, SSAO+, HBAO's three estimators, the cosine one with the depth pyramid, with a
     // constant and a back-face thickness, at half resolution and at half resolution with one
-    // slice, each with and without blur; SSAO and SSAO+ with the pyramid; Bevy; the floor: once
-    // at the error resolution, twice at the timed one.
-    let configs = 10 * 2 + 2 + 1 + 1;
+    // slice, and the last two with a history, each with and without blur; SSAO and SSAO+ with
+    // the pyramid; Bevy; the floor: once at the error resolution, twice at the timed one.
+    let configs = 12 * 2 + 2 + 1 + 1;
     assert_eq!(steps, 3 * configs);
     harness.app.world_mut().resource_mut::<Sweep>().start(plan);
     let mut frames = 0;

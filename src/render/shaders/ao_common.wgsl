@@ -152,12 +152,21 @@ fn noise_tile_rotation(pixel: vec2<u32>) -> f32 {
     return (f32(bayer) + 0.5) / 16.0;
 }
 
-// The noise's shift this frame: zero without TEMPORAL_NOISE (a fixed pattern, as the blurs
-// and the CPU twins expect); under TAA the R2 sequence (Roberts 2018) of the view's frame
-// count, so each frame's rotations and offsets fall between the earlier frames' and TAA's
-// history averages them. Frame counts wrap at 4096 to keep the products exact enough.
+// The noise's shift this frame: zero without TEMPORAL_NOISE or TEMPORAL_HISTORY (a fixed
+// pattern, as the blurs and the CPU twins expect). Under TEMPORAL_HISTORY frame n of the
+// history's cycle of HISTORY_FRAMES takes stratum n of a (0, 2)-sequence (`history_stratum` in
+// kernel.rs): x moves the tile's 16 rotation strata by the base-2 radical inverse of n, a
+// sixteenth of a turn at most, so 2^k frames fill 2^k evenly spaced rotations into each
+// stratum; y, Sobol's second dimension, moves the step offsets, so 2^k frames sample 2^k
+// distinct distances per step. Under TAA (TEMPORAL_NOISE) the R2 sequence (Roberts 2018) of
+// the view's frame count, so each frame's rotations and offsets fall between the earlier
+// frames' and TAA's history averages them. Frame counts wrap at 4096 to keep the products
+// exact enough.
 fn temporal_shift(frame_count: u32) -> vec2<f32> {
-#ifdef TEMPORAL_NOISE
+#ifdef TEMPORAL_HISTORY
+    let n = frame_count % #{HISTORY_FRAMES}u;
+    return vec2((radical_inverse(n) - 0.5) / 16.0, sobol_second(n));
+#else ifdef TEMPORAL_NOISE
     let n = f32(frame_count % 4096u);
     return fract(vec2(0.7548776662, 0.5698402910) * n);
 #else
@@ -165,9 +174,31 @@ fn temporal_shift(frame_count: u32) -> vec2<f32> {
 #endif
 }
 
-// A hash salt that changes every frame under TEMPORAL_NOISE, 0 otherwise.
+// The base-2 radical inverse of n in [0, 1) (van der Corput), to 24 bits.
+fn radical_inverse(n: u32) -> f32 {
+    return f32(reverseBits(n) >> 8u) / 16777216.0;
+}
+
+// Sobol's second dimension of index n in [0, 1), to 24 bits: direction numbers v_1 = 1/2 and
+// v_{k+1} = v_k xor v_k / 2 (the upper-triangular Pascal matrix mod 2).
+fn sobol_second(n: u32) -> f32 {
+    var direction = 1u << 31u;
+    var bits = 0u;
+    for (var i = n; i != 0u; i >>= 1u) {
+        if (i & 1u) != 0u {
+            bits ^= direction;
+        }
+        direction ^= direction >> 1u;
+    }
+    return f32(bits >> 8u) / 16777216.0;
+}
+
+// A hash salt that changes every frame under TEMPORAL_NOISE or TEMPORAL_HISTORY (cycling with
+// the history), 0 otherwise.
 fn temporal_salt(frame_count: u32) -> u32 {
-#ifdef TEMPORAL_NOISE
+#ifdef TEMPORAL_HISTORY
+    return (frame_count % #{HISTORY_FRAMES}u) * 16u;
+#else ifdef TEMPORAL_NOISE
     return (frame_count % 4096u) * 16u;
 #else
     return 0u;

@@ -1,0 +1,203 @@
+// Temporal accumulation (`AoTemporal`): each texel of the AO's grid finds where its surface was
+// last frame with Bevy's motion vectors, reads the history there (bilinear, tap by tap only
+// where the history saw the same surface), clamps it to this frame's 3x3 neighbourhood and
+// blends this frame's AO into it with weight 1 / frames, up to `max_frames`. Writes the blend
+// as this frame's AO and, packed with its frame count and view depth, as the next history.
+#import bevy_ao::pass_bindings::{
+    ao_output, view, view_rect, in_grid, grid_local, grid_texel, load_input, view_position_at,
+    normal_from_depth, PassPixel, surface_pixel,
+}
+#import bevy_ao::common::{ScreenRect, uv_from_ndc, view_position_of}
+
+// `TemporalConstants` in constants.rs, built on the CPU per view and frame.
+struct TemporalConstants {
+    // A view-space point of this frame in last frame's view space (a static world).
+    previous_view_from_view: mat4x4<f32>,
+    // The most frames the history averages.
+    max_frames: f32,
+    // 0 on a camera's first frame and after a cut: every texel starts over.
+    history_valid: u32,
+    // How far the history may lie outside this frame's 3x3 neighbourhood.
+    clamp_margin: f32,
+    // The largest distance from the surface's plane, over view depth, of a kept history tap.
+    plane_tolerance: f32,
+}
+
+@group(0) @binding(4) var<uniform> constants: TemporalConstants;
+// Bevy's motion-vector prepass (Rg16Float, this frame's UV minus last frame's; multisampled
+// under MSAA, sample 0 read as for depth).
+#ifdef MULTISAMPLED_DEPTH
+@group(0) @binding(8) var motion_vectors: texture_multisampled_2d<f32>;
+#else
+@group(0) @binding(8) var motion_vectors: texture_2d<f32>;
+#endif
+// Last frame's history and this frame's (`HISTORY_FORMAT` in plan.rs), on the AO's grid.
+@group(0) @binding(9) var history_in: texture_2d<u32>;
+@group(0) @binding(10) var history_out: texture_storage_2d<r32uint, write>;
+
+// One history texel: accumulated visibility, the frames it averages (0: none) and the view
+// depth of the surface it saw.
+struct History {
+    ao: f32,
+    frames: u32,
+    depth: f32,
+}
+
+// Bits 0-15 the depth as binary16, 16-27 the visibility as 12-bit unorm, 28-31 frames - 1
+// (`pack_history` in temporal.rs is the CPU twin).
+fn pack_history(h: History) -> u32 {
+    let depth = pack2x16float(vec2(h.depth, 0.0)) & 0xffffu;
+    let ao = u32(round(clamp(h.ao, 0.0, 1.0) * 4095.0));
+    return depth | (ao << 16u) | ((clamp(h.frames, 1u, 16u) - 1u) << 28u);
+}
+
+// A texel never written holds 0: depth 0, which no surface has, so it reads as no history.
+fn unpack_history(bits: u32) -> History {
+    let depth = unpack2x16float(bits & 0xffffu).x;
+    let ao = f32((bits >> 16u) & 0xfffu) / 4095.0;
+    let frames = select(0u, (bits >> 28u) + 1u, depth > 0.0);
+    return History(ao, frames, depth);
+}
+
+// Where the motion vectors and the camera's own motion disagree by more than this many pixels,
+// the surface moved (an object's motion): its history is matched by view depth instead.
+const MOVING_PIXELS: f32 = 1.0;
+// A moving surface's history is kept where its depth is within this fraction of the current
+// depth: its previous pose is unknown, and one frame moves it little in depth.
+const MOVING_DEPTH_TOLERANCE: f32 = 0.05;
+
+// The history around a point of last frame's grid, `grid` in texels (centres at integers): the
+// bilinear blend of the four texels around it that saw this texel's surface. Static surfaces:
+// on the plane through `previous` (this texel's point in last frame's view space, the camera's
+// motion undone) with normal `normal`; a `moving` surface: within MOVING_DEPTH_TOLERANCE of
+// `depth`, its current view depth. frames 0 where no tap did.
+fn reprojected_history(
+    rect: ScreenRect,
+    grid: vec2<f32>,
+    previous: vec3<f32>,
+    normal: vec3<f32>,
+    moving: bool,
+    depth: f32,
+) -> History {
+    let base = vec2<i32>(floor(grid));
+    let f = grid - vec2<f32>(base);
+    var ao = 0.0;
+    var frames = 0.0;
+    var weight = 0.0;
+    let tolerance = constants.plane_tolerance * -previous.z;
+    for (var i = 0; i < 4; i++) {
+        let tap = base + vec2(i & 1, i >> 1u);
+        let bilinear = select(1.0 - f.x, f.x, (i & 1) == 1) * select(1.0 - f.y, f.y, i >= 2);
+        if bilinear <= 0.0 || !in_grid(rect, tap) {
+            continue;
+        }
+        let h = unpack_history(textureLoad(history_in, grid_texel(rect, tap), 0).r);
+        if h.frames == 0u {
+            continue;
+        }
+        // Where the tap's surface was, in last frame's view space (the projection has not
+        // changed: that would be a cut).
+        let seen = view_position_of(rect, vec2<f32>(grid_local(tap)), h.depth);
+        let same_plane = abs(dot(normal, seen - previous)) <= tolerance;
+        let same_depth = abs(h.depth - depth) <= MOVING_DEPTH_TOLERANCE * depth;
+        if !select(same_plane, same_depth, moving) {
+            continue;
+        }
+        ao += bilinear * h.ao;
+        frames += bilinear * f32(h.frames);
+        weight += bilinear;
+    }
+    if weight <= 0.0 {
+        return History(1.0, 0u, 0.0);
+    }
+    // A partly rejected footprint keeps its surviving taps' mean and their mean frame count,
+    // rounded (a division that lands just below a whole count must not lose a frame).
+    return History(ao / weight, u32(round(frames / weight)), 0.0);
+}
+
+// The local position (a pixel's centre at its integer coordinates) at which the view projects
+// a view-space point (the projection has not changed since last frame: that would be a cut).
+fn local_of(rect: ScreenRect, position: vec3<f32>) -> vec2<f32> {
+    let clip = view.clip_from_view * vec4(position, 1.0);
+    return uv_from_ndc(clip.xy / clip.w) * rect.size - 0.5;
+}
+
+// The point of the AO's grid at a local position (texel g takes local pixel 2g at half
+// resolution, `grid_local`).
+fn grid_point(local: vec2<f32>) -> vec2<f32> {
+#ifdef HALF_RESOLUTION
+    return local * 0.5;
+#else
+    return local;
+#endif
+}
+
+// This frame's AO's smallest and largest value over the 3x3 texels around `grid`.
+fn neighbourhood(rect: ScreenRect, grid: vec2<i32>) -> vec2<f32> {
+    var range = vec2(1.0, 0.0);
+    for (var y = -1; y <= 1; y++) {
+        for (var x = -1; x <= 1; x++) {
+            let texel = grid + vec2(x, y);
+            if in_grid(rect, texel) {
+                let ao = load_input(grid_texel(rect, texel)).r;
+                range = vec2(min(range.x, ao), max(range.y, ao));
+            }
+        }
+    }
+    return range;
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    var here: PassPixel;
+    if !surface_pixel(id, &here) {
+        // Sky (stored as unoccluded by `surface_pixel`) holds no history.
+        let rect = view_rect();
+        let grid = vec2<i32>(id.xy);
+        if in_grid(rect, grid) {
+            textureStore(history_out, grid_texel(rect, grid), vec4(0u));
+        }
+        return;
+    }
+    let rect = here.rect;
+    let local = here.local;
+    let pixel = here.pixel;
+    let texel = here.texel;
+    let current = load_input(texel).r;
+    let p = view_position_at(rect, local, here.depth);
+    var history = History(1.0, 0u, 0.0);
+    if constants.history_valid != 0u {
+        // Last frame's local position of this pixel's surface (motion vectors are UV offsets;
+        // a pixel's centre is at its integer coordinates).
+        let motion = textureLoad(motion_vectors, pixel, 0).xy;
+        let uv = (vec2<f32>(local) + 0.5) / rect.size - motion;
+        let previous_local = uv * rect.size - 0.5;
+        let previous = (constants.previous_view_from_view * vec4(p, 1.0)).xyz;
+        let n = normal_from_depth(rect, local, p);
+        let previous_normal = (constants.previous_view_from_view * vec4(n, 0.0)).xyz;
+        // Where a static surface at this point was: the camera's motion alone.
+        let moving = distance(local_of(rect, previous), previous_local) > MOVING_PIXELS;
+        history = reprojected_history(
+            rect,
+            grid_point(previous_local),
+            previous,
+            previous_normal,
+            moving,
+            -p.z,
+        );
+    }
+    var result = current;
+    var frames = 1u;
+    if history.frames > 0u {
+        let range = neighbourhood(rect, here.grid);
+        let kept = clamp(
+            history.ao,
+            range.x - constants.clamp_margin,
+            range.y + constants.clamp_margin,
+        );
+        frames = min(history.frames + 1u, u32(constants.max_frames));
+        result = mix(kept, current, 1.0 / f32(frames));
+    }
+    textureStore(ao_output, texel, vec4(result));
+    textureStore(history_out, texel, vec4(pack_history(History(result, frames, -p.z))));
+}

@@ -1,0 +1,101 @@
+//! Whether a camera's AO keeps a history across frames.
+
+use bevy::prelude::*;
+
+use super::ranges::{self, clamp_count};
+
+/// Temporal accumulation of a camera's AO: each frame's AO is blended into a history
+/// reprojected from the last frame with Bevy's motion vectors, so a still or slowly moving
+/// camera converges over frames to the mean of many frames' samples.
+///
+/// While on, each frame's AO pass (HBAO's slices and steps; SSAO's and SSAO+'s kernel rotation)
+/// takes the next stratum of a sequence of `max_frames`, so `max_frames` frames of a cheap pass
+/// add up to one pass with `max_frames` times the samples: HBAO's rotations are stratified into
+/// `16 * max_frames` evenly spaced angles per 4x4 tile and its step offsets into `max_frames`
+/// distances per step.
+///
+/// The history is rejected, and the pixel starts over from the current frame, where its last
+/// position lies off screen, where the surface found there is not on the current surface's
+/// plane (a disocclusion, or an object that moved), on the first frame of a camera and after a
+/// camera cut (a change of projection, of the viewport or of the AO settings, or a jump of the
+/// camera, see [`AoTemporal::CUT_DISTANCE`] and [`AoTemporal::CUT_ANGLE`]). The history is also
+/// clamped to the current frame's 3x3 neighbourhood, widened by [`AoTemporal::CLAMP_MARGIN`].
+///
+/// Surfaces that move (their motion vectors disagree with the camera's own motion by more than
+/// a pixel) follow their motion vectors and keep a history whose view depth is within 5 % of
+/// theirs; static surfaces must lie on the plane of the history's surface (within
+/// [`AoTemporal::PLANE_TOLERANCE`]). On a camera with TAA the AO pass takes its noise from the
+/// history's sequence instead of TAA's, and TAA's own history then blends AO that is already
+/// averaged: both lag, so ghosting behind fast motion can add up.
+///
+/// Costs: the motion-vector prepass (Bevy's `MotionVectorPrepass`, added to the camera while
+/// the history is on and removed after, 4 bytes per pixel), one pass at the AO's resolution,
+/// and two history textures of 4 bytes per AO texel (1 byte per pixel each at half resolution).
+#[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[reflect(Default, Debug, PartialEq, Clone)]
+pub enum AoTemporal {
+    /// Every frame's AO stands alone (no history, no motion vectors).
+    #[default]
+    Off,
+    /// Blend each frame into the reprojected history: frame k after a reset is weighted
+    /// `1 / k` (the history is then the exact mean of the frames so far), and from
+    /// `max_frames` on `1 / max_frames`.
+    Accumulate {
+        /// The most frames the history averages, and the length of the sample sequence; in
+        /// [`ranges::HISTORY_FRAMES`].
+        max_frames: u32,
+    },
+}
+
+impl AoTemporal {
+    /// The default history length: 16 frames.
+    pub const DEFAULT_MAX_FRAMES: u32 = 16;
+    /// A camera that moves further than this between two frames (metres) cuts its history.
+    pub const CUT_DISTANCE: f32 = 2.0;
+    /// A camera that turns further than this between two frames (radians, 30 degrees) cuts its
+    /// history.
+    pub const CUT_ANGLE: f32 = std::f32::consts::FRAC_PI_6;
+    /// How far outside the current frame's 3x3 neighbourhood of AO values the history may lie.
+    pub const CLAMP_MARGIN: f32 = 0.05;
+    /// The largest distance, as a fraction of the view depth, between the surface a pixel's
+    /// history saw and the current surface's plane for the history to be kept.
+    pub const PLANE_TOLERANCE: f32 = 0.01;
+
+    /// Accumulation with [`Self::DEFAULT_MAX_FRAMES`].
+    pub fn accumulate() -> Self {
+        Self::Accumulate {
+            max_frames: Self::DEFAULT_MAX_FRAMES,
+        }
+    }
+
+    /// The history length, `None` when off.
+    pub fn max_frames(&self) -> Option<u32> {
+        match *self {
+            Self::Off => None,
+            Self::Accumulate { max_frames } => Some(max_frames),
+        }
+    }
+
+    /// A short, stable name for logs and reports.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Off => "off",
+            Self::Accumulate { .. } => "accumulate",
+        }
+    }
+
+    /// A copy with `max_frames` in [`ranges::HISTORY_FRAMES`], with a message when clamped.
+    pub(super) fn sanitized(&self, messages: &mut Vec<String>) -> Self {
+        match *self {
+            Self::Off => Self::Off,
+            Self::Accumulate { max_frames } => Self::Accumulate {
+                max_frames: clamp_count(
+                    max_frames,
+                    ranges::HISTORY_FRAMES,
+                    "temporal max_frames",
+                    messages,
+                ),
+            },
+        }
+    }
+}
