@@ -403,3 +403,52 @@ fn motion_vector_prepass_exists_only_while_a_history_needs_it() {
         "the game's own prepass was removed"
     );
 }
+
+/// The report's temporal rows, measured small: four still rows at exactly 1, 4, 8 and 16 frames
+/// (the error falls from the first to the last: the history averages the cheap pass's noise),
+/// and a path row whose per-frame mean skill lies between its minimum and 1, with disoccluded
+/// pixels found (the orbit reveals floor behind the wall's edge) and scored for both the
+/// history and the same pass without one.
+#[test]
+fn the_reports_temporal_rows_score_exact_frames_and_the_path() {
+    use bevy_ao::ground_truth::ReferenceScene;
+    use bevy_ao::harness::temporal::{PATH_FRAMES, STILL_FRAMES, score};
+    use bevy_ao::report::CameraMotion;
+    use bevy_ao::scenes::BenchScene;
+
+    let mut harness = Harness::new(16, 16, |world, _| BenchScene::Showcase.spawn(world));
+    harness.camera_mut().get_mut::<Camera>().unwrap().is_active = false;
+    harness.update();
+    let scene = ReferenceScene::from_world(harness.app.world_mut()).unwrap();
+    let settings = cheap_hbao().with_resolution(AoResolution::Half);
+    let mut references = None;
+    let scores = score(
+        &mut harness,
+        settings,
+        BenchScene::Showcase.camera_pose(),
+        UVec2::new(96, 54),
+        (&scene, RADIUS, 64),
+        &mut references,
+    )
+    .unwrap();
+    let frames: Vec<u32> = scores.still.iter().map(|(f, _)| *f).collect();
+    assert_eq!(frames, STILL_FRAMES);
+    let rmse: Vec<f64> = scores.still.iter().map(|(_, s)| s.rmse_surface).collect();
+    println!("still RMSE after {frames:?} frames: {rmse:.4?}");
+    assert!(rmse[3] < rmse[0], "{rmse:?}");
+    for (surface, history) in [&scores.path, &scores.single_frame_path] {
+        println!("path: skill {:.3}, {history:?}", surface.skill);
+        assert_eq!(history.camera, CameraMotion::Path);
+        assert_eq!(history.frames, PATH_FRAMES);
+        let min = history.skill_min.unwrap();
+        assert!(
+            min <= surface.skill && surface.skill < 1.0,
+            "{min} {}",
+            surface.skill
+        );
+        assert!(
+            history.disoccluded_error.is_some_and(f64::is_finite),
+            "{history:?}"
+        );
+    }
+}
