@@ -160,6 +160,7 @@ fn run() -> Result<(), String> {
         0.5 / f64::from(rays).sqrt(),
         args.thickness
     )];
+    let mut temporal_noted = false;
     for source in &sources {
         clear_scene(harness.app.world_mut());
         let (name, pose) = match source {
@@ -199,6 +200,22 @@ fn run() -> Result<(), String> {
             true => plan,
             false => plan.only(&args.only),
         };
+        if !temporal_noted && plan.configs.iter().any(|c| c.temporal_settings().is_some()) {
+            temporal_noted = true;
+            notes.push(format!(
+            "Configurations with a history (`-temporal`): `camera` `still` rows are scored exactly \
+             `frames` frames after the history started; the `path` row orbits {}° a frame about a \
+             point {} m ahead for {} frames, each scored against its own reference (the row's \
+             skill and errors are per-frame means, `skill_min` the worst frame), and \
+             `disoccluded_error` is the mean |AO - reference| on the pixels whose history started \
+             over in their frame; the `path` row of the same pass without a history is scored on \
+             those pixels too. Their time includes the temporal pass and `motion_vectors_median_ms`, \
+             the frame time of the floor with Bevy's motion-vector prepass less the floor's.",
+            temporal::PATH_DEGREES_PER_FRAME,
+            temporal::PATH_PIVOT_DISTANCE,
+            temporal::PATH_FRAMES
+        ));
+        }
         let size = plan.round_resolution;
         if plan.rounds > 1 && plan.resolutions.contains(&size) {
             notes.push(format!(

@@ -222,9 +222,10 @@ fn sixteen_strata_match_the_twin_and_average() {
 /// A cube that moves away reveals floor: in the first frame it is visible the revealed floor
 /// reads the current frame's AO (its history starts over: the floor is not on the plane of the
 /// cube's top, which the history saw there), while the floor away from both places keeps its
-/// history, and so does the cube's top, whose motion vectors lead to where it was. Without the
-/// plane test the revealed texels keep 16 frames of the cube's AO; reprojecting by the camera's
-/// motion alone (no motion vectors) starts the cube's top over.
+/// history, and so does the cube's top, whose motion vectors lead to where it was and whose
+/// depth changed by 2 % (a moving surface is matched by depth, within 5 %). Without the plane
+/// test the revealed texels keep 16 frames of the cube's AO; reprojecting by the camera's motion
+/// alone (no motion vectors), or holding the moving top to its old plane, starts it over.
 #[test]
 fn revealed_floor_starts_over_from_the_current_frame() {
     let mut cube = Entity::PLACEHOLDER;
@@ -247,7 +248,9 @@ fn revealed_floor_starts_over_from_the_current_frame() {
         .app
         .world_mut()
         .entity_mut(cube)
-        .insert(Transform::from_xyz(0.45, 0.25, 0.0));
+        // Across and 5 cm up: its top leaves its old plane (by 2 % of the depth), as a moving
+        // object's surfaces do.
+        .insert(Transform::from_xyz(0.45, 0.30, 0.0));
     harness.update();
     let after = history(&mut harness);
     let raw = harness.ao_pass_output().unwrap().2;
@@ -265,7 +268,7 @@ fn revealed_floor_starts_over_from_the_current_frame() {
         } else if !was_cube && is_floor {
             open += 1;
             kept += usize::from(now.frames == FRAMES);
-        } else if !was_cube && now.frames > 0 && (now.depth - 2.5).abs() < 0.01 {
+        } else if !was_cube && now.frames > 0 && (now.depth - 2.45).abs() < 0.01 {
             cube_top += 1;
             cube_kept += usize::from(now.frames == FRAMES);
         }
