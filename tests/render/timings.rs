@@ -287,8 +287,9 @@ fn sweep_measures_every_configuration() {
     // SSAO, SSAO+, HBAO's three estimators, the cosine one with the depth pyramid, with a
     // constant and a back-face thickness, at half resolution and at half resolution with one
     // slice, and the last two with a history, each with and without blur; SSAO and SSAO+ with
-    // the pyramid; Bevy; the floor: once at the error resolution, twice at the timed one.
-    let configs = 12 * 2 + 2 + 1 + 1;
+    // the pyramid; Bevy; the floor, and the floor with motion vectors: once at the error
+    // resolution, twice at the timed one.
+    let configs = 12 * 2 + 2 + 1 + 2;
     assert_eq!(steps, 3 * configs);
     harness.app.world_mut().resource_mut::<Sweep>().start(plan);
     let mut frames = 0;
@@ -339,10 +340,18 @@ fn sweep_measures_every_configuration() {
         let pyramid = 4.0 * f64::from(atlas_texels) / f64::from(row.width * row.height);
         if let SweepConfig::Ao { settings, .. } = &row.config {
             let texel = f64::from(row.ao_format.unwrap().block_copy_size(None).unwrap());
-            let working = if settings.blur == AoBlur::None {
+            // A history needs the blur's second texture even without a blur, and two R32Uint
+            // histories on the AO's grid.
+            let history = settings.temporal != bevy_ao::AoTemporal::Off;
+            let working = if settings.blur == AoBlur::None && !history {
                 1.0
             } else {
                 2.0
+            };
+            let histories = match (history, settings.resolution) {
+                (false, _) => 0.0,
+                (true, AoResolution::Full) => 8.0,
+                (true, AoResolution::Half) => 2.0,
             };
             let expected = match settings.resolution {
                 AoResolution::Full => working * texel,
@@ -353,15 +362,22 @@ fn sweep_measures_every_configuration() {
             } + match settings.renders_back_faces() {
                 true => 2.0,
                 false => 0.0,
-            };
+            } + histories;
             assert_eq!(row.bytes_per_pixel, Some(expected), "{label}");
         } else {
-            let ours = row.config == SweepConfig::Floor;
-            assert_eq!(row.bytes_per_pixel.is_some(), ours, "{label}");
+            let floor = matches!(
+                row.config,
+                SweepConfig::Floor | SweepConfig::FloorMotionVectors
+            );
+            assert_eq!(row.bytes_per_pixel.is_some(), floor, "{label}");
         }
         if let Some(ao) = &row.ao {
             let all_one = ao.iter().all(|&v| v == 1.0);
-            assert_eq!(all_one, row.config == SweepConfig::Floor, "{label}");
+            let floor = matches!(
+                row.config,
+                SweepConfig::Floor | SweepConfig::FloorMotionVectors
+            );
+            assert_eq!(all_one, floor, "{label}");
         }
     }
     assert!(
