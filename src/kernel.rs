@@ -107,11 +107,15 @@ pub fn noise_tile_direction(x: u32, y: u32) -> Vec3 {
 
 /// CPU twin of `temporal_shift` in `ao_common.wgsl` under `TEMPORAL_HISTORY`: the shift of the
 /// rotation (turns) and of the step offset in frame `frame_count` of a history of `frames`. The
-/// rotation moves the tile's 16 strata by the base-2 radical inverse of the frame's index in the
-/// cycle, a sixteenth of a turn at most; the offset by Sobol's second dimension.
+/// rotation turns by the base-2 radical inverse of the frame's index n in the cycle, so each
+/// pixel's own frames spread over the whole half circle (a still pixel averages them), plus
+/// (n + 1/2) / (16 frames) less the tile's 1/32, so the tile's 16 pixels over a cycle take
+/// 16 x frames distinct angles; the offset moves by Sobol's second dimension.
 pub fn history_stratum(frame_count: u32, frames: u32) -> [f32; 2] {
-    let n = frame_count % frames.max(1);
-    [(radical_inverse(n) - 0.5) / 16.0, sobol_second(n)]
+    let frames = frames.max(1);
+    let n = frame_count % frames;
+    let fine = (n as f32 + 0.5) / (16.0 * frames as f32) - 0.5 / 16.0;
+    [radical_inverse(n) + fine, sobol_second(n)]
 }
 
 /// The base-2 radical inverse of `n` in [0, 1), to 24 bits (`radical_inverse` in
@@ -216,64 +220,71 @@ mod tests {
         assert_eq!(strata, (0..16).collect::<Vec<u32>>());
     }
 
-    /// Any 2^k consecutive frames of a history's cycle, wherever it starts, put one rotation
-    /// into each of 2^k sub-strata of every tile stratum and 2^k step offsets into 2^k
-    /// distinct strata of [0, 1), together a (0, 2)-net: so 16 frames of a pass sample 256
-    /// rotations per tile and 16 distances per step. Dropping the radical inverse (a repeated
-    /// rotation) or the Sobol dimension fails it.
+    /// The rotation of one pixel (tile stratum b) in frame `frame` of a 16-frame history, in
+    /// turns in [0, 1), as the shader's `fract(noise_tile_rotation + shift)`.
+    fn history_rotation(b: u32, frame: u32) -> f32 {
+        let turned = (b as f32 + 0.5) / 16.0 + history_stratum(frame, 16)[0];
+        turned - turned.floor()
+    }
+
+    /// The first 2^k frames of a history's cycle give each pixel 2^k rotations in 2^k distinct
+    /// strata of the half circle, counted from the pixel's own phase (a still pixel averages
+    /// directions all round, not the sixteenth its tile stratum holds), and 2^k step offsets in
+    /// 2^k distinct strata; a whole cycle (any 16 consecutive frames) gives a tile's 16 pixels 256 distinct rotations, one in each
+    /// 1/256 of the turn, and (rotation, offset) pairs that form a (0, 2)-net. Shifting by a
+    /// sixteenth of the radical inverse (each pixel stuck in its tile's stratum: measured skill
+    /// 0.580 after 16 frames on the showcase where the mean of TAA's frames reaches 0.76),
+    /// dropping the fine shift (16 angles per tile) or the Sobol dimension fails it.
     #[test]
     fn history_strata_fill_rotations_and_offsets_evenly() {
+        let sorted = |mut v: Vec<u32>| {
+            v.sort();
+            v
+        };
         for k in 0..=4u32 {
             let count = 1u32 << k;
-            for start in [0, 3, 16, 4093] {
-                let mut rotations: Vec<u32> = Vec::new();
-                let mut offsets: Vec<u32> = Vec::new();
-                let mut cells: Vec<(u32, u32)> = Vec::new();
-                for frame in start..start + count {
-                    let [rotation, offset] = history_stratum(frame, 16);
-                    // The tile's stratum 0 (rotation (0 + 0.5) / 16) moved by the shift.
-                    let turned = 0.5 / 16.0 + rotation;
-                    assert!((0.0..1.0 / 16.0).contains(&turned), "{turned}");
-                    rotations.push((turned * 16.0 * count as f32) as u32);
-                    offsets.push((offset * count as f32) as u32);
-                    // (0, 2)-net: each of the count elementary boxes of one shape holds one.
-                    let split = 1u32 << (k / 2);
-                    cells.push((
-                        (turned * 16.0 * split as f32) as u32,
-                        (offset * (count / split) as f32) as u32,
-                    ));
+            for start in [0, 16, 4096] {
+                for b in [0, 5, 15] {
+                    let frames = start..start + count;
+                    let phase = (b as f32 + 0.5) / 16.0 - 0.5 / 16.0;
+                    let rotations: Vec<u32> = frames
+                        .clone()
+                        .map(|f| {
+                            let relative = history_rotation(b, f) - phase;
+                            ((relative - relative.floor()) * count as f32) as u32
+                        })
+                        .collect();
+                    let offsets: Vec<u32> = frames
+                        .map(|f| (history_stratum(f, 16)[1] * count as f32) as u32)
+                        .collect();
+                    let all = (0..count).collect::<Vec<_>>();
+                    assert_eq!(sorted(rotations), all, "k {k}, start {start}, b {b}");
+                    assert_eq!(sorted(offsets), all, "k {k}, start {start}");
                 }
-                let sorted = |mut v: Vec<u32>| {
-                    v.sort();
-                    v
-                };
-                if start % 16 == 0 || k == 0 {
-                    assert_eq!(sorted(rotations.clone()), (0..count).collect::<Vec<_>>());
-                    assert_eq!(sorted(offsets.clone()), (0..count).collect::<Vec<_>>());
-                    cells.sort();
-                    cells.dedup();
-                    assert_eq!(cells.len(), count as usize, "k {k}, start {start}");
-                }
-                // Consecutive frames from any start: radical inverse of n's low k bits.
-                assert_eq!(
-                    sorted(rotations),
-                    (0..count).collect::<Vec<_>>(),
-                    "start {start}"
-                );
             }
         }
-        // The first frames' exact values: 0, 1/2, 1/4, 3/4 and Sobol's 0, 1/2, 3/4, 1/4.
-        let shifts: Vec<[f32; 2]> = (0..4).map(|n| history_stratum(n, 16)).collect();
-        let rotation = |r: f32| (r + 0.5 / 16.0) * 16.0;
-        assert_eq!(
-            shifts.iter().map(|s| rotation(s[0])).collect::<Vec<_>>(),
-            [0.0, 0.5, 0.25, 0.75]
-        );
-        assert_eq!(
-            shifts.iter().map(|s| s[1]).collect::<Vec<_>>(),
-            [0.0, 0.5, 0.75, 0.25]
-        );
-        // A cycle of 16 repeats.
+        // A whole cycle: 256 distinct rotations per tile, and a (0, 2)-net of one pixel's
+        // (rotation, offset) pairs in 4 x 4 boxes.
+        for start in [0, 7] {
+            let tile: Vec<u32> = (0..16)
+                .flat_map(|b| {
+                    (start..start + 16).map(move |f| (history_rotation(b, f) * 256.0) as u32)
+                })
+                .collect();
+            assert_eq!(sorted(tile), (0..256).collect::<Vec<_>>(), "start {start}");
+        }
+        let mut cells: Vec<(u32, u32)> = (0..16)
+            .map(|f| {
+                let offset = history_stratum(f, 16)[1];
+                ((history_rotation(0, f) * 4.0) as u32, (offset * 4.0) as u32)
+            })
+            .collect();
+        cells.sort();
+        cells.dedup();
+        assert_eq!(cells.len(), 16);
+        // The first frames' offsets are Sobol's 0, 1/2, 3/4, 1/4; a cycle of 16 repeats.
+        let offsets: Vec<f32> = (0..4).map(|n| history_stratum(n, 16)[1]).collect();
+        assert_eq!(offsets, [0.0, 0.5, 0.75, 0.25]);
         assert_eq!(history_stratum(21, 16), history_stratum(5, 16));
     }
 

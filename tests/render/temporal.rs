@@ -66,9 +66,8 @@ fn until_reset(harness: &mut Harness) -> Vec<f32> {
 /// blend is rounded to the history's 12 bits (1/8190 at most), and the rounding of frame j still
 /// weighs j / k in frame k's mean, under 0.0011 after 16 frames; the inputs are read back exactly
 /// as the pass read them. The neighbourhood clamp may pull a texel off the mean where its 3x3
-/// neighbours disagree by more than the margin (measured: 2.2 to 2.8 % of the texels, at
-/// silhouettes), so at most 4 % may miss the budget and the mean |difference| stays under
-/// 0.001. Then the count stays at 16 and the blend turns exponential. At full and half
+/// neighbours disagree by more than the margin (measured: 0.1 % of the texels, at silhouettes),
+/// so at most 4 % may miss the budget and the mean |difference| stays under 0.001. Then the count stays at 16 and the blend turns exponential. At full and half
 /// resolution and under 4x MSAA. Blending with 1 / 16 from the first frame (mean difference
 /// 0.01 and more), a count that does not grow or a history read from the texture being written
 /// fails it.
@@ -135,13 +134,14 @@ fn still_history_is_the_mean_of_the_frames_it_saw() {
 /// as many: the history after a whole cycle equals the mean of the CPU twin over the sixteen
 /// strata of `history_stratum` (whose own test checks they fill the rotations and distances
 /// evenly), within the single-frame twin test's tolerances (mean |e| 0.01, band means 0.02),
-/// and on the crease floor the history is nearer that mean than a single frame, RMS below 0.75
-/// of the frame's (measured 0.0150 against 0.0252; the twin's own per-pixel mismatch, sample
-/// flips across the depth test, leaves 0.0143 even without the clamp): the frames differ, and
-/// the history averaged them. The error left against the analytic visibility is the 4-step
-/// estimator's own (0.125 RMS after 16 frames, 0.128 for one frame: a bias frames cannot
-/// remove); the report scores the scenes where noise dominates. A stratum sequence unlike the
-/// twin's (a shift dropped or doubled), a history that does not average or "AO = 1" fails.
+/// and on the crease floor the history is far nearer that mean than a single frame (RMS 0.0138
+/// against 0.1140, asserted below a quarter; the twin's own per-pixel mismatch, sample flips
+/// across the depth test, is most of the rest): each pixel's frames turn its slice all round
+/// the half circle. Against the analytic visibility the history's RMS falls from 0.123 (one
+/// frame) to 0.052 (asserted below 0.065 and half the frame's). A rotation that stays in the
+/// pixel's sixteenth of the circle (16 frames: 0.125 against the wall, the first version of
+/// this sequence), a stratum sequence unlike the twin's, a history that does not average or
+/// "AO = 1" fails.
 #[test]
 fn sixteen_strata_match_the_twin_and_average() {
     let mut harness = crease_harness();

@@ -154,18 +154,19 @@ fn noise_tile_rotation(pixel: vec2<u32>) -> f32 {
 
 // The noise's shift this frame: zero without TEMPORAL_NOISE or TEMPORAL_HISTORY (a fixed
 // pattern, as the blurs and the CPU twins expect). Under TEMPORAL_HISTORY frame n of the
-// history's cycle of HISTORY_FRAMES takes stratum n of a (0, 2)-sequence (`history_stratum` in
-// kernel.rs): x moves the tile's 16 rotation strata by the base-2 radical inverse of n, a
-// sixteenth of a turn at most, so 2^k frames fill 2^k evenly spaced rotations into each
-// stratum; y, Sobol's second dimension, moves the step offsets, so 2^k frames sample 2^k
-// distinct distances per step. Under TAA (TEMPORAL_NOISE) the R2 sequence (Roberts 2018) of
-// the view's frame count, so each frame's rotations and offsets fall between the earlier
-// frames' and TAA's history averages them. Frame counts wrap at 4096 to keep the products
-// exact enough.
+// history's cycle of HISTORY_FRAMES (`history_stratum` in kernel.rs is the CPU twin): x turns
+// the rotation by the base-2 radical inverse of n, so each pixel's own frames spread over the
+// whole half circle and a still pixel averages them, plus (n + 1/2) / (16 HISTORY_FRAMES) less
+// the tile's 1/32, so a tile's 16 pixels over a cycle take 16 HISTORY_FRAMES distinct angles;
+// y, Sobol's second dimension, moves the step offsets, so 2^k frames sample 2^k distinct
+// distances per step. Under TAA (TEMPORAL_NOISE) the R2 sequence (Roberts 2018) of the view's
+// frame count, so each frame's rotations and offsets fall between the earlier frames' and TAA's
+// history averages them. Frame counts wrap at 4096 to keep the products exact enough.
 fn temporal_shift(frame_count: u32) -> vec2<f32> {
 #ifdef TEMPORAL_HISTORY
     let n = frame_count % #{HISTORY_FRAMES}u;
-    return vec2((radical_inverse(n) - 0.5) / 16.0, sobol_second(n));
+    let fine = (f32(n) + 0.5) / (16.0 * f32(#{HISTORY_FRAMES}u)) - 0.5 / 16.0;
+    return vec2(radical_inverse(n) + fine, sobol_second(n));
 #else ifdef TEMPORAL_NOISE
     let n = f32(frame_count % 4096u);
     return fract(vec2(0.7548776662, 0.5698402910) * n);
