@@ -43,9 +43,12 @@ struct FrameScore {
     disoccluded: (f64, usize),
 }
 
-/// The references of the path, traced once per scene and shared by every configuration.
+/// The references of a scene's still camera and path, traced once per scene and shared by
+/// every configuration.
 pub struct PathReferences {
-    /// Per path frame: the reference and the rasterised view depth it is scored against.
+    /// The still camera's reference and the rasterised view depth it is scored against.
+    still: (ReferenceAo, Vec<f32>),
+    /// The same per path frame.
     frames: Vec<(ReferenceAo, Vec<f32>)>,
 }
 
@@ -80,6 +83,10 @@ pub fn score(
     // starts with no history.
     if references.is_none() {
         let camera = spawn_camera(harness, settings, pose, size);
+        // A frame for the camera's image and projection, another for its copy to hold it.
+        harness.update();
+        harness.update();
+        let still = trace(harness, camera, reference)?;
         let mut frames = Vec::new();
         for frame in 1..=PATH_FRAMES {
             move_camera(harness, camera, path_pose(pose, frame));
@@ -87,12 +94,13 @@ pub fn score(
             frames.push(trace(harness, camera, reference)?);
         }
         harness.app.world_mut().despawn(camera);
-        *references = Some(PathReferences { frames });
+        *references = Some(PathReferences { still, frames });
     }
+    let references = references.as_ref().unwrap();
     // Still: from the first frame of the camera's history.
     let camera = spawn_camera(harness, settings, pose, size);
     start_history(harness, camera)?;
-    let still_reference = trace(harness, camera, reference)?;
+    let still_reference = &references.still;
     let mut still = Vec::new();
     for frame in 1..=*STILL_FRAMES.last().unwrap() {
         if frame > 1 {
@@ -104,7 +112,6 @@ pub fn score(
         }
     }
     // The path, continuing from the still camera's converged history.
-    let references = references.as_ref().unwrap();
     let mut path = Vec::new();
     let mut disoccluded_masks = Vec::new();
     for (frame, (truth, depth)) in (1..=PATH_FRAMES).zip(&references.frames) {
