@@ -43,13 +43,20 @@ struct FrameScore {
     disoccluded: (f64, usize),
 }
 
+/// A reference as the scores read it: the traced AO and the pixels scored against it (sky and
+/// surfaces the rasteriser sees otherwise masked), computed once.
+struct Scored {
+    truth: AoImage,
+    mask: Vec<bool>,
+}
+
 /// The references of a scene's still camera and path, traced once per scene and shared by
 /// every configuration.
 pub struct PathReferences {
-    /// The still camera's reference and the rasterised view depth it is scored against.
-    still: (ReferenceAo, Vec<f32>),
-    /// The same per path frame.
-    frames: Vec<(ReferenceAo, Vec<f32>)>,
+    /// The still camera's.
+    still: Scored,
+    /// One per path frame.
+    frames: Vec<Scored>,
 }
 
 /// A temporal configuration's rows: the still camera after each of [`STILL_FRAMES`], the
@@ -67,7 +74,8 @@ pub struct TemporalScores {
 
 /// Scores `settings` (with a history) on the scene in `harness`'s world, seen from `pose`, at
 /// `size`, against references of `rays_per_pixel` rays at `radius`. `references` caches the
-/// path's references across configurations of one scene (pass `None` at a new scene).
+/// still camera's and the path's references across configurations of one scene (pass `None`
+/// at a new scene).
 pub fn score(
     harness: &mut Harness,
     settings: AmbientOcclusion,
@@ -100,7 +108,6 @@ pub fn score(
     // Still: from the first frame of the camera's history.
     let camera = spawn_camera(harness, settings, pose, size);
     start_history(harness, camera)?;
-    let still_reference = &references.still;
     let mut still = Vec::new();
     for frame in 1..=*STILL_FRAMES.last().unwrap() {
         if frame > 1 {
@@ -108,18 +115,18 @@ pub fn score(
         }
         if STILL_FRAMES.contains(&frame) {
             let (ao, _) = output(harness, camera)?;
-            still.push((frame, surface(&ao, &still_reference.0, &still_reference.1)?));
+            still.push((frame, surface(&ao, &references.still)?));
         }
     }
     // The path, continuing from the still camera's converged history.
     let mut path = Vec::new();
     let mut disoccluded_masks = Vec::new();
-    for (frame, (truth, depth)) in (1..=PATH_FRAMES).zip(&references.frames) {
+    for (frame, scored) in (1..=PATH_FRAMES).zip(&references.frames) {
         move_camera(harness, camera, path_pose(pose, frame));
         harness.update();
         let (ao, _) = output(harness, camera)?;
         let mask = disoccluded_pixels(harness, camera, size)?;
-        path.push(frame_score(&ao, truth, depth, &mask)?);
+        path.push(frame_score(&ao, scored, &mask)?);
         disoccluded_masks.push(mask);
     }
     // The same settings without a history, on the same path.
@@ -133,14 +140,14 @@ pub fn score(
         harness.update();
     }
     let mut single = Vec::new();
-    for ((frame, (truth, depth)), mask) in (1..=PATH_FRAMES)
+    for ((frame, scored), mask) in (1..=PATH_FRAMES)
         .zip(&references.frames)
         .zip(&disoccluded_masks)
     {
         move_camera(harness, camera, path_pose(pose, frame));
         harness.update();
         let (ao, _) = output(harness, camera)?;
-        single.push(frame_score(&ao, truth, depth, mask)?);
+        single.push(frame_score(&ao, scored, mask)?);
     }
     harness.app.world_mut().despawn(camera);
     Ok(TemporalScores {
@@ -199,12 +206,13 @@ fn start_history(harness: &mut Harness, camera: Entity) -> Result<(), String> {
     Err("the camera's history never started".into())
 }
 
-/// The reference for the camera's pose in the last frame, and that frame's rasterised depth.
+/// The reference for the camera's pose in the last frame, masked by that frame's rasterised
+/// depth.
 fn trace(
     harness: &mut Harness,
     camera: Entity,
     (scene, radius, rays_per_pixel): (&ReferenceScene, f32, u32),
-) -> Result<(ReferenceAo, Vec<f32>), String> {
+) -> Result<Scored, String> {
     let view =
         ReferenceCamera::from_world(harness.app.world(), camera).map_err(|e| e.to_string())?;
     let (_, depth) = output(harness, camera)?;
@@ -213,7 +221,12 @@ fn trace(
         rays_per_pixel,
         seed: 1,
     };
-    Ok((render_reference(scene, &view, &settings), depth))
+    let reference: ReferenceAo = render_reference(scene, &view, &settings);
+    Ok(Scored {
+        mask: reference.scored_mask(&depth, MISMATCH_TOLERANCE),
+        truth: AoImage::new(reference.width, reference.height, reference.ao)
+            .map_err(|e| e.to_string())?,
+    })
 }
 
 fn output(harness: &mut Harness, camera: Entity) -> Result<(Vec<f32>, Vec<f32>), String> {
@@ -245,27 +258,19 @@ fn disoccluded_pixels(
         .collect())
 }
 
-fn surface(ao: &[f32], truth: &ReferenceAo, depth: &[f32]) -> Result<SurfaceMetrics, String> {
-    let mask = truth.scored_mask(depth, MISMATCH_TOLERANCE);
-    let image = AoImage::new(truth.width, truth.height, ao.to_vec()).map_err(|e| e.to_string())?;
-    let truth_image =
-        AoImage::new(truth.width, truth.height, truth.ao.clone()).map_err(|e| e.to_string())?;
-    compare_surface(&image, &truth_image, &mask).map_err(|e| e.to_string())
+fn surface(ao: &[f32], reference: &Scored) -> Result<SurfaceMetrics, String> {
+    let (width, height) = (reference.truth.width, reference.truth.height);
+    let image = AoImage::new(width, height, ao.to_vec()).map_err(|e| e.to_string())?;
+    compare_surface(&image, &reference.truth, &reference.mask).map_err(|e| e.to_string())
 }
 
-fn frame_score(
-    ao: &[f32],
-    truth: &ReferenceAo,
-    depth: &[f32],
-    disoccluded: &[bool],
-) -> Result<FrameScore, String> {
-    let mask = truth.scored_mask(depth, MISMATCH_TOLERANCE);
+fn frame_score(ao: &[f32], reference: &Scored, disoccluded: &[bool]) -> Result<FrameScore, String> {
     let errors: Vec<f64> = (0..ao.len())
-        .filter(|&i| mask[i] && disoccluded[i])
-        .map(|i| f64::from((ao[i] - truth.ao[i]).abs()))
+        .filter(|&i| reference.mask[i] && disoccluded[i])
+        .map(|i| f64::from((ao[i] - reference.truth.data[i]).abs()))
         .collect();
     Ok(FrameScore {
-        surface: surface(ao, truth, depth)?,
+        surface: surface(ao, reference)?,
         disoccluded: (errors.iter().sum(), errors.len()),
     })
 }
