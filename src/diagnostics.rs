@@ -14,8 +14,9 @@ use bevy::pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityL
 use bevy::prelude::*;
 use bevy::render::diagnostic::RenderDiagnosticsPlugin;
 
+use crate::inspect::AoOutputImage;
 use crate::render::plan::PassPlan;
-use crate::{AmbientOcclusion, AoAlgorithm, AoDebugView, AoOutputImage, AoResolution, AoThickness};
+use crate::{AmbientOcclusion, AoAlgorithm, AoDebugView, AoResolution, AoThickness};
 
 /// One timed GPU pass.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Reflect)]

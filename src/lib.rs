@@ -7,20 +7,35 @@
 //!
 //! ```no_run
 //! use bevy::prelude::*;
-//! use bevy_ao::{AmbientOcclusion, AmbientOcclusionPlugin};
+//! use bevy_ao::prelude::*;
 //!
-//! App::new()
-//!     .add_plugins((DefaultPlugins, AmbientOcclusionPlugin))
-//!     .add_systems(Startup, |mut commands: Commands| {
-//!         commands.spawn((Camera3d::default(), AmbientOcclusion::default()));
-//!     })
-//!     .run();
+//! fn main() {
+//!     App::new()
+//!         .add_plugins((DefaultPlugins, AmbientOcclusionPlugin))
+//!         .add_systems(Startup, setup)
+//!         .run();
+//! }
+//!
+//! fn setup(mut commands: Commands) {
+//!     commands.spawn((
+//!         Camera3d::default(),
+//!         // AoQuality::Balanced; `AmbientOcclusion::from(AoQuality::High)` for another level.
+//!         AmbientOcclusion::default(),
+//!         // AO darkens indirect light only: the scene needs some.
+//!         AmbientLight {
+//!             brightness: 500.0,
+//!             ..default()
+//!         },
+//!     ));
+//! }
 //! ```
 //!
 //! Any MSAA setting works (the passes read sample 0 of the multisampled prepasses). Change the
 //! component at run time to switch algorithm or parameters; remove it to return to Bevy's plain
-//! output. Out-of-range parameters are
-//! clamped with one warning per change (see [`AmbientOcclusion::sanitized`]).
+//! output. Out-of-range parameters are clamped with one warning per change (see
+//! [`AmbientOcclusion::sanitized`]). [`AoDiagnosticsPlugin`] collects every pass's GPU time into
+//! [`AoTimings`]. Read-outs for tests and tools (the AO as an image, memory use, shader checks)
+//! are in [`inspect`].
 
 #![warn(missing_docs)]
 
@@ -39,16 +54,33 @@ pub mod report;
 pub mod scenes;
 mod settings;
 
-pub use diagnostics::{AoDiagnosticsPlugin, AoFloorPass, AoPass, AoTimings};
-pub use render::{AoRenderStats, ao_texture_bytes, ao_texture_format};
+pub use diagnostics::{AoDiagnosticsPlugin, AoPass, AoTimings};
 
 pub use settings::ranges;
 pub use settings::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, AoDebugView, AoOutputImage, AoPreset, AoResolution,
-    AoShaderChecks, AoTemporal, AoThickness, HbaoEstimator, HbaoSettings, MAX_BLUR_RADIUS,
-    MAX_DIRECTIONS, MAX_INTENSITY, MAX_KERNEL_SIZE, MAX_RADIUS, MAX_STEPS, MIN_RADIUS,
-    NON_FINITE_SENTINEL, NormalSource, SsaoPlusSettings, SsaoSettings,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoDebugView, AoPreset, AoQuality, AoResolution,
+    AoTemporal, AoThickness, HbaoEstimator, HbaoSettings, MAX_BLUR_RADIUS, MAX_DIRECTIONS,
+    MAX_INTENSITY, MAX_KERNEL_SIZE, MAX_RADIUS, MAX_STEPS, MIN_RADIUS, NormalSource,
+    SsaoPlusSettings, SsaoSettings,
 };
+
+/// What a game uses: `use bevy_ao::prelude::*;`.
+pub mod prelude {
+    pub use crate::{
+        AmbientOcclusion, AmbientOcclusionPlugin, AoAlgorithm, AoBlur, AoDebugView,
+        AoDiagnosticsPlugin, AoPreset, AoQuality, AoResolution, AoTemporal, AoThickness, AoTimings,
+        HbaoEstimator, HbaoSettings, NormalSource, SsaoPlusSettings, SsaoSettings,
+    };
+}
+
+/// Read-outs and checks for tests and tools, which a game does not need: the camera's AO
+/// copied into an image, the AO textures' memory, NaN checks compiled into the shaders, and
+/// the floor pass that times the passes' fixed cost.
+pub mod inspect {
+    pub use crate::diagnostics::AoFloorPass;
+    pub use crate::render::{AoRenderStats, ao_texture_bytes, ao_texture_format};
+    pub use crate::settings::{AoOutputImage, AoShaderChecks, NON_FINITE_SENTINEL};
+}
 
 use bevy::core_pipeline::prepass::{MotionVectorPrepass, NormalPrepass};
 use bevy::pbr::ScreenSpaceAmbientOcclusion;
@@ -62,8 +94,8 @@ impl Plugin for AmbientOcclusionPlugin {
     fn build(&self, app: &mut App) {
         app.register_type::<AmbientOcclusion>()
             .register_type::<AoDebugView>()
-            .register_type::<AoOutputImage>()
-            .register_type::<AoFloorPass>()
+            .register_type::<inspect::AoOutputImage>()
+            .register_type::<inspect::AoFloorPass>()
             .register_type::<AoTemporal>()
             .add_systems(
                 PostUpdate,

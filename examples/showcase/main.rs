@@ -1,7 +1,7 @@
 //! The showcase: fly through a scene and compare SSAO, SSAO+, HBAO and Bevy's own SSAO live.
 //!
 //! ```text
-//! cargo run --release --example showcase --features tools -- [--gltf FILE] [--smoke-test DIR]
+//! cargo run --example showcase --features tools -- [--gltf FILE] [--smoke-test DIR]
 //!     [--run-sweep]
 //! ```
 //!
@@ -116,7 +116,7 @@ fn app(args: Args) -> App {
     .init_resource::<SweepJob>()
     .init_resource::<ScreenshotJob>()
     .init_resource::<MenuRect>()
-    .insert_resource(SceneSource(args.gltf))
+    .insert_resource(SceneSource(args.gltf.clone()))
     .add_systems(Startup, scene::setup)
     .add_systems(
         Update,
@@ -144,11 +144,15 @@ fn app(args: Args) -> App {
         );
     }
     if let Some(dir) = args.smoke_test {
-        app.insert_resource(SmokeTest { dir, frame: 0 })
-            .add_systems(
-                Update,
-                smoke::run_smoke_test.after(screenshots::take_screenshots),
-            );
+        app.insert_resource(SmokeTest {
+            dir,
+            frame: 0,
+            built_in_scene: args.gltf.is_none(),
+        })
+        .add_systems(
+            Update,
+            smoke::run_smoke_test.after(screenshots::take_screenshots),
+        );
     }
     app
 }

@@ -8,7 +8,7 @@ use bevy::pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityL
 use bevy::prelude::*;
 use bevy_ao::scenes::ALBEDO;
 use bevy_ao::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, AoThickness, HbaoSettings, NormalSource,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoQuality, AoThickness, HbaoSettings, NormalSource,
     SsaoPlusSettings, SsaoSettings, ranges,
 };
 
@@ -71,8 +71,8 @@ impl Default for MenuState {
             open: true,
             source: AoSource::Plugin,
             ao_enabled: true,
-            // The most accurate estimator (see the report), with its bilateral blur.
-            ours: AmbientOcclusion::hbao(HbaoSettings::default()),
+            // What a game gets from `AmbientOcclusion::default()` (AoQuality::Balanced).
+            ours: AmbientOcclusion::default(),
             stashed: Vec::new(),
             last_bilateral: AoBlur::bilateral(),
             bevy_quality: ScreenSpaceAmbientOcclusionQualityLevel::High,
@@ -167,6 +167,20 @@ impl MenuState {
     }
 
     /// Picks a blur of [`blur_choices`], keeping the bilateral one's parameters for later.
+    /// Puts a quality level's settings in place of ours, the algorithm's and blur's included.
+    pub fn choose_quality(&mut self, quality: AoQuality) {
+        self.source = AoSource::Plugin;
+        self.choose_blur(quality.settings().blur);
+        self.ours = quality.settings();
+    }
+
+    /// The quality level ours are exactly, if any.
+    pub fn quality(&self) -> Option<AoQuality> {
+        AoQuality::ALL
+            .into_iter()
+            .find(|q| q.settings() == self.ours)
+    }
+
     pub fn choose_blur(&mut self, blur: AoBlur) {
         if let AoBlur::Bilateral { .. } = self.ours.blur {
             self.last_bilateral = self.ours.blur;
@@ -303,15 +317,15 @@ pub fn parameter_sliders(menu: &MenuState) -> Vec<Slider> {
                 ranges::depth_bias(radius),
                 false,
                 |m| match &mut m.ours.algorithm {
-                    AoAlgorithm::Ssao(s) => Some(&mut s.bias),
-                    AoAlgorithm::SsaoPlus(s) => Some(&mut s.bias),
+                    AoAlgorithm::Ssao(s) => Some(&mut s.depth_bias),
+                    AoAlgorithm::SsaoPlus(s) => Some(&mut s.depth_bias),
                     AoAlgorithm::Hbao(_) => None,
                 },
             ));
         }
         AoAlgorithm::Hbao(_) => {
             sliders.push(slider("sine bias", ranges::SINE_BIAS, false, |m| {
-                hbao(m).map(|s| &mut s.bias)
+                hbao(m).map(|s| &mut s.sine_bias)
             }));
             sliders.push(slider(
                 "max screen radius",
@@ -528,6 +542,21 @@ mod tests {
                 *(control.field)(&mut edited).expect(control.label) = *control.range.end();
                 assert_ne!(edited.ours, menu.ours, "{label}: {}", control.label);
             }
+        }
+    }
+
+    /// The menu starts from the crate's default, and each quality button puts exactly its
+    /// level's settings on the camera, whatever was chosen before.
+    #[test]
+    fn quality_levels_apply_their_settings() {
+        let mut menu = MenuState::default();
+        assert_eq!(menu.quality(), Some(AoQuality::Balanced));
+        choose(&mut menu, "SSAO");
+        assert_eq!(menu.quality(), None);
+        for quality in AoQuality::ALL {
+            menu.choose_quality(quality);
+            assert_eq!(menu.scene_settings().ours, Some(quality.settings()));
+            assert_eq!(menu.quality(), Some(quality));
         }
     }
 

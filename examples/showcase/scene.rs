@@ -572,6 +572,9 @@ mod tests {
         let mut app = app();
         apply_and_check(&mut app, |m| m.ao_enabled = false, "AO off");
         apply_and_check(&mut app, |m| m.ao_enabled = true, "AO on");
+        // The default runs at half resolution: full is the change.
+        let full = |m: &mut MenuState| m.ours.resolution = bevy_ao::AoResolution::Full;
+        apply_and_check(&mut app, full, "full resolution");
         let half = |m: &mut MenuState| m.ours.resolution = bevy_ao::AoResolution::Half;
         apply_and_check(&mut app, half, "half resolution");
         let pyramid = |m: &mut MenuState| m.ours.depth_pyramid = true;
@@ -580,6 +583,8 @@ mod tests {
         apply_and_check(&mut app, temporal, "the temporal history");
         let back_faces = |m: &mut MenuState| m.ours.thickness = bevy_ao::AoThickness::back_faces();
         apply_and_check(&mut app, back_faces, "back-face thickness");
+        let fast = |m: &mut MenuState| m.choose_quality(bevy_ao::AoQuality::Fast);
+        apply_and_check(&mut app, fast, "the fast quality");
         apply_and_check(&mut app, |m| m.choose(AoSource::Bevy, None), "Bevy's SSAO");
         for level in BEVY_LEVELS {
             if level != app.world().resource::<MenuState>().bevy_quality {

@@ -14,6 +14,9 @@ use crate::screenshots::ScreenshotJob;
 pub struct SmokeTest {
     pub dir: PathBuf,
     pub frame: u32,
+    /// Whether the view shows the built-in scene, whose crease and open floor the test probes;
+    /// a user's glTF scene is checked for AO somewhere instead.
+    pub built_in_scene: bool,
 }
 
 /// The most the lit image may keep of its linear brightness in the contact region with AO on.
@@ -50,7 +53,8 @@ pub fn run_smoke_test(
         return;
     }
     let scale = windows.single().map_or(1.0, |w| w.scale_factor());
-    let result = check_smoke_screenshots(&dir, menu_rect.0, scale, main.single().ok());
+    let camera = main.single().ok().filter(|_| smoke.built_in_scene);
+    let result = check_smoke_screenshots(&dir, menu_rect.0, scale, camera);
     match &result {
         Ok(summary) => println!("showcase smoke test passed: {summary}"),
         Err(message) => eprintln!("showcase smoke test FAILED: {message}"),
@@ -62,13 +66,14 @@ pub fn run_smoke_test(
     });
 }
 
-/// The menu region of the window differs from the scene under it, and the AO-only view is dark
-/// in the crease by the wall and bright on open floor.
+/// The menu region of the window differs from the scene under it, and, given the built-in
+/// scene's camera, the AO-only view is dark in the crease by the wall and bright on open floor;
+/// without it (a user's scene), AO darkens some of the view and not all of it.
 pub fn check_smoke_screenshots(
     dir: &std::path::Path,
     menu: Option<Rect>,
     scale: f32,
-    camera: Option<(&Camera, &GlobalTransform)>,
+    built_in_camera: Option<(&Camera, &GlobalTransform)>,
 ) -> Result<String, String> {
     let open = |name: &str| {
         image::open(dir.join(name))
@@ -108,7 +113,12 @@ pub fn check_smoke_screenshots(
         ));
     }
     let without_ao = open("view_lit_without_ao.png")?;
-    let (camera, transform) = camera.ok_or("no camera")?;
+    let Some((camera, transform)) = built_in_camera else {
+        let ao_summary = check_ao_somewhere(&ao, &lit, &without_ao)?;
+        return Ok(format!(
+            "menu differs from the scene by {menu_difference:.3}; {ao_summary}"
+        ));
+    };
     let mean_in = |image: &image::ImageBuffer<image::Luma<f32>, Vec<f32>>,
                    world: Vec3|
      -> Result<f32, String> {
@@ -156,5 +166,53 @@ pub fn check_smoke_screenshots(
     Ok(format!(
         "menu differs from the scene by {menu_difference:.3}; AO crease {crease:.3}, open floor \
          {open_floor:.3}; lit with AO / without: contact {contact:.3}, open floor {open:.3}"
+    ))
+}
+
+type LumaImage = image::ImageBuffer<image::Luma<f32>, Vec<f32>>;
+
+/// Smallest share of the view that AO must darken below [`AO_PRESENT`] in a user's scene: any
+/// object standing on anything has contact regions (the tests' small box on a floor,
+/// `tests/data/box_on_floor.gltf`, seen from the default camera: 0.3 %; no AO: 0).
+const AO_PRESENT_SHARE: f32 = 0.001;
+/// An AO value plainly below an open surface's 1.
+const AO_PRESENT: f32 = 0.8;
+
+/// For a scene whose geometry the test does not know: the AO view is darker than
+/// [`AO_PRESENT`] on some of its pixels and not black on most, and the lit image with AO is
+/// darker than without it somewhere.
+fn check_ao_somewhere(
+    ao: &LumaImage,
+    lit: &LumaImage,
+    without: &LumaImage,
+) -> Result<String, String> {
+    let pixels = ao.pixels().count().max(1) as f32;
+    let share =
+        |test: &dyn Fn(f32) -> bool| ao.pixels().filter(|p| test(p[0])).count() as f32 / pixels;
+    let darkened = share(&|v| v < AO_PRESENT);
+    let black = share(&|v| v < 0.05);
+    let linear = |encoded: f32| bevy::color::Srgba::gamma_function(encoded);
+    let lit_darker = lit
+        .pixels()
+        .zip(without.pixels())
+        .filter(|(a, b)| linear(a[0]) < 0.97 * linear(b[0]))
+        .count() as f32
+        / pixels;
+    if darkened < AO_PRESENT_SHARE || black > 0.5 || lit_darker < AO_PRESENT_SHARE {
+        return Err(format!(
+            "AO view: {:.2} % of pixels below {AO_PRESENT}, {:.2} % black; lit with AO darker \
+             than without on {:.2} % (at least {:.1} %, {:.1} % and at most 50 % black)",
+            100.0 * darkened,
+            100.0 * black,
+            100.0 * lit_darker,
+            100.0 * AO_PRESENT_SHARE,
+            100.0 * AO_PRESENT_SHARE
+        ));
+    }
+    Ok(format!(
+        "user's scene: AO below {AO_PRESENT} on {:.1} % of the view, lit with AO darker than \
+         without on {:.1} %",
+        100.0 * darkened,
+        100.0 * lit_darker
     ))
 }

@@ -6,7 +6,9 @@ use bevy::prelude::*;
 use bevy_ao::diagnostics::AoPass;
 use bevy_ao::harness::gltf;
 use bevy_ao::report::{SEED_RESOLUTIONS, Sweep};
-use bevy_ao::{AoResolution, AoTemporal, AoThickness, AoTimings, HbaoEstimator, NormalSource};
+use bevy_ao::{
+    AoQuality, AoResolution, AoTemporal, AoThickness, AoTimings, HbaoEstimator, NormalSource,
+};
 use bevy_egui::EguiContexts;
 use bevy_egui::egui::{self, Color32, Pos2, Rect};
 
@@ -176,6 +178,18 @@ pub fn parameter_ui(ui: &mut egui::Ui, state: &mut MenuState) {
     if state.source != AoSource::Plugin {
         return;
     }
+    ui.horizontal(|ui| {
+        ui.label("quality");
+        let current = state.quality();
+        for quality in AoQuality::ALL {
+            if ui
+                .selectable_label(current == Some(quality), quality.name())
+                .clicked()
+            {
+                state.choose_quality(quality);
+            }
+        }
+    });
     for control in menu::parameter_counts(state) {
         count_ui(ui, state, &control);
     }

@@ -11,8 +11,9 @@ pub mod temporal;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 
+use crate::inspect::AoOutputImage;
 use crate::report::{decode_ao_readback, unpadded_rows};
-use crate::{AmbientOcclusionPlugin, AoDiagnosticsPlugin, AoOutputImage};
+use crate::{AmbientOcclusionPlugin, AoDiagnosticsPlugin};
 use bevy::app::PluginsState;
 use bevy::camera::RenderTarget;
 use bevy::core_pipeline::tonemapping::Tonemapping;
@@ -150,7 +151,7 @@ pub struct HarnessOptions {
     pub pipelines: PipelineCompilation,
     /// The AO shaders' debug checks. The default flags NaN and infinite AO (tests), which keeps
     /// the AO textures in a float format; [`HarnessOptions::as_shipped`] has none, like a game.
-    pub checks: crate::AoShaderChecks,
+    pub checks: crate::inspect::AoShaderChecks,
 }
 
 impl Default for HarnessOptions {
@@ -158,7 +159,7 @@ impl Default for HarnessOptions {
         Self {
             pipelines: PipelineCompilation::Synchronous,
             // NaN or infinite AO shows as NON_FINITE_SENTINEL in readbacks, not a clamped 0.
-            checks: crate::AoShaderChecks {
+            checks: crate::inspect::AoShaderChecks {
                 flag_non_finite: true,
             },
         }
@@ -170,7 +171,7 @@ impl HarnessOptions {
     /// (the report measures this).
     pub fn as_shipped() -> Self {
         Self {
-            checks: crate::AoShaderChecks::default(),
+            checks: crate::inspect::AoShaderChecks::default(),
             ..default()
         }
     }
@@ -404,12 +405,12 @@ impl Harness {
     }
 
     /// What the plugin prepared in the render world in the last frame.
-    pub fn render_stats(&self) -> crate::AoRenderStats {
+    pub fn render_stats(&self) -> crate::inspect::AoRenderStats {
         *self
             .app
             .sub_app(RenderApp)
             .world()
-            .resource::<crate::AoRenderStats>()
+            .resource::<crate::inspect::AoRenderStats>()
     }
 
     /// Every level of the camera's depth pyramid after the last frame (width, height, linear

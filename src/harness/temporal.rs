@@ -12,9 +12,10 @@ use super::Harness;
 use crate::ground_truth::{
     ReferenceAo, ReferenceCamera, ReferenceScene, ReferenceSettings, render_reference,
 };
+use crate::inspect::AoOutputImage;
 use crate::metrics::{AoImage, SurfaceMetrics, compare_surface};
 use crate::report::{CameraMotion, HistoryScore, MISMATCH_TOLERANCE, target_image};
-use crate::{AmbientOcclusion, AoOutputImage, AoTemporal};
+use crate::{AmbientOcclusion, AoTemporal};
 
 /// The history lengths a still camera is scored at.
 pub const STILL_FRAMES: [u32; 4] = [1, 4, 8, 16];

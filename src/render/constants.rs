@@ -94,7 +94,7 @@ pub(crate) fn encode(
     match (planned.key, algorithm, *blur) {
         (AoPassKey::Kernel { .. }, _, _) => Some(bytes(&kernel_constants(algorithm))),
         (AoPassKey::Hbao { .. }, AoAlgorithm::Hbao(s), _) => {
-            let sine_bias = s.bias;
+            let sine_bias = s.sine_bias;
             Some(bytes(&HbaoConstants {
                 radius: s.radius,
                 radius_squared: s.radius * s.radius,
@@ -136,13 +136,13 @@ fn kernel_constants(algorithm: &AoAlgorithm) -> KernelConstants {
         AoAlgorithm::Ssao(s) => (
             kernel::sphere_kernel(s.kernel_size as usize),
             s.radius,
-            s.bias,
+            s.depth_bias,
             s.intensity,
         ),
         AoAlgorithm::SsaoPlus(s) => (
             kernel::hemisphere_kernel(s.kernel_size as usize),
             s.radius,
-            s.bias,
+            s.depth_bias,
             s.intensity,
         ),
         AoAlgorithm::Hbao(_) => (Vec::new(), 0.0, 0.0, 1.0),

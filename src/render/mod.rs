@@ -19,7 +19,8 @@ use bevy::render::renderer::{RenderAdapter, RenderDevice};
 use bevy::render::{GpuResourceAppExt, Render, RenderApp, RenderSystems};
 use bevy::shader::load_shader_library;
 
-use crate::{AmbientOcclusion, AoDebugView, AoOutputImage, AoShaderChecks};
+use crate::inspect::{AoOutputImage, AoShaderChecks};
+use crate::{AmbientOcclusion, AoDebugView};
 pub(crate) use extract::ExtractedAo;
 pub(crate) use prepare::{AoPipelines, ViewAoTextures};
 #[cfg(feature = "harness")]

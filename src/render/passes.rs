@@ -121,7 +121,7 @@ impl ViewportPass<'_> {
     }
 }
 
-/// Copies the AO texture into the view's [`AoOutputImage`](crate::AoOutputImage), if any.
+/// Copies the AO texture into the view's [`AoOutputImage`](crate::inspect::AoOutputImage), if any.
 pub(crate) fn copy_to_output_image_pass(
     view: ViewQuery<(
         &ExtractedCamera,
@@ -140,7 +140,7 @@ pub(crate) fn copy_to_output_image_pass(
     }
 }
 
-/// Copies Bevy's own SSAO output into the view's [`AoOutputImage`](crate::AoOutputImage).
+/// Copies Bevy's own SSAO output into the view's [`AoOutputImage`](crate::inspect::AoOutputImage).
 pub(crate) fn copy_bevy_ssao_to_output_image_pass(
     view: ViewQuery<(
         &ExtractedCamera,
@@ -157,7 +157,7 @@ pub(crate) fn copy_bevy_ssao_to_output_image_pass(
     record_copy(view, &copy.0, &pipelines, &pipeline_cache, ctx);
 }
 
-/// The copy into an [`AoOutputImage`](crate::AoOutputImage), whichever AO its bind group reads.
+/// The copy into an [`AoOutputImage`](crate::inspect::AoOutputImage), whichever AO its bind group reads.
 fn record_copy(
     (camera, main_entity, view_offset): (&ExtractedCamera, &MainEntity, &ViewUniformOffset),
     copy: &CopyBinding,

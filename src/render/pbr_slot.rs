@@ -24,7 +24,7 @@
 //!    bind group binds our texture; then the borrowed resources are dropped again.
 //!
 //! Bevy's own SSAO, on cameras that use it instead of ours, is left alone; only its final AO
-//! texture is read, to copy it into an [`AoOutputImage`](crate::AoOutputImage) for comparisons.
+//! texture is read, to copy it into an [`AoOutputImage`](crate::inspect::AoOutputImage) for comparisons.
 //!
 //! Costs: one extra run of `prepare_mesh_view_bind_groups` per frame while any camera uses AO,
 //! and Bevy's SSAO pipeline compiled once for the donors. The `pbr_slot` render tests fail
@@ -61,7 +61,7 @@ use bevy::render::{Render, RenderSystems};
 
 use super::prepare::CopyBinding;
 use super::{AoPipelines, ExtractedAo, ViewAoTextures};
-use crate::AoOutputImage;
+use crate::inspect::AoOutputImage;
 
 /// Bevy's SSAO plugin needs this many storage textures per stage; without them it does not load
 /// and the PBR slot does not exist.

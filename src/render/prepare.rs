@@ -26,8 +26,9 @@ use super::plan::{
 };
 use super::temporal::{HistoryFrame, ViewAoHistory};
 use super::{AoRenderStats, ExtractedAo};
+use crate::inspect::{AoOutputImage, AoShaderChecks};
 use crate::settings::AO_IMAGE_FORMAT;
-use crate::{AoDebugView, AoOutputImage, AoShaderChecks, HbaoEstimator};
+use crate::{AoDebugView, HbaoEstimator};
 
 /// Layouts, shaders and fixed pipelines shared by every view.
 #[derive(Resource)]

@@ -15,7 +15,7 @@ pub struct SsaoSettings {
     pub radius: f32,
     /// View-space depth margin (world units) a sample must lie behind the stored depth to count
     /// as occluded; suppresses self-occlusion from depth quantisation. 0 to `radius`.
-    pub bias: f32,
+    pub depth_bias: f32,
     /// Exponent applied to the visibility (`ao = visibility^intensity`), 0 to [`MAX_INTENSITY`](crate::MAX_INTENSITY).
     pub intensity: f32,
 }
@@ -25,7 +25,7 @@ impl Default for SsaoSettings {
         Self {
             kernel_size: 64,
             radius: 0.5,
-            bias: 0.025,
+            depth_bias: 0.025,
             intensity: 1.0,
         }
     }
@@ -35,14 +35,19 @@ impl SsaoSettings {
     pub(super) fn sanitized(&self, messages: &mut Vec<String>) -> Self {
         let d = Self::default();
         let (kernel_size, radius, bias, intensity) = sanitize_kernel_params(
-            (self.kernel_size, self.radius, self.bias, self.intensity),
-            (d.radius, d.bias, d.intensity),
+            (
+                self.kernel_size,
+                self.radius,
+                self.depth_bias,
+                self.intensity,
+            ),
+            (d.radius, d.depth_bias, d.intensity),
             messages,
         );
         Self {
             kernel_size,
             radius,
-            bias,
+            depth_bias: bias,
             intensity,
         }
     }
@@ -61,7 +66,7 @@ fn sanitize_kernel_params(
         bias,
         defaults.1,
         ranges::depth_bias(radius),
-        "bias",
+        "depth_bias",
         messages,
     );
     let intensity = clamp_intensity(intensity, defaults.2, messages);
@@ -78,7 +83,7 @@ pub struct SsaoPlusSettings {
     /// fade out (the range check).
     pub radius: f32,
     /// View-space depth margin (world units) against self-occlusion, 0 to `radius`.
-    pub bias: f32,
+    pub depth_bias: f32,
     /// Exponent applied to the visibility, 0 to [`MAX_INTENSITY`](crate::MAX_INTENSITY).
     pub intensity: f32,
     /// Where the hemisphere's normal comes from.
@@ -90,7 +95,7 @@ impl Default for SsaoPlusSettings {
         Self {
             kernel_size: 64,
             radius: 0.5,
-            bias: 0.025,
+            depth_bias: 0.025,
             intensity: 1.0,
             normals: NormalSource::Prepass,
         }
@@ -101,14 +106,19 @@ impl SsaoPlusSettings {
     pub(super) fn sanitized(&self, messages: &mut Vec<String>) -> Self {
         let d = Self::default();
         let (kernel_size, radius, bias, intensity) = sanitize_kernel_params(
-            (self.kernel_size, self.radius, self.bias, self.intensity),
-            (d.radius, d.bias, d.intensity),
+            (
+                self.kernel_size,
+                self.radius,
+                self.depth_bias,
+                self.intensity,
+            ),
+            (d.radius, d.depth_bias, d.intensity),
             messages,
         );
         Self {
             kernel_size,
             radius,
-            bias,
+            depth_bias: bias,
             intensity,
             normals: self.normals,
         }
@@ -169,7 +179,7 @@ pub struct HbaoSettings {
     /// Angle bias, 0 to 0.99: the sine of the smallest elevation above the tangent plane at
     /// which a sample occludes (gl_ssao also subtracts it from every sample's sine). Hides
     /// tessellation and depth-precision self-occlusion.
-    pub bias: f32,
+    pub sine_bias: f32,
     /// Exponent applied to the visibility, 0 to [`MAX_INTENSITY`](crate::MAX_INTENSITY).
     pub intensity: f32,
     /// Largest screen-space radius as a fraction of the view height, so close-ups and large
@@ -187,7 +197,7 @@ impl Default for HbaoSettings {
             steps: 12,
             radius: 0.5,
             // sin(1.1 degrees): above reconstructed-normal and depth rounding on flat floors.
-            bias: 0.02,
+            sine_bias: 0.02,
             intensity: 1.0,
             max_screen_radius: 0.25,
             normals: NormalSource::FromDepth,
@@ -204,7 +214,7 @@ impl HbaoSettings {
             directions: 8,
             steps: 4,
             radius: 2.0,
-            bias: 0.1,
+            sine_bias: 0.1,
             intensity: 1.5,
             ..Self::default()
         }
@@ -238,7 +248,13 @@ impl HbaoSettings {
             directions: clamp_count(self.directions, ranges::DIRECTIONS, "directions", messages),
             steps: clamp_count(self.steps, ranges::STEPS, "steps", messages),
             radius: clamp_value(self.radius, d.radius, ranges::RADIUS, "radius", messages),
-            bias: clamp_value(self.bias, d.bias, ranges::SINE_BIAS, "bias", messages),
+            sine_bias: clamp_value(
+                self.sine_bias,
+                d.sine_bias,
+                ranges::SINE_BIAS,
+                "sine_bias",
+                messages,
+            ),
             intensity: clamp_intensity(self.intensity, d.intensity, messages),
             max_screen_radius: clamp_value(
                 self.max_screen_radius,

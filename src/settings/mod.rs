@@ -3,11 +3,13 @@
 //! One [`AmbientOcclusion`] component per camera holds exactly one [`AoAlgorithm`], so a camera
 //! can never run two algorithms at once, and switching algorithm at run time means assigning a
 //! new enum value to one field. The per-algorithm settings sit side by side in `algorithms.rs`;
-//! each one's `Default` is the seed thesis's setup, and [`AoPreset`] picks cheaper or richer
-//! sample counts. Every valid range is in [`ranges`].
+//! [`AoPreset`] picks cheaper or richer sample counts, [`AoQuality`] names whole
+//! configurations from the report's front (the default among them). Every valid range is in
+//! [`ranges`].
 
 mod algorithms;
 mod blur;
+mod quality;
 pub mod ranges;
 mod temporal;
 #[cfg(test)]
@@ -17,6 +19,7 @@ mod thickness;
 use algorithms::kernel_size_for;
 pub use algorithms::{HbaoEstimator, HbaoSettings, SsaoPlusSettings, SsaoSettings};
 pub use blur::AoBlur;
+pub use quality::AoQuality;
 pub use temporal::AoTemporal;
 pub use thickness::AoThickness;
 
@@ -78,14 +81,21 @@ pub struct AmbientOcclusion {
 }
 
 impl Default for AmbientOcclusion {
-    /// The seed's SSAO with the 4x4 box blur that matches its noise tile.
+    /// [`AoQuality::Balanced`]: HBAO's cosine estimator, 4 directions x 4 steps at half
+    /// resolution with the bilateral blur, on the report's front at under half the time of
+    /// Bevy's SSAO High. The seed thesis's setups are
+    /// `AmbientOcclusion::ssao(SsaoSettings::default())` (its SSAO),
+    /// `AmbientOcclusion::ssao_plus(SsaoPlusSettings::default())` and
+    /// `AmbientOcclusion::hbao(HbaoSettings::seed())`.
     fn default() -> Self {
-        Self::ssao(SsaoSettings::default())
+        AoQuality::default().settings()
     }
 }
 
 impl AmbientOcclusion {
-    /// Full-sphere SSAO with the 4x4 box blur.
+    /// Full-sphere SSAO with the 4x4 box blur, at full resolution. With
+    /// `SsaoSettings::default()`, the seed thesis's SSAO: it darkens open floors to about half
+    /// by construction (skill below 0 on the report's scenes: worse than no AO).
     pub fn ssao(settings: SsaoSettings) -> Self {
         Self {
             algorithm: AoAlgorithm::Ssao(settings),
@@ -268,8 +278,10 @@ pub enum AoAlgorithm {
 }
 
 impl Default for AoAlgorithm {
+    /// HBAO with its default settings (the cosine estimator), the algorithm of every
+    /// [`AoQuality`].
     fn default() -> Self {
-        Self::Ssao(SsaoSettings::default())
+        Self::Hbao(HbaoSettings::default())
     }
 }
 
@@ -359,7 +371,7 @@ pub struct AoShaderChecks {
     /// Writes [`NON_FINITE_SENTINEL`] where an AO pass computed a NaN or infinite visibility,
     /// instead of clamping it into [0, 1] (where a NaN becomes a plausible-looking 0 or 1). The
     /// sentinel needs a float format: while on, AO textures are never R8Unorm
-    /// ([`ao_texture_format`](crate::ao_texture_format)).
+    /// ([`ao_texture_format`](crate::inspect::ao_texture_format)).
     pub flag_non_finite: bool,
 }
 

@@ -7,16 +7,16 @@ mod unit {
     fn defaults_are_the_seed_values() {
         let s = SsaoSettings::default();
         assert_eq!(
-            (s.kernel_size, s.radius, s.bias, s.intensity),
+            (s.kernel_size, s.radius, s.depth_bias, s.intensity),
             (64, 0.5, 0.025, 1.0)
         );
         let p = SsaoPlusSettings::default();
         assert_eq!(
-            (p.kernel_size, p.radius, p.bias, p.intensity),
+            (p.kernel_size, p.radius, p.depth_bias, p.intensity),
             (64, 0.5, 0.025, 1.0)
         );
         let h = HbaoSettings::seed();
-        assert_eq!((h.radius, h.bias, h.intensity), (2.0, 0.1, 1.5));
+        assert_eq!((h.radius, h.sine_bias, h.intensity), (2.0, 0.1, 1.5));
         assert_eq!((h.directions, h.steps), (8, 4));
         assert_eq!(h.estimator, HbaoEstimator::GlSsao);
         assert_eq!(HbaoSettings::default().estimator, HbaoEstimator::Cosine);
@@ -45,6 +45,44 @@ mod unit {
         }
     }
 
+    /// The default a game gets is the balanced quality, exactly the report's
+    /// `hbao-cosine-half/low/bilateral` settings (its `default` row), not the seed's SSAO.
+    #[test]
+    fn the_default_is_the_balanced_quality() {
+        let default = AmbientOcclusion::default();
+        assert_eq!(default, AoQuality::Balanced.settings());
+        let AoAlgorithm::Hbao(h) = default.algorithm else {
+            panic!("default algorithm {:?}", default.algorithm)
+        };
+        assert_eq!(
+            (h.estimator, h.directions, h.steps, h.radius),
+            (HbaoEstimator::Cosine, 4, 4, 0.5)
+        );
+        assert_eq!(
+            (default.resolution, default.blur, default.temporal),
+            (AoResolution::Half, AoBlur::bilateral(), AoTemporal::Off)
+        );
+        assert_eq!(default.thickness, AoThickness::Infinite);
+        assert!(!default.depth_pyramid);
+        // Every level is valid as it stands (no clamp warning for a game that names one).
+        for quality in AoQuality::ALL {
+            let settings = AmbientOcclusion::from(quality);
+            assert!(settings.sanitized().1.is_empty(), "{quality:?}");
+        }
+        // Cheapest first: the levels' samples per AO texel grow, and only Ultra is full resolution.
+        let samples = AoQuality::ALL.map(|q| match q.settings().algorithm {
+            AoAlgorithm::Hbao(h) => h.directions * h.steps,
+            other => panic!("{q:?} runs {other:?}"),
+        });
+        assert_eq!(samples, [8, 16, 32, 96]);
+        assert!(
+            AoQuality::ALL
+                .iter()
+                .all(|q| !q.settings().reads_motion_vectors())
+        );
+        assert_eq!(AoQuality::Ultra.settings().resolution, AoResolution::Full);
+    }
+
     #[test]
     fn presets_grow_in_samples() {
         let counts = |a: AoAlgorithm| match a {
@@ -53,7 +91,7 @@ mod unit {
             AoAlgorithm::Hbao(s) => s.directions * s.steps,
         };
         for base in [
-            AoAlgorithm::default(),
+            AoAlgorithm::Ssao(default()),
             AoAlgorithm::SsaoPlus(default()),
             AoAlgorithm::Hbao(default()),
         ] {
@@ -70,7 +108,7 @@ mod unit {
         let bad = SsaoSettings {
             kernel_size: 0,
             radius: f32::NAN,
-            bias: -1.0,
+            depth_bias: -1.0,
             intensity: f32::INFINITY,
         };
         let (algorithm, messages) = AoAlgorithm::Ssao(bad).sanitized();
@@ -79,7 +117,7 @@ mod unit {
         };
         assert_eq!(s.kernel_size, 1);
         assert_eq!(s.radius, 0.5);
-        assert_eq!(s.bias, 0.0);
+        assert_eq!(s.depth_bias, 0.0);
         assert_eq!(s.intensity, MAX_INTENSITY);
         assert_eq!(messages.len(), 4, "{messages:?}");
     }
@@ -92,7 +130,7 @@ mod unit {
                 directions: 0,
                 steps: 1000,
                 radius: f32::INFINITY,
-                bias: 2.0,
+                sine_bias: 2.0,
                 intensity: -1.0,
                 max_screen_radius: 0.0,
                 normals: NormalSource::FromDepth,
@@ -121,7 +159,10 @@ mod unit {
             unreachable!()
         };
         assert_eq!((h.directions, h.steps), (1, MAX_STEPS));
-        assert_eq!((h.radius, h.bias, h.intensity), (MAX_RADIUS, 0.99, 0.0));
+        assert_eq!(
+            (h.radius, h.sine_bias, h.intensity),
+            (MAX_RADIUS, 0.99, 0.0)
+        );
         assert_eq!(
             clamped.blur,
             AoBlur::Bilateral {
@@ -143,12 +184,12 @@ mod unit {
             unreachable!()
         };
         assert_eq!(s.radius, MIN_RADIUS);
-        assert!(s.bias <= s.radius);
+        assert!(s.depth_bias <= s.radius);
     }
 
     #[test]
     fn only_prepass_normal_sources_need_the_normal_prepass() {
-        assert!(!AoAlgorithm::default().reads_prepass_normals());
+        assert!(!AoAlgorithm::Ssao(default()).reads_prepass_normals());
         assert!(AoAlgorithm::SsaoPlus(default()).reads_prepass_normals());
         assert!(!AoAlgorithm::Hbao(default()).reads_prepass_normals());
         let from_depth = SsaoPlusSettings {
@@ -193,13 +234,13 @@ mod properties {
             0 => AoAlgorithm::Ssao(SsaoSettings {
                 kernel_size: any_count(rng),
                 radius: any_f32(rng),
-                bias: any_f32(rng),
+                depth_bias: any_f32(rng),
                 intensity: any_f32(rng),
             }),
             1 => AoAlgorithm::SsaoPlus(SsaoPlusSettings {
                 kernel_size: any_count(rng),
                 radius: any_f32(rng),
-                bias: any_f32(rng),
+                depth_bias: any_f32(rng),
                 intensity: any_f32(rng),
                 normals,
             }),
@@ -208,7 +249,7 @@ mod properties {
                 directions: any_count(rng),
                 steps: any_count(rng),
                 radius: any_f32(rng),
-                bias: any_f32(rng),
+                sine_bias: any_f32(rng),
                 intensity: any_f32(rng),
                 max_screen_radius: any_f32(rng),
                 normals,
@@ -260,20 +301,20 @@ mod properties {
                 AoAlgorithm::Ssao(s) => {
                     assert!((1..=MAX_KERNEL_SIZE).contains(&s.kernel_size));
                     assert!(in_range(s.radius, MIN_RADIUS, MAX_RADIUS));
-                    assert!(in_range(s.bias, 0.0, s.radius));
+                    assert!(in_range(s.depth_bias, 0.0, s.radius));
                     assert!(in_range(s.intensity, 0.0, MAX_INTENSITY));
                 }
                 AoAlgorithm::SsaoPlus(s) => {
                     assert!((1..=MAX_KERNEL_SIZE).contains(&s.kernel_size));
                     assert!(in_range(s.radius, MIN_RADIUS, MAX_RADIUS));
-                    assert!(in_range(s.bias, 0.0, s.radius));
+                    assert!(in_range(s.depth_bias, 0.0, s.radius));
                     assert!(in_range(s.intensity, 0.0, MAX_INTENSITY));
                 }
                 AoAlgorithm::Hbao(s) => {
                     assert!((1..=MAX_DIRECTIONS).contains(&s.directions));
                     assert!((1..=MAX_STEPS).contains(&s.steps));
                     assert!(in_range(s.radius, MIN_RADIUS, MAX_RADIUS));
-                    assert!(in_range(s.bias, 0.0, 0.99));
+                    assert!(in_range(s.sine_bias, 0.0, 0.99));
                     assert!(in_range(s.intensity, 0.0, MAX_INTENSITY));
                     assert!(in_range(s.max_screen_radius, 0.001, 1.0));
                 }

@@ -9,9 +9,10 @@ use bevy::prelude::*;
 use bevy::render::gpu_readback::{Readback, ReadbackComplete};
 use bevy_ao::AoPass;
 use bevy_ao::diagnostics::{camera_passes, configuration_label, gpu_time_path};
+use bevy_ao::inspect::AoOutputImage;
 use bevy_ao::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, AoOutputImage, AoResolution, AoThickness, HbaoEstimator,
-    HbaoSettings, SsaoPlusSettings, SsaoSettings,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoResolution, AoThickness, HbaoEstimator, HbaoSettings,
+    SsaoPlusSettings, SsaoSettings,
 };
 
 use crate::harness::{Frame, Harness, Region};
@@ -349,12 +350,12 @@ fn far_depths_stay_finite_and_unbanded() {
         let scaled = [
             AmbientOcclusion::ssao(SsaoSettings {
                 radius,
-                bias: 0.05 * radius,
+                depth_bias: 0.05 * radius,
                 ..default()
             }),
             AmbientOcclusion::ssao_plus(SsaoPlusSettings {
                 radius,
-                bias: 0.05 * radius,
+                depth_bias: 0.05 * radius,
                 ..default()
             }),
             AmbientOcclusion::hbao(HbaoSettings {
@@ -368,7 +369,7 @@ fn far_depths_stay_finite_and_unbanded() {
             .with_depth_pyramid(true),
             AmbientOcclusion::ssao(SsaoSettings {
                 radius,
-                bias: 0.05 * radius,
+                depth_bias: 0.05 * radius,
                 ..default()
             })
             .with_depth_pyramid(true),
@@ -423,13 +424,13 @@ fn extreme_parameters_render_finite_ao() {
         cases.push(AoAlgorithm::Ssao(SsaoSettings {
             kernel_size: count,
             radius,
-            bias: -1.0,
+            depth_bias: -1.0,
             intensity,
         }));
         cases.push(AoAlgorithm::SsaoPlus(SsaoPlusSettings {
             kernel_size: count,
             radius,
-            bias: -1.0,
+            depth_bias: -1.0,
             intensity,
             ..default()
         }));
@@ -437,7 +438,7 @@ fn extreme_parameters_render_finite_ao() {
             directions: count,
             steps: counts[(i + 1) % counts.len()],
             radius,
-            bias: -1.0,
+            sine_bias: -1.0,
             intensity,
             ..default()
         }));

@@ -368,11 +368,11 @@ fn gl_ssao(
                 continue;
             }
             let n_dot_w = n.dot(w) / w2.sqrt();
-            ao +=
-                (n_dot_w - settings.bias).clamp(0.0, 1.0) * (w2 * neg_inv_r2 + 1.0).clamp(0.0, 1.0);
+            ao += (n_dot_w - settings.sine_bias).clamp(0.0, 1.0)
+                * (w2 * neg_inv_r2 + 1.0).clamp(0.0, 1.0);
         }
     }
-    ao *= 1.0 / (1.0 - settings.bias) / on_screen.max(1.0);
+    ao *= 1.0 / (1.0 - settings.sine_bias) / on_screen.max(1.0);
     (1.0 - ao * 2.0).clamp(0.0, 1.0)
 }
 
@@ -403,7 +403,7 @@ fn march(
     let mut inside_back = 0.0;
     let occlude = |side: &mut Side, frame: &SliceFrame, (near, far): (Option<Vec3>, Vec3)| {
         let Some(near) = near else { return };
-        if n.dot(near) < settings.bias * near.length() {
+        if n.dot(near) < settings.sine_bias * near.length() {
             return;
         }
         side.bits |= sector_bits(frame.fraction(v, near), frame.fraction(v, far));
@@ -483,7 +483,7 @@ fn march(
             inside = Some(w);
         }
         let w_unit = w / w2.sqrt();
-        if n.dot(w_unit) < settings.bias {
+        if n.dot(w_unit) < settings.sine_bias {
             continue;
         }
         let c = w_unit.dot(v);

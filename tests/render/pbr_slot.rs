@@ -5,8 +5,8 @@
 use bevy::core_pipeline::prepass::ViewPrepassTextures;
 use bevy::pbr::ScreenSpaceAmbientOcclusion;
 use bevy::prelude::*;
-use bevy_ao::AmbientOcclusion;
 use bevy_ao::AoPass;
+use bevy_ao::{AmbientOcclusion, SsaoSettings};
 
 use crate::harness::{Frame, Harness};
 use crate::scenes::{self, ALBEDO, CREASE_SIZE};
@@ -89,7 +89,9 @@ fn direct_light_is_not_occluded() {
         plain.lit_mean(scenes::crease_regions().open_floor) > 0.05,
         "the sun does not light the floor"
     );
-    harness.camera_mut().insert(AmbientOcclusion::default());
+    harness
+        .camera_mut()
+        .insert(AmbientOcclusion::ssao(SsaoSettings::default()));
     let with_ao = harness.render(4);
     let regions = scenes::crease_regions();
     assert!(with_ao.ao_mean(regions.crease) < 0.5, "AO did not run");
@@ -111,7 +113,9 @@ fn ao_runs_only_while_the_component_is_present() {
     assert_eq!((stats.views, stats.ao_texture_bytes), (0, 0));
     assert_eq!(harness.gpu_time(AoPass::Ssao), None);
 
-    harness.camera_mut().insert(AmbientOcclusion::default());
+    harness
+        .camera_mut()
+        .insert(AmbientOcclusion::ssao(SsaoSettings::default()));
     let with_ao = harness.render(8);
     let stats = harness.render_stats();
     assert_eq!(stats.views, 1);

@@ -22,7 +22,7 @@ fn debug_view_shows_the_ao_texture() {
         scenes::crease_scene(world, camera, 1500.0, 2000.0);
         world
             .entity_mut(camera)
-            .insert((AmbientOcclusion::default(), AoDebugView));
+            .insert((AmbientOcclusion::ssao(SsaoSettings::default()), AoDebugView));
     });
     let frame = harness.render(4);
     let worst = frame
@@ -54,7 +54,7 @@ fn invalid_parameters_render_as_their_clamped_values() {
     let bad = SsaoSettings {
         kernel_size: 0,
         radius: f32::NAN,
-        bias: -1.0,
+        depth_bias: -1.0,
         intensity: f32::INFINITY,
     };
     let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
@@ -199,7 +199,7 @@ fn shipped_ao_textures_are_r8unorm_and_match_r16float_within_rounding() {
                 scenes::crease_scene(world, camera, 1500.0, 0.0)
             });
         let world = harness.app.world();
-        let format = bevy_ao::ao_texture_format(
+        let format = bevy_ao::inspect::ao_texture_format(
             world.resource::<RenderAdapter>(),
             world.resource::<RenderDevice>(),
             options.checks,
@@ -226,8 +226,8 @@ fn shipped_ao_textures_are_r8unorm_and_match_r16float_within_rounding() {
         assert_eq!(
             (*r16_bytes, *r8_bytes),
             (
-                bevy_ao::ao_texture_bytes(settings, target, TextureFormat::R16Float),
-                bevy_ao::ao_texture_bytes(settings, target, TextureFormat::R8Unorm),
+                bevy_ao::inspect::ao_texture_bytes(settings, target, TextureFormat::R16Float),
+                bevy_ao::inspect::ao_texture_bytes(settings, target, TextureFormat::R8Unorm),
             ),
             "{name}"
         );

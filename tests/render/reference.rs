@@ -16,7 +16,9 @@ fn reference_and_rasterised_depth_agree_off_silhouettes() {
     let (w, h) = CREASE_SIZE;
     let mut harness = Harness::new(w, h, |world, camera| {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
-        world.entity_mut(camera).insert(AmbientOcclusion::default());
+        world
+            .entity_mut(camera)
+            .insert(AmbientOcclusion::ssao(SsaoSettings::default()));
     });
     let frame = harness.render(4);
     let camera = harness.camera;

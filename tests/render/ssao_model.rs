@@ -90,7 +90,7 @@ pub fn predicted_ssao(
             continue;
         };
         let depth_of_scene = (to_sample * t).dot(forward);
-        if depth_of_sample - depth_of_scene >= settings.bias {
+        if depth_of_sample - depth_of_scene >= settings.depth_bias {
             occluded += 1;
         }
     }
@@ -162,7 +162,7 @@ pub fn predicted_ssao_plus(
         let Some(scene_z) = scene_z else {
             continue;
         };
-        if scene_z >= sample.z + settings.bias {
+        if scene_z >= sample.z + settings.depth_bias {
             let t = (settings.radius / (origin.z - scene_z).abs()).clamp(0.0, 1.0);
             occluded += t * t * (3.0 - 2.0 * t);
         }

@@ -8,8 +8,9 @@ use bevy::camera::Viewport;
 use bevy::diagnostic::DiagnosticsStore;
 use bevy_ao::AoPreset;
 use bevy_ao::diagnostics::{TimingKey, TimingStats, configuration_label, gpu_time_path};
+use bevy_ao::inspect::AoFloorPass;
 use bevy_ao::{
-    AmbientOcclusion, AoBlur, AoFloorPass, AoPass, AoResolution, AoTimings, HbaoSettings,
+    AmbientOcclusion, AoBlur, AoPass, AoResolution, AoTimings, HbaoSettings, SsaoSettings,
 };
 
 use crate::harness::Harness;
@@ -36,7 +37,7 @@ fn timings(harness: &Harness) -> &AoTimings {
 /// and viewport size, past the warm-up; a change of algorithm adds series and keeps the old.
 #[test]
 fn timings_are_filed_per_camera_algorithm_pass_and_resolution() {
-    let ssao = AmbientOcclusion::default().with_blur(AoBlur::Box4x4);
+    let ssao = AmbientOcclusion::ssao(SsaoSettings::default()).with_blur(AoBlur::Box4x4);
     let ssao_configuration = configuration_label(&ssao);
     let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
@@ -199,7 +200,7 @@ fn floor_pass_writes_unoccluded_and_is_timed_alone() {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
         world
             .entity_mut(camera)
-            .insert((AmbientOcclusion::default(), AoFloorPass));
+            .insert((AmbientOcclusion::ssao(SsaoSettings::default()), AoFloorPass));
     });
     let warmup = timings(&harness).warmup_samples as u32;
     let frame = harness.render(warmup + 6);
@@ -287,9 +288,9 @@ fn sweep_measures_every_configuration() {
     // SSAO, SSAO+, HBAO's three estimators, the cosine one with the depth pyramid, with a
     // constant and a back-face thickness, at half resolution and at half resolution with one
     // slice, and the last two with a history, each with and without blur; SSAO and SSAO+ with
-    // the pyramid; Bevy; the floor, and the floor with motion vectors: once at the error
-    // resolution, twice at the timed one.
-    let configs = 12 * 2 + 2 + 1 + 2;
+    // the pyramid; the default; Bevy; the floor, and the floor with motion vectors: once at the
+    // error resolution, twice at the timed one.
+    let configs = 12 * 2 + 2 + 1 + 1 + 2;
     assert_eq!(steps, 3 * configs);
     harness.app.world_mut().resource_mut::<Sweep>().start(plan);
     let mut frames = 0;
@@ -338,7 +339,7 @@ fn sweep_measures_every_configuration() {
         let (base_w, base_h) = (row.width.div_ceil(2).max(8), row.height.div_ceil(2).max(8));
         let atlas_texels = (base_w + base_w / 2) * base_h;
         let pyramid = 4.0 * f64::from(atlas_texels) / f64::from(row.width * row.height);
-        if let SweepConfig::Ao { settings, .. } = &row.config {
+        if let Some(settings) = row.config.ours() {
             let texel = f64::from(row.ao_format.unwrap().block_copy_size(None).unwrap());
             // A history needs the blur's second texture even without a blur, and two R32Uint
             // histories on the AO's grid.
@@ -410,7 +411,7 @@ fn bevy_ssao_on_a_partial_viewport_is_not_read_back() {
 
     use bevy::camera::Viewport;
     use bevy::render::gpu_readback::{Readback, ReadbackComplete};
-    use bevy_ao::AoOutputImage;
+    use bevy_ao::inspect::AoOutputImage;
 
     let (w, h) = CREASE_SIZE;
     let half = UVec2::new(w / 2, h);

@@ -1,0 +1,78 @@
+//! Quality levels a game names in one word, each a configuration the committed report measured
+//! on its Pareto front of error against time.
+
+use bevy::prelude::*;
+
+use super::{AmbientOcclusion, AoPreset, AoResolution, HbaoSettings};
+
+/// A ready-made [`AmbientOcclusion`], from the cheapest to the most accurate: each is HBAO's
+/// cosine estimator (GTAO's slice integral) at a radius of 0.5 m, chosen from the speed-against-
+/// error fronts of `report/cpu-llvmpipe-llvm-15-0-6-256-bits/` (`full` and `temporal`; the
+/// `default` row of `default` is [`AoQuality::Balanced`] itself). Cost is the ratio to Bevy's
+/// own SSAO at its High level in the same run at 1920x1080 (lavapipe, a CPU driver: ratios,
+/// not times, carry over to a GPU); skill is the share of no AO's squared error removed
+/// against a ray-traced reference on the showcase scene (1 is perfect, 0 no better than no AO).
+///
+/// None keeps a history over frames: on the report's scenes a history adds no accuracy at equal
+/// cost to the bilateral blur's (see `docs/temporal.md`); turn one on with
+/// [`AmbientOcclusion::with_temporal`] where a still camera's noise matters more than ghosting.
+/// Adjust any field of the result: `AmbientOcclusion::from(AoQuality::High)` is a plain value.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[reflect(Default, Debug, PartialEq, Clone)]
+pub enum AoQuality {
+    /// One slice (2 directions) of 4 steps per side at half resolution with the depth-aware
+    /// bilateral blur: about 0.3x Bevy's SSAO High, skill about 0.75; each frame on its own.
+    Fast,
+    /// The default: the low preset at half resolution with the depth-aware bilateral blur, every
+    /// frame on its own: about 0.46x Bevy's SSAO High, skill about 0.77.
+    #[default]
+    Balanced,
+    /// The medium preset (4 directions x 8 steps) at half resolution with the bilateral blur:
+    /// about 0.58x Bevy's SSAO High, skill about 0.79.
+    High,
+    /// The high preset (8 directions x 12 steps) at full resolution with the bilateral blur:
+    /// about 3.8x Bevy's SSAO High, skill about 0.81; sharper contact shadows on features a
+    /// pixel or two wide, which half resolution softens.
+    Ultra,
+}
+
+impl AoQuality {
+    /// Every level, cheapest first.
+    pub const ALL: [Self; 4] = [Self::Fast, Self::Balanced, Self::High, Self::Ultra];
+
+    /// A short, stable name for logs, menus and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Fast => "fast",
+            Self::Balanced => "balanced",
+            Self::High => "high",
+            Self::Ultra => "ultra",
+        }
+    }
+
+    /// The settings of this level.
+    pub fn settings(self) -> AmbientOcclusion {
+        let hbao = AmbientOcclusion::hbao(HbaoSettings::default());
+        match self {
+            Self::Fast => AmbientOcclusion::hbao(HbaoSettings {
+                directions: 2,
+                steps: 4,
+                ..HbaoSettings::default()
+            })
+            .with_resolution(AoResolution::Half),
+            Self::Balanced => hbao
+                .with_preset(AoPreset::Low)
+                .with_resolution(AoResolution::Half),
+            Self::High => hbao
+                .with_preset(AoPreset::Medium)
+                .with_resolution(AoResolution::Half),
+            Self::Ultra => hbao.with_preset(AoPreset::High),
+        }
+    }
+}
+
+impl From<AoQuality> for AmbientOcclusion {
+    fn from(quality: AoQuality) -> Self {
+        quality.settings()
+    }
+}
