@@ -17,7 +17,7 @@
 //! `cosine-back_faces,hbao-cosine/high`), with the floor pass and Bevy's SSAO: a partial rerun
 //! into its own `--out` folder.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -28,7 +28,7 @@ use bevy_ao::AoTemporal;
 use bevy_ao::ground_truth::ReferenceScene;
 use bevy_ao::report::{
     CameraMotion, DeviceInfo, EvaluateOptions, HistoryScore, REPORT_RADIUS, ReportRow,
-    SCREEN_LIMIT_THICKNESS, Sweep, SweepConfig, SweepPlan, evaluate, write_report,
+    SCREEN_LIMIT_THICKNESS, ScreenLimitRow, Sweep, SweepConfig, SweepPlan, evaluate, write_report,
 };
 use bevy_ao::scenes::BenchScene;
 
@@ -125,6 +125,9 @@ fn main() -> ExitCode {
 
 fn run() -> Result<(), String> {
     let args = parse_args()?;
+    if let Some(path) = args.gltf.as_ref().filter(|path| !path.is_file()) {
+        return Err(format!("--gltf {}: no such file", path.display()));
+    }
     let started = Instant::now();
     // The harness's own camera stays off: the sweep brings its own.
     // As shipped: the shader checks would keep the AO textures in a wider format than a game's.
@@ -150,59 +153,170 @@ fn run() -> Result<(), String> {
         out.display()
     );
 
+    // Inputs first: a typo must not cost a run.
+    check_output_folder(&out)?;
+    if let Some(path) = &args.gltf {
+        check_gltf(&mut harness, path)?;
+    }
+
     let mut sources: Vec<Source> = BenchScene::ALL.into_iter().map(Source::Bench).collect();
     sources.extend(args.gltf.clone().map(Source::Gltf));
-    let mut rows = Vec::new();
-    let mut screen_limits = Vec::new();
-    let mut notes = vec![format!(
-        "Reference: {rays} cosine-weighted rays per pixel (Monte Carlo sigma <= {:.3} per pixel). \
-         Screen-space limit: the same rays marched against the depth buffer, thickness {} m.",
-        0.5 / f64::from(rays).sqrt(),
-        args.thickness
-    )];
-    let mut temporal_noted = false;
+    let mut report = Report {
+        rows: Vec::new(),
+        screen_limits: Vec::new(),
+        notes: vec![format!(
+            "Reference: {rays} cosine-weighted rays per pixel (Monte Carlo sigma <= {:.3} per \
+             pixel). Screen-space limit: the same rays marched against the depth buffer, \
+             thickness {} m.",
+            0.5 / f64::from(rays).sqrt(),
+            args.thickness
+        )],
+        temporal_noted: false,
+    };
+    let mut finished: Vec<String> = Vec::new();
     for source in &sources {
-        clear_scene(harness.app.world_mut());
-        let (name, pose) = match source {
-            Source::Bench(scene) => {
-                scene.spawn(harness.app.world_mut());
-                (scene.name().to_string(), scene.camera_pose())
-            }
-            Source::Gltf(path) => {
-                let handle = gltf::spawn(harness.app.world_mut(), path)?;
-                let mut frames = 0;
-                while !gltf::loaded(harness.app.world(), &handle)? {
-                    harness.update();
-                    frames += 1;
-                    if frames > 2000 {
-                        return Err(format!("{} did not finish loading", path.display()));
-                    }
-                }
-                let name = path
-                    .file_stem()
-                    .map_or("gltf".into(), |s| s.to_string_lossy().into_owned());
-                (name, args.camera)
-            }
+        let name = match source {
+            Source::Bench(scene) => scene.name().to_string(),
+            Source::Gltf(path) => gltf_scene_name(path),
         };
-        // Resolution scaling is measured on the showcase (and a user's scene); the other
-        // scenes are measured at the error resolution only.
-        let scales = matches!(
+        let measured = measure_scene(
+            &mut harness,
+            &args,
             source,
-            Source::Bench(BenchScene::Showcase) | Source::Gltf(_)
+            &out,
+            rays,
+            started,
+            &mut report,
         );
-        let plan = match (args.quick, scales) {
-            (true, true) => SweepPlan::quick(&name, pose),
-            (true, false) => SweepPlan::quick(&name, pose).error_only(),
-            (false, true) => SweepPlan::full(&name, pose),
-            (false, false) => SweepPlan::full(&name, pose).error_only(),
-        };
-        let plan = match args.only.is_empty() {
-            true => plan,
-            false => plan.only(&args.only),
-        };
-        if !temporal_noted && plan.configs.iter().any(|c| c.temporal_settings().is_some()) {
-            temporal_noted = true;
+        if let Err(message) = measured {
+            return Err(format!(
+                "stopped in scene {name} after {:.0} s: {message}\n{}",
+                started.elapsed().as_secs_f64(),
+                match finished.is_empty() {
+                    true => "no scene had finished; nothing was written".to_string(),
+                    false => format!(
+                        "the rows of {} are in {}",
+                        finished.join(", "),
+                        out.display()
+                    ),
+                }
+            ));
+        }
+        finished.push(name);
+        // Each finished scene's rows are on disk before the next scene starts.
+        let mut notes = report.notes.clone();
+        if finished.len() < sources.len() {
             notes.push(format!(
+                "Partial: written after {} of {} scenes ({}).",
+                finished.len(),
+                sources.len(),
+                finished.join(", ")
+            ));
+        } else {
+            notes.push(format!(
+                "Run took {:.0} s ({} mode).",
+                started.elapsed().as_secs_f64(),
+                if args.quick { "quick" } else { "full" }
+            ));
+        }
+        write_report(&out, &device, &report.rows, &report.screen_limits, &notes)?;
+    }
+    println!("report: wrote {}", out.join("report.md").display());
+    Ok(())
+}
+
+/// What the scenes measured so far add up to.
+struct Report {
+    rows: Vec<ReportRow>,
+    screen_limits: Vec<ScreenLimitRow>,
+    notes: Vec<String>,
+    temporal_noted: bool,
+}
+
+/// The report's name for a user's glTF scene: its file name without the extension.
+fn gltf_scene_name(path: &Path) -> String {
+    path.file_stem()
+        .map_or("gltf".into(), |s| s.to_string_lossy().into_owned())
+}
+
+/// Fails at once, not at the end of a run, when the output folder cannot be written.
+fn check_output_folder(out: &Path) -> Result<(), String> {
+    let probe = out.join(".report-write-check");
+    std::fs::create_dir_all(out)
+        .and_then(|()| std::fs::write(&probe, b"report"))
+        .and_then(|()| std::fs::remove_file(&probe))
+        .map_err(|e| format!("output folder {}: not writable: {e}", out.display()))
+}
+
+/// Loads the user's glTF scene once before the sweep (with the same loader the sweep uses), so
+/// a missing or unparsable file fails in seconds instead of after the built-in scenes.
+fn check_gltf(harness: &mut harness::Harness, path: &Path) -> Result<(), String> {
+    let handle = gltf::spawn(harness.app.world_mut(), path)?;
+    let mut frames = 0;
+    let loaded = loop {
+        match gltf::loaded(harness.app.world(), &handle) {
+            Ok(true) => break Ok(()),
+            Ok(false) if frames > 2000 => {
+                break Err(format!("{} did not finish loading", path.display()));
+            }
+            Ok(false) => {}
+            Err(e) => break Err(format!("--gltf {}: {e}", path.display())),
+        }
+        harness.update();
+        frames += 1;
+    };
+    clear_scene(harness.app.world_mut());
+    loaded
+}
+
+/// Sweeps one scene, scores it against its reference and adds its rows to the report.
+fn measure_scene(
+    harness: &mut harness::Harness,
+    args: &Args,
+    source: &Source,
+    out: &Path,
+    rays: u32,
+    started: Instant,
+    report: &mut Report,
+) -> Result<(), String> {
+    clear_scene(harness.app.world_mut());
+    let (name, pose) = match source {
+        Source::Bench(scene) => {
+            scene.spawn(harness.app.world_mut());
+            (scene.name().to_string(), scene.camera_pose())
+        }
+        Source::Gltf(path) => {
+            let handle = gltf::spawn(harness.app.world_mut(), path)?;
+            let mut frames = 0;
+            while !gltf::loaded(harness.app.world(), &handle)? {
+                harness.update();
+                frames += 1;
+                if frames > 2000 {
+                    return Err(format!("{} did not finish loading", path.display()));
+                }
+            }
+            (gltf_scene_name(path), args.camera)
+        }
+    };
+    // Resolution scaling is measured on the showcase (and a user's scene); the other
+    // scenes are measured at the error resolution only.
+    let scales = matches!(
+        source,
+        Source::Bench(BenchScene::Showcase) | Source::Gltf(_)
+    );
+    let plan = match (args.quick, scales) {
+        (true, true) => SweepPlan::quick(&name, pose),
+        (true, false) => SweepPlan::quick(&name, pose).error_only(),
+        (false, true) => SweepPlan::full(&name, pose),
+        (false, false) => SweepPlan::full(&name, pose).error_only(),
+    };
+    let plan = match args.only.is_empty() {
+        true => plan,
+        false => plan.only(&args.only),
+    };
+    if !report.temporal_noted && plan.configs.iter().any(|c| c.temporal_settings().is_some()) {
+        report.temporal_noted = true;
+        report.notes.push(format!(
             "Configurations with a history (`-temporal`): `camera` `still` rows are scored exactly \
              `frames` frames after the history started; the `path` row orbits {}° a frame about a \
              point {} m ahead for {} frames, each scored against its own reference (the row's \
@@ -215,73 +329,64 @@ fn run() -> Result<(), String> {
             temporal::PATH_PIVOT_DISTANCE,
             temporal::PATH_FRAMES
         ));
-        }
-        let size = plan.round_resolution;
-        if plan.rounds > 1 && plan.resolutions.contains(&size) {
-            notes.push(format!(
-                "{name} at {}x{}: every configuration ran in {} interleaved rounds; each time is \
-                 the median of the rounds' medians, its p95 the largest round's, `samples` their \
-                 sum.",
-                size.x, size.y, plan.rounds
-            ));
-        }
-        harness
-            .app
-            .world_mut()
-            .resource_mut::<Sweep>()
-            .start(plan.clone());
-        let mut shown = usize::MAX;
-        let results = loop {
-            harness.update();
-            let mut sweep = harness.app.world_mut().resource_mut::<Sweep>();
-            if let Some(results) = sweep.take_results() {
-                break results;
-            }
-            if let Some(progress) = sweep
-                .progress()
-                .filter(|p| p.done != shown && p.done < p.total)
-            {
-                shown = progress.done;
-                println!(
-                    "[{:>4.0} s] {name}: step {}/{}: {}",
-                    started.elapsed().as_secs_f64(),
-                    progress.done + 1,
-                    progress.total,
-                    progress.current
-                );
-            }
-        };
-        let scene =
-            ReferenceScene::from_world(harness.app.world_mut()).map_err(|e| e.to_string())?;
-        let reference_start = Instant::now();
-        let options = EvaluateOptions {
-            rays_per_pixel: rays,
-            thickness: args.thickness,
-            maps_dir: Some(out.clone()),
-        };
-        let evaluated = evaluate(&results, &scene, &options)?;
-        println!(
-            "[{:>4.0} s] {name}: references ({} triangles) in {:.1} s",
-            started.elapsed().as_secs_f64(),
-            scene.triangle_count(),
-            reference_start.elapsed().as_secs_f64()
-        );
-        let mut scene_rows = evaluated.rows;
-        score_histories(&mut harness, &plan, &scene, rays, &mut scene_rows)?;
-        println!(
-            "[{:>4.0} s] {name}: temporal rows done",
-            started.elapsed().as_secs_f64()
-        );
-        rows.extend(scene_rows);
-        screen_limits.extend(evaluated.screen_limits);
     }
-    notes.push(format!(
-        "Run took {:.0} s ({} mode).",
+    let size = plan.round_resolution;
+    if plan.rounds > 1 && plan.resolutions.contains(&size) {
+        report.notes.push(format!(
+            "{name} at {}x{}: every configuration ran in {} interleaved rounds; each time is \
+             the median of the rounds' medians, its p95 the largest round's, `samples` their \
+             sum.",
+            size.x, size.y, plan.rounds
+        ));
+    }
+    harness
+        .app
+        .world_mut()
+        .resource_mut::<Sweep>()
+        .start(plan.clone());
+    let mut shown = usize::MAX;
+    let results = loop {
+        harness.update();
+        let mut sweep = harness.app.world_mut().resource_mut::<Sweep>();
+        if let Some(results) = sweep.take_results() {
+            break results;
+        }
+        if let Some(progress) = sweep
+            .progress()
+            .filter(|p| p.done != shown && p.done < p.total)
+        {
+            shown = progress.done;
+            println!(
+                "[{:>4.0} s] {name}: step {}/{}: {}",
+                started.elapsed().as_secs_f64(),
+                progress.done + 1,
+                progress.total,
+                progress.current
+            );
+        }
+    };
+    let scene = ReferenceScene::from_world(harness.app.world_mut()).map_err(|e| e.to_string())?;
+    let reference_start = Instant::now();
+    let options = EvaluateOptions {
+        rays_per_pixel: rays,
+        thickness: args.thickness,
+        maps_dir: Some(out.to_path_buf()),
+    };
+    let evaluated = evaluate(&results, &scene, &options)?;
+    println!(
+        "[{:>4.0} s] {name}: references ({} triangles) in {:.1} s",
         started.elapsed().as_secs_f64(),
-        if args.quick { "quick" } else { "full" }
-    ));
-    write_report(&out, &device, &rows, &screen_limits, &notes)?;
-    println!("report: wrote {}", out.join("report.md").display());
+        scene.triangle_count(),
+        reference_start.elapsed().as_secs_f64()
+    );
+    let mut scene_rows = evaluated.rows;
+    score_histories(harness, &plan, &scene, rays, &mut scene_rows)?;
+    println!(
+        "[{:>4.0} s] {name}: temporal rows done",
+        started.elapsed().as_secs_f64()
+    );
+    report.rows.extend(scene_rows);
+    report.screen_limits.extend(evaluated.screen_limits);
     Ok(())
 }
 

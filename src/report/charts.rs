@@ -160,7 +160,11 @@ pub(super) fn error_against_time(
     let y1 = xy.iter().map(|p| p.1).fold(0.0, f64::max) * 1.15 + 1e-3;
     let points = &points[..];
     save(path, |root| {
-        let mut chart = ChartBuilder::on(root)
+        // The front's labels would overlap along its line: the chart numbers its points and a
+        // key beside it names them.
+        let (root, key) = root.split_horizontally(SIZE.0 - KEY_WIDTH);
+        draw_front_key(&key, points, &front)?;
+        let mut chart = ChartBuilder::on(&root)
             .caption(
                 if off_chart > 0 {
                     format!(
@@ -212,14 +216,17 @@ pub(super) fn error_against_time(
                     .legend(move |(x, y)| Circle::new((x + 9, y), 5, colour.filled()));
             }
         }
-        for &i in &front {
-            let (label, t, e) = &points[i];
+        for (n, &i) in front.iter().enumerate() {
+            let (_, t, e) = &points[i];
             chart
-                .draw_series(std::iter::once(Text::new(
-                    label.clone(),
-                    (*t, *e),
-                    ("sans-serif", 13).into_font(),
-                )))
+                .draw_series(std::iter::once(
+                    EmptyElement::at((*t, *e))
+                        + Text::new(
+                            format!("{}", n + 1),
+                            (6, -16),
+                            ("sans-serif", 14).into_font(),
+                        ),
+                ))
                 .map_err(|e| e.to_string())?;
         }
         chart
@@ -231,6 +238,35 @@ pub(super) fn error_against_time(
             .draw()
             .map_err(|e| e.to_string())
     })
+}
+
+/// Width of the key that names the front's numbered points, right of the error chart.
+const KEY_WIDTH: u32 = 300;
+
+/// Lists the front's points, cheapest first, by the numbers the chart gives them.
+fn draw_front_key(
+    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    points: &[(String, f64, f64)],
+    front: &[usize],
+) -> Result<(), String> {
+    let title = ("sans-serif", 15).into_font();
+    let line = ("sans-serif", 12).into_font();
+    area.draw(&Text::new("Pareto front", (8, 24), title))
+        .map_err(|e| e.to_string())?;
+    area.draw(&Text::new(
+        "n  ms  1 - skill  configuration",
+        (8, 44),
+        line.clone(),
+    ))
+    .map_err(|e| e.to_string())?;
+    for (n, &i) in front.iter().enumerate() {
+        let (label, t, e) = &points[i];
+        let text = format!("{}  {t:.1}  {e:.3}  {label}", n + 1);
+        let y = 62 + 16 * n as i32;
+        area.draw(&Text::new(text, (8, y), line.clone()))
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]

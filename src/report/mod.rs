@@ -2,7 +2,7 @@
 //!
 //! [`SweepPlugin`] drives a camera of its own through a [`SweepPlan`]: for every configuration
 //! (each algorithm at each preset, blur on and off, Bevy's SSAO at its quality levels, and the
-//! [`AoFloorPass`](crate::AoFloorPass)) and every resolution it renders until
+//! [`AoFloorPass`](crate::inspect::AoFloorPass)) and every resolution it renders until
 //! [`AoTimings`](crate::AoTimings) holds enough samples past warm-up, and it keeps the AO image
 //! at the plan's error resolution. [`evaluate`] compares those images with the ray-traced
 //! reference, and [`write_report`] writes `results.csv`, `results.json`, `report.md` and the
@@ -75,6 +75,8 @@ pub const QUICK_RESOLUTION: UVec2 = UVec2::new(320, 180);
 /// One row of the sweep: what the camera runs.
 #[derive(Clone, Debug, PartialEq)]
 pub enum SweepConfig {
+    /// `AmbientOcclusion::default()` itself, what a game gets (preset column `default`).
+    Default,
     /// One of this crate's algorithms.
     Ao {
         /// The settings (already at a preset, with a blur).
@@ -93,18 +95,25 @@ pub enum SweepConfig {
 }
 
 impl SweepConfig {
+    /// This crate's settings of the row, `None` for Bevy's SSAO and the floor.
+    pub fn ours(&self) -> Option<AmbientOcclusion> {
+        match self {
+            SweepConfig::Default => Some(AmbientOcclusion::default()),
+            SweepConfig::Ao { settings, .. } => Some(*settings),
+            _ => None,
+        }
+    }
+
     /// Variant column: the HBAO estimator (`gl_ssao`, `horizon`, `cosine`) with its option
     /// (`-pyramid`, `-constant` and `-back_faces` thickness); for SSAO and SSAO+ `pyramid` or
     /// empty.
     pub fn variant(&self) -> &'static str {
-        match self {
-            SweepConfig::Ao { settings, .. } if settings.reads_thickness() => {
-                match settings.thickness {
-                    AoThickness::BackFaces { .. } => "cosine-back_faces",
-                    _ => "cosine-constant",
-                }
-            }
-            SweepConfig::Ao { settings, .. } => match settings.algorithm {
+        match self.ours() {
+            Some(settings) if settings.reads_thickness() => match settings.thickness {
+                AoThickness::BackFaces { .. } => "cosine-back_faces",
+                _ => "cosine-constant",
+            },
+            Some(settings) => match settings.algorithm {
                 AoAlgorithm::Hbao(h) if settings.depth_pyramid => match h.estimator {
                     HbaoEstimator::GlSsao => "gl_ssao-pyramid",
                     HbaoEstimator::Horizon => "horizon-pyramid",
@@ -121,7 +130,9 @@ impl SweepConfig {
     /// Algorithm column: `ssao`, `ssao_plus`, `hbao`, `bevy_ssao` or `floor`.
     pub fn algorithm(&self) -> &'static str {
         match self {
-            SweepConfig::Ao { settings, .. } => settings.algorithm.name(),
+            SweepConfig::Default | SweepConfig::Ao { .. } => {
+                self.ours().map_or("", |s| s.algorithm.name())
+            }
             SweepConfig::BevySsao(_) => "bevy_ssao",
             SweepConfig::Floor => "floor",
             SweepConfig::FloorMotionVectors => "floor-motion_vectors",
@@ -132,6 +143,7 @@ impl SweepConfig {
     /// configuration whose counts are not its preset's shows them as `{directions}x{steps}`.
     pub fn preset(&self) -> String {
         match self {
+            SweepConfig::Default => "default".into(),
             SweepConfig::Ao { settings, preset } => match settings.algorithm {
                 AoAlgorithm::Hbao(h)
                     if (h.directions, h.steps)
@@ -155,7 +167,9 @@ impl SweepConfig {
     /// Blur column: the blur's name; Bevy's SSAO always runs its own spatial denoiser.
     pub fn blur(&self) -> &'static str {
         match self {
-            SweepConfig::Ao { settings, .. } => settings.blur.name(),
+            SweepConfig::Default | SweepConfig::Ao { .. } => {
+                self.ours().map_or("", |s| s.blur.name())
+            }
             SweepConfig::BevySsao(_) => "denoise",
             SweepConfig::Floor | SweepConfig::FloorMotionVectors => "none",
         }
@@ -163,10 +177,9 @@ impl SweepConfig {
 
     /// Resolution column: `full`, or `half` for ours at [`AoResolution::Half`].
     pub fn resolution(&self) -> &'static str {
-        match self {
-            SweepConfig::Ao { settings, .. } => settings.resolution.name(),
-            _ => AoResolution::Full.name(),
-        }
+        self.ours()
+            .map_or(AoResolution::Full, |s| s.resolution)
+            .name()
     }
 
     /// The algorithm with its variant, if any, `-half` at half resolution and `-temporal` with
@@ -180,29 +193,24 @@ impl SweepConfig {
             "half" => format!("{name}-half"),
             _ => name,
         };
-        match self {
-            SweepConfig::Ao { settings, .. } if settings.temporal != AoTemporal::Off => {
-                format!("{name}-temporal")
-            }
+        match self.ours() {
+            Some(settings) if settings.temporal != AoTemporal::Off => format!("{name}-temporal"),
             _ => name,
         }
     }
 
     /// The settings of one of ours that keeps a history, `None` for every other row.
     pub fn temporal_settings(&self) -> Option<AmbientOcclusion> {
-        match self {
-            SweepConfig::Ao { settings, .. } if settings.temporal != AoTemporal::Off => {
-                Some(*settings)
-            }
-            _ => None,
-        }
+        self.ours().filter(|s| s.temporal != AoTemporal::Off)
     }
 
     /// Bytes of this crate's AO textures per viewport pixel for a full-target camera of `size`
     /// with AO textures in `format`; `None` for Bevy's SSAO (not this crate's textures).
     pub fn bytes_per_pixel(&self, size: UVec2, format: TextureFormat) -> Option<f64> {
         let bytes = match self {
-            SweepConfig::Ao { settings, .. } => crate::ao_texture_bytes(settings, size, format),
+            SweepConfig::Default | SweepConfig::Ao { .. } => {
+                crate::inspect::ao_texture_bytes(&self.ours()?, size, format)
+            }
             // One target-sized texture, nothing else (the motion vectors are Bevy's).
             SweepConfig::Floor | SweepConfig::FloorMotionVectors => {
                 u64::from(format.block_copy_size(None)?) * u64::from(size.x) * u64::from(size.y)
@@ -221,9 +229,10 @@ impl SweepConfig {
     /// The AO passes (the work a game pays for) this configuration records.
     pub fn passes(&self) -> Vec<AoPass> {
         match self {
-            SweepConfig::Ao { settings, .. } => {
-                crate::diagnostics::camera_passes(settings, false, false, false)
-            }
+            SweepConfig::Default | SweepConfig::Ao { .. } => self
+                .ours()
+                .map(|s| crate::diagnostics::camera_passes(&s, false, false, false))
+                .unwrap_or_default(),
             SweepConfig::BevySsao(_) => vec![AoPass::BevySsao],
             SweepConfig::Floor | SweepConfig::FloorMotionVectors => vec![AoPass::Floor],
         }
@@ -232,11 +241,13 @@ impl SweepConfig {
     /// The occlusion radius the configuration's AO corresponds to (the reference's ray length).
     pub fn radius(&self) -> f32 {
         match self {
-            SweepConfig::Ao { settings, .. } => match settings.sanitized().0.algorithm {
-                AoAlgorithm::Ssao(s) => s.radius,
-                AoAlgorithm::SsaoPlus(s) => s.radius,
-                AoAlgorithm::Hbao(s) => s.radius,
-            },
+            SweepConfig::Default | SweepConfig::Ao { .. } => {
+                match self.ours().unwrap_or_default().sanitized().0.algorithm {
+                    AoAlgorithm::Ssao(s) => s.radius,
+                    AoAlgorithm::SsaoPlus(s) => s.radius,
+                    AoAlgorithm::Hbao(s) => s.radius,
+                }
+            }
             SweepConfig::BevySsao(_) => BEVY_SSAO_RADIUS,
             SweepConfig::Floor | SweepConfig::FloorMotionVectors => REPORT_RADIUS,
         }
@@ -246,7 +257,7 @@ impl SweepConfig {
     /// its reach and at XeGTAO's ground-truth radius, "no AO" at both radii the report uses.
     pub fn scored_radii(&self) -> Vec<f32> {
         match self {
-            SweepConfig::Ao { .. } => vec![self.radius()],
+            SweepConfig::Default | SweepConfig::Ao { .. } => vec![self.radius()],
             SweepConfig::BevySsao(_) => vec![BEVY_SSAO_RADIUS, REPORT_RADIUS],
             SweepConfig::Floor => vec![REPORT_RADIUS, BEVY_SSAO_RADIUS],
             // The same image as the floor's: timed, not scored again.
@@ -258,13 +269,13 @@ impl SweepConfig {
     pub fn apply(&self, camera: &mut EntityWorldMut) {
         camera.remove::<(
             AmbientOcclusion,
-            crate::AoFloorPass,
+            crate::inspect::AoFloorPass,
             ScreenSpaceAmbientOcclusion,
             bevy::core_pipeline::prepass::NormalPrepass,
         )>();
         match self {
-            SweepConfig::Ao { settings, .. } => {
-                camera.insert(*settings);
+            SweepConfig::Default | SweepConfig::Ao { .. } => {
+                camera.insert(self.ours().unwrap_or_default());
             }
             SweepConfig::BevySsao(quality) => {
                 camera.insert(ScreenSpaceAmbientOcclusion {
@@ -275,7 +286,7 @@ impl SweepConfig {
             SweepConfig::Floor => {
                 camera.insert((
                     AmbientOcclusion::ssao(SsaoSettings::default()),
-                    crate::AoFloorPass,
+                    crate::inspect::AoFloorPass,
                 ));
             }
             // Settings with a history make the plugin add the motion-vector prepass; the floor
@@ -284,7 +295,7 @@ impl SweepConfig {
                 camera.insert((
                     AmbientOcclusion::ssao(SsaoSettings::default())
                         .with_temporal(AoTemporal::accumulate()),
-                    crate::AoFloorPass,
+                    crate::inspect::AoFloorPass,
                 ));
             }
         }
@@ -425,6 +436,10 @@ impl SweepConfig {
                 }
             }
         }
+        // What a game gets without choosing, where the presets have what it is made from.
+        if presets.contains(&AoPreset::Low) {
+            configs.push(SweepConfig::Default);
+        }
         configs.extend(bevy_levels.iter().map(|q| SweepConfig::BevySsao(*q)));
         configs.push(SweepConfig::Floor);
         if configs.iter().any(|c| c.temporal_settings().is_some()) {
@@ -541,7 +556,9 @@ impl SweepPlan {
     /// against: a partial rerun.
     pub fn only(mut self, parts: &[String]) -> Self {
         self.configs.retain(|config| match config {
-            SweepConfig::Ao { .. } => parts.iter().any(|part| config.label().contains(part)),
+            SweepConfig::Default | SweepConfig::Ao { .. } => {
+                parts.iter().any(|part| config.label().contains(part))
+            }
             SweepConfig::BevySsao(_) | SweepConfig::Floor => true,
             // The motion vectors' cost, while a configuration with a history stays.
             SweepConfig::FloorMotionVectors => parts.iter().any(|part| {
@@ -830,8 +847,8 @@ mod tests {
             .map(|(c, _)| &plan.configs[*c])
             .collect();
         // SSAO, SSAO+ and cosine HBAO at full and half resolution and with the depth pyramid x
-        // 2 blurs at High, SSAO and SSAO+ with the pyramid, 4 Bevy levels, the floor.
-        assert_eq!(at_4k.len(), 10 + 2 + 4 + 1);
+        // 2 blurs at High, SSAO and SSAO+ with the pyramid, the default, 4 Bevy levels, the floor.
+        assert_eq!(at_4k.len(), 10 + 2 + 1 + 4 + 1);
         for (size, rounds) in [(UVec2::new(1440, 810), 1), (COMPARISON_RESOLUTION, 3)] {
             let at_size: Vec<usize> = steps
                 .iter()
@@ -848,8 +865,22 @@ mod tests {
         // SSAO, SSAO+, cosine HBAO and half-resolution cosine HBAO at 3 presets, gl_ssao,
         // horizon, depth-pyramid and the two finite-thickness cosine HBAOs at High (x 2 blurs),
         // SSAO and SSAO+ with the pyramid at High, the cheapest HBAO and it and half-resolution
-        // Low with a history (x 2 blurs).
-        assert_eq!(plan.configs.len(), 4 * 3 * 2 + 5 * 2 + 2 + 2 + 4 + 4 + 2);
+        // Low with a history (x 2 blurs), the default, 4 Bevy levels, the two floors.
+        assert_eq!(
+            plan.configs.len(),
+            4 * 3 * 2 + 5 * 2 + 2 + 2 + 4 + 1 + 4 + 2
+        );
+        // The default's row says what it is, and a partial rerun can name it alone.
+        assert_eq!(
+            SweepConfig::Default.label(),
+            "hbao-cosine-half/default/bilateral"
+        );
+        assert_eq!(
+            SweepConfig::Default.ours(),
+            Some(crate::AmbientOcclusion::default())
+        );
+        let default = plan.clone().only(&["default".into()]);
+        assert_eq!(default.configs.len(), 1 + 4 + 1);
         // A partial rerun keeps what it names, the floor and Bevy's levels.
         let only = plan
             .clone()
@@ -957,6 +988,7 @@ mod tests {
                 "hbao-cosine-half-temporal/2x4/bilateral",
                 "hbao-cosine-half-temporal/low/none",
                 "hbao-cosine-half-temporal/low/bilateral",
+                "hbao-cosine-half/default/bilateral",
                 "bevy_ssao/ultra/denoise",
                 "floor/-/none",
                 "floor-motion_vectors/-/none"

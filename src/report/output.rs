@@ -389,6 +389,7 @@ pub(super) fn scaling_series(rows: &[ReportRow]) -> Vec<(String, Vec<(f64, f64)>
             SweepConfig::Ao { settings, preset } => {
                 *preset == AoPreset::High && settings.blur == AoBlur::None
             }
+            SweepConfig::Default => false,
         };
         let Some(ms) = r.row.total_median_ms().filter(|_| chosen) else {
             continue;

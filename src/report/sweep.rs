@@ -12,9 +12,10 @@ use bevy::render::render_resource::TextureFormat;
 use bevy::render::renderer::{RenderAdapter, RenderDevice};
 
 use super::{SweepConfig, SweepPlan};
+use crate::AoDiagnosticsPlugin;
 use crate::diagnostics::{AoPass, AoTimings, TimingStats};
 use crate::ground_truth::ReferenceCamera;
-use crate::{AoDiagnosticsPlugin, AoOutputImage};
+use crate::inspect::AoOutputImage;
 
 /// Frames after a step's change before an AO readback counts (the readback lags the change).
 const CAPTURE_AFTER_FRAMES: u32 = 4;
@@ -305,13 +306,13 @@ fn drive_sweep(world: &mut World) {
     };
     // The format the plugin chose: it depends on the device and on the shader checks.
     let checks = world
-        .get_resource::<crate::AoShaderChecks>()
+        .get_resource::<crate::inspect::AoShaderChecks>()
         .copied()
         .unwrap_or_default();
     let ao_format = world
         .get_resource::<RenderAdapter>()
         .zip(world.get_resource::<RenderDevice>())
-        .map(|(adapter, device)| crate::ao_texture_format(adapter, device, checks))
+        .map(|(adapter, device)| crate::inspect::ao_texture_format(adapter, device, checks))
         .filter(|_| !matches!(config, SweepConfig::BevySsao(_)));
     let row = SweepRow {
         config: config.clone(),
