@@ -204,3 +204,154 @@ impl ConstantsBuffer {
         }
     }
 }
+
+/// The Rust structs above and their WGSL twins are declared twice; these tests hold the two
+/// declarations to one layout.
+#[cfg(test)]
+mod layout_tests {
+    use super::*;
+
+    /// Each member of the WGSL struct `name` in `source`: its name, byte offset and size, as
+    /// naga lays it out for a uniform buffer.
+    fn wgsl_members(source: &str, name: &str) -> (Vec<(String, usize, usize)>, usize) {
+        let start = source
+            .find(&format!("struct {name} {{"))
+            .unwrap_or_else(|| panic!("no struct {name} in its shader"));
+        let end = start + source[start..].find("\n}").expect("the struct ends") + 2;
+        let module = naga::front::wgsl::parse_str(&source[start..end])
+            .unwrap_or_else(|e| panic!("struct {name}: {e}"));
+        let mut layouter = naga::proc::Layouter::default();
+        layouter.update(module.to_ctx()).expect("layout");
+        let (handle, ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+            .expect("the struct is a type");
+        let naga::TypeInner::Struct { members, .. } = &ty.inner else {
+            panic!("{name} is not a struct")
+        };
+        let members = members
+            .iter()
+            .map(|m| {
+                let size = layouter[m.ty].size as usize;
+                (m.name.clone().unwrap(), m.offset as usize, size)
+            })
+            .collect();
+        (members, layouter[handle].size as usize)
+    }
+
+    /// The encoded Rust struct holds each field's bytes exactly where the WGSL struct reads the
+    /// member of the same name, and both are the same size.
+    fn assert_same_layout(source: &str, name: &str, encoded: &[u8], fields: &[(&str, Vec<u8>)]) {
+        let (members, size) = wgsl_members(source, name);
+        assert_eq!(encoded.len(), size, "{name}: Rust and WGSL sizes differ");
+        let wgsl_names: Vec<&str> = members.iter().map(|m| m.0.as_str()).collect();
+        let rust_names: Vec<&str> = fields.iter().map(|f| f.0).collect();
+        assert_eq!(wgsl_names, rust_names, "{name}: members differ");
+        for ((member, offset, size), (_, bytes)) in members.iter().zip(fields) {
+            assert_eq!(size, &bytes.len(), "{name}.{member}: size");
+            assert_eq!(
+                &encoded[*offset..offset + size],
+                &bytes[..],
+                "{name}.{member}: the WGSL member reads another Rust field's bytes"
+            );
+        }
+    }
+
+    fn f32_bytes(values: &[f32]) -> Vec<u8> {
+        values.iter().flat_map(|v| v.to_le_bytes()).collect()
+    }
+
+    /// Bug this catches: a field reordered, added or retyped in Rust and not in its shader
+    /// (the GPU would then read, say, the radius as the bias, silently).
+    #[test]
+    fn constants_structs_match_their_wgsl_twins() {
+        let hbao = HbaoConstants {
+            radius: 1.0,
+            radius_squared: 2.0,
+            sine_bias: 3.0,
+            gl_ssao_scale: 4.0,
+            intensity: 5.0,
+            pixels_per_metre: 6.0,
+            max_radius_pixels: 7.0,
+            thickness: 8.0,
+        };
+        assert_same_layout(
+            include_str!("shaders/hbao.wgsl"),
+            "HbaoConstants",
+            &bytes(&hbao),
+            &[
+                ("radius", f32_bytes(&[1.0])),
+                ("radius_squared", f32_bytes(&[2.0])),
+                ("sine_bias", f32_bytes(&[3.0])),
+                ("gl_ssao_scale", f32_bytes(&[4.0])),
+                ("intensity", f32_bytes(&[5.0])),
+                ("pixels_per_metre", f32_bytes(&[6.0])),
+                ("max_radius_pixels", f32_bytes(&[7.0])),
+                ("thickness", f32_bytes(&[8.0])),
+            ],
+        );
+
+        let points: Vec<Vec4> = (0..MAX_KERNEL_SIZE)
+            .map(|i| Vec4::new(i as f32, 0.5, -0.5, 1.0 + i as f32))
+            .collect();
+        let kernel = KernelConstants {
+            kernel: points.clone().try_into().unwrap(),
+            radius: 1.5,
+            depth_bias: 2.5,
+            intensity: 3.5,
+        };
+        let point_bytes: Vec<f32> = points.iter().flat_map(|p| p.to_array()).collect();
+        assert_same_layout(
+            include_str!("shaders/ssao.wgsl"),
+            "KernelConstants",
+            &bytes(&kernel),
+            &[
+                ("kernel", f32_bytes(&point_bytes)),
+                ("radius", f32_bytes(&[1.5])),
+                ("depth_bias", f32_bytes(&[2.5])),
+                ("intensity", f32_bytes(&[3.5])),
+            ],
+        );
+
+        let bilateral = BilateralConstants {
+            radius: -3,
+            falloff: 0.25,
+            sharpness: 40.0,
+        };
+        assert_same_layout(
+            include_str!("shaders/blur_bilateral.wgsl"),
+            "BilateralConstants",
+            &bytes(&bilateral),
+            &[
+                ("radius", (-3i32).to_le_bytes().to_vec()),
+                ("falloff", f32_bytes(&[0.25])),
+                ("sharpness", f32_bytes(&[40.0])),
+            ],
+        );
+
+        let matrix = Mat4::from_cols_array(&std::array::from_fn(|i| i as f32 + 0.5));
+        let temporal = TemporalConstants {
+            previous_view_from_view: matrix,
+            max_frames: 16.0,
+            history_valid: 7,
+            clamp_margin: 0.05,
+            plane_tolerance: 0.01,
+        };
+        assert_same_layout(
+            include_str!("shaders/temporal.wgsl"),
+            "TemporalConstants",
+            &bytes(&temporal),
+            &[
+                (
+                    "previous_view_from_view",
+                    f32_bytes(&matrix.to_cols_array()),
+                ),
+                ("max_frames", f32_bytes(&[16.0])),
+                ("history_valid", 7u32.to_le_bytes().to_vec()),
+                ("clamp_margin", f32_bytes(&[0.05])),
+                ("plane_tolerance", f32_bytes(&[0.01])),
+            ],
+        );
+    }
+}

@@ -10,7 +10,8 @@
 //   closed form with the cosine weight, the quantity the ray-traced reference defines. Under
 //   THICKNESS (a constant or back-face thickness instead of solid all the way back) each
 //   sample occludes only the arc between its front and back points: a visibility bitmask of 32
-//   sectors per slice, each of equal cosine-weighted measure.
+//   sectors per slice (Therrien, Levesque and Gilet 2023, "Screen Space Indirect Lighting with
+//   Visibility Bitmask"), here each of equal cosine-weighted measure.
 #import bevy_ao::pass_bindings::{
     ao_output, view, PassPixel, surface_pixel_by_layer, load_depth_tap, view_position_at,
     load_pyramid_tap, normal_from_depth, normal_from_prepass, PYRAMID_DISTANCE,
