@@ -43,6 +43,7 @@ fn colour(label: &str) -> RGBColor {
         "hbao-cosine-pyramid" => RGBColor(188, 189, 34),
         "hbao-cosine-constant" => RGBColor(140, 86, 75),
         "hbao-cosine-back_faces" => RGBColor(227, 119, 194),
+        "default" => RGBColor(200, 0, 60),
         "floor" => RGBColor(127, 127, 127),
         "floor-motion_vectors" => RGBColor(90, 90, 90),
         "bevy_ssao" => match preset {
@@ -162,20 +163,21 @@ pub(super) fn error_against_time(
     save(path, |root| {
         // The front's labels would overlap along its line: the chart numbers its points and a
         // key beside it names them.
+        let title = if off_chart > 0 {
+            format!(
+                "{scene}: error against GPU time ({}); {off_chart} with 1 - skill > {OFF_CHART_ERROR} off the chart",
+                device.name
+            )
+        } else {
+            format!("{scene}: error against GPU time ({})", device.name)
+        };
+        // The title spans the chart and its key.
+        let root = root
+            .titled(&title, ("sans-serif", 17))
+            .map_err(|e| e.to_string())?;
         let (root, key) = root.split_horizontally(SIZE.0 - KEY_WIDTH);
         draw_front_key(&key, points, &front)?;
         let mut chart = ChartBuilder::on(&root)
-            .caption(
-                if off_chart > 0 {
-                    format!(
-                        "{scene}: error against GPU time ({}); {off_chart} with 1 - skill > {OFF_CHART_ERROR} off the chart",
-                        device.name
-                    )
-                } else {
-                    format!("{scene}: error against GPU time ({})", device.name)
-                },
-                ("sans-serif", 18),
-            )
             .margin(16)
             .x_label_area_size(48)
             .y_label_area_size(64)

@@ -389,13 +389,15 @@ pub(super) fn scaling_series(rows: &[ReportRow]) -> Vec<(String, Vec<(f64, f64)>
             SweepConfig::Ao { settings, preset } => {
                 *preset == AoPreset::High && settings.blur == AoBlur::None
             }
-            SweepConfig::Default => false,
+            // What a game gets: its own line.
+            SweepConfig::Default => true,
         };
         let Some(ms) = r.row.total_median_ms().filter(|_| chosen) else {
             continue;
         };
         let label = match config {
             SweepConfig::BevySsao(_) => format!("bevy_ssao/{}", config.preset()),
+            SweepConfig::Default => "default".into(),
             _ => config.series_name(),
         };
         let label = format!("{}:{label}", r.scene);
