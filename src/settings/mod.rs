@@ -82,8 +82,8 @@ pub struct AmbientOcclusion {
 
 impl Default for AmbientOcclusion {
     /// [`AoQuality::Balanced`]: HBAO's cosine estimator, 4 directions x 4 steps at half
-    /// resolution with the bilateral blur, on the report's front at under half the time of
-    /// Bevy's SSAO High. The seed thesis's setups are
+    /// resolution with the bilateral blur, on the report's front at 0.29x the time of Bevy's
+    /// SSAO High (skill 0.768 against its 0.33). The seed thesis's setups are
     /// `AmbientOcclusion::ssao(SsaoSettings::default())` (its SSAO),
     /// `AmbientOcclusion::ssao_plus(SsaoPlusSettings::default())` and
     /// `AmbientOcclusion::hbao(HbaoSettings::seed())`.

@@ -7,11 +7,13 @@ use super::{AmbientOcclusion, AoPreset, AoResolution, HbaoSettings};
 
 /// A ready-made [`AmbientOcclusion`], from the cheapest to the most accurate: each is HBAO's
 /// cosine estimator (GTAO's slice integral) at a radius of 0.5 m, chosen from the speed-against-
-/// error fronts of `report/cpu-llvmpipe-llvm-15-0-6-256-bits/` (`full` and `temporal`; the
-/// `default` row of `default` is [`AoQuality::Balanced`] itself). Cost is the ratio to Bevy's
-/// own SSAO at its High level in the same run at 1920x1080 (lavapipe, a CPU driver: ratios,
-/// not times, carry over to a GPU); skill is the share of no AO's squared error removed
-/// against a ray-traced reference on the showcase scene (1 is perfect, 0 no better than no AO).
+/// error fronts of the committed reports; all four are on the 1920x1080 front of
+/// `report/cpu-llvmpipe-llvm-15-0-6-256-bits/default/`, whose numbers these are (its `default`
+/// row is [`AoQuality::Balanced`] itself). Cost is the ratio to Bevy's own SSAO at its High
+/// level in the same run at 1920x1080 (lavapipe, a CPU driver: ratios, not times, carry over to
+/// a GPU, and they move between runs); skill is the share of no AO's squared error removed
+/// against a ray-traced reference on the showcase scene (1 is perfect, 0 no better than no AO;
+/// Bevy's SSAO High: 0.33).
 ///
 /// None keeps a history over frames: on the report's scenes a history adds no accuracy at equal
 /// cost to the bilateral blur's (see `docs/temporal.md`); turn one on with
@@ -21,18 +23,20 @@ use super::{AmbientOcclusion, AoPreset, AoResolution, HbaoSettings};
 #[reflect(Default, Debug, PartialEq, Clone)]
 pub enum AoQuality {
     /// One slice (2 directions) of 4 steps per side at half resolution with the depth-aware
-    /// bilateral blur: about 0.3x Bevy's SSAO High, skill about 0.75; each frame on its own.
+    /// bilateral blur: 0.25x Bevy's SSAO High, skill 0.750.
     Fast,
-    /// The default: the low preset at half resolution with the depth-aware bilateral blur, every
-    /// frame on its own: about 0.46x Bevy's SSAO High, skill about 0.77.
+    /// The default: the low preset (4 directions x 4 steps) at half resolution with the
+    /// depth-aware bilateral blur: 0.29x Bevy's SSAO High (0.46x in the `full` report), skill
+    /// 0.768.
     #[default]
     Balanced,
     /// The medium preset (4 directions x 8 steps) at half resolution with the bilateral blur:
-    /// about 0.58x Bevy's SSAO High, skill about 0.79.
+    /// 0.38x Bevy's SSAO High, skill 0.794 (0.938 on the hard cases, against Balanced's 0.795:
+    /// near and thin occluders need the steps).
     High,
     /// The high preset (8 directions x 12 steps) at full resolution with the bilateral blur:
-    /// about 3.8x Bevy's SSAO High, skill about 0.81; sharper contact shadows on features a
-    /// pixel or two wide, which half resolution softens.
+    /// 2.7x Bevy's SSAO High, skill 0.809; sharper contact shadows on features a pixel or two
+    /// wide, which half resolution softens.
     Ultra,
 }
 
