@@ -46,6 +46,7 @@ fn unblurred(algorithm: AoAlgorithm) -> AmbientOcclusion {
     AmbientOcclusion {
         algorithm,
         blur: AoBlur::None,
+        resolution: AoResolution::Full,
         ..Default::default()
     }
 }

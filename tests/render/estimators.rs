@@ -5,8 +5,8 @@
 
 use bevy::prelude::*;
 use bevy_ao::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, AoThickness, HbaoEstimator, HbaoSettings, NormalSource,
-    SsaoPlusSettings,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoResolution, AoThickness, HbaoEstimator, HbaoSettings,
+    NormalSource, SsaoPlusSettings,
 };
 
 use crate::harness::{Frame, Harness};
@@ -297,6 +297,7 @@ fn hbao_estimators_and_ssao_plus_match_their_cpu_twins() {
             blur: AoBlur::None,
             thickness,
             depth_pyramid,
+            resolution: AoResolution::Full,
             ..Default::default()
         });
         let frame = harness.render(4);
@@ -334,6 +335,7 @@ fn hbao_estimators_and_ssao_plus_match_their_cpu_twins() {
             algorithm: AoAlgorithm::SsaoPlus(settings),
             blur: AoBlur::None,
             depth_pyramid,
+            resolution: AoResolution::Full,
             ..Default::default()
         });
         let frame = harness.render(4);
@@ -391,6 +393,7 @@ fn open_floor_is_exactly_one_on_every_pixel() {
         head_on.camera_mut().insert(AmbientOcclusion {
             algorithm,
             blur: AoBlur::None,
+            resolution: AoResolution::Full,
             ..Default::default()
         });
         let frame = head_on.render(4);
@@ -412,6 +415,7 @@ fn open_floor_is_exactly_one_on_every_pixel() {
         grazing.camera_mut().insert(AmbientOcclusion {
             algorithm,
             blur: AoBlur::None,
+            resolution: AoResolution::Full,
             ..Default::default()
         });
         let frame = grazing.render(4);

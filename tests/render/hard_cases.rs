@@ -462,6 +462,7 @@ fn extreme_parameters_render_finite_ao() {
                 thickness: thicknesses[i % 2],
                 // Every algorithm with and without far taps from the pyramid.
                 depth_pyramid: (i / 3).is_multiple_of(2),
+                resolution: AoResolution::Full,
                 ..Default::default()
             };
             assert!(

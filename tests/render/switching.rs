@@ -4,8 +4,8 @@ use bevy::core_pipeline::prepass::{NormalPrepass, ViewPrepassTextures};
 use bevy::pbr::ScreenSpaceAmbientOcclusion;
 use bevy::prelude::*;
 use bevy_ao::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, HbaoSettings, NormalSource, SsaoPlusSettings,
-    SsaoSettings,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoResolution, HbaoSettings, NormalSource,
+    SsaoPlusSettings, SsaoSettings,
 };
 
 use crate::harness::Harness;
@@ -25,6 +25,7 @@ fn combinations() -> Vec<AmbientOcclusion> {
             blurs.map(|blur| AmbientOcclusion {
                 algorithm,
                 blur,
+                resolution: AoResolution::Full,
                 ..Default::default()
             })
         })
