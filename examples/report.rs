@@ -251,22 +251,23 @@ fn check_output_folder(out: &Path) -> Result<(), String> {
 /// Loads the user's glTF scene once before the sweep (with the same loader the sweep uses), so
 /// a missing or unparsable file fails in seconds instead of after the built-in scenes.
 fn check_gltf(harness: &mut harness::Harness, path: &Path) -> Result<(), String> {
-    let handle = gltf::spawn(harness.app.world_mut(), path)?;
-    let mut frames = 0;
-    let loaded = loop {
-        match gltf::loaded(harness.app.world(), &handle) {
-            Ok(true) => break Ok(()),
-            Ok(false) if frames > 2000 => {
-                break Err(format!("{} did not finish loading", path.display()));
-            }
-            Ok(false) => {}
-            Err(e) => break Err(format!("--gltf {}: {e}", path.display())),
-        }
-        harness.update();
-        frames += 1;
-    };
+    let loaded = load_gltf(harness, path).map_err(|e| format!("--gltf {}: {e}", path.display()));
     clear_scene(harness.app.world_mut());
     loaded
+}
+
+/// Spawns the glTF scene at `path` and updates the app until it and its dependencies loaded.
+fn load_gltf(harness: &mut harness::Harness, path: &Path) -> Result<(), String> {
+    let handle = gltf::spawn(harness.app.world_mut(), path)?;
+    let mut frames = 0;
+    while !gltf::loaded(harness.app.world(), &handle)? {
+        harness.update();
+        frames += 1;
+        if frames > 2000 {
+            return Err(format!("{} did not finish loading", path.display()));
+        }
+    }
+    Ok(())
 }
 
 /// Sweeps one scene, scores it against its reference and adds its rows to the report.
@@ -286,15 +287,7 @@ fn measure_scene(
             (scene.name().to_string(), scene.camera_pose())
         }
         Source::Gltf(path) => {
-            let handle = gltf::spawn(harness.app.world_mut(), path)?;
-            let mut frames = 0;
-            while !gltf::loaded(harness.app.world(), &handle)? {
-                harness.update();
-                frames += 1;
-                if frames > 2000 {
-                    return Err(format!("{} did not finish loading", path.display()));
-                }
-            }
+            load_gltf(harness, path)?;
             (gltf_scene_name(path), args.camera)
         }
     };

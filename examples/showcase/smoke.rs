@@ -19,6 +19,11 @@ pub struct SmokeTest {
     pub built_in_scene: bool,
 }
 
+/// Linear light from a screenshot's sRGB-encoded value.
+fn linear(encoded: f32) -> f32 {
+    bevy::color::Srgba::gamma_function(encoded)
+}
+
 /// The most the lit image may keep of its linear brightness in the contact region with AO on.
 /// There HBAO reads about 0.79 and ambient light is most of the light (low sun, strong sky), so
 /// the lit image keeps about 0.85 (measured on lavapipe); a 10 % drop is plainly visible, and
@@ -153,7 +158,6 @@ pub fn check_smoke_screenshots(
     // The lit image with AO against the same frame without: contact regions must be plainly
     // darker, open floor not.
     // Ratios of linear light: the screenshots are sRGB-encoded.
-    let linear = |encoded: f32| bevy::color::Srgba::gamma_function(encoded);
     let contact =
         linear(mean_in(&lit, crease_point)?) / linear(mean_in(&without_ao, crease_point)?);
     let open = linear(mean_in(&lit, open_point)?) / linear(mean_in(&without_ao, open_point)?);
@@ -191,7 +195,6 @@ fn check_ao_somewhere(
         |test: &dyn Fn(f32) -> bool| ao.pixels().filter(|p| test(p[0])).count() as f32 / pixels;
     let darkened = share(&|v| v < AO_PRESENT);
     let black = share(&|v| v < 0.05);
-    let linear = |encoded: f32| bevy::color::Srgba::gamma_function(encoded);
     let lit_darker = lit
         .pixels()
         .zip(without.pixels())
