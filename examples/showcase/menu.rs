@@ -169,9 +169,10 @@ impl MenuState {
     /// Picks a blur of [`blur_choices`], keeping the bilateral one's parameters for later.
     /// Puts a quality level's settings in place of ours, the algorithm's and blur's included.
     pub fn choose_quality(&mut self, quality: AoQuality) {
+        let settings = quality.settings();
         self.source = AoSource::Plugin;
-        self.choose_blur(quality.settings().blur);
-        self.ours = quality.settings();
+        self.choose_blur(settings.blur);
+        self.ours = settings;
     }
 
     /// The quality level ours are exactly, if any.
