@@ -1,4 +1,5 @@
-//! Deterministic sample kernels, generated on the CPU and uploaded once per settings change.
+//! Deterministic sample kernels, generated on the CPU and uploaded once per settings change, and
+//! the CPU twins of the shaders' noise and approximations.
 
 use bevy::math::Vec3;
 
@@ -136,6 +137,24 @@ pub fn sobol_second(n: u32) -> f32 {
         direction ^= direction >> 1;
     }
     unit_float(bits)
+}
+
+/// The cubic of `fast_acos` in `hbao.wgsl` (Abramowitz and Stegun 4.4.45): acos |c| is
+/// sqrt(1 - |c|) times this polynomial in |c|, lowest power first.
+pub const FAST_ACOS_COEFFICIENTS: [f32; 4] = [1.5707288, -0.2121144, 0.074261, -0.0187293];
+
+/// The largest error of [`fast_acos`] in radians on [-1, 1], measured in f32 by the test
+/// below (the polynomial's own bound is 6.8e-5 at c = 0, where it gives 1.5707288 for pi / 2).
+pub const FAST_ACOS_MAX_ERROR: f32 = 7.0e-5;
+
+/// `fast_acos` of `hbao.wgsl`: acos without a transcendental function, within
+/// [`FAST_ACOS_MAX_ERROR`] radians, for the visibility bitmask's per-sample sector mapping.
+/// Inputs are clamped to [-1, 1].
+pub fn fast_acos(c: f32) -> f32 {
+    let x = c.abs().min(1.0);
+    let [k0, k1, k2, k3] = FAST_ACOS_COEFFICIENTS;
+    let r = (1.0 - x).sqrt() * (k0 + x * (k1 + x * (k2 + x * k3)));
+    if c < 0.0 { std::f32::consts::PI - r } else { r }
 }
 
 fn random_unit_vector(rng: &mut SplitMix64) -> Vec3 {
@@ -286,6 +305,61 @@ mod tests {
         let offsets: Vec<f32> = (0..4).map(|n| history_stratum(n, 16)[1]).collect();
         assert_eq!(offsets, [0.0, 0.5, 0.75, 0.25]);
         assert_eq!(history_stratum(21, 16), history_stratum(5, 16));
+    }
+
+    /// Bug this catches: a coefficient mistyped or a mirror lost (c < 0 would then give the
+    /// acute angle): the error would exceed the documented bound somewhere on the grid.
+    #[test]
+    fn fast_acos_is_within_its_bound_of_acos_everywhere() {
+        let steps = 1 << 20;
+        let mut worst = (0.0f64, 0.0f64);
+        for i in 0..=steps {
+            let c = -1.0 + 2.0 * i as f64 / steps as f64;
+            let error = (fast_acos(c as f32) as f64 - c.acos()).abs();
+            if error > worst.0 {
+                worst = (error, c);
+            }
+        }
+        assert!(
+            worst.0 <= FAST_ACOS_MAX_ERROR as f64,
+            "fast_acos is {:.2e} off at c = {}",
+            worst.0,
+            worst.1
+        );
+        // The bound is tight: a looser one would hide a worse polynomial.
+        assert!(
+            worst.0 > 0.5 * FAST_ACOS_MAX_ERROR as f64,
+            "{:.2e}",
+            worst.0
+        );
+        assert_eq!(fast_acos(1.0), 0.0);
+        assert_eq!(fast_acos(-1.0), std::f32::consts::PI);
+    }
+
+    /// Bug this catches: the shader's polynomial edited without its twin (or the reverse): the
+    /// Rust model and the bound above would then describe another function than the GPU runs.
+    #[test]
+    fn fast_acos_coefficients_are_the_shaders() {
+        let source = include_str!("render/shaders/hbao.wgsl");
+        let start = source
+            .find("const FAST_ACOS_COEFFICIENTS")
+            .expect("hbao.wgsl declares FAST_ACOS_COEFFICIENTS");
+        let end = start + source[start..].find(';').expect("the declaration ends") + 1;
+        let module = naga::front::wgsl::parse_str(&source[start..end]).expect("it parses");
+        let (_, constant) = module.constants.iter().next().expect("one constant");
+        let naga::Expression::Compose { components, .. } =
+            &module.global_expressions[constant.init]
+        else {
+            panic!("FAST_ACOS_COEFFICIENTS is not an array literal")
+        };
+        let wgsl: Vec<f32> = components
+            .iter()
+            .map(|&c| match module.global_expressions[c] {
+                naga::Expression::Literal(naga::Literal::F32(v)) => v,
+                ref other => panic!("not an f32 literal: {other:?}"),
+            })
+            .collect();
+        assert_eq!(wgsl, FAST_ACOS_COEFFICIENTS);
     }
 
     #[test]

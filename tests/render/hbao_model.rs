@@ -11,7 +11,7 @@
 use std::f32::consts::{PI, TAU};
 
 use bevy::prelude::*;
-use bevy_ao::kernel::{history_stratum, noise_tile_rotation, noise_tile_values};
+use bevy_ao::kernel::{fast_acos, history_stratum, noise_tile_rotation, noise_tile_values};
 use bevy_ao::{HbaoEstimator, HbaoSettings};
 
 use crate::scenes::Pinhole;
@@ -201,11 +201,26 @@ impl SliceFrame {
     /// The fraction of the slice's cosine-weighted measure from the backward tangent to the
     /// direction `w` on this side (angles past the tangent count as the tangent).
     fn fraction(&self, v: Vec3, w: Vec3) -> f32 {
-        let angle = self.sign * (w.dot(v) / w.length()).clamp(-1.0, 1.0).acos();
-        let theta = angle.clamp(self.gamma - 0.5 * PI, self.gamma + 0.5 * PI);
-        let measure = self.lower + self.sign * cosine_arc(theta, self.gamma);
+        let c = w.dot(v) / w.length();
+        let measure = self.lower + self.sign * shader_cosine_arc(self.gamma, self.sign, c);
         (measure * self.inverse_total).clamp(0.0, 1.0)
     }
+}
+
+/// The shader's `cosine_arc` to the angle sign * acos(c): the linear term's angle from
+/// `fast_acos`, the cosine of twice it from c itself, angles past the tangent plane at the
+/// tangent.
+fn shader_cosine_arc(gamma: f32, sign: f32, c: f32) -> f32 {
+    let c = c.clamp(-1.0, 1.0);
+    let angle = sign * fast_acos(c);
+    let theta = angle.clamp(gamma - 0.5 * PI, gamma + 0.5 * PI);
+    let s = sign * (1.0 - c * c).max(0.0).sqrt();
+    let cos_double = if theta == angle {
+        (2.0 * c * c - 1.0) * gamma.cos() + 2.0 * s * c * gamma.sin()
+    } else {
+        -gamma.cos()
+    };
+    (gamma.cos() + 2.0 * theta * gamma.sin() - cos_double) * 0.25
 }
 
 /// The shader's `sector_bits`: the sectors of 32 from fraction `a` to `b`, ends rounded.
@@ -569,12 +584,12 @@ fn slices(
             }
             let mut arcs = 0.0;
             if forward.horizon_cos > -gamma.sin() {
-                let h = forward.horizon_cos.clamp(-1.0, 1.0).acos();
-                arcs += cosine_arc(gamma + 0.5 * PI, gamma) - cosine_arc(h, gamma);
+                arcs += cosine_arc(gamma + 0.5 * PI, gamma)
+                    - shader_cosine_arc(gamma, 1.0, forward.horizon_cos);
             }
             if backward.horizon_cos > gamma.sin() {
-                let h = -backward.horizon_cos.clamp(-1.0, 1.0).acos();
-                arcs += cosine_arc(gamma - 0.5 * PI, gamma) - cosine_arc(h, gamma);
+                arcs += cosine_arc(gamma - 0.5 * PI, gamma)
+                    - shader_cosine_arc(gamma, -1.0, backward.horizon_cos);
             }
             occluded += weight * f32::max(arcs, 0.0);
             unoccluded += weight * total;
@@ -584,4 +599,110 @@ fn slices(
         return 1.0;
     }
     (1.0 - occluded / unoccluded).clamp(0.0, 1.0)
+}
+
+/// The bitmask's sector mapping with `fast_acos` against the same mapping with the exact
+/// acos in f64, on a dense grid of slices (gamma) and directions (c) on both sides.
+mod sector_mapping {
+    use super::*;
+    use bevy_ao::kernel::FAST_ACOS_MAX_ERROR;
+
+    fn frame(gamma: f32, sign: f32) -> SliceFrame {
+        SliceFrame {
+            gamma,
+            sign,
+            lower: cosine_arc(gamma - 0.5 * PI, gamma),
+            inverse_total: 1.0 / (gamma.cos() + gamma * gamma.sin()),
+        }
+    }
+
+    /// The exact fraction of the slice's measure up to the direction of cosine `c`.
+    fn exact_fraction(gamma: f32, sign: f32, c: f32) -> f64 {
+        let (gamma, sign, c) = (gamma as f64, sign as f64, c as f64);
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        let theta = (sign * c.acos()).clamp(gamma - half_pi, gamma + half_pi);
+        let arc = |t: f64| (gamma.cos() + 2.0 * t * gamma.sin() - (2.0 * t - gamma).cos()) * 0.25;
+        let total = gamma.cos() + gamma * gamma.sin();
+        ((arc(gamma - half_pi) + sign * arc(theta)) / total).clamp(0.0, 1.0)
+    }
+
+    /// A direction at cosine `c` from the view vector +z, on the slice's side `sign` (the
+    /// fraction reads only its cosine).
+    fn direction(c: f32) -> Vec3 {
+        Vec3::new((1.0 - c * c).max(0.0).sqrt(), 0.0, c)
+    }
+
+    /// The fraction moves by at most the acos error over the slice's measure (the measure's
+    /// slope in the angle is at most 1 and the measure at least 1), plus f32 rounding.
+    /// Bug this catches: `fast_acos` off its bound (a lost mirror gives errors of 1; a model
+    /// back on the exact acos fails the second assertion).
+    #[test]
+    fn the_fast_fraction_is_within_the_acos_bound_of_the_exact_one() {
+        let bound = FAST_ACOS_MAX_ERROR as f64 + 2.0e-6;
+        let mut worst = 0.0f64;
+        for g in 0..=180 {
+            let gamma = (g as f32 - 90.0) / 90.0 * 0.5 * PI * 0.999;
+            for sign in [1.0, -1.0] {
+                let frame = frame(gamma, sign);
+                for i in 0..=4000 {
+                    let c = -1.0 + 2.0 * i as f32 / 4000.0;
+                    let fast = frame.fraction(Vec3::Z, direction(c)) as f64;
+                    worst = worst.max((fast - exact_fraction(gamma, sign, c)).abs());
+                }
+            }
+        }
+        assert!(
+            worst <= bound,
+            "the fast mapping is {worst:.2e} off (bound {bound:.2e})"
+        );
+        assert!(
+            worst > 1.0e-6,
+            "{worst:.2e}: the model no longer uses fast_acos"
+        );
+    }
+
+    /// The sectors an arc sets are the exact mapping's, except where an exact end lies within
+    /// the fraction bound of a rounding boundary (k + 1/2 sectors): there, and only there, one
+    /// boundary sector may flip.
+    #[test]
+    fn the_fast_sectors_are_the_exact_ones_away_from_rounding_boundaries() {
+        let bound = 32.0 * (FAST_ACOS_MAX_ERROR as f64 + 2.0e-6);
+        let near_boundary = |f: f64| ((f * 32.0).fract() - 0.5).abs() <= bound;
+        let mut hash = 0x1234_5678u32;
+        let mut unit = || {
+            hash = bevy_ao::kernel::pcg_hash(hash);
+            hash as f32 / u32::MAX as f32
+        };
+        let (mut arcs, mut flipped) = (0, 0);
+        for _ in 0..200_000 {
+            let gamma = (unit() - 0.5) * PI * 0.999;
+            let sign = if unit() < 0.5 { 1.0 } else { -1.0 };
+            let (c_near, c_far) = (unit() * 2.0 - 1.0, unit() * 2.0 - 1.0);
+            let frame = frame(gamma, sign);
+            let fast = sector_bits(
+                frame.fraction(Vec3::Z, direction(c_near)),
+                frame.fraction(Vec3::Z, direction(c_far)),
+            );
+            let (a, b) = (
+                exact_fraction(gamma, sign, c_near),
+                exact_fraction(gamma, sign, c_far),
+            );
+            let exact = sector_bits(a as f32, b as f32);
+            arcs += 1;
+            if fast != exact {
+                flipped += 1;
+                assert!(
+                    near_boundary(a) || near_boundary(b),
+                    "gamma {gamma}, sign {sign}, c {c_near} to {c_far}: sectors {fast:032b} \
+                     against {exact:032b} away from a boundary"
+                );
+                assert!((fast ^ exact).count_ones() <= 2, "{fast:032b} {exact:032b}");
+            }
+        }
+        // Ends fall within the bound of a boundary with probability 2 x 2 x bound per arc.
+        assert!(
+            flipped as f64 <= 4.0 * bound * arcs as f64 * 1.5 + 10.0,
+            "{flipped} of {arcs}"
+        );
+    }
 }

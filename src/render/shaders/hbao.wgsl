@@ -405,15 +405,31 @@ fn occlude(state: ptr<function, March>, surface: Surface, frame: SliceFrame, sol
     (*state).side.bits |= arc;
 }
 
+// acos(c) within 7e-5 radians (FAST_ACOS_MAX_ERROR in kernel.rs, its twin and test) from a
+// square root and a cubic (Abramowitz and Stegun 4.4.45), mirrored for c < 0: the bitmask maps
+// two angles per sample to sectors, and the built-in's cost and error are the driver's (Mesa
+// lowers it to the same form; the error of this one is bounded and tested here).
+const FAST_ACOS_COEFFICIENTS = array<f32, 4>(1.5707288, -0.2121144, 0.074261, -0.0187293);
+
+fn fast_acos(c: f32) -> f32 {
+    let x = min(abs(c), 1.0);
+    // Constant indices: the driver folds them to literals (a `let` copy would be a local
+    // array, which lavapipe indexes through memory).
+    let cubic = FAST_ACOS_COEFFICIENTS[0] + x * (FAST_ACOS_COEFFICIENTS[1]
+        + x * (FAST_ACOS_COEFFICIENTS[2] + x * FAST_ACOS_COEFFICIENTS[3]));
+    let r = sqrt(1.0 - x) * cubic;
+    return select(r, PI - r, c < 0.0);
+}
+
 // GTAO's inner integral of the cosine-weighted arc from the view vector to the angle
-// theta = frame.sign * acos(c) within the slice, (cos(gamma) + 2 theta sin(gamma)
+// theta = frame.sign * fast_acos(c) within the slice, (cos(gamma) + 2 theta sin(gamma)
 // - cos(2 theta - gamma)) / 4, with cos(2 theta - gamma) from theta's cosine c and sine and the
-// slice's cos and sin of gamma: one acos, no other trigonometry. Past the tangent plane the
-// integral would shrink again: angles below it count as the tangent (cos(2 theta - gamma) is
-// -cos(gamma) there).
+// slice's cos and sin of gamma: no trigonometry but the polynomial acos. Past the tangent
+// plane the integral would shrink again: angles below it count as the tangent
+// (cos(2 theta - gamma) is -cos(gamma) there).
 fn cosine_arc(frame: SliceFrame, c_unclamped: f32) -> f32 {
     let c = clamp(c_unclamped, -1.0, 1.0);
-    let angle = frame.sign * acos(c);
+    let angle = frame.sign * fast_acos(c);
     let theta = clamp(angle, frame.gamma - 0.5 * PI, frame.gamma + 0.5 * PI);
     let s = frame.sign * sqrt(max(1.0 - c * c, 0.0));
     let unclamped = (2.0 * c * c - 1.0) * frame.cos_gamma + 2.0 * s * c * frame.sin_gamma;
