@@ -304,9 +304,10 @@ impl SweepConfig {
     /// Every configuration of a report at [`REPORT_RADIUS`], each with blur off and with its
     /// default blur: SSAO, SSAO+ and HBAO's cosine estimator at each of `presets`, HBAO's
     /// gl_ssao (the seed's bias and intensity) and horizon estimators at the last of `presets`,
-    /// the cosine estimator with the depth pyramid and with a constant and a back-face thickness
-    /// at the last of `presets`, SSAO and SSAO+ with the pyramid and their box blur at the last
-    /// of `presets`, the cosine estimator at half resolution at each of `presets` and, where
+    /// the cosine estimator with the depth pyramid at the last of `presets`, SSAO and SSAO+ with
+    /// the pyramid and their box blur at the last of `presets`, the cosine estimator with a
+    /// constant and a back-face thickness at each of `presets`, the cosine estimator at half
+    /// resolution, with the horizon and with back faces, at each of `presets` and, where
     /// `presets` has the low one, at one slice of [`CHEAPEST_HBAO_STEPS`] steps; then Bevy's
     /// SSAO at each of `bevy_levels`, and the floor.
     pub fn all(
@@ -380,30 +381,34 @@ impl SweepConfig {
             }
         }
         // The cosine estimator with a finite thickness, constant (the screen-space limit's) and
-        // from back faces, at the last preset.
-        if let Some(preset) = last {
+        // from back faces, at every preset: the back faces' rows meet the two one-layer
+        // thicknesses at equal counts.
+        for preset in presets {
             for thickness in [
                 AoThickness::Constant(SCREEN_LIMIT_THICKNESS),
                 AoThickness::back_faces(),
             ] {
-                let settings = hbao(HbaoSettings::default())(preset).with_thickness(thickness);
+                let settings = hbao(HbaoSettings::default())(*preset).with_thickness(thickness);
                 for blur in [AoBlur::None, settings.blur] {
                     configs.push(SweepConfig::Ao {
                         settings: settings.with_blur(blur),
-                        preset,
+                        preset: *preset,
                     });
                 }
             }
         }
-        // The cosine estimator again at half resolution: the fast path.
+        // The cosine estimator again at half resolution: the fast path, with the horizon and
+        // with back faces (where the second layer is worth its cost on the cheap side).
         for preset in presets {
             let settings =
                 hbao(HbaoSettings::default())(*preset).with_resolution(AoResolution::Half);
-            for blur in [AoBlur::None, settings.blur] {
-                configs.push(SweepConfig::Ao {
-                    settings: settings.with_blur(blur),
-                    preset: *preset,
-                });
+            for settings in [settings, settings.with_thickness(AoThickness::back_faces())] {
+                for blur in [AoBlur::None, settings.blur] {
+                    configs.push(SweepConfig::Ao {
+                        settings: settings.with_blur(blur),
+                        preset: *preset,
+                    });
+                }
             }
         }
         // The cheapest HBAO, below the low preset: one slice (2 directions) of
@@ -862,13 +867,14 @@ mod tests {
                 assert_eq!(round, first_round, "at {size}");
             }
         }
-        // SSAO, SSAO+, cosine HBAO and half-resolution cosine HBAO at 3 presets, gl_ssao,
-        // horizon, depth-pyramid and the two finite-thickness cosine HBAOs at High (x 2 blurs),
-        // SSAO and SSAO+ with the pyramid at High, the cheapest HBAO and it and half-resolution
-        // Low with a history (x 2 blurs), the default, 4 Bevy levels, the two floors.
+        // SSAO, SSAO+, cosine HBAO, the two finite-thickness cosine HBAOs, half-resolution
+        // cosine HBAO and it with back faces at 3 presets, gl_ssao, horizon and depth-pyramid
+        // HBAO at High (x 2 blurs), SSAO and SSAO+ with the pyramid at High, the cheapest HBAO
+        // and it and half-resolution Low with a history (x 2 blurs), the default, 4 Bevy levels,
+        // the two floors.
         assert_eq!(
             plan.configs.len(),
-            4 * 3 * 2 + 5 * 2 + 2 + 2 + 4 + 1 + 4 + 2
+            7 * 3 * 2 + 3 * 2 + 2 + 2 + 4 + 1 + 4 + 2
         );
         // The default's row says what it is, and a partial rerun can name it alone.
         assert_eq!(
@@ -886,8 +892,10 @@ mod tests {
             .clone()
             .only(&["cosine-back_faces".into(), "hbao-cosine/high".into()]);
         let labels: Vec<String> = only.configs.iter().map(SweepConfig::label).collect();
-        assert_eq!(labels.len(), 2 + 2 + 4 + 1, "{labels:?}");
+        // Back faces at 3 presets, full and half resolution, 2 blurs.
+        assert_eq!(labels.len(), 12 + 2 + 4 + 1, "{labels:?}");
         assert!(labels.contains(&"hbao-cosine-back_faces/high/bilateral".to_string()));
+        assert!(labels.contains(&"hbao-cosine-back_faces-half/low/none".to_string()));
         assert!(labels.contains(&"hbao-cosine/high/none".to_string()));
         // Naming a configuration with a history keeps the motion vectors' floor too.
         let temporal = plan.only(&["temporal/2x4".into()]);
@@ -982,6 +990,8 @@ mod tests {
                 "hbao-cosine-back_faces/low/bilateral",
                 "hbao-cosine-half/low/none",
                 "hbao-cosine-half/low/bilateral",
+                "hbao-cosine-back_faces-half/low/none",
+                "hbao-cosine-back_faces-half/low/bilateral",
                 "hbao-cosine-half/2x4/none",
                 "hbao-cosine-half/2x4/bilateral",
                 "hbao-cosine-half-temporal/2x4/none",

@@ -11,6 +11,7 @@ use super::table;
 use super::{FLOOR_SAMPLE_FACTOR, SweepConfig, SweepRow};
 use crate::AoBlur;
 use crate::AoPreset;
+use crate::AoThickness;
 use crate::metrics::{Metrics, OCCLUDED_BELOW, OPEN_FROM, SurfaceMetrics};
 
 /// The adapter the timings come from.
@@ -368,6 +369,105 @@ fn comparison_section(md: &mut String, rows: &[ReportRow], scene: &str, size: UV
     );
 }
 
+/// Back faces may lose to one layer by at most this much skill (issue #33's goal).
+pub const BACK_FACES_TOLERANCE: f64 = 0.01;
+
+/// One back-face row of a scene beside the same settings with one layer: skills at the error
+/// resolution and times at the comparison resolution.
+struct BackFacesVersusOneLayer<'a> {
+    back_faces: &'a ReportRow,
+    infinite: Option<f64>,
+    constant: Option<f64>,
+    ms: [Option<f64>; 2],
+}
+
+/// Every scored back-face row of `scene` with the skill of its settings under `Infinite` and
+/// under the screen-space limit's `Constant` thickness, where the run scored them.
+fn back_faces_versus_one_layer<'a>(
+    rows: &'a [ReportRow],
+    scene: &str,
+    size: UVec2,
+) -> Vec<BackFacesVersusOneLayer<'a>> {
+    let in_scene = |config: &SweepConfig, scored: bool| {
+        rows.iter().find(|r| {
+            r.scene == scene
+                && r.row.config == *config
+                && match scored {
+                    true => r.skill().is_some(),
+                    false => UVec2::new(r.row.width, r.row.height) == size,
+                }
+        })
+    };
+    let with = |config: &SweepConfig, thickness: AoThickness| match config {
+        SweepConfig::Ao { settings, preset } => SweepConfig::Ao {
+            settings: settings.with_thickness(thickness),
+            preset: *preset,
+        },
+        other => other.clone(),
+    };
+    rows.iter()
+        .filter(|r| r.scene == scene && r.skill().is_some())
+        .filter(|r| r.row.config.ours().is_some_and(|s| s.renders_back_faces()))
+        .map(|r| {
+            let infinite = with(&r.row.config, AoThickness::Infinite);
+            let constant = with(
+                &r.row.config,
+                AoThickness::Constant(super::SCREEN_LIMIT_THICKNESS),
+            );
+            let time = |c: &SweepConfig| in_scene(c, false).and_then(|t| t.row.total_median_ms());
+            BackFacesVersusOneLayer {
+                back_faces: r,
+                infinite: in_scene(&infinite, true).and_then(ReportRow::skill),
+                constant: in_scene(&constant, true).and_then(ReportRow::skill),
+                ms: [time(&r.row.config), time(&infinite)],
+            }
+        })
+        .collect()
+}
+
+/// The `report.md` section that holds each back-face row against the better of the two
+/// one-layer thicknesses at equal counts ([`BACK_FACES_TOLERANCE`]).
+fn back_faces_section(md: &mut String, rows: &[ReportRow], scene: &str, size: UVec2) {
+    let paired = back_faces_versus_one_layer(rows, scene, size);
+    if paired.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "\n## Back faces against one layer, scene `{scene}`\n\nEach back-face row beside the \
+         same settings with `Infinite` and with `Constant({thickness})` thickness: `margin` is \
+         its skill less the better of the two, and the goal is a margin of at least \
+         -{BACK_FACES_TOLERANCE}. Times at {w}x{h}.\n\n\
+         | configuration | resolution | skill | skill infinite | skill constant | margin | goal | \
+         ms | ms infinite |\n|---|---|---:|---:|---:|---:|---|---:|---:|",
+        thickness = super::SCREEN_LIMIT_THICKNESS,
+        w = size.x,
+        h = size.y
+    );
+    for p in &paired {
+        let skill = p.back_faces.skill();
+        let best = p.infinite.into_iter().chain(p.constant).reduce(f64::max);
+        let margin = skill.zip(best).map(|(s, b)| s - b);
+        let goal = match margin {
+            Some(m) if m >= -BACK_FACES_TOLERANCE => "met",
+            Some(_) => "**missed**",
+            None => "-",
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {goal} | {} | {} |",
+            p.back_faces.configuration_label(),
+            p.back_faces.row.config.resolution(),
+            fmt(skill, 3),
+            fmt(p.infinite, 3),
+            fmt(p.constant, 3),
+            fmt(margin, 3),
+            fmt(p.ms[0], 1),
+            fmt(p.ms[1], 1),
+        );
+    }
+}
+
 /// The (label, time at `size`, 1 - skill) points of [`compared_at`], for its chart.
 fn comparison_points(rows: &[ReportRow], scene: &str, size: UVec2) -> Vec<(String, f64, f64)> {
     compared_at(rows, scene, size)
@@ -592,6 +692,9 @@ fn to_markdown(
     for scene in scenes(rows) {
         comparison_section(&mut md, rows, &scene, super::COMPARISON_RESOLUTION);
     }
+    for scene in scenes(rows) {
+        back_faces_section(&mut md, rows, &scene, super::COMPARISON_RESOLUTION);
+    }
     let series = scaling_series(rows);
     if !series.is_empty() {
         md += "\n## Scaling with resolution\n\nFitted exponent of GPU time against pixel count \
@@ -720,6 +823,106 @@ mod tests {
             "| hbao-cosine/high/bilateral | full | 0.5000 | 10.000 | 0.250 | 5.000 | 0.800 | 4.00 |"
         );
         assert!(compared_at(&rows, "s", UVec2::new(640, 360)).is_empty());
+    }
+
+    /// Bug guarded: a back-face row held against another configuration's one-layer skill (a
+    /// different blur, preset or resolution) or against the worse of the two. The high preset
+    /// at full resolution has both one-layer rows; half resolution has `Infinite` only.
+    #[test]
+    fn back_faces_meet_the_better_one_layer_row_at_equal_settings() {
+        use crate::{AmbientOcclusion, AoResolution, HbaoSettings};
+        let config =
+            |thickness: AoThickness, resolution: AoResolution, blur: AoBlur| SweepConfig::Ao {
+                settings: AmbientOcclusion::hbao(HbaoSettings::default())
+                    .with_preset(AoPreset::High)
+                    .with_resolution(resolution)
+                    .with_thickness(thickness)
+                    .with_blur(blur),
+                preset: AoPreset::High,
+            };
+        let row = |config: SweepConfig, size: UVec2, ms: f64, skill: Option<f64>| ReportRow {
+            radius: skill.map(|_| 0.5),
+            surface: skill.map(|skill| SurfaceMetrics {
+                pixels: 1,
+                rmse_surface: 0.1,
+                rmse_occluded: 0.1,
+                bias_occluded: 0.0,
+                occluded_share: 0.5,
+                false_occlusion: 0.0,
+                skill,
+            }),
+            ..ReportRow::unscored(
+                "s",
+                &SweepRow {
+                    config,
+                    width: size.x,
+                    height: size.y,
+                    passes: vec![(AoPass::Hbao, TimingStats::of([ms]))],
+                    frame_ms: ms,
+                    ao: None,
+                    bytes_per_pixel: Some(4.0),
+                    ao_format: None,
+                },
+            )
+        };
+        let (small, large) = (UVec2::new(320, 180), super::super::COMPARISON_RESOLUTION);
+        let (full, half) = (AoResolution::Full, AoResolution::Half);
+        let back_faces = AoThickness::back_faces();
+        let constant = AoThickness::Constant(super::super::SCREEN_LIMIT_THICKNESS);
+        let infinite = AoThickness::Infinite;
+        let rows = [
+            row(
+                config(back_faces, full, AoBlur::None),
+                small,
+                1.0,
+                Some(0.830),
+            ),
+            row(
+                config(infinite, full, AoBlur::None),
+                small,
+                1.0,
+                Some(0.884),
+            ),
+            row(
+                config(constant, full, AoBlur::None),
+                small,
+                1.0,
+                Some(0.893),
+            ),
+            // Another blur's one-layer row must not be the one compared.
+            row(
+                config(infinite, full, AoBlur::bilateral()),
+                small,
+                1.0,
+                Some(0.5),
+            ),
+            row(
+                config(back_faces, half, AoBlur::None),
+                small,
+                1.0,
+                Some(0.900),
+            ),
+            row(
+                config(infinite, half, AoBlur::None),
+                small,
+                1.0,
+                Some(0.905),
+            ),
+            row(config(back_faces, full, AoBlur::None), large, 30.0, None),
+            row(config(infinite, full, AoBlur::None), large, 10.0, None),
+        ];
+        let mut md = String::new();
+        back_faces_section(&mut md, &rows, "s", large);
+        let lines: Vec<&str> = md.lines().filter(|l| l.starts_with("| hbao")).collect();
+        assert_eq!(
+            lines,
+            [
+                "| hbao-cosine-back_faces/high/none | full | 0.830 | 0.884 | 0.893 | -0.063 | \
+                 **missed** | 30.0 | 10.0 |",
+                "| hbao-cosine-back_faces-half/high/none | half | 0.900 | 0.905 |  | -0.005 | met |  \
+                 |  |",
+            ]
+        );
     }
 
     #[test]
