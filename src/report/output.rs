@@ -759,19 +759,10 @@ mod tests {
         assert!(fit_exponent(&points).unwrap() < 0.9);
     }
 
-    /// Bug guarded: a comparison that pairs a configuration's skill with another one's time, or
-    /// divides by the wrong peer. Three configurations, each scored at 320x180 and timed at
-    /// 1920x1080; the 1080p times are 10, 40 and 2 ms, so ours is 0.25x Bevy's High and 5x
-    /// the floor, and the 320x180 times (100, 1, 1 ms) must not leak in.
-    #[test]
-    fn the_comparison_pairs_each_skill_with_its_own_time_at_1080p() {
-        use crate::{AmbientOcclusion, HbaoSettings};
-        let ours = SweepConfig::Ao {
-            settings: AmbientOcclusion::hbao(HbaoSettings::default()),
-            preset: AoPreset::High,
-        };
-        let bevy = SweepConfig::BevySsao(ScreenSpaceAmbientOcclusionQualityLevel::High);
-        let row = |config: &SweepConfig, size: UVec2, ms: f64, skill: Option<f64>| ReportRow {
+    /// A row of scene `s` timed at `size` in `ms` (one HBAO pass), scored with `skill` at the
+    /// report's radius where one is given.
+    fn timed_row(config: SweepConfig, size: UVec2, ms: f64, skill: Option<f64>) -> ReportRow {
+        ReportRow {
             radius: skill.map(|_| 0.5),
             surface: skill.map(|skill| SurfaceMetrics {
                 pixels: 1,
@@ -785,7 +776,7 @@ mod tests {
             ..ReportRow::unscored(
                 "s",
                 &SweepRow {
-                    config: config.clone(),
+                    config,
                     width: size.x,
                     height: size.y,
                     passes: vec![(AoPass::Hbao, TimingStats::of([ms]))],
@@ -795,6 +786,23 @@ mod tests {
                     ao_format: None,
                 },
             )
+        }
+    }
+
+    /// Bug guarded: a comparison that pairs a configuration's skill with another one's time, or
+    /// divides by the wrong peer. Three configurations, each scored at 320x180 and timed at
+    /// 1920x1080; the 1080p times are 10, 40 and 2 ms, so ours is 0.25x Bevy's High and 5x
+    /// the floor, and the 320x180 times (100, 1, 1 ms) must not leak in.
+    #[test]
+    fn the_comparison_pairs_each_skill_with_its_own_time_at_1080p() {
+        use crate::{AmbientOcclusion, HbaoSettings};
+        let ours = SweepConfig::Ao {
+            settings: AmbientOcclusion::hbao(HbaoSettings::default()),
+            preset: AoPreset::High,
+        };
+        let bevy = SweepConfig::BevySsao(ScreenSpaceAmbientOcclusionQualityLevel::High);
+        let row = |config: &SweepConfig, size: UVec2, ms: f64, skill: Option<f64>| {
+            timed_row(config.clone(), size, ms, skill)
         };
         let (small, large) = (UVec2::new(320, 180), super::super::COMPARISON_RESOLUTION);
         let rows = [
@@ -840,76 +848,51 @@ mod tests {
                     .with_blur(blur),
                 preset: AoPreset::High,
             };
-        let row = |config: SweepConfig, size: UVec2, ms: f64, skill: Option<f64>| ReportRow {
-            radius: skill.map(|_| 0.5),
-            surface: skill.map(|skill| SurfaceMetrics {
-                pixels: 1,
-                rmse_surface: 0.1,
-                rmse_occluded: 0.1,
-                bias_occluded: 0.0,
-                occluded_share: 0.5,
-                false_occlusion: 0.0,
-                skill,
-            }),
-            ..ReportRow::unscored(
-                "s",
-                &SweepRow {
-                    config,
-                    width: size.x,
-                    height: size.y,
-                    passes: vec![(AoPass::Hbao, TimingStats::of([ms]))],
-                    frame_ms: ms,
-                    ao: None,
-                    bytes_per_pixel: Some(4.0),
-                    ao_format: None,
-                },
-            )
-        };
         let (small, large) = (UVec2::new(320, 180), super::super::COMPARISON_RESOLUTION);
         let (full, half) = (AoResolution::Full, AoResolution::Half);
         let back_faces = AoThickness::back_faces();
         let constant = AoThickness::Constant(super::super::SCREEN_LIMIT_THICKNESS);
         let infinite = AoThickness::Infinite;
         let rows = [
-            row(
+            timed_row(
                 config(back_faces, full, AoBlur::None),
                 small,
                 1.0,
                 Some(0.830),
             ),
-            row(
+            timed_row(
                 config(infinite, full, AoBlur::None),
                 small,
                 1.0,
                 Some(0.884),
             ),
-            row(
+            timed_row(
                 config(constant, full, AoBlur::None),
                 small,
                 1.0,
                 Some(0.893),
             ),
             // Another blur's one-layer row must not be the one compared.
-            row(
+            timed_row(
                 config(infinite, full, AoBlur::bilateral()),
                 small,
                 1.0,
                 Some(0.5),
             ),
-            row(
+            timed_row(
                 config(back_faces, half, AoBlur::None),
                 small,
                 1.0,
                 Some(0.900),
             ),
-            row(
+            timed_row(
                 config(infinite, half, AoBlur::None),
                 small,
                 1.0,
                 Some(0.905),
             ),
-            row(config(back_faces, full, AoBlur::None), large, 30.0, None),
-            row(config(infinite, full, AoBlur::None), large, 10.0, None),
+            timed_row(config(back_faces, full, AoBlur::None), large, 30.0, None),
+            timed_row(config(infinite, full, AoBlur::None), large, 10.0, None),
         ];
         let mut md = String::new();
         back_faces_section(&mut md, &rows, "s", large);
