@@ -462,7 +462,7 @@ impl Plugin for AoDiagnosticsPlugin {
 
 /// Files each camera's new GPU times under its current algorithm, configuration, pass and
 /// resolution.
-fn collect_ao_timings(
+pub(crate) fn collect_ao_timings(
     store: Option<Res<DiagnosticsStore>>,
     mut timings: ResMut<AoTimings>,
     ours: Query<(

@@ -39,6 +39,7 @@
 
 #![warn(missing_docs)]
 
+mod budget;
 pub mod diagnostics;
 #[cfg(feature = "ground-truth")]
 pub mod ground_truth;
@@ -54,6 +55,7 @@ pub mod report;
 pub mod scenes;
 mod settings;
 
+pub use budget::{AO_LADDER, AoBudget, AoBudgetState, AoBudgetStatus};
 pub use diagnostics::{AoDiagnosticsPlugin, AoPass, AoTimings};
 
 pub use settings::ranges;
@@ -67,9 +69,10 @@ pub use settings::{
 /// What a game uses: `use bevy_ao::prelude::*;`.
 pub mod prelude {
     pub use crate::{
-        AmbientOcclusion, AmbientOcclusionPlugin, AoAlgorithm, AoBlur, AoDebugView,
-        AoDiagnosticsPlugin, AoPreset, AoQuality, AoResolution, AoTemporal, AoThickness, AoTimings,
-        HbaoEstimator, HbaoSettings, NormalSource, SsaoPlusSettings, SsaoSettings,
+        AmbientOcclusion, AmbientOcclusionPlugin, AoAlgorithm, AoBlur, AoBudget, AoBudgetStatus,
+        AoDebugView, AoDiagnosticsPlugin, AoPreset, AoQuality, AoResolution, AoTemporal,
+        AoThickness, AoTimings, HbaoEstimator, HbaoSettings, NormalSource, SsaoPlusSettings,
+        SsaoSettings,
     };
 }
 
@@ -106,6 +109,7 @@ impl Plugin for AmbientOcclusionPlugin {
                     manage_motion_vector_prepass,
                 ),
             );
+        budget::build(app);
         render::build(app);
     }
 

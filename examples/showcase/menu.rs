@@ -8,8 +8,8 @@ use bevy::pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityL
 use bevy::prelude::*;
 use bevy_ao::scenes::ALBEDO;
 use bevy_ao::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, AoQuality, AoThickness, HbaoSettings, NormalSource,
-    SsaoPlusSettings, SsaoSettings, ranges,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoBudget, AoQuality, AoThickness, HbaoSettings,
+    NormalSource, SsaoPlusSettings, SsaoSettings, ranges,
 };
 
 /// Whose AO the cameras run.
@@ -47,6 +47,8 @@ pub struct MenuState {
     pub ao_enabled: bool,
     /// The plugin's component exactly as the cameras get it.
     pub ours: AmbientOcclusion,
+    /// A GPU time budget in ms that picks the quality level (`None`: the settings above).
+    pub budget_ms: Option<f32>,
     /// The other algorithms' last settings, restored when one is picked again.
     stashed: Vec<AoAlgorithm>,
     /// The bilateral blur's last parameters, restored when it is picked again.
@@ -73,6 +75,7 @@ impl Default for MenuState {
             ao_enabled: true,
             // What a game gets from `AmbientOcclusion::default()` (AoQuality::Balanced).
             ours: AmbientOcclusion::default(),
+            budget_ms: None,
             stashed: Vec::new(),
             last_bilateral: AoBlur::bilateral(),
             bevy_quality: ScreenSpaceAmbientOcclusionQualityLevel::High,
@@ -128,6 +131,8 @@ pub fn blur_choices(menu: &MenuState) -> [(&'static str, AoBlur); 3] {
 #[derive(Clone, Debug, PartialEq)]
 pub struct SceneSettings {
     pub ours: Option<AmbientOcclusion>,
+    /// With ours only: the budget then sets the cameras' `AmbientOcclusion`.
+    pub budget: Option<AoBudget>,
     pub bevy: Option<ScreenSpaceAmbientOcclusion>,
     pub view: ViewMode,
     pub sun_illuminance: f32,
@@ -205,6 +210,10 @@ impl MenuState {
         let on = |source| self.ao_enabled && self.source == source;
         SceneSettings {
             ours: on(AoSource::Plugin).then_some(self.camera_settings()),
+            budget: self
+                .budget_ms
+                .filter(|_| on(AoSource::Plugin))
+                .map(AoBudget::ms),
             bevy: on(AoSource::Bevy).then(|| ScreenSpaceAmbientOcclusion {
                 quality_level: self.bevy_quality,
                 ..default()

@@ -10,7 +10,7 @@ use bevy::window::{CursorGrabMode, CursorOptions, PrimaryWindow};
 use bevy_ao::harness::gltf;
 use bevy_ao::report::target_image;
 use bevy_ao::scenes::BenchScene;
-use bevy_ao::{AmbientOcclusion, AoDebugView};
+use bevy_ao::{AmbientOcclusion, AoBudget, AoDebugView};
 use bevy_egui::egui::{self, Rect};
 use bevy_egui::{EguiContexts, EguiTextureHandle, PrimaryEguiContext};
 use std::path::PathBuf;
@@ -270,12 +270,17 @@ pub fn apply_menu(
     }
     let previous = applied.clone();
     let changed = |f: &dyn Fn(&SceneSettings) -> bool| previous.as_ref().is_none_or(f);
-    if changed(&|p| p.ours != wanted.ours || p.bevy != wanted.bevy) {
+    if changed(&|p| p.ours != wanted.ours || p.bevy != wanted.bevy || p.budget != wanted.budget) {
         for camera in &cameras {
             let mut camera = commands.entity(camera);
             match wanted.ours {
                 Some(settings) => camera.insert(settings),
                 None => camera.remove::<AmbientOcclusion>(),
+            };
+            // The budget then replaces the settings with its rung's.
+            match wanted.budget {
+                Some(budget) => camera.insert(budget),
+                None => camera.remove::<AoBudget>(),
             };
             match &wanted.bevy {
                 Some(settings) => camera.insert(settings.clone()),
@@ -427,15 +432,16 @@ mod tests {
     /// What the world shows, in the menu's terms.
     fn observe(app: &mut App) -> SceneSettings {
         let world = app.world_mut();
-        let (ours, bevy, debug, ambient) = world
+        let (ours, budget, bevy, debug, ambient) = world
             .query_filtered::<(
                 Option<&AmbientOcclusion>,
+                Option<&AoBudget>,
                 Option<&ScreenSpaceAmbientOcclusion>,
                 Has<AoDebugView>,
                 &AmbientLight,
             ), With<MainView>>()
             .single(world)
-            .map(|(o, b, d, a)| (o.copied(), b.cloned(), d, a.brightness))
+            .map(|(o, t, b, d, a)| (o.copied(), t.copied(), b.cloned(), d, a.brightness))
             .unwrap();
         let (split_ours, split_active) = world
             .query_filtered::<(Option<&AmbientOcclusion>, &Camera), With<SplitView>>()
@@ -455,6 +461,7 @@ mod tests {
         let base = material.base_color.to_linear();
         SceneSettings {
             ours,
+            budget,
             bevy,
             view: match (debug, split_active) {
                 (true, _) => ViewMode::AoOnly,
@@ -585,6 +592,9 @@ mod tests {
         apply_and_check(&mut app, back_faces, "back-face thickness");
         let fast = |m: &mut MenuState| m.choose_quality(bevy_ao::AoQuality::Fast);
         apply_and_check(&mut app, fast, "the fast quality");
+        apply_and_check(&mut app, |m| m.budget_ms = Some(2.0), "a time budget");
+        apply_and_check(&mut app, |m| m.budget_ms = Some(3.0), "another budget");
+        apply_and_check(&mut app, |m| m.budget_ms = None, "no budget");
         apply_and_check(&mut app, |m| m.choose(AoSource::Bevy, None), "Bevy's SSAO");
         for level in BEVY_LEVELS {
             if level != app.world().resource::<MenuState>().bevy_quality {

@@ -7,7 +7,8 @@ use bevy_ao::diagnostics::AoPass;
 use bevy_ao::harness::gltf;
 use bevy_ao::report::{SEED_RESOLUTIONS, Sweep};
 use bevy_ao::{
-    AoQuality, AoResolution, AoTemporal, AoThickness, AoTimings, HbaoEstimator, NormalSource,
+    AoBudgetState, AoBudgetStatus, AoQuality, AoResolution, AoTemporal, AoThickness, AoTimings,
+    HbaoEstimator, NormalSource,
 };
 use bevy_egui::EguiContexts;
 use bevy_egui::egui::{self, Color32, Pos2, Rect};
@@ -45,7 +46,7 @@ pub fn draw_menu(
     mut sweep: ResMut<Sweep>,
     mut job: ResMut<SweepJob>,
     timings: Res<AoTimings>,
-    main: Query<(Entity, &Transform), With<MainView>>,
+    main: Query<(Entity, &Transform, Option<&AoBudgetStatus>), With<MainView>>,
     view: Res<ViewImage>,
 ) -> Result {
     let ctx = contexts.ctx_mut()?;
@@ -55,7 +56,7 @@ pub fn draw_menu(
             .show(ctx, |ui| ui.label("M: menu   P: screenshot"));
         return Ok(());
     }
-    let Ok((camera, transform)) = main.single() else {
+    let Ok((camera, transform, status)) = main.single() else {
         return Ok(());
     };
     let mut state = menu.clone();
@@ -124,7 +125,7 @@ pub fn draw_menu(
                 AoSource::Bevy => "Bevy SSAO parameters".into(),
                 AoSource::Off => "no AO".into(),
             });
-            parameter_ui(ui, &mut state);
+            parameter_ui(ui, &mut state, status);
             ui.separator();
             ui.label("light");
             for control in menu::light_sliders() {
@@ -165,7 +166,7 @@ pub fn count_ui(ui: &mut egui::Ui, state: &mut MenuState, control: &Count) {
     }
 }
 
-pub fn parameter_ui(ui: &mut egui::Ui, state: &mut MenuState) {
+pub fn parameter_ui(ui: &mut egui::Ui, state: &mut MenuState, status: Option<&AoBudgetStatus>) {
     if state.source == AoSource::Bevy {
         egui::ComboBox::from_label("quality")
             .selected_text(format!("{:?}", state.bevy_quality))
@@ -176,6 +177,11 @@ pub fn parameter_ui(ui: &mut egui::Ui, state: &mut MenuState) {
             });
     }
     if state.source != AoSource::Plugin {
+        return;
+    }
+    budget_ui(ui, state, status);
+    if state.budget_ms.is_some() {
+        // The budget sets every parameter below.
         return;
     }
     ui.horizontal(|ui| {
@@ -258,6 +264,43 @@ pub fn parameter_ui(ui: &mut egui::Ui, state: &mut MenuState) {
 }
 
 /// Per-pass GPU times of the main camera: median over the last second and the last 5 s drawn.
+/// The time budget: a checkbox, its milliseconds on a logarithmic slider, and the rung it runs.
+fn budget_ui(ui: &mut egui::Ui, state: &mut MenuState, status: Option<&AoBudgetStatus>) {
+    let mut on = state.budget_ms.is_some();
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut on, "time budget");
+        let mut ms = state
+            .budget_ms
+            .unwrap_or(bevy_ao::AoBudget::default().milliseconds);
+        if on {
+            // lavapipe takes hundreds of ms where a GPU takes one.
+            ui.add(
+                egui::Slider::new(&mut ms, 0.1..=2000.0)
+                    .logarithmic(true)
+                    .suffix(" ms"),
+            );
+        }
+        state.budget_ms = on.then_some(ms);
+    });
+    let Some(status) = status.filter(|_| on) else {
+        return;
+    };
+    let measured = status
+        .measured_ms
+        .map_or("not measured yet".into(), |ms| format!("{ms:.2} ms"));
+    let state_text = match status.state {
+        AoBudgetState::Measuring => "measuring".to_string(),
+        AoBudgetState::Settled => "settled".into(),
+        AoBudgetState::Compiling(next) => format!("compiling {}", next.name()),
+        AoBudgetState::OverBudget => "over budget at the cheapest level".into(),
+        AoBudgetState::NoTimings => "no GPU times: level held".into(),
+    };
+    ui.label(format!(
+        "running {}: {measured} ({state_text})",
+        status.rung.name()
+    ));
+}
+
 pub fn timings_ui(ui: &mut egui::Ui, timings: &AoTimings, camera: Entity) {
     ui.label("GPU time per pass (median of the last second)");
     let keys: Vec<_> = timings.keys_of(camera).cloned().collect();

@@ -66,22 +66,29 @@ impl ExtractComponent for AmbientOcclusion {
         if !camera.is_active {
             return None;
         }
-        let (sanitized, _) = settings.sanitized();
-        let AmbientOcclusion {
-            algorithm,
-            blur,
-            thickness,
-            ..
-        } = sanitized;
         let extracted = ExtractedAo {
-            algorithm,
-            blur,
-            thickness,
-            plan: PassPlan::new(&sanitized, floor_only),
             camera_has_normal_prepass,
             samples: msaa.samples(),
             temporal_noise,
+            ..ExtractedAo::of_settings(settings, floor_only)
         };
         Some((extracted, pbr_slot::slot_request()))
+    }
+}
+
+impl ExtractedAo {
+    /// The sanitized settings and their plan, for a camera without MSAA, TAA or a normal
+    /// prepass of its own (the caller sets those).
+    pub(crate) fn of_settings(settings: &AmbientOcclusion, floor_only: bool) -> Self {
+        let (sanitized, _) = settings.sanitized();
+        Self {
+            algorithm: sanitized.algorithm,
+            blur: sanitized.blur,
+            thickness: sanitized.thickness,
+            plan: PassPlan::new(&sanitized, floor_only),
+            temporal_noise: false,
+            samples: 1,
+            camera_has_normal_prepass: false,
+        }
     }
 }

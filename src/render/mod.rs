@@ -9,6 +9,7 @@ pub(crate) mod pbr_slot;
 pub(crate) mod plan;
 mod prepare;
 mod temporal;
+mod warm_up;
 
 use bevy::asset::embedded_asset;
 use bevy::core_pipeline::schedule::{Core3d, Core3dSystems};
@@ -102,12 +103,18 @@ pub(crate) fn build(app: &mut App) {
 /// Adds render-world resources and systems once the GPU device exists (`Plugin::finish`).
 pub(crate) fn finish(app: &mut App) {
     let checks = app.world().get_resource::<AoShaderChecks>().copied();
+    let warm_ups = app
+        .world()
+        .get_resource::<crate::budget::AoWarmUps>()
+        .cloned()
+        .unwrap_or_default();
     let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
         return;
     };
     if let Some(checks) = checks {
         render_app.insert_resource(checks);
     }
+    render_app.insert_resource(warm_ups);
     if !pbr_slot::slot_available(render_app.world().resource::<RenderDevice>()) {
         warn!(
             "bevy_ao: this GPU has too few storage textures per shader stage for Bevy's PBR \
@@ -125,6 +132,7 @@ pub(crate) fn finish(app: &mut App) {
             Render,
             (
                 prepare::prepare_ao_pipelines.in_set(RenderSystems::Prepare),
+                warm_up::warm_up_ao_pipelines.in_set(RenderSystems::Prepare),
                 prepare::prepare_ao_textures.in_set(RenderSystems::PrepareResources),
                 prepare::prepare_ao_bind_groups.in_set(RenderSystems::PrepareBindGroups),
             ),

@@ -1,0 +1,342 @@
+//! A GPU time budget per camera: [`AoBudget`] picks, frame after frame, the most accurate
+//! rung of [`AO_LADDER`] whose measured time fits, and [`AoBudgetStatus`] says which.
+
+mod controller;
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use bevy::prelude::*;
+use bevy::render::extract_component::ExtractComponent;
+
+use crate::diagnostics::{TimingKey, camera_passes, configuration_label};
+use crate::{AmbientOcclusion, AoQuality, AoTimings};
+use controller::{Controller, MEDIAN_OF, Observation};
+
+/// The budget's ladder, cheapest first: the [`AoQuality`] levels with their times in ms at
+/// 1920x1080 in `report/cpu-llvmpipe-llvm-15-0-6-256-bits/default/report.md` (lavapipe; all
+/// four on that run's Pareto front). Only the ratios are used, to predict a rung not yet
+/// measured from the one running; a rung's own measurement replaces them once it ran.
+pub const AO_LADDER: [(AoQuality, f64); 4] = [
+    (AoQuality::Fast, 149.6),
+    (AoQuality::Balanced, 178.4),
+    (AoQuality::High, 231.8),
+    (AoQuality::Ultra, 1648.9),
+];
+
+/// Seconds without a single GPU time before the budget says it has none to go by.
+const NO_TIMINGS_SECONDS: f64 = 3.0;
+
+/// A GPU time budget for a camera's AO: everything this crate runs for the camera, in ms per
+/// frame. The camera's [`AmbientOcclusion`] is then the budget's to set: it starts at the
+/// cheapest rung of [`AO_LADDER`], steps down within a few frames when the median of its
+/// measured time exceeds the budget by 5 %, and steps up (at most once a second) to the most
+/// accurate rung predicted to take at most 90 % of it. A new rung runs only once its pipelines
+/// are compiled; until then the current one keeps running. A viewport change re-plans at once.
+///
+/// Needs [`AoDiagnosticsPlugin`](crate::AoDiagnosticsPlugin) for the measured times, and a GPU
+/// with timestamp queries: without either the camera holds its rung and
+/// [`AoBudgetStatus::state`] says [`AoBudgetState::NoTimings`] (with one warning).
+#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
+#[require(AmbientOcclusion, AoBudgetStatus, BudgetControl)]
+pub struct AoBudget {
+    /// GPU milliseconds per frame for the camera's AO. Not finite or not positive: the camera
+    /// holds the cheapest rung (with one warning).
+    pub milliseconds: f32,
+}
+
+impl Default for AoBudget {
+    /// 1.5 ms: a tenth of a 60 Hz frame.
+    fn default() -> Self {
+        Self { milliseconds: 1.5 }
+    }
+}
+
+impl AoBudget {
+    /// A budget of `milliseconds` per frame.
+    pub fn ms(milliseconds: f32) -> Self {
+        Self { milliseconds }
+    }
+}
+
+/// What a camera's [`AoBudget`] chose, for the game to read (the budget writes it).
+#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq, Default)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
+pub struct AoBudgetStatus {
+    /// The rung the camera runs.
+    pub rung: AoQuality,
+    /// The median GPU time of the rung as measured now, in ms; `None` until measured (never a
+    /// prediction).
+    pub measured_ms: Option<f32>,
+    /// Where the controller stands.
+    pub state: AoBudgetState,
+}
+
+/// Where a camera's budget stands.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[reflect(Default, Debug, PartialEq, Clone)]
+pub enum AoBudgetState {
+    /// The current rung has too few samples since it started.
+    #[default]
+    Measuring,
+    /// The rung fits, and no more accurate one is predicted to.
+    Settled,
+    /// A rung was chosen; its pipelines compile while the current one runs.
+    Compiling(AoQuality),
+    /// Even the cheapest rung takes more than the budget.
+    OverBudget,
+    /// No GPU times arrive (no `AoDiagnosticsPlugin`, or no timestamp queries on this GPU):
+    /// the camera holds its rung.
+    NoTimings,
+}
+
+/// The controller of one camera (from its first frame under the budget), and when its current
+/// rung started.
+#[derive(Component, Clone, Debug, Default)]
+pub(crate) struct BudgetControl {
+    controller: Option<Controller>,
+    rung_since: Option<Instant>,
+    first_seen: Option<Instant>,
+    warned: bool,
+}
+
+/// The ladder's relative costs.
+fn ladder_costs() -> Vec<f64> {
+    AO_LADDER.iter().map(|(_, ms)| *ms).collect()
+}
+
+/// The rung whose settings these are, if any.
+fn rung_of(settings: &AmbientOcclusion) -> Option<usize> {
+    AO_LADDER
+        .iter()
+        .position(|(quality, _)| quality.settings() == *settings)
+}
+
+/// On a camera whose budget wants another rung: the render world compiles that rung's
+/// pipelines (beside the running ones) and reports in [`AoWarmUps`] when they are ready.
+#[derive(Component, ExtractComponent, Clone, Copy, Debug, PartialEq)]
+pub(crate) struct AoWarmUp(pub AmbientOcclusion);
+
+/// The render world's answer to [`AoWarmUp`]: per main-world camera, the settings whose
+/// pipelines are all compiled. Shared by both worlds.
+#[derive(Resource, Clone, Default)]
+pub(crate) struct AoWarmUps(pub Arc<Mutex<HashMap<Entity, AmbientOcclusion>>>);
+
+impl AoWarmUps {
+    fn is_ready(&self, camera: Entity, settings: &AmbientOcclusion) -> bool {
+        self.0
+            .lock()
+            .is_ok_and(|ready| ready.get(&camera) == Some(settings))
+    }
+
+    fn forget(&self, camera: Entity) {
+        if let Ok(mut ready) = self.0.lock() {
+            ready.remove(&camera);
+        }
+    }
+}
+
+pub(crate) fn build(app: &mut App) {
+    app.register_type::<AoBudget>()
+        .register_type::<AoBudgetStatus>()
+        .init_resource::<AoWarmUps>()
+        .add_plugins(bevy::render::extract_component::ExtractComponentPlugin::<
+            AoWarmUp,
+        >::default())
+        .add_systems(
+            Last,
+            (
+                drive_ao_budgets.after(crate::diagnostics::collect_ao_timings),
+                forget_removed_budgets,
+            ),
+        );
+}
+
+/// A camera whose budget went keeps its last rung's settings and loses the budget's state (a
+/// new budget starts afresh).
+fn forget_removed_budgets(
+    mut commands: Commands,
+    mut removed: RemovedComponents<AoBudget>,
+    warm_ups: Res<AoWarmUps>,
+) {
+    for camera in removed.read() {
+        warm_ups.forget(camera);
+        if let Ok(mut camera) = commands.get_entity(camera) {
+            camera.try_remove::<(BudgetControl, AoBudgetStatus, AoWarmUp)>();
+        }
+    }
+}
+
+/// The camera's median AO time in ms at `size` since `since`, summed over its passes, and the
+/// fewest samples of any pass; `None` until every pass has one.
+fn measured_ms(
+    timings: &AoTimings,
+    camera: Entity,
+    settings: &AmbientOcclusion,
+    size: UVec2,
+    since: Instant,
+) -> Option<(f64, usize)> {
+    let configuration = configuration_label(settings);
+    let algorithm = settings.sanitized().0.algorithm.name().to_string();
+    let window = Instant::now().saturating_duration_since(since);
+    let mut total = 0.0;
+    let mut fewest = usize::MAX;
+    for pass in camera_passes(settings, false, false, false) {
+        let key = TimingKey {
+            camera,
+            algorithm: algorithm.clone(),
+            configuration: configuration.clone(),
+            pass,
+            width: size.x,
+            height: size.y,
+        };
+        let recent = timings.recent(&key, window);
+        let mut newest: Vec<f64> = recent.iter().rev().take(MEDIAN_OF).map(|s| s.1).collect();
+        if newest.is_empty() {
+            return None;
+        }
+        newest.sort_by(f64::total_cmp);
+        total += newest[newest.len() / 2];
+        fewest = fewest.min(newest.len());
+    }
+    Some((total, fewest))
+}
+
+/// Runs each budgeted camera's controller on its measured time and applies the rung it picks.
+fn drive_ao_budgets(
+    mut commands: Commands,
+    time: Res<Time<Real>>,
+    timings: Option<Res<AoTimings>>,
+    warm_ups: Res<AoWarmUps>,
+    mut cameras: Query<(
+        Entity,
+        &Camera,
+        &AoBudget,
+        &mut AmbientOcclusion,
+        &mut AoBudgetStatus,
+        &mut BudgetControl,
+        Option<&AoWarmUp>,
+    )>,
+) {
+    let now = Instant::now();
+    for (camera, view, budget, mut settings, mut status, mut control, warm_up) in &mut cameras {
+        let Some(size) = view.physical_viewport_size().filter(|_| view.is_active) else {
+            continue;
+        };
+        let control = &mut *control;
+        let rung_settings = |rung: usize| AO_LADDER[rung].0.settings();
+        let budget_ms = match budget.milliseconds {
+            ms if ms.is_finite() && ms > 0.0 => f64::from(ms),
+            ms => {
+                if !control.warned {
+                    control.warned = true;
+                    warn!(
+                        "bevy_ao: camera {camera}: AoBudget of {ms} ms; holding the cheapest rung"
+                    );
+                }
+                0.0
+            }
+        };
+        let first_seen = *control.first_seen.get_or_insert(now);
+        // A camera already on a rung starts there; any other starts at the cheapest, whose
+        // pipelines compile while its own settings keep running.
+        let Some(controller) = control.controller.as_mut() else {
+            match rung_of(&settings) {
+                Some(rung) => {
+                    control.controller = Some(Controller::starting_at(&ladder_costs(), rung));
+                    control.rung_since = Some(now);
+                }
+                None if warm_ups.is_ready(camera, &rung_settings(0)) => {
+                    *settings = rung_settings(0);
+                    control.controller = Some(Controller::new(&ladder_costs()));
+                    control.rung_since = Some(now);
+                    commands.entity(camera).remove::<AoWarmUp>();
+                    warm_ups.forget(camera);
+                }
+                None => {
+                    commands.entity(camera).insert(AoWarmUp(rung_settings(0)));
+                    status.set_if_neq(AoBudgetStatus {
+                        rung: AO_LADDER[0].0,
+                        measured_ms: None,
+                        state: AoBudgetState::Compiling(AO_LADDER[0].0),
+                    });
+                }
+            }
+            continue;
+        };
+        let since = control.rung_since.unwrap_or(now);
+        // The budget owns the settings: an edit by anyone else is undone.
+        let running = rung_settings(controller.rung());
+        if *settings != running {
+            *settings = running;
+        }
+        let measured = timings
+            .as_deref()
+            .and_then(|t| measured_ms(t, camera, &running, size, since));
+        let no_timings = measured.is_none()
+            && timings
+                .as_deref()
+                .is_none_or(|t| t.keys_of(camera).next().is_none())
+            && now.duration_since(first_seen) >= Duration::from_secs_f64(NO_TIMINGS_SECONDS);
+        if no_timings {
+            if !control.warned {
+                control.warned = true;
+                warn!(
+                    "bevy_ao: camera {camera}: no GPU times for its AoBudget (add \
+                     AoDiagnosticsPlugin; the GPU needs timestamp queries); it holds the {} rung",
+                    AO_LADDER[controller.rung()].0.name()
+                );
+            }
+            status.set_if_neq(AoBudgetStatus {
+                rung: AO_LADDER[controller.rung()].0,
+                measured_ms: None,
+                state: AoBudgetState::NoTimings,
+            });
+            continue;
+        }
+        let before = controller.rung();
+        let rung = controller.step(
+            Observation {
+                now: time.elapsed_secs_f64(),
+                pixels: u64::from(size.x) * u64::from(size.y),
+                budget_ms,
+                measured,
+            },
+            |r| warm_ups.is_ready(camera, &rung_settings(r)),
+        );
+        if rung != before {
+            *settings = rung_settings(rung);
+            control.rung_since = Some(now);
+            warm_ups.forget(camera);
+        }
+        let pending = controller.pending();
+        match pending {
+            Some(next) => {
+                let wanted = AoWarmUp(rung_settings(next));
+                if warm_up != Some(&wanted) {
+                    commands.entity(camera).insert(wanted);
+                }
+            }
+            None if warm_up.is_some() => {
+                commands.entity(camera).remove::<AoWarmUp>();
+                warm_ups.forget(camera);
+            }
+            None => {}
+        }
+        let measured_now =
+            measured.filter(|(_, n)| rung == before && *n >= controller::MIN_SAMPLES);
+        let state = match (pending, measured_now) {
+            (Some(next), _) => AoBudgetState::Compiling(AO_LADDER[next].0),
+            (None, None) => AoBudgetState::Measuring,
+            (None, Some((ms, _))) if rung == 0 && ms > budget_ms => AoBudgetState::OverBudget,
+            (None, Some(_)) => AoBudgetState::Settled,
+        };
+        status.set_if_neq(AoBudgetStatus {
+            rung: AO_LADDER[rung].0,
+            measured_ms: measured_now.map(|(ms, _)| ms as f32),
+            state,
+        });
+    }
+}
