@@ -200,6 +200,26 @@ pub struct TimingKey {
     pub height: u32,
 }
 
+impl TimingKey {
+    /// The key of `pass` of `camera` at a viewport of `size`.
+    pub fn new(
+        camera: Entity,
+        algorithm: &str,
+        configuration: &str,
+        pass: AoPass,
+        size: UVec2,
+    ) -> Self {
+        Self {
+            camera,
+            algorithm: algorithm.into(),
+            configuration: configuration.into(),
+            pass,
+            width: size.x,
+            height: size.y,
+        }
+    }
+}
+
 /// Summary of one series of GPU times.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TimingStats {
@@ -538,14 +558,7 @@ pub(crate) fn collect_ao_timings(
     for (camera, algorithm, configuration, pass, size) in wanted {
         let path = gpu_time_path(pass, camera);
         for (time, ms) in timings.take_new(&store, &path) {
-            let key = TimingKey {
-                camera,
-                algorithm: algorithm.clone(),
-                configuration: configuration.clone(),
-                pass,
-                width: size.x,
-                height: size.y,
-            };
+            let key = TimingKey::new(camera, &algorithm, &configuration, pass, size);
             timings.record(key, time, ms);
         }
     }

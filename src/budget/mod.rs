@@ -184,14 +184,7 @@ fn measured_ms(
     let mut total = 0.0;
     let mut fewest = usize::MAX;
     for pass in camera_passes(settings, false, false, false) {
-        let key = TimingKey {
-            camera,
-            algorithm: algorithm.clone(),
-            configuration: configuration.clone(),
-            pass,
-            width: size.x,
-            height: size.y,
-        };
+        let key = TimingKey::new(camera, &algorithm, &configuration, pass, size);
         let recent = timings.recent(&key, window);
         let mut newest: Vec<f64> = recent.iter().rev().take(MEDIAN_OF).map(|s| s.1).collect();
         if newest.is_empty() {
