@@ -34,7 +34,8 @@
 //! component at run time to switch algorithm or parameters; remove it to return to Bevy's plain
 //! output. Out-of-range parameters are clamped with one warning per change (see
 //! [`AmbientOcclusion::sanitized`]). [`AoDiagnosticsPlugin`] collects every pass's GPU time into
-//! [`AoTimings`]. Read-outs for tests and tools (the AO as an image, memory use, shader checks)
+//! [`AoTimings`]; with it, [`AoBudget`] on a camera picks the most accurate [`AoQuality`] that
+//! fits a GPU time budget. Read-outs for tests and tools (the AO as an image, memory use, shader checks)
 //! are in [`inspect`].
 
 #![warn(missing_docs)]

@@ -38,6 +38,29 @@ const NO_TIMINGS_SECONDS: f64 = 3.0;
 /// Needs [`AoDiagnosticsPlugin`](crate::AoDiagnosticsPlugin) for the measured times, and a GPU
 /// with timestamp queries: without either the camera holds its rung and
 /// [`AoBudgetStatus::state`] says [`AoBudgetState::NoTimings`] (with one warning).
+///
+/// ```no_run
+/// use bevy::prelude::*;
+/// use bevy_ao::prelude::*;
+///
+/// fn main() {
+///     App::new()
+///         .add_plugins((DefaultPlugins, AmbientOcclusionPlugin, AoDiagnosticsPlugin))
+///         .add_systems(Startup, setup)
+///         .add_systems(Update, show_level)
+///         .run();
+/// }
+///
+/// fn setup(mut commands: Commands) {
+///     commands.spawn((Camera3d::default(), AoBudget::ms(1.5)));
+/// }
+///
+/// fn show_level(cameras: Query<&AoBudgetStatus>) {
+///     for status in &cameras {
+///         info!("AO {} at {:?} ms ({:?})", status.rung.name(), status.measured_ms, status.state);
+///     }
+/// }
+/// ```
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug, PartialEq, Clone)]
 #[require(AmbientOcclusion, AoBudgetStatus, BudgetControl)]

@@ -8,6 +8,7 @@ use bevy_ao::harness::fixtures as scenes;
 use bevy_ao::harness::gltf as gltf_support;
 
 mod algorithms;
+mod budget;
 mod estimators;
 mod gltf;
 mod hard_cases;

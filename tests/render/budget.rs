@@ -1,0 +1,129 @@
+//! The time budget on real GPU times: lavapipe's timestamps, the controller and the pipeline
+//! warm-up together. The budgets are set from the rungs' times measured first in the same test,
+//! so the checks hold on any device.
+
+use bevy::prelude::*;
+
+use bevy_ao::diagnostics::camera_passes;
+use bevy_ao::{AO_LADDER, AmbientOcclusion, AoBudget, AoBudgetState, AoBudgetStatus, AoQuality};
+
+use crate::harness::Harness;
+use crate::scenes;
+
+/// Large enough that the rungs' times differ by their work, not by fixed costs.
+const SIZE: (u32, u32) = (640, 360);
+
+fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
+}
+
+/// The camera's AO time this frame: the sum of the newest GPU time of each AO pass `settings`
+/// run (what the budget counts), `None` until each pass has one.
+fn frame_ao_ms(harness: &Harness, settings: &AmbientOcclusion) -> Option<f64> {
+    camera_passes(settings, false, false, false)
+        .into_iter()
+        .map(|pass| harness.gpu_time(pass))
+        .sum()
+}
+
+/// The median AO time of `frames` frames of `settings`, after frames enough for its pipelines
+/// and the timestamps' lag.
+fn measure(harness: &mut Harness, settings: AmbientOcclusion, frames: usize) -> f64 {
+    harness.camera_mut().insert(settings);
+    harness.render(8);
+    let samples: Vec<f64> = (0..frames)
+        .filter_map(|_| {
+            harness.update();
+            frame_ao_ms(harness, &settings)
+        })
+        .collect();
+    assert!(samples.len() >= frames / 2, "{settings:?}: {samples:?}");
+    median(samples)
+}
+
+fn status(harness: &mut Harness) -> AoBudgetStatus {
+    *harness
+        .camera_mut()
+        .get::<AoBudgetStatus>()
+        .expect("a budgeted camera has a status")
+}
+
+/// Runs frames until the budget settles on `rung` (at most `frames`), and returns how many it
+/// took.
+fn settle_on(harness: &mut Harness, rung: AoQuality, frames: usize, what: &str) -> usize {
+    for frame in 0..frames {
+        harness.update();
+        let now = status(harness);
+        if now.rung == rung && now.state == AoBudgetState::Settled {
+            return frame;
+        }
+    }
+    panic!(
+        "{what}: not settled on {rung:?} after {frames} frames: {:?}",
+        status(harness)
+    );
+}
+
+/// The rung's median AO time over 60 frames, as the budget runs it (the camera's own settings).
+fn held_median(harness: &mut Harness, rung: AoQuality) -> f64 {
+    let settings = rung.settings();
+    let samples: Vec<f64> = (0..60)
+        .filter_map(|_| {
+            harness.update();
+            assert_eq!(
+                status(harness).rung,
+                rung,
+                "the rung changed after settling"
+            );
+            frame_ao_ms(harness, &settings)
+        })
+        .collect();
+    median(samples)
+}
+
+/// Bugs this catches: a controller that never leaves its first rung on real timings, that takes
+/// a rung over budget, that does not climb when the budget rises past the next rung (or whose
+/// warm-up never reports the next rung's pipelines ready), and that does not come back down.
+#[test]
+fn a_budget_between_two_rungs_holds_the_lower_and_a_larger_one_climbs() {
+    let mut harness = Harness::new(SIZE.0, SIZE.1, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+    });
+    let [_, _, (high, high_cost), (ultra, ultra_cost)] = AO_LADDER;
+    let high_ms = measure(&mut harness, high.settings(), 20);
+    let ultra_ms = measure(&mut harness, ultra.settings(), 12);
+    assert!(
+        ultra_ms > 2.5 * high_ms,
+        "Ultra ({ultra_ms:.2} ms) should cost several times High ({high_ms:.2} ms) here"
+    );
+    // Between High and Ultra, well clear of both.
+    let between = 2.0 * high_ms;
+    harness.camera_mut().insert(AoBudget::ms(between as f32));
+    let frames = settle_on(&mut harness, high, 200, "budget between High and Ultra");
+    let median = held_median(&mut harness, high);
+    eprintln!(
+        "budget: High {high_ms:.2} ms, Ultra {ultra_ms:.2} ms; a budget of {between:.2} ms \
+         settled on High in {frames} frames, median {median:.2} ms"
+    );
+    assert!(
+        median <= 1.1 * between,
+        "median {median:.2} ms over a budget of {between:.2} ms (settled in {frames} frames)"
+    );
+    // Past Ultra's measured time, and past what High's time predicts for it (the ladder's
+    // ratio), both with the up-step's 10 % margin.
+    let predicted_ultra = high_ms * ultra_cost / high_cost;
+    let past = 1.25 * ultra_ms.max(predicted_ultra);
+    harness.camera_mut().insert(AoBudget::ms(past as f32));
+    let frames = settle_on(&mut harness, ultra, 200, "budget past Ultra");
+    let median = held_median(&mut harness, ultra);
+    eprintln!("budget: {past:.2} ms settled on Ultra in {frames} frames, median {median:.2} ms");
+    assert!(
+        median <= 1.1 * past,
+        "median {median:.2} ms over {past:.2} ms"
+    );
+    // And back: the budget between the two again steps down to High.
+    harness.camera_mut().insert(AoBudget::ms(between as f32));
+    let frames = settle_on(&mut harness, high, 100, "budget lowered again");
+    eprintln!("budget: back to {between:.2} ms, settled on High in {frames} frames");
+}
