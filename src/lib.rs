@@ -70,10 +70,10 @@ pub use settings::{
 /// What a game uses: `use bevy_ao::prelude::*;`.
 pub mod prelude {
     pub use crate::{
-        AmbientOcclusion, AmbientOcclusionPlugin, AoAlgorithm, AoBlur, AoBudget, AoBudgetStatus,
-        AoDebugView, AoDiagnosticsPlugin, AoPreset, AoQuality, AoResolution, AoTemporal,
-        AoThickness, AoTimings, HbaoEstimator, HbaoSettings, NormalSource, SsaoPlusSettings,
-        SsaoSettings,
+        AmbientOcclusion, AmbientOcclusionPlugin, AoAlgorithm, AoBlur, AoBudget, AoBudgetState,
+        AoBudgetStatus, AoDebugView, AoDiagnosticsPlugin, AoPreset, AoQuality, AoResolution,
+        AoTemporal, AoThickness, AoTimings, HbaoEstimator, HbaoSettings, NormalSource,
+        SsaoPlusSettings, SsaoSettings,
     };
 }
 
