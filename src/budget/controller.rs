@@ -137,6 +137,7 @@ impl Controller {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::diagnostics::TimingStats;
 
     /// The ladder's relative costs in the tests: those of the committed report's rungs.
     const COSTS: [f64; 4] = [149.6, 178.4, 231.8, 1648.9];
@@ -182,9 +183,8 @@ mod tests {
             if pixels != self.pixels {
                 (self.pixels, self.samples, self.skip) = (pixels, Vec::new(), 6);
             }
-            let mut window: Vec<f64> = self.samples.iter().rev().take(MEDIAN_OF).copied().collect();
-            window.sort_by(f64::total_cmp);
-            let measured = (!window.is_empty()).then(|| (window[window.len() / 2], window.len()));
+            let newest = self.samples.iter().rev().take(MEDIAN_OF).copied();
+            let measured = TimingStats::of(newest).map(|s| (s.median_ms, s.count));
             let before = self.controller.rung();
             let rung = self.controller.step(
                 Observation {

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use bevy::prelude::*;
 use bevy::render::extract_component::ExtractComponent;
 
-use crate::diagnostics::{TimingKey, camera_passes, configuration_label};
+use crate::diagnostics::{TimingKey, TimingStats, camera_passes, configuration_label};
 use crate::{AmbientOcclusion, AoQuality, AoTimings};
 use controller::{Controller, MEDIAN_OF, Observation};
 
@@ -209,13 +209,9 @@ fn measured_ms(
     for pass in camera_passes(settings, false, false, false) {
         let key = TimingKey::new(camera, &algorithm, &configuration, pass, size);
         let recent = timings.recent(&key, window);
-        let mut newest: Vec<f64> = recent.iter().rev().take(MEDIAN_OF).map(|s| s.1).collect();
-        if newest.is_empty() {
-            return None;
-        }
-        newest.sort_by(f64::total_cmp);
-        total += newest[newest.len() / 2];
-        fewest = fewest.min(newest.len());
+        let stats = TimingStats::of(recent.iter().rev().take(MEDIAN_OF).map(|s| s.1))?;
+        total += stats.median_ms;
+        fewest = fewest.min(stats.count);
     }
     Some((total, fewest))
 }
@@ -223,7 +219,6 @@ fn measured_ms(
 /// Runs each budgeted camera's controller on its measured time and applies the rung it picks.
 fn drive_ao_budgets(
     mut commands: Commands,
-    time: Res<Time<Real>>,
     timings: Option<Res<AoTimings>>,
     warm_ups: Res<AoWarmUps>,
     mut cameras: Query<(
@@ -315,7 +310,8 @@ fn drive_ao_budgets(
         let before = controller.rung();
         let rung = controller.step(
             Observation {
-                now: time.elapsed_secs_f64(),
+                // One clock for the controller and the timings' samples.
+                now: now.duration_since(first_seen).as_secs_f64(),
                 pixels: u64::from(size.x) * u64::from(size.y),
                 budget_ms,
                 measured,

@@ -853,44 +853,15 @@ mod tests {
         let back_faces = AoThickness::back_faces();
         let constant = AoThickness::Constant(super::super::SCREEN_LIMIT_THICKNESS);
         let infinite = AoThickness::Infinite;
+        let scored = |config, skill| timed_row(config, small, 1.0, Some(skill));
         let rows = [
-            timed_row(
-                config(back_faces, full, AoBlur::None),
-                small,
-                1.0,
-                Some(0.830),
-            ),
-            timed_row(
-                config(infinite, full, AoBlur::None),
-                small,
-                1.0,
-                Some(0.884),
-            ),
-            timed_row(
-                config(constant, full, AoBlur::None),
-                small,
-                1.0,
-                Some(0.893),
-            ),
+            scored(config(back_faces, full, AoBlur::None), 0.830),
+            scored(config(infinite, full, AoBlur::None), 0.884),
+            scored(config(constant, full, AoBlur::None), 0.893),
             // Another blur's one-layer row must not be the one compared.
-            timed_row(
-                config(infinite, full, AoBlur::bilateral()),
-                small,
-                1.0,
-                Some(0.5),
-            ),
-            timed_row(
-                config(back_faces, half, AoBlur::None),
-                small,
-                1.0,
-                Some(0.900),
-            ),
-            timed_row(
-                config(infinite, half, AoBlur::None),
-                small,
-                1.0,
-                Some(0.905),
-            ),
+            scored(config(infinite, full, AoBlur::bilateral()), 0.5),
+            scored(config(back_faces, half, AoBlur::None), 0.900),
+            scored(config(infinite, half, AoBlur::None), 0.905),
             timed_row(config(back_faces, full, AoBlur::None), large, 30.0, None),
             timed_row(config(infinite, full, AoBlur::None), large, 10.0, None),
         ];
