@@ -1,7 +1,7 @@
 //! Deterministic sample kernels, generated on the CPU and uploaded once per settings change, and
 //! the CPU twins of the shaders' noise and approximations.
 
-use bevy::math::Vec3;
+use bevy::math::{Vec2, Vec3};
 
 /// Seed of the kernel generator: every run and every machine gets the same kernel, so images are
 /// reproducible and tests are stable.
@@ -117,6 +117,50 @@ pub fn history_stratum(frame_count: u32, frames: u32) -> [f32; 2] {
     let n = frame_count % frames;
     let fine = (n as f32 + 0.5) / (16.0 * frames as f32) - 0.5 / 16.0;
     [radical_inverse(n) + fine, sobol_second(n)]
+}
+
+/// CPU twin of `slice_measure` in `ao_common.wgsl`: a slice's share of the cosine-weighted
+/// hemisphere about the view-space normal `n`, seen along `v`, for the slice's unit axis
+/// `ortho` (perpendicular to `v`): `n.v + (n.o) atan2(n.o, n.v)`, the cosine estimator's slice
+/// weight (the projected normal's length times `cos(gamma) + gamma sin(gamma)`). Its mean over
+/// the slice's angle is exactly 1 for every normal: with `n.v = cos(t)` and `n.o = sin(t)
+/// cos(p)`, the mean over `p` of `cos(p) atan(tan(t) cos(p))` is `(1 - cos(t)) / sin(t)`.
+pub fn slice_measure(n: Vec3, v: Vec3, ortho: Vec3) -> f32 {
+    let along_view = n.dot(v);
+    let along_ortho = n.dot(ortho);
+    along_view + along_ortho * along_ortho.atan2(along_view)
+}
+
+/// CPU twin of `slice_axis` in `ao_common.wgsl`: the view-space axis of the slice through `v`
+/// along the screen `direction` (pixel rows grow downwards).
+pub fn slice_axis(direction: Vec2, v: Vec3) -> Vec3 {
+    let axis = Vec3::new(direction.x, -direction.y, 0.0);
+    (axis - v * axis.dot(v)).normalize()
+}
+
+/// CPU twin of `frame_weight` in `temporal.wgsl`: the mean [`slice_measure`] of the `slices`
+/// slices at `rotation` (a fraction of the span between two, as `slice_rotation` gives it).
+pub fn frame_weight(n: Vec3, v: Vec3, rotation: f32, slices: u32) -> f32 {
+    let span = std::f32::consts::PI / slices as f32;
+    (0..slices)
+        .map(|k| {
+            let angle = span * (rotation + k as f32);
+            slice_measure(n, v, slice_axis(Vec2::new(angle.cos(), angle.sin()), v))
+        })
+        .sum::<f32>()
+        / slices as f32
+}
+
+/// CPU twin of the temporal pass's blend: the weight of frame `frames` (1 after a reset) whose
+/// [`frame_weight`] is `weight`, `weight / (frames - 1 + weight)`: the earlier frames' weights
+/// are taken at their mean, 1, so the history is the weighted mean of its frames wherever
+/// their weights average 1 (a stratified cycle). 1 on the first frame; `1 / frames` for equal
+/// weights.
+pub fn history_blend(weight: f32, frames: u32) -> f32 {
+    match frames {
+        0 | 1 => 1.0,
+        _ => weight / ((frames - 1) as f32 + weight),
+    }
 }
 
 /// The base-2 radical inverse of `n` in [0, 1), to 24 bits (`radical_inverse` in
@@ -371,5 +415,88 @@ mod tests {
         assert!((above - 128).abs() <= 24, "{above} of 256 above the plane");
         let mean = kernel.iter().copied().sum::<Vec3>() / kernel.len() as f32;
         assert!(mean.length() < 0.1, "kernel centroid {mean} is off-centre");
+    }
+
+    /// Normals from head-on to grazing (n.v from 1 down to 0.05), turned about the view vector.
+    fn test_normals() -> Vec<Vec3> {
+        let mut normals = Vec::new();
+        for tilt in [0.0f32, 0.4, 0.9, 1.3, 1.52] {
+            for turn in [0.0f32, 1.1, 2.5] {
+                normals.push(Vec3::new(
+                    tilt.sin() * turn.cos(),
+                    tilt.sin() * turn.sin(),
+                    tilt.cos(),
+                ));
+            }
+        }
+        normals
+    }
+
+    /// The slice measure is the cosine estimator's slice weight as `hbao.wgsl` computes it (the
+    /// projected normal's length times cos(gamma) + gamma sin(gamma), gamma its angle from the
+    /// view vector), and its mean over 4096 slice angles is 1 within 1e-4 for every normal
+    /// (the quadrature's own error on the grazing kink is below that): frames of one slice each
+    /// can then be weighted against a mean of 1. Dropping either term, or using the projected
+    /// length alone (what the pass weighs on-screen steps by), fails.
+    #[test]
+    fn slice_measures_are_the_estimators_weights_and_average_one() {
+        let v = Vec3::Z;
+        for n in test_normals() {
+            let mut sum = 0.0f64;
+            let count = 4096;
+            for i in 0..count {
+                let angle = std::f32::consts::PI * (i as f32 + 0.5) / count as f32;
+                let ortho = slice_axis(Vec2::new(angle.cos(), angle.sin()), v);
+                let measure = slice_measure(n, v, ortho);
+                let slice_normal = v.cross(ortho);
+                let projected = n - slice_normal * n.dot(slice_normal);
+                let gamma = projected.dot(ortho).atan2(projected.dot(v));
+                let shader = projected.length() * (gamma.cos() + gamma * gamma.sin());
+                assert!(
+                    (measure - shader).abs() < 1e-5,
+                    "{n}: {measure} against {shader}"
+                );
+                sum += f64::from(measure);
+            }
+            let mean = sum / f64::from(count);
+            assert!((mean - 1.0).abs() < 1e-4, "{n}: mean slice measure {mean}");
+        }
+    }
+
+    /// Over one cycle of the history's 16 strata a pixel's one-slice frames weigh 1 on
+    /// average, for pixels across a 4x4 tile: the 16 angles are one per sixteenth of the half
+    /// circle, each moved by its fine shift, so the error is a stratified quadrature's (worst
+    /// 0.013, at the grazing n.v = 0.05 where the measure has a kink; asserted within 0.02), and
+    /// the blend, which takes earlier frames at weight 1, is the weighted mean of the cycle. A
+    /// sequence that keeps to half the circle fails it.
+    #[test]
+    fn a_cycle_of_one_slice_frames_weighs_one_on_average() {
+        let v = Vec3::Z;
+        for n in test_normals() {
+            for (x, y) in [(0, 0), (1, 2), (3, 3)] {
+                let mean = (0..16)
+                    .map(|frame| {
+                        let turned = noise_tile_rotation(x, y) + history_stratum(frame, 16)[0];
+                        frame_weight(n, v, turned - turned.floor(), 1)
+                    })
+                    .sum::<f32>()
+                    / 16.0;
+                assert!((mean - 1.0).abs() < 0.02, "{n} at ({x}, {y}): {mean}");
+            }
+        }
+    }
+
+    /// Equal weights blend 1 / k (the plain mean); a first frame is taken whole whatever its
+    /// weight; frames weighted 0.5 and 1.5 in a history of one earlier frame of weight 1 give
+    /// exactly their weighted means.
+    #[test]
+    fn history_blend_is_the_weighted_running_mean() {
+        for k in 1..=16 {
+            assert!((history_blend(1.0, k) - 1.0 / k as f32).abs() < 1e-7);
+        }
+        assert_eq!(history_blend(0.3, 1), 1.0);
+        assert_eq!(history_blend(0.0, 1), 1.0);
+        assert!((history_blend(0.5, 2) - 0.5 / 1.5).abs() < 1e-7);
+        assert!((history_blend(1.5, 2) - 1.5 / 2.5).abs() < 1e-7);
     }
 }

@@ -120,7 +120,7 @@ pub(crate) fn encode(
                 sharpness,
             }))
         }
-        (AoPassKey::Temporal { frames }, _, _) => Some(bytes(&TemporalConstants {
+        (AoPassKey::Temporal { frames, .. }, _, _) => Some(bytes(&TemporalConstants {
             previous_view_from_view: view.previous_view_from_view,
             max_frames: frames as f32,
             history_valid: u32::from(view.history_valid),

@@ -180,8 +180,9 @@ pub(crate) enum AoPassKey {
     /// The joint bilateral upsample from half resolution.
     Upsample,
     /// The temporal accumulation: blends the AO into the reprojected history, whose sample
-    /// sequence has `frames` strata.
-    Temporal { frames: u32 },
+    /// sequence has `frames` strata; each frame weighted by the measure of the
+    /// `weighted_slices` slices the AO pass marched (0: every frame alike).
+    Temporal { frames: u32, weighted_slices: u32 },
     /// The depth pyramid's reduction of the depth buffer.
     DepthPyramid,
     /// The [`AoFloorPass`](crate::diagnostics::AoFloorPass) benchmark.
@@ -361,6 +362,16 @@ impl PassPlan {
             ]),
         }
         if let AoTemporal::Accumulate { max_frames } = settings.temporal {
+            // The cosine estimator weights its slices by their measure; unblurred, each frame's
+            // few slices must be weighted so too (blurred, a texel mixes its neighbours' slices).
+            let weighted_slices = match key {
+                AoPassKey::Hbao {
+                    estimator: HbaoEstimator::Cosine,
+                    directions,
+                    ..
+                } if *blur == AoBlur::None => directions.div_ceil(2),
+                _ => 0,
+            };
             // After the blur, on the AO's grid: the history keeps the spatially filtered AO, and
             // at half resolution it costs a quarter of the texels.
             let last = passes.last().map_or(Ao, |p| p.output);
@@ -370,7 +381,10 @@ impl PassPlan {
             };
             passes.push(blur_pass(
                 AoPass::Temporal,
-                AoPassKey::Temporal { frames: max_frames },
+                AoPassKey::Temporal {
+                    frames: max_frames,
+                    weighted_slices,
+                },
                 last,
                 other,
             ));
@@ -394,7 +408,7 @@ impl PassPlan {
     /// pass then takes its noise from that sequence.
     pub(crate) fn history_frames(&self) -> Option<u32> {
         self.passes.iter().find_map(|p| match p.key {
-            AoPassKey::Temporal { frames } => Some(frames),
+            AoPassKey::Temporal { frames, .. } => Some(frames),
             _ => None,
         })
     }

@@ -66,7 +66,7 @@ pub(crate) struct AoPipelineKey {
     /// The AO pass of a TAA camera: its noise changes every frame.
     temporal_noise: bool,
     /// The AO pass of a camera with a history: its noise takes the history's sequence of this
-    /// many strata.
+    /// many strata (and a temporal pass that weighs its slices follows that sequence).
     history_frames: Option<u32>,
     /// The pass runs on the half-resolution grid.
     half_resolution: bool,
@@ -82,12 +82,20 @@ impl AoPipelineKey {
             planned.key,
             AoPassKey::Kernel { .. } | AoPassKey::Hbao { .. }
         );
+        // A temporal pass that weighs the AO pass's slices follows their rotations.
+        let follows_rotations = matches!(
+            planned.key,
+            AoPassKey::Temporal { weighted_slices, .. } if weighted_slices > 0
+        );
         Self {
             pass: planned.key,
             multisampled_depth: samples > 1,
             multisampled_input: samples > 1 && planned.input == PassInput::PrepassNormals,
             temporal_noise: view.temporal_noise && ao_pass,
-            history_frames: view.plan.history_frames().filter(|_| ao_pass),
+            history_frames: view
+                .plan
+                .history_frames()
+                .filter(|_| ao_pass || follows_rotations),
             half_resolution: planned.half_resolution,
             // Bevy's convention: an orthographic projection keeps w = 1.
             orthographic: clip_from_view.w_axis.w == 1.0,
@@ -377,7 +385,17 @@ impl SpecializedComputePipeline for AoPipelines {
             AoPassKey::BlurBox => ("bevy_ao_blur_box_pipeline", &self.blur_box_shader),
             AoPassKey::Floor => ("bevy_ao_floor_pipeline", &self.floor_shader),
             AoPassKey::Upsample => ("bevy_ao_upsample_pipeline", &self.upsample_shader),
-            AoPassKey::Temporal { .. } => ("bevy_ao_temporal_pipeline", &self.temporal_shader),
+            AoPassKey::Temporal {
+                weighted_slices, ..
+            } => {
+                if weighted_slices > 0 {
+                    shader_defs.push(ShaderDefVal::UInt(
+                        "WEIGHTED_SLICES".into(),
+                        weighted_slices,
+                    ));
+                }
+                ("bevy_ao_temporal_pipeline", &self.temporal_shader)
+            }
             AoPassKey::DepthPyramid => {
                 ("bevy_ao_depth_pyramid_pipeline", &self.depth_pyramid_shader)
             }

@@ -440,6 +440,27 @@ impl SweepConfig {
                     });
                 }
             }
+            // The pass a history is built for: one slice of TEMPORAL_HBAO_STEPS steps per side,
+            // unblurred, with one layer and with back faces, each alone and with a history.
+            let one_slice = AmbientOcclusion::hbao(HbaoSettings {
+                radius: REPORT_RADIUS,
+                directions: 2,
+                steps: TEMPORAL_HBAO_STEPS,
+                ..HbaoSettings::default()
+            })
+            .with_resolution(AoResolution::Half)
+            .with_blur(AoBlur::None);
+            for base in [
+                one_slice,
+                one_slice.with_thickness(AoThickness::back_faces()),
+            ] {
+                for temporal in [AoTemporal::Off, AoTemporal::accumulate()] {
+                    configs.push(SweepConfig::Ao {
+                        settings: base.with_temporal(temporal),
+                        preset: AoPreset::Low,
+                    });
+                }
+            }
         }
         // What a game gets without choosing, where the presets have what it is made from.
         if presets.contains(&AoPreset::Low) {
@@ -492,6 +513,12 @@ pub const FLOOR_SAMPLE_FACTOR: usize = 8;
 /// Steps per side of the report's cheapest HBAO configuration (one slice at half resolution,
 /// `hbao-cosine-half/2x4`): as many as the low preset's, on half its slices.
 pub const CHEAPEST_HBAO_STEPS: u32 = 4;
+
+/// Steps per side of the report's one-slice pass with a history (`hbao-cosine-half-temporal/2x8`):
+/// the frames of a history complete the slices (their visibility is a mean, which frames add up
+/// to), not the steps (a horizon is the largest of its samples, which no mean of frames with
+/// fewer steps reaches), so the pass a history is built for spends its samples on steps.
+pub const TEMPORAL_HBAO_STEPS: u32 = 8;
 
 /// Interleaved rounds of the full plan at [`COMPARISON_RESOLUTION`] ([`SweepPlan::rounds`]).
 pub const FULL_PLAN_ROUNDS: usize = 3;
@@ -870,11 +897,12 @@ mod tests {
         // SSAO, SSAO+, cosine HBAO, the two finite-thickness cosine HBAOs, half-resolution
         // cosine HBAO and it with back faces at 3 presets, gl_ssao, horizon and depth-pyramid
         // HBAO at High (x 2 blurs), SSAO and SSAO+ with the pyramid at High, the cheapest HBAO
-        // and it and half-resolution Low with a history (x 2 blurs), the default, 4 Bevy levels,
-        // the two floors.
+        // and it and half-resolution Low with a history (x 2 blurs), one slice of more steps
+        // unblurred (one layer and back faces, each with and without a history), the default,
+        // 4 Bevy levels, the two floors.
         assert_eq!(
             plan.configs.len(),
-            7 * 3 * 2 + 3 * 2 + 2 + 2 + 4 + 1 + 4 + 2
+            7 * 3 * 2 + 3 * 2 + 2 + 2 + 4 + 4 + 1 + 4 + 2
         );
         // The default's row says what it is, and a partial rerun can name it alone.
         assert_eq!(
@@ -892,8 +920,9 @@ mod tests {
             .clone()
             .only(&["cosine-back_faces".into(), "hbao-cosine/high".into()]);
         let labels: Vec<String> = only.configs.iter().map(SweepConfig::label).collect();
-        // Back faces at 3 presets, full and half resolution, 2 blurs.
-        assert_eq!(labels.len(), 12 + 2 + 4 + 1, "{labels:?}");
+        // Back faces at 3 presets, full and half resolution, 2 blurs, and the one-slice pass
+        // with and without a history (which brings the motion vectors' floor).
+        assert_eq!(labels.len(), 12 + 2 + 2 + 4 + 2, "{labels:?}");
         assert!(labels.contains(&"hbao-cosine-back_faces/high/bilateral".to_string()));
         assert!(labels.contains(&"hbao-cosine-back_faces-half/low/none".to_string()));
         assert!(labels.contains(&"hbao-cosine/high/none".to_string()));
@@ -998,6 +1027,10 @@ mod tests {
                 "hbao-cosine-half-temporal/2x4/bilateral",
                 "hbao-cosine-half-temporal/low/none",
                 "hbao-cosine-half-temporal/low/bilateral",
+                "hbao-cosine-half/2x8/none",
+                "hbao-cosine-half-temporal/2x8/none",
+                "hbao-cosine-back_faces-half/2x8/none",
+                "hbao-cosine-back_faces-half-temporal/2x8/none",
                 "hbao-cosine-half/default/bilateral",
                 "bevy_ssao/ultra/denoise",
                 "floor/-/none",

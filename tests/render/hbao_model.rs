@@ -11,7 +11,9 @@
 use std::f32::consts::{PI, TAU};
 
 use bevy::prelude::*;
-use bevy_ao::kernel::{fast_acos, history_stratum, noise_tile_rotation, noise_tile_values};
+use bevy_ao::kernel::{
+    fast_acos, frame_weight, history_stratum, noise_tile_rotation, noise_tile_values,
+};
 use bevy_ao::{HbaoEstimator, HbaoSettings};
 
 use crate::scenes::Pinhole;
@@ -247,6 +249,34 @@ fn clip_to_radius(a: Vec3, b: Vec3, radius_squared: f32) -> (Option<Vec3>, Vec3)
     let leave = ((-half_b + root) / d2).min(1.0);
     let near = (discriminant > 0.0 && enter < leave).then_some(a + d * enter);
     (near, a + d * leave)
+}
+
+/// The weight `temporal.wgsl` gives frame `frame_count` of a history of `frames` at pixel (x, y)
+/// of a floor or wall point with world normal `normal`, for a cosine pass of `slices` slices
+/// (`kernel::frame_weight` at the pixel's rotation that frame); `None` on sky.
+pub fn history_frame_weight(
+    camera: &Pinhole,
+    boxes: &[Aabb],
+    normal: Vec3,
+    (x, y): (u32, u32),
+    (frame_count, frames): (u32, u32),
+    slices: u32,
+) -> Option<f32> {
+    let view = View {
+        camera,
+        boxes,
+        view_from_world: camera.transform.compute_affine().inverse(),
+        pyramid: None,
+    };
+    let p = view.position(x as f32 + 0.5, y as f32 + 0.5)?;
+    let n = view.view_from_world.transform_vector3(normal).normalize();
+    let turned = noise_tile_rotation(x, y) + history_stratum(frame_count, frames)[0];
+    Some(frame_weight(
+        n,
+        (-p).normalize(),
+        turned - turned.floor(),
+        slices,
+    ))
 }
 
 /// What `hbao.wgsl` writes at pixel (x, y) of a floor or wall point with world normal

@@ -4,15 +4,17 @@
 //! motion-vector prepass exists only while a history needs it.
 
 use bevy::core_pipeline::prepass::MotionVectorPrepass;
+use bevy::diagnostic::FrameCount;
 use bevy::prelude::*;
 use bevy_ao::harness::HistoryTexel;
+use bevy_ao::kernel::history_blend;
 use bevy_ao::{
     AmbientOcclusion, AoBlur, AoPreset, AoResolution, AoTemporal, HbaoSettings, NormalSource,
 };
 
 use crate::estimators::{RADIUS, crease_harness, twin_errors, wall_distances, wall_visibility};
 use crate::harness::{Frame, Harness};
-use crate::hbao_model::{Sampling, predicted_hbao};
+use crate::hbao_model::{Sampling, history_frame_weight, predicted_hbao};
 use crate::scenes::{self, CREASE_SIZE, FLOOR_SIZE};
 use crate::ssao_model::crease_solids;
 
@@ -32,6 +34,17 @@ fn cheap_hbao() -> AmbientOcclusion {
     AmbientOcclusion::hbao(settings)
         .with_blur(AoBlur::None)
         .with_temporal(AoTemporal::accumulate())
+}
+
+/// `cheap_hbao` with the horizon estimator, whose slices weigh alike: its frames do too, so its
+/// history is the plain mean of its frames (the cosine estimator's weighs each frame by its
+/// slice's measure, checked against the twin).
+fn cheap_horizon_hbao() -> AmbientOcclusion {
+    let mut settings = cheap_hbao();
+    if let bevy_ao::AoAlgorithm::Hbao(hbao) = &mut settings.algorithm {
+        hbao.estimator = bevy_ao::HbaoEstimator::Horizon;
+    }
+    settings
 }
 
 /// The newest history after the last frame.
@@ -61,8 +74,9 @@ fn until_reset(harness: &mut Harness) -> Vec<f32> {
     panic!("the history never started over");
 }
 
-/// On a still camera the history after k <= 16 frames is the plain mean of the k frames the AO
-/// pass wrote since it started over, texel by texel: weights 1 / k. The budget: each frame's
+/// On a still camera the history after k <= 16 frames of a pass whose frames weigh alike (the
+/// horizon estimator) is the plain mean of the k frames the AO pass wrote since it started over,
+/// texel by texel: weights 1 / k. The budget: each frame's
 /// blend is rounded to the history's 12 bits (1/8190 at most), and the rounding of frame j still
 /// weighs j / k in frame k's mean, under 0.0011 after 16 frames; the inputs are read back exactly
 /// as the pass read them. The neighbourhood clamp may pull a texel off the mean where its 3x3
@@ -83,7 +97,7 @@ fn still_history_is_the_mean_of_the_frames_it_saw() {
         let mut harness = crease_harness();
         harness
             .camera_mut()
-            .insert((cheap_hbao().with_resolution(resolution), msaa));
+            .insert((cheap_horizon_hbao().with_resolution(resolution), msaa));
         let first = until_reset(&mut harness);
         let mut sum: Vec<f64> = first.iter().map(|&v| f64::from(v)).collect();
         for k in 2..=FRAMES + 2 {
@@ -131,17 +145,18 @@ fn still_history_is_the_mean_of_the_frames_it_saw() {
 }
 
 /// Sixteen frames of the one-slice, 4-step pass are the samples of one pass with sixteen times
-/// as many: the history after a whole cycle equals the mean of the CPU twin over the sixteen
-/// strata of `history_stratum` (whose own test checks they fill the rotations and distances
-/// evenly), within the single-frame twin test's tolerances (mean |e| 0.01, band means 0.02),
-/// and on the crease floor the history is far nearer that mean than a single frame (RMS 0.0138
-/// against 0.1140, asserted below a quarter; the twin's own per-pixel mismatch, sample flips
-/// across the depth test, is most of the rest): each pixel's frames turn its slice all round
-/// the half circle. Against the analytic visibility the history's RMS falls from 0.123 (one
-/// frame) to 0.052 (asserted below 0.065 and half the frame's). A rotation that stays in the
-/// pixel's sixteenth of the circle (16 frames: 0.125 against the wall, the first version of
-/// this sequence), a stratum sequence unlike the twin's, a history that does not average or
-/// "AO = 1" fails.
+/// as many: the history after a whole cycle equals the CPU twin's history, its sixteen strata
+/// of `history_stratum` (whose own test checks they fill the rotations and distances evenly) in
+/// the order the GPU ran them, each frame weighted by its slice's measure as the temporal pass
+/// does (`kernel::frame_weight`, `history_blend`), within the single-frame twin test's
+/// tolerances (mean |e| 0.01, band means 0.02; measured 0.0036 and 0.0003). The plain mean of
+/// the strata (a history that does not weigh its one-slice frames, as the first version did)
+/// is 0.019 and 0.052 off. On the crease floor the history is far nearer the twin than a
+/// single frame (RMS 0.019 against 0.117, asserted below three quarters), and against the
+/// analytic visibility its RMS falls from 0.123 (one frame) to 0.031 (asserted below 0.045 and
+/// half the frame's; unweighted it was 0.052). A rotation that stays in the pixel's sixteenth
+/// of the circle (0.125 against the wall, the first version of this sequence), a stratum
+/// sequence unlike the twin's, a history that does not average or "AO = 1" fails.
 #[test]
 fn sixteen_strata_match_the_twin_and_average() {
     let mut harness = crease_harness();
@@ -166,18 +181,42 @@ fn sixteen_strata_match_the_twin_and_average() {
         ao: history_ao.clone(),
         depth: Vec::new(),
     };
-    let twin_mean = |x: u32, y: u32| {
-        (0..FRAMES)
-            .map(|frame_count| {
-                let sampling = Sampling::HistoryFrame {
-                    frame_count,
-                    frames: FRAMES,
-                };
-                predicted_hbao(&camera, &boxes, &settings, Vec3::Y, (x, y), sampling, None).unwrap()
-            })
-            .sum::<f32>()
-            / FRAMES as f32
+    // The view's frame count of the history's first frame: Bevy counts frames up in the main
+    // world's `Last`, before extraction, so the last frame rendered has the counter's value.
+    let start = harness.app.world().resource::<FrameCount>().0 + 1 - FRAMES;
+    let slices = settings.directions.div_ceil(2);
+    // The twin's history: its strata in the order the GPU ran them, blended as the pass does.
+    let twin_history = |x: u32, y: u32, weighted: bool| {
+        let mut history = 0.0;
+        for k in 1..=FRAMES {
+            let frame_count = start + k - 1;
+            let sampling = Sampling::HistoryFrame {
+                frame_count,
+                frames: FRAMES,
+            };
+            let ao = predicted_hbao(&camera, &boxes, &settings, Vec3::Y, (x, y), sampling, None)
+                .unwrap();
+            let weight = match weighted {
+                true => history_frame_weight(
+                    &camera,
+                    &boxes,
+                    Vec3::Y,
+                    (x, y),
+                    (frame_count, FRAMES),
+                    slices,
+                )
+                .unwrap(),
+                false => 1.0,
+            };
+            history += history_blend(weight, k) * (ao - history);
+        }
+        history
     };
+    let (plain_abs, plain_band) = twin_errors(&frame, |x, y| twin_history(x, y, false));
+    println!(
+        "the strata's plain mean against the history: mean |e| {plain_abs:.4}, worst band {plain_band:.4}"
+    );
+    let twin_mean = |x: u32, y: u32| twin_history(x, y, true);
     let (mean_abs, worst_band) = twin_errors(&frame, twin_mean);
     println!("16 strata against the twin: mean |e| {mean_abs:.4}, worst band {worst_band:.4}");
     assert!(
@@ -211,11 +250,16 @@ fn sixteen_strata_match_the_twin_and_average() {
         "RMS against the twin's 16-strata mean: 1 frame {one:.4}, 16 frames {sixteen:.4}; \
          against the wall: 1 frame {:.4}, 16 frames {:.4}",
         rms(&single, &to_wall),
-        rms(&history_ao, &to_wall)
+        rms(&history_ao, &to_wall),
     );
     assert!(
         sixteen < 0.75 * one,
         "16 frames {sixteen} against 1 frame {one}"
+    );
+    let (wall_one, wall_sixteen) = (rms(&single, &to_wall), rms(&history_ao, &to_wall));
+    assert!(
+        wall_sixteen < 0.045 && wall_sixteen < 0.5 * wall_one,
+        "against the wall: 16 frames {wall_sixteen}, 1 frame {wall_one}"
     );
 }
 

@@ -288,9 +288,10 @@ fn sweep_measures_every_configuration() {
     // SSAO, SSAO+, HBAO's three estimators, the cosine one with the depth pyramid, with a
     // constant and a back-face thickness, at half resolution, at half resolution with back
     // faces and with one slice, and the last two with a history, each with and without blur;
-    // SSAO and SSAO+ with the pyramid; the default; Bevy; the floor, and the floor with motion
-    // vectors: once at the error resolution, twice at the timed one.
-    let configs = 13 * 2 + 2 + 1 + 1 + 2;
+    // one slice of more steps, unblurred, with one layer and back faces, each with and without
+    // a history; SSAO and SSAO+ with the pyramid; the default; Bevy; the floor, and the floor
+    // with motion vectors: once at the error resolution, twice at the timed one.
+    let configs = 13 * 2 + 4 + 2 + 1 + 1 + 2;
     assert_eq!(steps, 3 * configs);
     harness.app.world_mut().resource_mut::<Sweep>().start(plan);
     let mut frames = 0;

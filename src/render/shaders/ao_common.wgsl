@@ -2,6 +2,9 @@
 // and the final shaping of visibility.
 #define_import_path bevy_ao::common
 
+const PI: f32 = 3.14159265359;
+const TAU: f32 = 6.28318530718;
+
 // Normalized device coordinates to texture UV.
 fn uv_from_ndc(ndc: vec2<f32>) -> vec2<f32> {
     return vec2(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
@@ -173,6 +176,49 @@ fn temporal_shift(frame_count: u32) -> vec2<f32> {
 #else
     return vec2(0.0);
 #endif
+}
+
+// A pixel's slice rotation this frame (a fraction of the span between two slices): its 4x4
+// tile's stratum turned by the frame's shift. The HBAO pass marches these slices; the temporal
+// pass weighs the frame by them.
+fn slice_rotation(tile: vec2<u32>, frame_count: u32) -> f32 {
+    return fract(noise_tile_rotation(tile) + temporal_shift(frame_count).x);
+}
+
+// The first of `count` screen directions spread over a half (slices) or the full circle, at
+// `rotation` of the span between two, and the turn from one to the next as its cosine and
+// sine: later directions rotate the vector rather than call cos and sin again.
+fn first_direction(rotation: f32, count: u32, full_circle: bool) -> mat2x2<f32> {
+    let span = select(PI, TAU, full_circle) / f32(count);
+    let angle = span * rotation;
+    return mat2x2(vec2(cos(angle), sin(angle)), vec2(cos(span), sin(span)));
+}
+
+// `direction` turned by the angle whose cosine and sine are `turn`.
+fn rotated(direction: vec2<f32>, turn: vec2<f32>) -> vec2<f32> {
+    return vec2(
+        direction.x * turn.x - direction.y * turn.y,
+        direction.x * turn.y + direction.y * turn.x,
+    );
+}
+
+// The view-space unit vector of a slice through the view vector `v` along the screen
+// `direction`, perpendicular to `v`.
+fn slice_axis(direction: vec2<f32>, v: vec3<f32>) -> vec3<f32> {
+    // Pixel rows grow downwards, view-space y upwards.
+    let axis_in_view = vec3(direction.x, -direction.y, 0.0);
+    return normalize(axis_in_view - v * dot(axis_in_view, v));
+}
+
+// A slice's share of the cosine-weighted hemisphere about the normal `n` (`slice_measure` in
+// kernel.rs is the CPU twin): the cosine estimator's slice weight, the projected normal's
+// length times the slice's integral cos(gamma) + gamma sin(gamma), which is
+// n.v + (n.o) atan2(n.o, n.v) for the slice's axis `ortho`. Its mean over slice angles is
+// exactly 1 for every normal, so frames of a few slices each can be weighted as one pass.
+fn slice_measure(n: vec3<f32>, v: vec3<f32>, ortho: vec3<f32>) -> f32 {
+    let along_view = dot(n, v);
+    let along_ortho = dot(n, ortho);
+    return along_view + along_ortho * atan2(along_ortho, along_view);
 }
 
 // The base-2 radical inverse of n in [0, 1) (van der Corput), to 24 bits.

@@ -21,7 +21,8 @@
 #endif
 #import bevy_ao::common::{
     ScreenRect, in_rect, noise_tile_values,
-    noise_tile_rotation, shape_visibility, view_vector, temporal_shift, is_orthographic,
+    shape_visibility, view_vector, temporal_shift, is_orthographic, slice_rotation,
+    first_direction, rotated, slice_axis, PI, TAU,
 }
 
 // `HbaoConstants` in constants.rs, built on the CPU per view.
@@ -46,8 +47,6 @@ struct HbaoConstants {
 // This pass's constants (binding 4 of the shared pass layout).
 @group(0) @binding(4) var<uniform> constants: HbaoConstants;
 
-const PI: f32 = 3.14159265359;
-const TAU: f32 = 6.28318530718;
 
 // The shaded point in view space: position, unit normal and unit vector towards the camera.
 struct Surface {
@@ -443,23 +442,6 @@ fn tangent_arc(frame: SliceFrame) -> f32 {
         * 0.25;
 }
 
-// The first of `count` screen directions spread over a half (slices) or the full circle, at
-// `rotation` of the span between two, and the turn from one to the next as its cosine and
-// sine: later directions rotate the vector rather than call cos and sin again.
-fn first_direction(rotation: f32, count: u32, full_circle: bool) -> mat2x2<f32> {
-    let span = select(PI, TAU, full_circle) / f32(count);
-    let angle = span * rotation;
-    return mat2x2(vec2(cos(angle), sin(angle)), vec2(cos(span), sin(span)));
-}
-
-// `direction` turned by the angle whose cosine and sine are `turn`.
-fn rotated(direction: vec2<f32>, turn: vec2<f32>) -> vec2<f32> {
-    return vec2(
-        direction.x * turn.x - direction.y * turn.y,
-        direction.x * turn.y + direction.y * turn.x,
-    );
-}
-
 // The horizon and cosine estimators: ceil(NUM_DIRECTIONS / 2) slices through the view vector,
 // each marched in both directions. Every slice is weighted by its share of samples on screen,
 // and the cosine estimator divides by the weighted unoccluded integral, so samples outside the
@@ -481,9 +463,7 @@ fn slice_visibility(
         if k > 0u {
             direction = rotated(direction, start[1]);
         }
-        // Pixel rows grow downwards, view-space y upwards.
-        let axis_in_view = vec3(direction.x, -direction.y, 0.0);
-        let ortho = normalize(axis_in_view - surface.v * dot(axis_in_view, surface.v));
+        let ortho = slice_axis(direction, surface.v);
         let slice_normal = cross(surface.v, ortho);
         let projected = surface.n - slice_normal * dot(surface.n, slice_normal);
         let projected_length = length(projected);
@@ -589,7 +569,7 @@ fn main(
     // Rotations stratified over the 4x4 tile (the box blur averages all 16); offsets hashed.
     let shift = temporal_shift(view.frame_count);
     let tile = vec2<u32>(here.grid);
-    let rotation = fract(noise_tile_rotation(tile) + shift.x);
+    let rotation = slice_rotation(tile, view.frame_count);
     let offset = fract(noise_tile_values(tile, 0u).y + shift.y);
 #ifdef ESTIMATOR_GL_SSAO
     let visibility = gl_ssao_visibility(surface, rect, local, radius_pixels, rotation, offset);

@@ -8,6 +8,11 @@
     normal_from_depth, PassPixel, surface_pixel,
 }
 #import bevy_ao::common::{ScreenRect, uv_from_ndc, view_position_of}
+#ifdef WEIGHTED_SLICES
+#import bevy_ao::common::{
+    view_vector, slice_rotation, first_direction, rotated, slice_axis, slice_measure,
+}
+#endif
 
 // `TemporalConstants` in constants.rs, built on the CPU per view and frame.
 struct TemporalConstants {
@@ -147,6 +152,31 @@ fn neighbourhood(rect: ScreenRect, grid: vec2<i32>) -> vec2<f32> {
     return range;
 }
 
+#ifdef WEIGHTED_SLICES
+// This frame's weight in the history: the mean `slice_measure` of the WEIGHTED_SLICES slices
+// the unblurred cosine HBAO pass marched at this texel (mean 1 over frames). That pass weights
+// its own slices so; a frame of one slice cannot, so without this a history of such frames is
+// the plain mean of its slices, not the cosine-weighted one. The pass also weights a slice by
+// its share of steps on screen; here every step counts (only borders differ).
+fn frame_weight(grid: vec2<i32>, p: vec3<f32>, n: vec3<f32>) -> f32 {
+    let v = view_vector(view.clip_from_view, p);
+    let start = first_direction(
+        slice_rotation(vec2<u32>(grid), view.frame_count),
+        #{WEIGHTED_SLICES}u,
+        false,
+    );
+    var direction = start[0];
+    var sum = 0.0;
+    for (var k = 0u; k < #{WEIGHTED_SLICES}u; k++) {
+        if k > 0u {
+            direction = rotated(direction, start[1]);
+        }
+        sum += slice_measure(n, v, slice_axis(direction, v));
+    }
+    return sum / f32(#{WEIGHTED_SLICES}u);
+}
+#endif
+
 @compute @workgroup_size(8, 8, 1)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var here: PassPixel;
@@ -166,6 +196,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let current = load_input(texel).r;
     let p = view_position_at(rect, local, here.depth);
     var history = History(1.0, 0u, 0.0);
+    var weight = 1.0;
     if constants.history_valid != 0u {
         // Last frame's local position of this pixel's surface (motion vectors are UV offsets;
         // a pixel's centre is at its integer coordinates).
@@ -175,6 +206,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let previous = (constants.previous_view_from_view * vec4(p, 1.0)).xyz;
         let n = normal_from_depth(rect, local, p);
         let previous_normal = (constants.previous_view_from_view * vec4(n, 0.0)).xyz;
+#ifdef WEIGHTED_SLICES
+        weight = frame_weight(here.grid, p, n);
+#endif
         // Where a static surface at this point was: the camera's motion alone.
         let moving = distance(local_of(rect, previous), previous_local) > MOVING_PIXELS;
         history = reprojected_history(
@@ -196,7 +230,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             range.y + constants.clamp_margin,
         );
         frames = min(history.frames + 1u, u32(constants.max_frames));
-        result = mix(kept, current, 1.0 / f32(frames));
+        // `history_blend` in kernel.rs: the earlier frames weigh their mean, 1; a history of
+        // one frame (max_frames 1) keeps none of them.
+        let blend = select(weight / (f32(frames - 1u) + weight), 1.0, frames <= 1u);
+        result = mix(kept, current, blend);
     }
     textureStore(ao_output, texel, vec4(result));
     textureStore(history_out, texel, vec4(pack_history(History(result, frames, -p.z))));
