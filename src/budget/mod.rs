@@ -122,7 +122,11 @@ pub(crate) struct BudgetControl {
     controller: Option<Controller>,
     rung_since: Option<Instant>,
     first_seen: Option<Instant>,
-    warned: bool,
+    /// The invalid-budget warning was given (once per camera).
+    warned_invalid: bool,
+    /// The no-timings warning was given (once per camera): a separate flag, so that a budget
+    /// that was invalid once does not silence it.
+    warned_no_timings: bool,
 }
 
 /// The ladder's relative costs.
@@ -241,8 +245,8 @@ fn drive_ao_budgets(
         let budget_ms = match budget.milliseconds {
             ms if ms.is_finite() && ms > 0.0 => f64::from(ms),
             ms => {
-                if !control.warned {
-                    control.warned = true;
+                if !control.warned_invalid {
+                    control.warned_invalid = true;
                     warn!(
                         "bevy_ao: camera {camera}: AoBudget of {ms} ms; holding the cheapest rung"
                     );
@@ -292,8 +296,8 @@ fn drive_ao_budgets(
                 .is_none_or(|t| t.keys_of(camera).next().is_none())
             && now.duration_since(first_seen) >= Duration::from_secs_f64(NO_TIMINGS_SECONDS);
         if no_timings {
-            if !control.warned {
-                control.warned = true;
+            if !control.warned_no_timings {
+                control.warned_no_timings = true;
                 warn!(
                     "bevy_ao: camera {camera}: no GPU times for its AoBudget (add \
                      AoDiagnosticsPlugin; the GPU needs timestamp queries); it holds the {} rung",
