@@ -340,6 +340,126 @@ fn revealed_floor_starts_over_from_the_current_frame() {
     );
 }
 
+/// The ghosting that remains: a cube that moves leaves its contact shadow on floor that stays
+/// in view and on its plane, so the plane test keeps that floor's history; only the clamp to
+/// this frame's 3x3 neighbourhood (widened by `AoTemporal::CLAMP_MARGIN`) limits the ghost.
+/// Where the old shadow is now open floor all round (this frame's 3x3 reads 1), the history is
+/// at most the margin darker in the first frame after the move (the clamp's bound, plus the
+/// history's 12-bit rounding), and fades with the blend, about (1 - 1/16)^k (measured at a 1 m
+/// radius, a lost shadow 0.126 deep on average: 0.045 after 1 frame, 0.037 after 4, 0.029 after
+/// 8, 0.017 after 16). Where the cube's new shadow falls on floor that was open, the history is
+/// at most the margin brighter than this frame's 3x3 maximum. Without the clamp the lost shadow
+/// lags by up to 0.42 and the new one is up to 0.32 too bright in that frame.
+#[test]
+fn moving_occluders_ghost_at_most_the_clamp_margin() {
+    let mut cube = Entity::PLACEHOLDER;
+    let mut harness = Harness::new(FLOOR_SIZE.0, FLOOR_SIZE.1, |world, camera| {
+        scenes::open_floor_scene(world, camera);
+        cube = bevy_ao::scenes::spawn_box(world, Vec3::new(-0.45, 0.25, 0.0), Vec3::splat(0.5));
+        world.entity_mut(camera).insert(
+            // A radius of 1 m: from above, the floor sees the cube's top edge.
+            AmbientOcclusion::hbao(HbaoSettings {
+                radius: 1.0,
+                ..HbaoSettings::default()
+            })
+            .with_preset(AoPreset::Low)
+            .with_blur(AoBlur::None)
+            .with_temporal(AoTemporal::accumulate()),
+        );
+    });
+    for _ in 0..FRAMES + 2 {
+        harness.update();
+    }
+    let before = history(&mut harness);
+    harness
+        .app
+        .world_mut()
+        .entity_mut(cube)
+        .insert(Transform::from_xyz(0.45, 0.25, 0.0));
+    harness.update();
+    let after = history(&mut harness);
+    let raw = harness.ao_pass_output().unwrap().2;
+    let width = FLOOR_SIZE.0 as usize;
+    let height = FLOOR_SIZE.1 as usize;
+    // This frame's AO over the 3x3 texels around texel i, as (smallest, largest).
+    let range = |i: usize| {
+        let (x, y) = ((i % width) as i64, (i / width) as i64);
+        let mut range = (1.0f32, 0.0f32);
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                let (nx, ny) = (x + dx, y + dy);
+                if nx >= 0 && ny >= 0 && (nx as usize) < width && (ny as usize) < height {
+                    let v = raw[ny as usize * width + nx as usize];
+                    range = (range.0.min(v), range.1.max(v));
+                }
+            }
+        }
+        range
+    };
+    let floor = |t: &HistoryTexel| t.depth > 2.9;
+    let margin = AoTemporal::CLAMP_MARGIN + 1.0 / 4095.0 + 1e-4;
+    // The lost shadow: floor both times, shadowed before, open all round now.
+    let lost: Vec<usize> = (0..after.len())
+        .filter(|&i| floor(&before[i]) && floor(&after[i]) && after[i].frames > 1)
+        .filter(|&i| before[i].ao < 0.97 && range(i).0 >= 0.9999)
+        .collect();
+    // The new shadow: floor both times, open before, clearly shadowed all round now.
+    let gained: Vec<usize> = (0..after.len())
+        .filter(|&i| floor(&before[i]) && floor(&after[i]) && after[i].frames > 1)
+        .filter(|&i| before[i].ao >= 0.999 && range(i).1 < 0.97)
+        .collect();
+    println!(
+        "{} texels lost the cube's shadow, {} gained its new one",
+        lost.len(),
+        gained.len()
+    );
+    assert!(
+        lost.len() > 100 && gained.len() > 100,
+        "too few texels to measure"
+    );
+    let old_depth = lost.iter().map(|&i| 1.0 - before[i].ao).sum::<f32>() / lost.len() as f32;
+    let darkest_lag = lost
+        .iter()
+        .map(|&i| 1.0 - after[i].ao)
+        .fold(0.0f32, f32::max);
+    let brightest = gained
+        .iter()
+        .map(|&i| after[i].ao - range(i).1)
+        .fold(f32::MIN, f32::max);
+    println!(
+        "first frame: the lost shadow (mean depth {old_depth:.3} before) lags by at most \
+         {darkest_lag:.4}; the new shadow is at most {brightest:.4} above its 3x3 maximum"
+    );
+    assert!(
+        old_depth > 0.05,
+        "the cube cast too little shadow: {old_depth}"
+    );
+    assert!(
+        darkest_lag <= margin,
+        "the lost shadow lags by {darkest_lag}"
+    );
+    assert!(
+        brightest <= margin,
+        "the new shadow is {brightest} too bright"
+    );
+    let mut lags = vec![(1, lost.iter().map(|&i| 1.0 - after[i].ao).sum::<f32>())];
+    for k in 2..=FRAMES {
+        harness.update();
+        if [4, 8, 16].contains(&k) {
+            let now = history(&mut harness);
+            lags.push((k, lost.iter().map(|&i| 1.0 - now[i].ao).sum::<f32>()));
+        }
+    }
+    let lags: Vec<String> = lags
+        .iter()
+        .map(|(k, sum)| format!("{k}: {:.4}", sum / lost.len() as f32))
+        .collect();
+    println!(
+        "mean lag of the lost shadow after frames {}",
+        lags.join(", ")
+    );
+}
+
 /// A small pan keeps the history of every texel still in view and starts over where new
 /// surface enters at the screen edge; a jump past the cut distance, a changed viewport and a
 /// changed setting start over everywhere.
