@@ -14,9 +14,10 @@ use crate::diagnostics::{TimingKey, TimingStats, camera_passes, configuration_la
 use crate::{AmbientOcclusion, AoQuality, AoTimings};
 use controller::{Controller, MEDIAN_OF, Observation};
 
-/// The budget's ladder, cheapest first: the [`AoQuality`] levels with their times in ms at
-/// 1920x1080 in `report/cpu-llvmpipe-llvm-15-0-6-256-bits/default/report.md` (lavapipe; all
-/// four on that run's Pareto front). Only the ratios are used, to predict a rung not yet
+/// The budget's ladder, cheapest first: the single-frame [`AoQuality`] levels (not
+/// [`AoQuality::Temporal`]: each change of rung would start its history over) with their
+/// times in ms at 1920x1080 in `report/cpu-llvmpipe-llvm-15-0-6-256-bits/default/report.md`
+/// (lavapipe; all four on that run's Pareto front). Only the ratios are used, to predict a rung not yet
 /// measured from the one running; a rung's own measurement replaces them once it ran.
 pub const AO_LADDER: [(AoQuality, f64); 4] = [
     (AoQuality::Fast, 149.6),

@@ -34,8 +34,8 @@ use crate::ground_truth::{
 };
 use crate::metrics::{AoImage, compare, compare_surface, write_masked_error_map};
 use crate::{
-    AmbientOcclusion, AoAlgorithm, AoBlur, AoPreset, AoResolution, AoTemporal, AoThickness,
-    HbaoEstimator, HbaoSettings, SsaoPlusSettings, SsaoSettings,
+    AmbientOcclusion, AoAlgorithm, AoBlur, AoPreset, AoQuality, AoResolution, AoTemporal,
+    AoThickness, HbaoEstimator, HbaoSettings, SsaoPlusSettings, SsaoSettings,
 };
 use bevy::render::render_resource::TextureFormat;
 
@@ -440,16 +440,11 @@ impl SweepConfig {
                     });
                 }
             }
-            // The pass a history is built for: one slice of TEMPORAL_HBAO_STEPS steps per side,
-            // unblurred, with one layer and with back faces, each alone and with a history.
-            let one_slice = AmbientOcclusion::hbao(HbaoSettings {
-                radius: REPORT_RADIUS,
-                directions: 2,
-                steps: TEMPORAL_HBAO_STEPS,
-                ..HbaoSettings::default()
-            })
-            .with_resolution(AoResolution::Half)
-            .with_blur(AoBlur::None);
+            // The pass a history is built for (`AoQuality::Temporal`, at the report's radius), with
+            // one layer and with back faces, each alone and with a history.
+            let one_slice = AoQuality::Temporal
+                .settings()
+                .with_temporal(AoTemporal::Off);
             for base in [
                 one_slice,
                 one_slice.with_thickness(AoThickness::back_faces()),
@@ -513,12 +508,6 @@ pub const FLOOR_SAMPLE_FACTOR: usize = 8;
 /// Steps per side of the report's cheapest HBAO configuration (one slice at half resolution,
 /// `hbao-cosine-half/2x4`): as many as the low preset's, on half its slices.
 pub const CHEAPEST_HBAO_STEPS: u32 = 4;
-
-/// Steps per side of the report's one-slice pass with a history (`hbao-cosine-half-temporal/2x8`):
-/// the frames of a history complete the slices (their visibility is a mean, which frames add up
-/// to), not the steps (a horizon is the largest of its samples, which no mean of frames with
-/// fewer steps reaches), so the pass a history is built for spends its samples on steps.
-pub const TEMPORAL_HBAO_STEPS: u32 = 8;
 
 /// Interleaved rounds of the full plan at [`COMPARISON_RESOLUTION`] ([`SweepPlan::rounds`]).
 pub const FULL_PLAN_ROUNDS: usize = 3;

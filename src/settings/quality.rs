@@ -3,7 +3,7 @@
 
 use bevy::prelude::*;
 
-use super::{AmbientOcclusion, AoPreset, AoResolution, HbaoSettings};
+use super::{AmbientOcclusion, AoBlur, AoPreset, AoResolution, AoTemporal, HbaoSettings};
 
 /// A ready-made [`AmbientOcclusion`], from the cheapest to the most accurate: each is HBAO's
 /// cosine estimator (GTAO's slice integral) at a radius of 0.5 m, chosen from the speed-against-
@@ -15,9 +15,12 @@ use super::{AmbientOcclusion, AoPreset, AoResolution, HbaoSettings};
 /// against a ray-traced reference on the showcase scene (1 is perfect, 0 no better than no AO;
 /// Bevy's SSAO High: 0.33).
 ///
-/// None keeps a history over frames: on the report's scenes a history adds no accuracy at equal
-/// cost to the bilateral blur's (see `docs/temporal.md`); turn one on with
-/// [`AmbientOcclusion::with_temporal`] where a still camera's noise matters more than ghosting.
+/// Only [`AoQuality::Temporal`] keeps a history over frames (see `docs/temporal.md`): its numbers
+/// are those of `report/cpu-llvmpipe-llvm-15-0-6-256-bits/temporal_weighted/` (Bevy High 554 ms
+/// there), skill after 16 frames of a still camera and along a slow orbit. It is on that run's
+/// 1080p front and the most accurate level per millisecond, but not the default: a history
+/// ghosts behind moving occluders, starts over at every cut, and needs motion vectors, whose
+/// GPU cost no GPU has measured yet. The others blur instead.
 /// Adjust any field of the result: `AmbientOcclusion::from(AoQuality::High)` is a plain value.
 #[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 #[reflect(Default, Debug, PartialEq, Clone)]
@@ -30,6 +33,14 @@ pub enum AoQuality {
     /// 0.768.
     #[default]
     Balanced,
+    /// One slice (2 directions) of [`AoQuality::TEMPORAL_STEPS`] steps per side at half
+    /// resolution, unblurred, with a history over 16 frames ([`AoTemporal::accumulate`]),
+    /// whose frames add up to a pass of 16 slices: 0.23x Bevy's SSAO High, skill 0.804 after 16
+    /// frames of a still camera and 0.810 along a slow orbit (0.930 and 0.932 on the hard
+    /// cases). The first frame after a cut reads 0.45 (0.79 after 4 frames); a moving
+    /// occluder's old shadow lingers up to 0.05 dark and fades over about 16 frames. Adds
+    /// Bevy's motion-vector prepass (its cost was below this machine's noise).
+    Temporal,
     /// The medium preset (4 directions x 8 steps) at half resolution with the bilateral blur:
     /// 0.38x Bevy's SSAO High, skill 0.794 (0.938 on the hard cases, against Balanced's 0.795:
     /// near and thin occluders need the steps).
@@ -41,14 +52,28 @@ pub enum AoQuality {
 }
 
 impl AoQuality {
-    /// Every level, cheapest first.
-    pub const ALL: [Self; 4] = [Self::Fast, Self::Balanced, Self::High, Self::Ultra];
+    /// Every level: the four that stand alone in each frame, cheapest first, then the one
+    /// with a history.
+    pub const ALL: [Self; 5] = [
+        Self::Fast,
+        Self::Balanced,
+        Self::High,
+        Self::Ultra,
+        Self::Temporal,
+    ];
+
+    /// Steps per side of [`AoQuality::Temporal`]'s one slice: a history completes slices (a
+    /// frame's visibility is a mean over its slices, which frames add up to), not steps (a
+    /// horizon is the largest of its samples' elevations, which no mean of frames with fewer
+    /// steps reaches), so the pass a history is built for spends its samples on steps.
+    pub const TEMPORAL_STEPS: u32 = 8;
 
     /// A short, stable name for logs, menus and reports.
     pub fn name(self) -> &'static str {
         match self {
             Self::Fast => "fast",
             Self::Balanced => "balanced",
+            Self::Temporal => "temporal",
             Self::High => "high",
             Self::Ultra => "ultra",
         }
@@ -67,6 +92,14 @@ impl AoQuality {
             Self::Balanced => hbao
                 .with_preset(AoPreset::Low)
                 .with_resolution(AoResolution::Half),
+            Self::Temporal => AmbientOcclusion::hbao(HbaoSettings {
+                directions: 2,
+                steps: Self::TEMPORAL_STEPS,
+                ..HbaoSettings::default()
+            })
+            .with_resolution(AoResolution::Half)
+            .with_blur(AoBlur::None)
+            .with_temporal(AoTemporal::accumulate()),
             Self::High => hbao
                 .with_preset(AoPreset::Medium)
                 .with_resolution(AoResolution::Half),
