@@ -12,7 +12,9 @@ use super::ranges::{self, clamp_count};
 /// takes the next stratum of a sequence of `max_frames`, so `max_frames` frames of a cheap pass
 /// add up to one pass with `max_frames` times the samples: HBAO's rotations are stratified into
 /// `16 * max_frames` evenly spaced angles per 4x4 tile and its step offsets into `max_frames`
-/// distances per step.
+/// distances per step. Frames add up slices, not steps (a horizon is the largest of its
+/// samples, which no mean of frames with fewer steps reaches): give a history's pass many
+/// steps and one slice, as [`AoQuality::Temporal`](crate::AoQuality::Temporal) does.
 ///
 /// The history is rejected, and the pixel starts over from the current frame, where its last
 /// position lies off screen, where the surface found there is not on the current surface's
@@ -39,7 +41,10 @@ pub enum AoTemporal {
     Off,
     /// Blend each frame into the reprojected history: frame k after a reset is weighted
     /// `1 / k` (the history is then the exact mean of the frames so far), and from
-    /// `max_frames` on `1 / max_frames`.
+    /// `max_frames` on `1 / max_frames`. Frames of an unblurred cosine HBAO pass are weighted
+    /// by their slices' share of the hemisphere, `w / (k - 1 + w)` (mean weight 1), as the pass
+    /// weighs its own slices, so a history of one-slice frames is the mean a pass of many
+    /// slices computes.
     Accumulate {
         /// The most frames the history averages, and the length of the sample sequence; in
         /// [`ranges::HISTORY_FRAMES`].
