@@ -179,10 +179,10 @@ fn temporal_shift(frame_count: u32) -> vec2<f32> {
 }
 
 // A pixel's slice rotation this frame (a fraction of the span between two slices): its 4x4
-// tile's stratum turned by the frame's shift. The HBAO pass marches these slices; the temporal
-// pass weighs the frame by them.
-fn slice_rotation(tile: vec2<u32>, frame_count: u32) -> f32 {
-    return fract(noise_tile_rotation(tile) + temporal_shift(frame_count).x);
+// tile's stratum turned by `shift`, the x of the frame's `temporal_shift`. The HBAO pass
+// marches these slices; the temporal pass weighs the frame by them.
+fn slice_rotation(tile: vec2<u32>, shift: f32) -> f32 {
+    return fract(noise_tile_rotation(tile) + shift);
 }
 
 // The first of `count` screen directions spread over a half (slices) or the full circle, at

@@ -569,7 +569,7 @@ fn main(
     // Rotations stratified over the 4x4 tile (the box blur averages all 16); offsets hashed.
     let shift = temporal_shift(view.frame_count);
     let tile = vec2<u32>(here.grid);
-    let rotation = slice_rotation(tile, view.frame_count);
+    let rotation = slice_rotation(tile, shift.x);
     let offset = fract(noise_tile_values(tile, 0u).y + shift.y);
 #ifdef ESTIMATOR_GL_SSAO
     let visibility = gl_ssao_visibility(surface, rect, local, radius_pixels, rotation, offset);

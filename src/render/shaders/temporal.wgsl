@@ -10,7 +10,8 @@
 #import bevy_ao::common::{ScreenRect, uv_from_ndc, view_position_of}
 #ifdef WEIGHTED_SLICES
 #import bevy_ao::common::{
-    view_vector, slice_rotation, first_direction, rotated, slice_axis, slice_measure,
+    view_vector, temporal_shift, slice_rotation, first_direction, rotated, slice_axis,
+    slice_measure,
 }
 #endif
 
@@ -161,7 +162,7 @@ fn neighbourhood(rect: ScreenRect, grid: vec2<i32>) -> vec2<f32> {
 fn frame_weight(grid: vec2<i32>, p: vec3<f32>, n: vec3<f32>) -> f32 {
     let v = view_vector(view.clip_from_view, p);
     let start = first_direction(
-        slice_rotation(vec2<u32>(grid), view.frame_count),
+        slice_rotation(vec2<u32>(grid), temporal_shift(view.frame_count).x),
         #{WEIGHTED_SLICES}u,
         false,
     );
