@@ -33,14 +33,6 @@ pub enum AoQuality {
     /// 0.768.
     #[default]
     Balanced,
-    /// One slice (2 directions) of [`AoQuality::TEMPORAL_STEPS`] steps per side at half
-    /// resolution, unblurred, with a history over 16 frames ([`AoTemporal::accumulate`]),
-    /// whose frames add up to a pass of 16 slices: 0.23x Bevy's SSAO High, skill 0.804 after 16
-    /// frames of a still camera and 0.810 along a slow orbit (0.930 and 0.932 on the hard
-    /// cases). The first frame after a cut reads 0.45 (0.79 after 4 frames); a moving
-    /// occluder's old shadow lingers up to 0.05 dark and fades over about 16 frames. Adds
-    /// Bevy's motion-vector prepass (its cost was below this machine's noise).
-    Temporal,
     /// The medium preset (4 directions x 8 steps) at half resolution with the bilateral blur:
     /// 0.38x Bevy's SSAO High, skill 0.794 (0.938 on the hard cases, against Balanced's 0.795:
     /// near and thin occluders need the steps).
@@ -49,6 +41,14 @@ pub enum AoQuality {
     /// 2.7x Bevy's SSAO High, skill 0.809; sharper contact shadows on features a pixel or two
     /// wide, which half resolution softens.
     Ultra,
+    /// One slice (2 directions) of [`AoQuality::TEMPORAL_STEPS`] steps per side at half
+    /// resolution, unblurred, with a history over 16 frames ([`AoTemporal::accumulate`]),
+    /// whose frames add up to a pass of 16 slices: 0.23x Bevy's SSAO High, skill 0.804 after 16
+    /// frames of a still camera and 0.810 along a slow orbit (0.930 and 0.932 on the hard
+    /// cases). The first frame after a cut reads 0.45 (0.79 after 4 frames); a moving
+    /// occluder's old shadow lingers up to 0.05 dark and fades over about 16 frames. Adds
+    /// Bevy's motion-vector prepass (its cost was below this machine's noise).
+    Temporal,
 }
 
 impl AoQuality {
