@@ -263,24 +263,22 @@ fn sixteen_strata_match_the_twin_and_average() {
     );
 }
 
-/// A cube that moves away reveals floor: in the first frame it is visible the revealed floor
-/// reads the current frame's AO (its history starts over: the floor is not on the plane of the
-/// cube's top, which the history saw there), while the floor away from both places keeps its
-/// history, and so does the cube's top, whose motion vectors lead to where it was and whose
-/// depth changed by 2 % (a moving surface is matched by depth, within 5 %). Without the plane
-/// test the revealed texels keep 16 frames of the cube's AO; reprojecting by the camera's motion
-/// alone (no motion vectors), or holding the moving top to its old plane, starts it over.
-#[test]
-fn revealed_floor_starts_over_from_the_current_frame() {
+/// An open floor under a 0.5 m cube, seen from above with the unblurred low preset at `radius`
+/// and a history: after a full history (asserted) the cube moves to `to` and one frame renders.
+/// Returns the harness, the history before and after that frame, and what its AO pass wrote.
+fn moved_cube(radius: f32, to: Vec3) -> (Harness, Vec<HistoryTexel>, Vec<HistoryTexel>, Vec<f32>) {
     let mut cube = Entity::PLACEHOLDER;
     let mut harness = Harness::new(FLOOR_SIZE.0, FLOOR_SIZE.1, |world, camera| {
         scenes::open_floor_scene(world, camera);
         cube = bevy_ao::scenes::spawn_box(world, Vec3::new(-0.45, 0.25, 0.0), Vec3::splat(0.5));
         world.entity_mut(camera).insert(
-            AmbientOcclusion::hbao(HbaoSettings::default())
-                .with_preset(AoPreset::Low)
-                .with_blur(AoBlur::None)
-                .with_temporal(AoTemporal::accumulate()),
+            AmbientOcclusion::hbao(HbaoSettings {
+                radius,
+                ..HbaoSettings::default()
+            })
+            .with_preset(AoPreset::Low)
+            .with_blur(AoBlur::None)
+            .with_temporal(AoTemporal::accumulate()),
         );
     });
     for _ in 0..FRAMES + 2 {
@@ -292,12 +290,26 @@ fn revealed_floor_starts_over_from_the_current_frame() {
         .app
         .world_mut()
         .entity_mut(cube)
-        // Across and 5 cm up: its top leaves its old plane (by 2 % of the depth), as a moving
-        // object's surfaces do.
-        .insert(Transform::from_xyz(0.45, 0.30, 0.0));
+        .insert(Transform::from_translation(to));
     harness.update();
     let after = history(&mut harness);
     let raw = harness.ao_pass_output().unwrap().2;
+    (harness, before, after, raw)
+}
+
+/// A cube that moves away reveals floor: in the first frame it is visible the revealed floor
+/// reads the current frame's AO (its history starts over: the floor is not on the plane of the
+/// cube's top, which the history saw there), while the floor away from both places keeps its
+/// history, and so does the cube's top, whose motion vectors lead to where it was and whose
+/// depth changed by 2 % (a moving surface is matched by depth, within 5 %). Without the plane
+/// test the revealed texels keep 16 frames of the cube's AO; reprojecting by the camera's motion
+/// alone (no motion vectors), or holding the moving top to its old plane, starts it over.
+#[test]
+fn revealed_floor_starts_over_from_the_current_frame() {
+    // Across and 5 cm up: its top leaves its old plane (by 2 % of the depth), as a moving
+    // object's surfaces do.
+    let (_, before, after, raw) =
+        moved_cube(HbaoSettings::default().radius, Vec3::new(0.45, 0.30, 0.0));
     // The camera is 3 m above the floor; the cube's top 2.5 m from it.
     let (mut revealed, mut kept, mut open, mut cube_top, mut cube_kept) = (0, 0, 0, 0, 0);
     let mut failures = Vec::new();
@@ -352,33 +364,8 @@ fn revealed_floor_starts_over_from_the_current_frame() {
 /// lags by up to 0.42 and the new one is up to 0.32 too bright in that frame.
 #[test]
 fn moving_occluders_ghost_at_most_the_clamp_margin() {
-    let mut cube = Entity::PLACEHOLDER;
-    let mut harness = Harness::new(FLOOR_SIZE.0, FLOOR_SIZE.1, |world, camera| {
-        scenes::open_floor_scene(world, camera);
-        cube = bevy_ao::scenes::spawn_box(world, Vec3::new(-0.45, 0.25, 0.0), Vec3::splat(0.5));
-        world.entity_mut(camera).insert(
-            // A radius of 1 m: from above, the floor sees the cube's top edge.
-            AmbientOcclusion::hbao(HbaoSettings {
-                radius: 1.0,
-                ..HbaoSettings::default()
-            })
-            .with_preset(AoPreset::Low)
-            .with_blur(AoBlur::None)
-            .with_temporal(AoTemporal::accumulate()),
-        );
-    });
-    for _ in 0..FRAMES + 2 {
-        harness.update();
-    }
-    let before = history(&mut harness);
-    harness
-        .app
-        .world_mut()
-        .entity_mut(cube)
-        .insert(Transform::from_xyz(0.45, 0.25, 0.0));
-    harness.update();
-    let after = history(&mut harness);
-    let raw = harness.ao_pass_output().unwrap().2;
+    // A radius of 1 m: from above, the floor sees the cube's top edge.
+    let (mut harness, before, after, raw) = moved_cube(1.0, Vec3::new(0.45, 0.25, 0.0));
     let width = FLOOR_SIZE.0 as usize;
     let height = FLOOR_SIZE.1 as usize;
     // This frame's AO over the 3x3 texels around texel i, as (smallest, largest).
