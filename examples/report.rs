@@ -7,7 +7,7 @@
 //! ```text
 //! cargo run --example report --features tools -- [--quick] [--out DIR]
 //!     [--gltf FILE [--camera X,Y,Z,TX,TY,TZ]] [--rays N] [--thickness METRES]
-//!     [--only TEXT[,TEXT...]]
+//!     [--only TEXT[,TEXT...]] [--resolutions WxH[,WxH...]]
 //! ```
 //!
 //! `--quick` (a few minutes on 2 cores with lavapipe): high presets, 320x180 and 640x360. The
@@ -15,7 +15,8 @@
 //! your own, seen from `--camera` (eye, then target; default 0,2,5 looking at the origin).
 //! `--only` keeps the configurations whose label contains one of the texts (for example
 //! `cosine-back_faces,hbao-cosine/high`), with the floor pass and Bevy's SSAO: a partial rerun
-//! into its own `--out` folder.
+//! into its own `--out` folder. `--resolutions` times the scaling scenes at those resolutions
+//! instead of the seed's six (for example `1920x1080`, the column the goals read).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -40,10 +41,11 @@ struct Args {
     rays: Option<u32>,
     thickness: f32,
     only: Vec<String>,
+    resolutions: Option<Vec<UVec2>>,
 }
 
 const USAGE: &str = "usage: report [--quick] [--out DIR] [--gltf FILE [--camera X,Y,Z,TX,TY,TZ]] [--rays N] \
-     [--thickness METRES] [--only TEXT[,TEXT...]]";
+     [--thickness METRES] [--only TEXT[,TEXT...]] [--resolutions WxH[,WxH...]]";
 
 fn parse_args() -> Result<Args, String> {
     let mut args = Args {
@@ -54,6 +56,7 @@ fn parse_args() -> Result<Args, String> {
         rays: None,
         thickness: SCREEN_LIMIT_THICKNESS,
         only: Vec::new(),
+        resolutions: None,
     };
     let mut iter = std::env::args().skip(1);
     while let Some(arg) = iter.next() {
@@ -99,6 +102,19 @@ fn parse_args() -> Result<Args, String> {
                 if args.only.iter().any(String::is_empty) {
                     return Err(format!("--only {text}: an empty label"));
                 }
+            }
+            "--resolutions" => {
+                let text = value()?;
+                let sizes = text
+                    .split(',')
+                    .map(|size| {
+                        let (w, h) = size.trim().split_once('x')?;
+                        let size = UVec2::new(w.parse().ok()?, h.parse().ok()?);
+                        (size.min_element() > 0).then_some(size)
+                    })
+                    .collect::<Option<Vec<_>>>()
+                    .ok_or(format!("--resolutions {text}: expected WxH[,WxH...]"))?;
+                args.resolutions = Some(sizes);
             }
             "--help" | "-h" => return Err(USAGE.into()),
             other => return Err(format!("unknown argument {other}\n{USAGE}")),
@@ -306,6 +322,10 @@ fn measure_scene(
     let plan = match args.only.is_empty() {
         true => plan,
         false => plan.only(&args.only),
+    };
+    let plan = match (&args.resolutions, scales) {
+        (Some(resolutions), true) => plan.timed_at(resolutions),
+        _ => plan,
     };
     if !report.temporal_noted && plan.configs.iter().any(|c| c.temporal_settings().is_some()) {
         report.temporal_noted = true;

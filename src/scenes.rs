@@ -1,5 +1,5 @@
 //! Procedural scenes shared by the render tests, the report and the showcase (feature
-//! `scenes`): spawn helpers, and three [`BenchScene`]s with a camera pose each.
+//! `scenes`): spawn helpers, and four [`BenchScene`]s with a camera pose each.
 //!
 //! Every surface is matte grey ([`ALBEDO`]), so AO differences show as luminance differences
 //! and no specular highlight confuses a comparison.
@@ -115,14 +115,20 @@ pub enum BenchScene {
     /// The showcase: a crease, stairs, columns, a chair with thin legs, a sphere resting on the
     /// floor and a folded cloth.
     Showcase,
+    /// Hollow props of thin closed planks (3 cm and less) on a floor, with space beneath and
+    /// parts that run through each other: an open-topped cart on posts, axle and wheels, a table
+    /// with an apron under its top, and a closed crate. Behind a visible plank lies more of the
+    /// same prop, hidden, so one back-face layer says "open" where the prop occludes.
+    HollowProps,
 }
 
 impl BenchScene {
     /// Every scene, in report order.
-    pub const ALL: [BenchScene; 3] = [
+    pub const ALL: [BenchScene; 4] = [
         BenchScene::Crease,
         BenchScene::HardCases,
         BenchScene::Showcase,
+        BenchScene::HollowProps,
     ];
 
     /// Short snake-case name, as used in the report.
@@ -131,6 +137,7 @@ impl BenchScene {
             BenchScene::Crease => "crease",
             BenchScene::HardCases => "hard_cases",
             BenchScene::Showcase => "showcase",
+            BenchScene::HollowProps => "hollow_props",
         }
     }
 
@@ -146,6 +153,9 @@ impl BenchScene {
             BenchScene::Showcase => {
                 Transform::from_xyz(0.5, 2.2, 3.5).looking_at(Vec3::new(0.0, 0.3, -1.0), Vec3::Y)
             }
+            BenchScene::HollowProps => {
+                Transform::from_xyz(0.4, 1.5, 2.6).looking_at(Vec3::new(0.0, 0.35, -0.6), Vec3::Y)
+            }
         }
     }
 
@@ -159,6 +169,7 @@ impl BenchScene {
             }
             BenchScene::HardCases => spawn_hard_cases(world),
             BenchScene::Showcase => spawn_showcase(world),
+            BenchScene::HollowProps => spawn_hollow_props(world),
         }
         spawn_sun(world, 2000.0, Vec3::new(0.4, -1.0, -0.5));
     }
@@ -213,6 +224,106 @@ fn spawn_showcase(world: &mut World) {
         folded_cloth_mesh(1.2, 0.8, 4, 0.12),
         Transform::from_xyz(1.6, 0.0, 0.4),
     );
+}
+
+/// The boxes of [`BenchScene::HollowProps`] (centre, size), each a closed plank, post or panel.
+pub fn hollow_prop_boxes() -> Vec<(Vec3, Vec3)> {
+    let mut boxes = Vec::new();
+    // An open-topped cart body of 3 cm planks, 0.3 m above the floor...
+    let (centre, size, plank) = (Vec3::new(-0.6, 0.55, -0.8), Vec3::new(1.2, 0.5, 0.7), 0.03);
+    boxes.extend(open_box_planks(centre, size, plank));
+    // ... on four 5 cm posts that run through its corners and stand above its rim...
+    for (sx, sz) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
+        let corner = Vec3::new(
+            sx * (size.x / 2.0 - 0.025),
+            0.0,
+            sz * (size.z / 2.0 - 0.025),
+        );
+        boxes.push((
+            Vec3::new(centre.x + corner.x, 0.45, centre.z + corner.z),
+            Vec3::new(0.05, 0.9, 0.05),
+        ));
+    }
+    // ... and an axle under it, through both wheels (spawned as cylinders).
+    boxes.push((Vec3::new(-0.6, 0.18, -0.8), Vec3::new(1.5, 0.05, 0.05)));
+    // A table: a 4 cm top at 0.74 m, an apron of 2.5 cm planks 12 cm deep under it, 5 cm legs.
+    let (top_centre, top_size) = (Vec3::new(1.1, 0.76, -0.5), Vec3::new(1.0, 0.04, 0.6));
+    boxes.push((top_centre, top_size));
+    let apron = Vec3::new(top_size.x - 0.1, 0.12, top_size.z - 0.1);
+    for (centre, size) in open_box_planks(
+        top_centre - Vec3::Y * (top_size.y / 2.0 + apron.y / 2.0),
+        apron,
+        0.025,
+    )
+    .into_iter()
+    .skip(1)
+    {
+        boxes.push((centre, size));
+    }
+    for (sx, sz) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
+        let x = top_centre.x + sx * (apron.x / 2.0 - 0.025);
+        let z = top_centre.z + sz * (apron.z / 2.0 - 0.025);
+        boxes.push((Vec3::new(x, 0.37, z), Vec3::new(0.05, 0.74, 0.05)));
+    }
+    // A closed crate of 2 cm panels on the floor, its lid overhanging by 1 cm.
+    let (crate_centre, crate_size) = (Vec3::new(0.3, 0.2, 0.3), Vec3::splat(0.4));
+    boxes.extend(open_box_planks(crate_centre, crate_size, 0.02));
+    boxes.push((
+        crate_centre + Vec3::Y * (crate_size.y / 2.0 + 0.01),
+        Vec3::new(crate_size.x + 0.02, 0.02, crate_size.z + 0.02),
+    ));
+    boxes
+}
+
+/// The wheels of [`BenchScene::HollowProps`]' cart: (centre, radius, width) of cylinders along x.
+pub const HOLLOW_PROP_WHEELS: [(Vec3, f32, f32); 2] = [
+    (Vec3::new(-1.28, 0.18, -0.8), 0.18, 0.05),
+    (Vec3::new(0.08, 0.18, -0.8), 0.18, 0.05),
+];
+
+/// The planks of an open-topped box of outer `size` centred at `centre`: the bottom first, then
+/// the four walls, standing on the bottom and overlapping at the corners.
+fn open_box_planks(centre: Vec3, size: Vec3, plank: f32) -> [(Vec3, Vec3); 5] {
+    let half = size / 2.0;
+    let wall_y = centre.y + plank / 2.0;
+    let wall_height = size.y - plank;
+    [
+        (
+            centre - Vec3::Y * (half.y - plank / 2.0),
+            Vec3::new(size.x, plank, size.z),
+        ),
+        (
+            Vec3::new(centre.x, wall_y, centre.z + half.z - plank / 2.0),
+            Vec3::new(size.x, wall_height, plank),
+        ),
+        (
+            Vec3::new(centre.x, wall_y, centre.z - half.z + plank / 2.0),
+            Vec3::new(size.x, wall_height, plank),
+        ),
+        (
+            Vec3::new(centre.x - half.x + plank / 2.0, wall_y, centre.z),
+            Vec3::new(plank, wall_height, size.z),
+        ),
+        (
+            Vec3::new(centre.x + half.x - plank / 2.0, wall_y, centre.z),
+            Vec3::new(plank, wall_height, size.z),
+        ),
+    ]
+}
+
+fn spawn_hollow_props(world: &mut World) {
+    spawn_floor_patch(world, Vec3::ZERO, Vec2::splat(40.0));
+    for (centre, size) in hollow_prop_boxes() {
+        spawn_box(world, centre, size);
+    }
+    for (centre, radius, width) in HOLLOW_PROP_WHEELS {
+        spawn_mesh(
+            world,
+            Cylinder::new(radius, width).mesh().resolution(32).build(),
+            Transform::from_translation(centre)
+                .with_rotation(Quat::from_rotation_z(std::f32::consts::FRAC_PI_2)),
+        );
+    }
 }
 
 #[cfg(test)]

@@ -420,11 +420,10 @@ impl Harness {
         crate::render::read_depth_pyramid(self.render_world_mut(), camera)
     }
 
-    /// The camera's back-face depth after the last frame (width, height, linear view depth per
-    /// texel, 0 where no back face), or `None` when its plan renders none.
-    pub fn back_face_depth(&mut self) -> Option<crate::render::DepthPyramidLevel> {
+    /// The camera's back-face layers after the last frame, or `None` when its plan renders none.
+    pub fn back_face_layers(&mut self) -> Option<crate::render::BackFaceLayers> {
         let camera = self.camera;
-        crate::render::read_back_face_depth(self.render_world_mut(), camera)
+        crate::render::read_back_face_layers(self.render_world_mut(), camera)
     }
 
     /// The camera's newest AO history after the last frame (width, height, texels row-major on

@@ -154,8 +154,8 @@ impl CachedRenderPipelinePhaseItem for BackFace3d {
     }
 }
 
-/// The back-face pipeline: Bevy's mesh bindings, front faces culled, each fragment's depth
-/// max-blended into one half-float channel.
+/// The back-face pipeline: Bevy's mesh bindings, front faces culled, each fragment's depth and
+/// its reciprocal max-blended into two half-float channels (the nearest and farthest layers).
 #[derive(Resource)]
 pub(crate) struct BackFacePipeline {
     mesh_pipeline: MeshPipeline,
@@ -200,8 +200,9 @@ impl SpecializedMeshPipeline for BackFacePipeline {
                 buffers: vec![vertex_buffer_layout],
                 ..default()
             },
-            // Reversed Z: the nearest back face has the greatest depth, which max blending
-            // keeps (no depth buffer: see BACK_FACE_DEPTH_FORMAT).
+            // Reversed Z: the nearest back face has the greatest depth and the farthest the
+            // greatest 1 / depth, which max blending keeps (no depth buffer: see
+            // BACK_FACE_DEPTH_FORMAT).
             fragment: Some(FragmentState {
                 shader: self.shader.clone(),
                 targets: vec![Some(ColorTargetState {
@@ -214,7 +215,7 @@ impl SpecializedMeshPipeline for BackFacePipeline {
                         },
                         alpha: BlendComponent::REPLACE,
                     }),
-                    write_mask: ColorWrites::RED,
+                    write_mask: ColorWrites::RED | ColorWrites::GREEN,
                 })],
                 ..default()
             }),

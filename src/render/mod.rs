@@ -240,7 +240,7 @@ pub(crate) fn read_ao_pass_output(
     let texture = camera_textures(render_world, camera)?.ao.texture.clone();
     let size = UVec2::new(texture.width(), texture.height());
     let values = match texture.format() {
-        TextureFormat::R16Float => read_r16_float_texels(render_world, &texture, size)?,
+        TextureFormat::R16Float => read_half_float_texels(render_world, &texture, size, 1)?,
         TextureFormat::R32Float => read_f32_texels(render_world, &texture, UVec2::ZERO, size)?,
         _ => read_texel_bytes(render_world, &texture, UVec2::ZERO, size, 1)?
             .into_iter()
@@ -275,14 +275,28 @@ pub(crate) fn read_history(
     Some((size.x, size.y, texels))
 }
 
-/// Reads back the back-face depth of the camera `camera` (a main-world entity) after a frame,
-/// as linear view depth (0 where no back face was drawn): the whole texture, width, height and
-/// row-major values; `None` when its plan renders no back faces. A blocking copy for tests.
+/// A view's back-face layers as read back: the linear view depth of the nearest and of the
+/// farthest back face per texel (0 where none was drawn), row-major over the whole texture.
 #[cfg(feature = "harness")]
-pub(crate) fn read_back_face_depth(
+#[derive(Clone, Debug)]
+pub struct BackFaceLayers {
+    /// Texels per row.
+    pub width: u32,
+    /// Rows.
+    pub height: u32,
+    /// The nearest back face's view depth.
+    pub nearest: Vec<f32>,
+    /// The farthest back face's view depth.
+    pub farthest: Vec<f32>,
+}
+
+/// Reads back the back-face layers of the camera `camera` (a main-world entity) after a frame;
+/// `None` when its plan renders no back faces. A blocking copy for tests.
+#[cfg(feature = "harness")]
+pub(crate) fn read_back_face_layers(
     render_world: &mut World,
     camera: Entity,
-) -> Option<DepthPyramidLevel> {
+) -> Option<BackFaceLayers> {
     use bevy::render::view::ExtractedView;
     let texture = camera_textures(render_world, camera)?
         .back_faces
@@ -295,27 +309,40 @@ pub(crate) fn read_back_face_depth(
         .1
         .clip_from_view;
     let size = UVec2::new(texture.width(), texture.height());
-    let depths = read_r16_float_texels(render_world, &texture, size)?;
+    let channels = read_half_float_texels(render_world, &texture, size, 2)?;
     // As `linear_depth_from_buffer` in ao_common.wgsl (perspective; 0 stays "none").
     let (p22, p32) = (clip_from_view.z_axis.z, clip_from_view.w_axis.z);
-    let linear = depths
-        .into_iter()
-        .map(|d| match d > 0.0 {
-            true => p32 / (d + p22),
-            false => 0.0,
+    let linear = |d: f32| match d > 0.0 {
+        true => p32 / (d + p22),
+        false => 0.0,
+    };
+    let (nearest, farthest) = channels
+        .chunks_exact(2)
+        .map(|t| {
+            (
+                linear(t[0]),
+                if t[1] > 0.0 { linear(1.0 / t[1]) } else { 0.0 },
+            )
         })
-        .collect();
-    Some((size.x, size.y, linear))
+        .unzip();
+    Some(BackFaceLayers {
+        width: size.x,
+        height: size.y,
+        nearest,
+        farthest,
+    })
 }
 
-/// Copies the first `size` texels of an R16Float texture to the CPU as `f32`, blocking.
+/// Copies the first `size` texels of a half-float texture of `channels` channels to the CPU as
+/// `f32`, channels interleaved, blocking.
 #[cfg(feature = "harness")]
-fn read_r16_float_texels(
+fn read_half_float_texels(
     render_world: &World,
     texture: &bevy::render::render_resource::Texture,
     size: UVec2,
+    channels: u32,
 ) -> Option<Vec<f32>> {
-    let bytes = read_texel_bytes(render_world, texture, UVec2::ZERO, size, 2)?;
+    let bytes = read_texel_bytes(render_world, texture, UVec2::ZERO, size, 2 * channels)?;
     Some(
         bytes
             .chunks_exact(2)

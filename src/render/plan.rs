@@ -98,11 +98,12 @@ pub(crate) fn depth_pyramid_bytes(target: UVec2) -> u64 {
 pub(crate) const HISTORY_FORMAT: TextureFormat = TextureFormat::R32Uint;
 
 /// Format of the back-face depth ([`AoThickness::BackFaces`](crate::AoThickness)): the same
-/// reversed-Z depth as Bevy's prepass (near / z in perspective), kept by max blending in a
-/// half-float colour target instead of a 4-byte depth buffer. A float's relative step is the
+/// reversed-Z depth as Bevy's prepass (near / z in perspective) of the nearest back face in red
+/// and its reciprocal for the farthest in green, both kept by max blending in a half-float
+/// colour target (a depth buffer keeps one layer, in 4 bytes). A float's relative step is the
 /// same at every distance, so the linear depth keeps it too (at most 2^-10 z: 3 mm at 3 m, 1 cm
 /// at 10 m); Depth16Unorm would lose 15 cm at 10 m.
-pub(crate) const BACK_FACE_DEPTH_FORMAT: TextureFormat = TextureFormat::R16Float;
+pub(crate) const BACK_FACE_DEPTH_FORMAT: TextureFormat = TextureFormat::Rg16Float;
 
 /// Size of the back-face depth texture for a render target: the AO's grid, the whole target at
 /// full resolution, half of it at half resolution (rendered from the corner, as the other

@@ -597,6 +597,13 @@ impl SweepPlan {
         self
     }
 
+    /// The same plan timed at `resolutions` only (the error resolution stays): a partial rerun
+    /// that reads one column, such as the goals' 1920x1080, in a third of the time of six.
+    pub fn timed_at(mut self, resolutions: &[UVec2]) -> Self {
+        self.resolutions = resolutions.to_vec();
+        self
+    }
+
     /// Every (configuration, resolution) step; the error resolution comes first, and the
     /// round resolution's configurations come [`rounds`](Self::rounds) times over, round after
     /// round. A finished sweep has one row per distinct step ([`merge_rounds`]).

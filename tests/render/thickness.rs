@@ -84,16 +84,16 @@ fn chair_camera() -> Pinhole {
     )
 }
 
-/// The back-face pass stores, per pixel, the nearest back face behind the visible surface: for
-/// a cube before the 1 m deep crease wall, seen low enough that rays leaving the cube's back
-/// enter the wall, the exit from the first box a ray meets (the cube's, not the wall's: the
-/// nearest, not the farthest); nothing (0) on the floor plane, which has no back face, and on
-/// sky. Analytic exits through pixel centres, within 1e-4 of the view depth plus the storage's
-/// step (R16Float reversed Z: one step of its 10 stored significand bits, at most 2^-10 of the
-/// depth, since the conversion may round either way), on every pixel whose four neighbours meet the
-/// same box (silhouette pixels are the rasteriser's coverage rule, not the pass). Caught:
-/// culling back faces (the front depth, off by the box's depth), the farthest back face
-/// (the wall's exit behind the cube), a viewport at the wrong offset.
+/// The back-face pass stores, per pixel, the nearest and the farthest back face: for a cube
+/// before the 1 m deep crease wall, seen low enough that rays leaving the cube's back enter the
+/// wall, the exit from the first box a ray meets (the cube's) and from the last (the wall's);
+/// nothing (0) on the floor plane, which has no back face, and on sky. Analytic exits through
+/// pixel centres, within 1e-4 of the view depth plus the storage's step (half-float reversed
+/// Z or its reciprocal: one step of 10 stored significand bits, at most 2^-10 of the depth,
+/// since the conversion may round either way), on every pixel whose four neighbours meet the
+/// same boxes (silhouette pixels are the rasteriser's coverage rule, not the pass). Caught:
+/// culling back faces (the front depth, off by the box's depth), the layers swapped (the
+/// wall's exit behind the cube), the reciprocal dropped, a viewport at the wrong offset.
 #[test]
 fn back_faces_of_closed_boxes_are_their_far_sides() {
     let camera = Pinhole::looking_at(
@@ -117,49 +117,64 @@ fn back_faces_of_closed_boxes_are_their_far_sides() {
             .insert((camera.transform, hbao(AoThickness::back_faces())));
     });
     harness.render(3);
-    let (bw, bh, back) = harness.back_face_depth().expect("a back-face texture");
-    assert_eq!((bw, bh), (w, h));
+    let layers = harness.back_face_layers().expect("a back-face texture");
+    assert_eq!((layers.width, layers.height), (w, h));
     let boxes: Vec<Aabb> = solids
         .iter()
         .map(|&(c, s)| Aabb::from_center_size(c, s))
         .collect();
     let eye = camera.transform.translation;
     let forward = camera.transform.forward().as_vec3();
-    // Per pixel: the nearest exit's box and view depth, or none (floor, sky). Every box stands
-    // on the floor, so no floor point hides an exit.
-    let exit = |x: u32, y: u32| -> Option<(usize, f32)> {
+    // Per pixel: the nearest and the farthest exit, each as its box and view depth, or none
+    // (floor, sky). The pass has no depth test, so exits behind the floor count too.
+    let exits = |x: u32, y: u32| -> Option<[(usize, f32); 2]> {
         let ray = camera.pixel_ray(x, y);
-        let (index, t) = boxes
+        let exits: Vec<(usize, f32)> = boxes
             .iter()
             .enumerate()
-            .filter_map(|(i, b)| b.exit(eye, ray).map(|t| (i, t)))
-            .min_by(|a, b| a.1.total_cmp(&b.1))?;
-        Some((index, t * ray.dot(forward)))
+            .filter_map(|(i, b)| b.exit(eye, ray).map(|t| (i, t * ray.dot(forward))))
+            .collect();
+        let nearest = *exits.iter().min_by(|a, b| a.1.total_cmp(&b.1))?;
+        let farthest = *exits.iter().max_by(|a, b| a.1.total_cmp(&b.1))?;
+        Some([nearest, farthest])
     };
-    let (mut checked, mut empty, mut failures) = (0, 0, Vec::new());
+    let boxes_of = |e: Option<[(usize, f32); 2]>| e.map(|[n, f]| (n.0, f.0));
+    let (mut checked, mut two_boxes, mut empty, mut failures) = (0, 0, 0, Vec::new());
     for y in 1..h - 1 {
         for x in 1..w - 1 {
-            let here = exit(x, y);
+            let here = exits(x, y);
             let neighbours = [(x - 1, y), (x + 1, y), (x, y - 1), (x, y + 1)];
             if neighbours
                 .iter()
-                .any(|&(nx, ny)| exit(nx, ny).map(|e| e.0) != here.map(|e| e.0))
+                .any(|&(nx, ny)| boxes_of(exits(nx, ny)) != boxes_of(here))
             {
                 continue;
             }
-            let stored = back[(y * w + x) as usize];
-            let expected = here.map_or(0.0, |e| e.1);
+            let i = (y * w + x) as usize;
+            let stored = [layers.nearest[i], layers.farthest[i]];
+            let expected = here.map_or([0.0; 2], |[n, f]| [n.1, f.1]);
             match here {
-                Some(_) => checked += 1,
+                Some([n, f]) => {
+                    checked += 1;
+                    two_boxes += usize::from(n.0 != f.0);
+                }
                 None => empty += 1,
             }
-            if (stored - expected).abs() > 1e-4 * expected.max(1.0) + expected / 1024.0 {
-                failures.push(format!("({x}, {y}): {stored} vs {expected}"));
+            for (layer, (stored, expected)) in ["nearest", "farthest"]
+                .iter()
+                .zip(stored.into_iter().zip(expected))
+            {
+                if (stored - expected).abs() > 1e-4 * expected.max(1.0) + expected / 1024.0 {
+                    failures.push(format!("({x}, {y}) {layer}: {stored} vs {expected}"));
+                }
             }
         }
     }
-    println!("{checked} box pixels, {empty} without a back face");
-    assert!(checked > 5000 && empty > 5000, "{checked} / {empty}");
+    println!("{checked} box pixels ({two_boxes} through both), {empty} without a back face");
+    assert!(
+        checked > 5000 && two_boxes > 1000 && empty > 5000,
+        "{checked} / {two_boxes} / {empty}"
+    );
     assert!(
         failures.is_empty(),
         "{} off: {:?}",
@@ -201,8 +216,15 @@ fn back_faces_fall_back_to_the_constant_where_surfaces_have_none() {
     let thin = render(AoThickness::Constant(0.1));
     let thick = render(AoThickness::Constant(0.4));
     let fallback = render(AoThickness::BackFaces { fallback: 0.1 });
-    let (_, _, back) = harness.back_face_depth().expect("a back-face texture");
-    assert!(back.iter().all(|&d| d == 0.0), "a back face where none is");
+    let layers = harness.back_face_layers().expect("a back-face texture");
+    assert!(
+        layers
+            .nearest
+            .iter()
+            .chain(&layers.farthest)
+            .all(|&d| d == 0.0),
+        "a back face where none is"
+    );
     let differing = (0..thin.ao.len())
         .filter(|&i| thin.ao[i] != fallback.ao[i])
         .count();
@@ -331,4 +353,62 @@ fn back_faces_keep_the_space_under_a_chair_seat_open() {
         let case = format!("{resolution:?}");
         assert_back_faces_beat_the_constant(&case, (back_faces, constant, truth));
     }
+}
+
+/// On hollow props of thin closed planks (`BenchScene::HollowProps`: an open cart on posts,
+/// a table with an apron, a closed crate), the nearest back face behind a visible plank is
+/// 2 to 3 cm away while more of the prop, hidden behind it, stops the rays that pass behind it.
+/// Back faces with the solid running to the farthest back face where that lies within the
+/// radius score at least the better one-layer thickness (`Infinite` or `Constant(0.25)`) minus
+/// 0.01, as issue #33 asks, against the ray-traced reference with the report's masks and skill
+/// (High preset, unblurred, 240x135: measured 0.881 against 0.835 and 0.720). Caught: the
+/// nearest back face alone (0.553 against 0.828 in the report's quick run at 320x180). The
+/// farthest one at any distance scores 0.844 there but drops the hard cases from 0.970 to
+/// 0.763 (a pole before a wall becomes a slab), which the hard-case tests catch.
+#[test]
+fn back_faces_on_hollow_props_are_no_worse_than_one_layer() {
+    use bevy_ao::AoPreset;
+    use bevy_ao::metrics::{AoImage, compare_surface};
+    use bevy_ao::report::MISMATCH_TOLERANCE;
+    use bevy_ao::scenes::BenchScene;
+
+    let scene = BenchScene::HollowProps;
+    let (w, h) = (240, 135);
+    let mut harness = Harness::new(w, h, scenes::bench_scene(scene));
+    harness.render(2);
+    let world = harness.app.world_mut();
+    let reference_scene = ReferenceScene::from_world(world).unwrap();
+    let reference_camera = ReferenceCamera::from_world(world, harness.camera).unwrap();
+    let reference = render_reference(
+        &reference_scene,
+        &reference_camera,
+        &ReferenceSettings::default(),
+    );
+    let truth = AoImage::new(w, h, reference.ao.clone()).unwrap();
+    let mut render = |thickness| {
+        let settings = hbao(thickness).with_preset(AoPreset::High);
+        harness.camera_mut().insert(settings);
+        harness.render(4)
+    };
+    let frames = [
+        ("infinite", render(AoThickness::Infinite)),
+        ("0.25 m", render(AoThickness::Constant(0.25))),
+        ("back faces", render(AoThickness::back_faces())),
+    ];
+    let mask = reference.scored_mask(&frames[0].1.depth, MISMATCH_TOLERANCE);
+    let skills = frames.each_ref().map(|(name, frame)| {
+        let image = AoImage::new(w, h, frame.ao.clone()).unwrap();
+        let surface = compare_surface(&image, &truth, &mask).unwrap();
+        println!(
+            "{name}: skill {:.3}, bias where occluded {:+.3}",
+            surface.skill, surface.bias_occluded
+        );
+        surface.skill
+    });
+    let one_layer = skills[0].max(skills[1]);
+    assert!(
+        skills[2] >= one_layer - 0.01,
+        "back faces {:.3} against one layer's best {one_layer:.3}",
+        skills[2]
+    );
 }

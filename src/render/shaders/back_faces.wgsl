@@ -1,6 +1,7 @@
 // The back-face pass (back_faces.rs): each mesh's position to clip space through Bevy's mesh
-// and view bindings; the fragment writes its reversed-Z depth, which max blending keeps for the
-// nearest back face (BACK_FACE_DEPTH_FORMAT in plan.rs says why not a depth buffer).
+// and view bindings; the fragment writes its reversed-Z depth z and 1 / z, which max blending
+// keeps for the nearest and the farthest back face (BACK_FACE_DEPTH_FORMAT in plan.rs says why
+// not a depth buffer).
 #import bevy_pbr::mesh_functions::{get_world_from_local, mesh_position_local_to_clip}
 
 struct Vertex {
@@ -16,5 +17,6 @@ fn vertex(vertex: Vertex) -> @builtin(position) vec4<f32> {
 
 @fragment
 fn fragment(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
-    return vec4(position.z, 0.0, 0.0, 0.0);
+    // 1 / 0 (a back face at infinity) is +inf, which the AO pass reads as no farthest layer.
+    return vec4(position.z, 1.0 / position.z, 0.0, 0.0);
 }

@@ -17,7 +17,7 @@
     load_pyramid_tap, normal_from_depth, normal_from_prepass, PYRAMID_DISTANCE,
 }
 #ifdef THICKNESS_BACK_FACES
-#import bevy_ao::pass_bindings::load_back_face_depth
+#import bevy_ao::pass_bindings::load_back_face_depths
 #endif
 #import bevy_ao::common::{
     ScreenRect, in_rect, noise_tile_values,
@@ -285,12 +285,16 @@ fn visit(state: ptr<function, March>, surface: Surface, tap: vec4<f32>) {
     }
 }
 
-// The view depth at which the solid seen by `tap` (as `load_depth_tap` returns it) ends: its
-// nearest back face where one lies behind it, else the constant thickness.
+// The view depth at which the solid seen by `tap` (as `load_depth_tap` returns it) ends: under
+// back faces the farthest back face where it lies within the radius behind the visible surface
+// (what lies between, a closed prop's hollow or its hidden parts, stops every ray from outside
+// that reaches it), else the nearest; the constant thickness where no back face lies behind.
 fn back_depth(rect: ScreenRect, local: vec2<i32>, tap: vec4<f32>) -> f32 {
     let front = -tap.z;
 #ifdef THICKNESS_BACK_FACES
-    let back = load_back_face_depth(rect, local);
+    let layers = load_back_face_depths(rect, local);
+    // Farther than the radius, the space between is as likely open (a pole before a wall).
+    let back = select(layers.x, layers.y, layers.y - front <= constants.radius);
     // None behind the surface (a single plane, an open mesh): the fallback constant.
     return select(front + constants.thickness, back, back >= front);
 #else

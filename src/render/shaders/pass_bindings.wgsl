@@ -43,22 +43,30 @@
 
 // Binding 6: the depth pyramid's own pass writes its atlas there (depth_pyramid.wgsl).
 #ifdef THICKNESS_BACK_FACES
-// The nearest back face behind each pixel (reversed Z, 0 where none), rendered by the back-face
-// pass (back_faces.rs) for HBAO under `AoThickness::BackFaces`: sized to the AO's grid, target
-// pixels at full resolution, the half grid from the corner under HALF_RESOLUTION.
+// The nearest back face behind each pixel (reversed Z, 0 where none) and the reciprocal of the
+// farthest (0 where none), rendered by the back-face pass (back_faces.rs) for HBAO under
+// `AoThickness::BackFaces`: sized to the AO's grid, target pixels at full resolution, the half
+// grid from the corner under HALF_RESOLUTION.
 @group(0) @binding(7) var back_face_depth: texture_2d<f32>;
 
-// View depth of the nearest back face seen through a local pixel, 0 where there is none. Under
-// HALF_RESOLUTION the back faces were rendered at half resolution: the texel covering the pixel.
-fn load_back_face_depth(rect: ScreenRect, local: vec2<i32>) -> f32 {
+// View depths of the nearest and the farthest back face seen through a local pixel, 0 where
+// there is none. Under HALF_RESOLUTION the back faces were rendered at half resolution: the
+// texel covering the pixel.
+fn load_back_face_depths(rect: ScreenRect, local: vec2<i32>) -> vec2<f32> {
 #ifdef HALF_RESOLUTION
     let texel = local >> vec2(1u);
 #else
     let texel = rect.origin + local;
 #endif
-    let depth = textureLoad(back_face_depth, texel, 0).r;
-    let z = linear_depth_from_buffer(view.clip_from_view, depth);
-    return select(z, 0.0, is_sky_depth(depth));
+    let layers = textureLoad(back_face_depth, texel, 0).rg;
+    // None (0) stays 0; a farthest layer at infinity (1 / 0 = inf) comes back as 0, none too.
+    let farthest = select(1.0 / layers.y, 0.0, layers.y == 0.0);
+    let nearest = linear_depth_from_buffer(view.clip_from_view, layers.x);
+    let far = linear_depth_from_buffer(view.clip_from_view, farthest);
+    return vec2(
+        select(nearest, 0.0, is_sky_depth(layers.x)),
+        select(far, 0.0, is_sky_depth(farthest)),
+    );
 }
 #endif
 
