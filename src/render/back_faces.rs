@@ -129,7 +129,8 @@ impl SortedPhaseItem for BackFace3d {
     }
 
     fn sort(items: &mut IndexMap<(Entity, MainEntity), Self, EntityHash>) {
-        // Front to back: the depth test then rejects most hidden fragments early.
+        // The order changes nothing: max blending is exact in any order and no depth test
+        // rejects early (a binned phase would do, issue #32); front to back is kept as Bevy's.
         items.sort_by_key(|_, item| item.distance);
     }
 

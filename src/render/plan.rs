@@ -631,7 +631,8 @@ mod tests {
     }
 
     /// Back faces are planned for HBAO's cosine estimator under `BackFaces` only, and counted
-    /// at the AO's grid: 2 bytes per pixel at full resolution, per half-resolution texel at half.
+    /// at the AO's grid: 4 bytes (two layers) per pixel at full resolution, per half-resolution
+    /// texel at half.
     #[test]
     fn back_faces_only_where_read_and_counted_at_the_ao_grid() {
         let target = UVec2::new(1281, 721);
@@ -651,13 +652,13 @@ mod tests {
         assert!(full.passes()[0].key.reads_back_faces());
         assert_eq!(
             full.texture_bytes(target, 2),
-            plain.texture_bytes(target, 2) + 1281 * 721 * 2
+            plain.texture_bytes(target, 2) + 1281 * 721 * 4
         );
         let half = back_faces.with_resolution(AoResolution::Half);
         let half_plain = cosine.with_resolution(AoResolution::Half);
         assert_eq!(
             PassPlan::new(&half, false).texture_bytes(target, 2),
-            PassPlan::new(&half_plain, false).texture_bytes(target, 2) + 641 * 361 * 2
+            PassPlan::new(&half_plain, false).texture_bytes(target, 2) + 641 * 361 * 4
         );
         // Sanitizing drops the thickness of the other estimators, so they plan none.
         let horizon = HbaoSettings::default().with_estimator(HbaoEstimator::Horizon);

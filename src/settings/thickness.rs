@@ -22,9 +22,12 @@ pub enum AoThickness {
     /// Every surface is this many metres thick (in view depth). One guess for every object:
     /// thin chair legs and thick stairs cannot both be right.
     Constant(f32),
-    /// The camera also renders its visible meshes with front faces culled, into a depth texture
-    /// at the AO's resolution (4 bytes per texel, one depth-only pass): each pixel's solid ends
-    /// at the nearest back face behind it. Where there is no back face behind the visible
+    /// The camera also renders its visible meshes with front faces culled, into a texture at
+    /// the AO's resolution (4 bytes per texel: the nearest and the farthest back face, one
+    /// depth-only pass): each pixel's solid ends at the farthest back face behind it where that
+    /// lies within the radius of the visible surface (a prop of thin planks is solid through
+    /// its hollow and its hidden parts, as every ray from outside finds it), else at the nearest
+    /// (a pole before a wall is not a slab). Where there is no back face behind the visible
     /// surface (a single plane such as a floor patch, an open mesh, the sky), `fallback` metres
     /// are assumed, as for `Constant`. Skinned and morphed meshes are not drawn (the pass has
     /// only rest poses; they get the fallback), and transparent meshes count as solid.

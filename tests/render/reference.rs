@@ -110,9 +110,11 @@ fn skill_against_the_truth_on_the_crease() {
 /// on open wall (30+ pixels from the pole; for SSAO about 0.5 by design, for the others the
 /// truth's 1), along the middle row. SSAO (no range check) and HBAO at the seed's 2 m radius
 /// (its falloff still weighs a 1.5 m gap by 0.44) must show a halo, at most the width measured
-/// here (lavapipe) plus one pixel; SSAO+'s range check and HBAO at 0.5 m must show none. Bugs
-/// caught: a range check that stops working (SSAO+ haloes), a radius test dropped from HBAO
-/// (HBAO at 0.5 m haloes), and no AO at all (no halo where one must be).
+/// here (lavapipe) plus one pixel; SSAO+'s range check, HBAO at 0.5 m and HBAO's cosine
+/// estimator with back faces must show none. Bugs caught: a range check that stops working
+/// (SSAO+ haloes), a radius test dropped from HBAO (HBAO at 0.5 m haloes), back faces that fill
+/// the 1.5 m between the pole and the wall (the farthest back face taken at any distance: a
+/// 7 px halo), and no AO at all (no halo where one must be).
 #[test]
 fn thin_object_halo_width_against_the_reference() {
     let (w, h) = crate::scenes::POLE_SIZE;
@@ -141,6 +143,12 @@ fn thin_object_halo_width_against_the_reference() {
             "hbao r=2",
             AmbientOcclusion::hbao(bevy_ao::HbaoSettings::seed()),
             HALO_BOUNDS[3],
+        ),
+        (
+            "hbao cosine, back faces",
+            AmbientOcclusion::hbao(bevy_ao::HbaoSettings::default())
+                .with_thickness(bevy_ao::AoThickness::back_faces()),
+            HALO_BOUNDS[4],
         ),
     ];
     harness.render(2);
@@ -184,6 +192,6 @@ fn thin_object_halo_width_against_the_reference() {
     }
 }
 
-/// Measured halo widths in pixels (SSAO, SSAO+, HBAO at 0.5 m, HBAO at 2 m) plus one: 1 means
-/// "no halo" (measured 0).
-const HALO_BOUNDS: [usize; 4] = [2, 1, 1, 3];
+/// Measured halo widths in pixels (SSAO, SSAO+, HBAO at 0.5 m, HBAO at 2 m, HBAO's cosine
+/// estimator with back faces) plus one: 1 means "no halo" (measured 0).
+const HALO_BOUNDS: [usize; 5] = [2, 1, 1, 3, 1];

@@ -364,7 +364,9 @@ fn back_faces_keep_the_space_under_a_chair_seat_open() {
 /// (High preset, unblurred, 240x135: measured 0.881 against 0.835 and 0.720). Caught: the
 /// nearest back face alone (0.553 against 0.828 in the report's quick run at 320x180). The
 /// farthest one at any distance scores 0.844 there but drops the hard cases from 0.970 to
-/// 0.763 (a pole before a wall becomes a slab), which the hard-case tests catch.
+/// 0.763 (a pole before a wall becomes a slab), which `thin_object_halo_width_against_the_reference`
+/// catches (a 7 px halo). What stays
+/// out of reach is pinned too: the floor deep under the cart reads 0.2 to 0.4 too open.
 #[test]
 fn back_faces_on_hollow_props_are_no_worse_than_one_layer() {
     use bevy_ao::AoPreset;
@@ -373,7 +375,11 @@ fn back_faces_on_hollow_props_are_no_worse_than_one_layer() {
     use bevy_ao::scenes::BenchScene;
 
     let scene = BenchScene::HollowProps;
-    let (w, h) = (240, 135);
+    let camera = Pinhole {
+        transform: scene.camera_pose(),
+        ..Pinhole::looking_at(Vec3::Z, Vec3::ZERO, 240, 135)
+    };
+    let (w, h) = (camera.width, camera.height);
     let mut harness = Harness::new(w, h, scenes::bench_scene(scene));
     harness.render(2);
     let world = harness.app.world_mut();
@@ -410,5 +416,21 @@ fn back_faces_on_hollow_props_are_no_worse_than_one_layer() {
         skills[2] >= one_layer - 0.01,
         "back faces {:.3} against one layer's best {one_layer:.3}",
         skills[2]
+    );
+    // The limit that stays: the floor deep under the cart's body, whose rays meet the hidden
+    // underside of its bottom more than the radius behind the visible near wall.
+    let floor = |eye: Vec3, ray: Vec3| -eye.y / ray.y;
+    let deep_under_the_cart = |p: Vec3| (-1.2..0.0).contains(&p.x) && (-1.15..-0.8).contains(&p.z);
+    let back_faces = &frames[2].1;
+    let pixels = plane_pixels(&camera, back_faces, floor, deep_under_the_cart);
+    let (ours, truth) = (mean(&back_faces.ao, &pixels), mean(&reference.ao, &pixels));
+    println!(
+        "deep under the cart ({} px): back faces {ours}, truth {truth}",
+        pixels.len()
+    );
+    assert!(pixels.len() > 150, "{} floor pixels", pixels.len());
+    assert!(
+        (0.2..0.4).contains(&(ours - truth)),
+        "deep under the cart: back faces {ours} vs {truth} (docs/limitations.md says 0.3 too open)"
     );
 }
