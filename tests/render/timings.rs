@@ -362,9 +362,9 @@ fn sweep_measures_every_configuration() {
                 true => pyramid,
                 false => 0.0,
             } + match (settings.renders_back_faces(), settings.resolution) {
-                // One R16Float texel per AO texel.
-                (true, AoResolution::Full) => 2.0,
-                (true, AoResolution::Half) => 0.5,
+                // One Rg16Float texel (two layers) per AO texel.
+                (true, AoResolution::Full) => 4.0,
+                (true, AoResolution::Half) => 1.0,
                 (false, _) => 0.0,
             } + histories;
             assert_eq!(row.bytes_per_pixel, Some(expected), "{label}");
