@@ -293,8 +293,10 @@ fn back_depth(rect: ScreenRect, local: vec2<i32>, tap: vec4<f32>) -> f32 {
     let front = -tap.z;
 #ifdef THICKNESS_BACK_FACES
     let layers = load_back_face_depths(rect, local);
-    // Farther than the radius, the space between is as likely open (a pole before a wall).
-    let back = select(layers.x, layers.y, layers.y - front <= constants.radius);
+    // Farther than the radius, the space between is as likely open (a pole before a wall); a
+    // farthest layer past half-float range (1 / z overflowed) reads 0 and leaves the nearest.
+    let use_farthest = layers.y > 0.0 && layers.y - front <= constants.radius;
+    let back = select(layers.x, layers.y, use_farthest);
     // None behind the surface (a single plane, an open mesh): the fallback constant.
     return select(front + constants.thickness, back, back >= front);
 #else
