@@ -227,7 +227,7 @@ fn spawn_showcase(world: &mut World) {
 }
 
 /// The boxes of [`BenchScene::HollowProps`] (centre, size), each a closed plank, post or panel.
-pub fn hollow_prop_boxes() -> Vec<(Vec3, Vec3)> {
+fn hollow_prop_boxes() -> Vec<(Vec3, Vec3)> {
     let mut boxes = Vec::new();
     // An open-topped cart body of 3 cm planks, 0.3 m above the floor...
     let (centre, size, plank) = (Vec3::new(-0.6, 0.55, -0.8), Vec3::new(1.2, 0.5, 0.7), 0.03);
@@ -276,7 +276,7 @@ pub fn hollow_prop_boxes() -> Vec<(Vec3, Vec3)> {
 }
 
 /// The wheels of [`BenchScene::HollowProps`]' cart: (centre, radius, width) of cylinders along x.
-pub const HOLLOW_PROP_WHEELS: [(Vec3, f32, f32); 2] = [
+const HOLLOW_PROP_WHEELS: [(Vec3, f32, f32); 2] = [
     (Vec3::new(-1.28, 0.18, -0.8), 0.18, 0.05),
     (Vec3::new(0.08, 0.18, -0.8), 0.18, 0.05),
 ];

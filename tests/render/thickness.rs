@@ -3,7 +3,9 @@
 //! where a constant thickness is measurably wrong.
 
 use bevy::prelude::*;
-use bevy_ao::ground_truth::{ReferenceCamera, ReferenceScene, ReferenceSettings, render_reference};
+use bevy_ao::ground_truth::{
+    ReferenceAo, ReferenceCamera, ReferenceScene, ReferenceSettings, render_reference,
+};
 use bevy_ao::{AmbientOcclusion, AoBlur, AoResolution, AoThickness, HbaoSettings};
 
 use crate::harness::{Frame, Harness};
@@ -19,13 +21,13 @@ fn hbao(thickness: AoThickness) -> AmbientOcclusion {
 
 /// The reference (radius 0.5 m, 256 rays per pixel: sigma 0.031 per pixel) of the harness's
 /// scene and camera.
-fn truth(harness: &mut Harness) -> Vec<f32> {
+fn truth(harness: &mut Harness) -> ReferenceAo {
     harness.render(2);
     let camera = harness.camera;
     let world = harness.app.world_mut();
     let scene = ReferenceScene::from_world(world).unwrap();
     let camera = ReferenceCamera::from_world(world, camera).unwrap();
-    render_reference(&scene, &camera, &ReferenceSettings::default()).ao
+    render_reference(&scene, &camera, &ReferenceSettings::default())
 }
 
 fn mean(values: &[f32], pixels: &[usize]) -> f32 {
@@ -252,7 +254,7 @@ fn region_errors(
     region: impl Fn(&Frame) -> Vec<usize>,
     resolution: AoResolution,
 ) -> (f32, f32, f32, usize) {
-    let truth = truth(harness);
+    let truth = truth(harness).ao;
     let mut render = |thickness| {
         let settings = hbao(thickness).with_resolution(resolution);
         harness.camera_mut().insert(settings);
@@ -381,15 +383,7 @@ fn back_faces_on_hollow_props_are_no_worse_than_one_layer() {
     };
     let (w, h) = (camera.width, camera.height);
     let mut harness = Harness::new(w, h, scenes::bench_scene(scene));
-    harness.render(2);
-    let world = harness.app.world_mut();
-    let reference_scene = ReferenceScene::from_world(world).unwrap();
-    let reference_camera = ReferenceCamera::from_world(world, harness.camera).unwrap();
-    let reference = render_reference(
-        &reference_scene,
-        &reference_camera,
-        &ReferenceSettings::default(),
-    );
+    let reference = truth(&mut harness);
     let truth = AoImage::new(w, h, reference.ao.clone()).unwrap();
     let mut render = |thickness| {
         let settings = hbao(thickness).with_preset(AoPreset::High);
