@@ -15,15 +15,17 @@ use crate::{AmbientOcclusion, AoQuality, AoTimings};
 use controller::{Controller, MEDIAN_OF, Observation};
 
 /// The budget's ladder, cheapest first: the single-frame [`AoQuality`] levels (not
-/// [`AoQuality::Temporal`]: each change of rung would start its history over) with their
-/// times in ms at 1920x1080 in `report/cpu-llvmpipe-llvm-15-0-6-256-bits/default/report.md`
-/// (lavapipe; all four on that run's Pareto front). Only the ratios are used, to predict a rung not yet
+/// [`AoQuality::Temporal`]: each change of rung would start its history over) with their cost
+/// as a multiple of Bevy's SSAO High at 1920x1080 in the same run (lavapipe): Fast, Balanced
+/// and High from `report/cpu-llvmpipe-llvm-15-0-6-256-bits/default/report.md` (149.6, 178.4
+/// and 231.8 ms against 607.2), Ultra from `hollow_props/report.md` (405.8 against 544.6), each
+/// on its run's 1080p Pareto front. Only the ratios are used, to predict a rung not yet
 /// measured from the one running; a rung's own measurement replaces them once it ran.
 pub const AO_LADDER: [(AoQuality, f64); 4] = [
-    (AoQuality::Fast, 149.6),
-    (AoQuality::Balanced, 178.4),
-    (AoQuality::High, 231.8),
-    (AoQuality::Ultra, 1648.9),
+    (AoQuality::Fast, 0.246),
+    (AoQuality::Balanced, 0.294),
+    (AoQuality::High, 0.382),
+    (AoQuality::Ultra, 0.745),
 ];
 
 /// Seconds without a single GPU time before the budget says it has none to go by.
@@ -183,16 +185,26 @@ pub(crate) fn build(app: &mut App) {
 }
 
 /// A camera whose budget went keeps its last rung's settings and loses the budget's state (a
-/// new budget starts afresh).
+/// new budget starts afresh, also one inserted in the frame the old one went).
 fn forget_removed_budgets(
     mut commands: Commands,
     mut removed: RemovedComponents<AoBudget>,
     warm_ups: Res<AoWarmUps>,
+    budgeted: Query<(), With<AoBudget>>,
 ) {
     for camera in removed.read() {
         warm_ups.forget(camera);
+        let again = budgeted.contains(camera);
         if let Ok(mut camera) = commands.get_entity(camera) {
-            camera.try_remove::<(BudgetControl, AoBudgetStatus, AoWarmUp)>();
+            camera.try_remove::<AoWarmUp>();
+            match again {
+                true => {
+                    camera.try_insert((BudgetControl::default(), AoBudgetStatus::default()));
+                }
+                false => {
+                    camera.try_remove::<(BudgetControl, AoBudgetStatus)>();
+                }
+            }
         }
     }
 }

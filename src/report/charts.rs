@@ -292,6 +292,8 @@ mod tests {
         for config in &configs {
             let series = match config {
                 SweepConfig::BevySsao(_) => format!("bevy_ssao/{}", config.preset()),
+                // Charted through their rungs' rows, never as a series of their own.
+                SweepConfig::Budget { .. } => continue,
                 _ => config.series_name(),
             };
             let in_error_chart = colour(&format!("{} r0.50", config.label()));

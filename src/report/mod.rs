@@ -18,8 +18,8 @@ pub use output::{
     write_report,
 };
 pub use sweep::{
-    Sweep, SweepPlugin, SweepProgress, SweepResults, SweepRow, decode_ao_readback, merge_rounds,
-    target_image, unpadded_rows,
+    BudgetOutcome, Sweep, SweepPlugin, SweepProgress, SweepResults, SweepRow, decode_ao_readback,
+    merge_rounds, target_image, unpadded_rows,
 };
 
 use bevy::pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityLevel};
@@ -92,6 +92,13 @@ pub enum SweepConfig {
     /// time less the floor's is what the prepass costs a camera with a history (Bevy gives the
     /// prepass no span of its own).
     FloorMotionVectors,
+    /// An [`AoBudget`](crate::AoBudget) of this multiple of Bevy's SSAO High's median time at
+    /// the same resolution, measured earlier in the same run: timed once the budget settles,
+    /// on the rung it settled on, and scored with that rung's own row ([`BUDGET_MULTIPLES`]).
+    Budget {
+        /// The budget as a multiple of Bevy's SSAO High's time.
+        times_bevy_high: f32,
+    },
 }
 
 impl SweepConfig {
@@ -136,11 +143,13 @@ impl SweepConfig {
             SweepConfig::BevySsao(_) => "bevy_ssao",
             SweepConfig::Floor => "floor",
             SweepConfig::FloorMotionVectors => "floor-motion_vectors",
+            SweepConfig::Budget { .. } => "budget",
         }
     }
 
     /// Preset column: `low`, `medium`, `high` (Bevy: also `ultra`), `-` for the floor; an HBAO
-    /// configuration whose counts are not its preset's shows them as `{directions}x{steps}`.
+    /// configuration whose counts are not its preset's shows them as `{directions}x{steps}`; a
+    /// budget its multiple of Bevy's SSAO High (`0.25x`).
     pub fn preset(&self) -> String {
         match self {
             SweepConfig::Default => "default".into(),
@@ -161,10 +170,12 @@ impl SweepConfig {
                 other => format!("{other:?}").to_lowercase(),
             },
             SweepConfig::Floor | SweepConfig::FloorMotionVectors => "-".into(),
+            SweepConfig::Budget { times_bevy_high } => format!("{times_bevy_high}x"),
         }
     }
 
-    /// Blur column: the blur's name; Bevy's SSAO always runs its own spatial denoiser.
+    /// Blur column: the blur's name; Bevy's SSAO always runs its own spatial denoiser; `-` for
+    /// a budget (its rung's).
     pub fn blur(&self) -> &'static str {
         match self {
             SweepConfig::Default | SweepConfig::Ao { .. } => {
@@ -172,14 +183,20 @@ impl SweepConfig {
             }
             SweepConfig::BevySsao(_) => "denoise",
             SweepConfig::Floor | SweepConfig::FloorMotionVectors => "none",
+            SweepConfig::Budget { .. } => "-",
         }
     }
 
-    /// Resolution column: `full`, or `half` for ours at [`AoResolution::Half`].
+    /// Resolution column: `full`, or `half` for ours at [`AoResolution::Half`]; `-` for a
+    /// budget (its rung's).
     pub fn resolution(&self) -> &'static str {
-        self.ours()
-            .map_or(AoResolution::Full, |s| s.resolution)
-            .name()
+        match self {
+            SweepConfig::Budget { .. } => "-",
+            _ => self
+                .ours()
+                .map_or(AoResolution::Full, |s| s.resolution)
+                .name(),
+        }
     }
 
     /// The algorithm with its variant, if any, `-half` at half resolution and `-temporal` with
@@ -205,7 +222,8 @@ impl SweepConfig {
     }
 
     /// Bytes of this crate's AO textures per viewport pixel for a full-target camera of `size`
-    /// with AO textures in `format`; `None` for Bevy's SSAO (not this crate's textures).
+    /// with AO textures in `format`; `None` for Bevy's SSAO (not this crate's textures) and
+    /// for a budget (its rung's, known once it ran).
     pub fn bytes_per_pixel(&self, size: UVec2, format: TextureFormat) -> Option<f64> {
         let bytes = match self {
             SweepConfig::Default | SweepConfig::Ao { .. } => {
@@ -215,7 +233,7 @@ impl SweepConfig {
             SweepConfig::Floor | SweepConfig::FloorMotionVectors => {
                 u64::from(format.block_copy_size(None)?) * u64::from(size.x) * u64::from(size.y)
             }
-            SweepConfig::BevySsao(_) => return None,
+            SweepConfig::BevySsao(_) | SweepConfig::Budget { .. } => return None,
         };
         Some(bytes as f64 / (f64::from(size.x) * f64::from(size.y)))
     }
@@ -226,7 +244,8 @@ impl SweepConfig {
         format!("{}/{}/{}", self.series_name(), self.preset(), self.blur())
     }
 
-    /// The AO passes (the work a game pays for) this configuration records.
+    /// The AO passes (the work a game pays for) this configuration records; none for a budget,
+    /// whose passes are its rung's.
     pub fn passes(&self) -> Vec<AoPass> {
         match self {
             SweepConfig::Default | SweepConfig::Ao { .. } => self
@@ -235,6 +254,7 @@ impl SweepConfig {
                 .unwrap_or_default(),
             SweepConfig::BevySsao(_) => vec![AoPass::BevySsao],
             SweepConfig::Floor | SweepConfig::FloorMotionVectors => vec![AoPass::Floor],
+            SweepConfig::Budget { .. } => Vec::new(),
         }
     }
 
@@ -249,7 +269,10 @@ impl SweepConfig {
                 }
             }
             SweepConfig::BevySsao(_) => BEVY_SSAO_RADIUS,
-            SweepConfig::Floor | SweepConfig::FloorMotionVectors => REPORT_RADIUS,
+            // Every rung of the ladder is at the report's radius (a test holds it).
+            SweepConfig::Floor | SweepConfig::FloorMotionVectors | SweepConfig::Budget { .. } => {
+                REPORT_RADIUS
+            }
         }
     }
 
@@ -260,14 +283,18 @@ impl SweepConfig {
             SweepConfig::Default | SweepConfig::Ao { .. } => vec![self.radius()],
             SweepConfig::BevySsao(_) => vec![BEVY_SSAO_RADIUS, REPORT_RADIUS],
             SweepConfig::Floor => vec![REPORT_RADIUS, BEVY_SSAO_RADIUS],
-            // The same image as the floor's: timed, not scored again.
-            SweepConfig::FloorMotionVectors => Vec::new(),
+            // The same image as the floor's: timed, not scored again. A budget's image is its
+            // rung's row's.
+            SweepConfig::FloorMotionVectors | SweepConfig::Budget { .. } => Vec::new(),
         }
     }
 
-    /// Puts this configuration on a camera, replacing any other AO it had.
+    /// Puts this configuration on a camera, replacing any other AO it had. A budget starts
+    /// from the default settings (a rung); its [`AoBudget`](crate::AoBudget) is the sweep's to
+    /// insert, which knows Bevy's time.
     pub fn apply(&self, camera: &mut EntityWorldMut) {
         camera.remove::<(
+            crate::AoBudget,
             AmbientOcclusion,
             crate::inspect::AoFloorPass,
             ScreenSpaceAmbientOcclusion,
@@ -276,6 +303,9 @@ impl SweepConfig {
         match self {
             SweepConfig::Default | SweepConfig::Ao { .. } => {
                 camera.insert(self.ours().unwrap_or_default());
+            }
+            SweepConfig::Budget { .. } => {
+                camera.insert(AmbientOcclusion::default());
             }
             SweepConfig::BevySsao(quality) => {
                 camera.insert(ScreenSpaceAmbientOcclusion {
@@ -309,7 +339,8 @@ impl SweepConfig {
     /// constant and a back-face thickness at each of `presets`, the cosine estimator at half
     /// resolution, with the horizon and with back faces, at each of `presets` and, where
     /// `presets` has the low one, at one slice of [`CHEAPEST_HBAO_STEPS`] steps; then Bevy's
-    /// SSAO at each of `bevy_levels`, and the floor.
+    /// SSAO at each of `bevy_levels`, the floor, and, where `bevy_levels` has High, a budget at
+    /// each of [`BUDGET_MULTIPLES`] of its time.
     pub fn all(
         presets: &[AoPreset],
         bevy_levels: &[ScreenSpaceAmbientOcclusionQualityLevel],
@@ -466,6 +497,11 @@ impl SweepConfig {
         if configs.iter().any(|c| c.temporal_settings().is_some()) {
             configs.push(SweepConfig::FloorMotionVectors);
         }
+        if bevy_levels.contains(&ScreenSpaceAmbientOcclusionQualityLevel::High) {
+            configs.extend(
+                BUDGET_MULTIPLES.map(|times_bevy_high| SweepConfig::Budget { times_bevy_high }),
+            );
+        }
         configs
     }
 }
@@ -508,6 +544,20 @@ pub const FLOOR_SAMPLE_FACTOR: usize = 8;
 /// Steps per side of the report's cheapest HBAO configuration (one slice at half resolution,
 /// `hbao-cosine-half/2x4`): as many as the low preset's, on half its slices.
 pub const CHEAPEST_HBAO_STEPS: u32 = 4;
+
+/// The report's budgets, as multiples of Bevy's SSAO High's time in the same run (issue #30):
+/// each lands, the goal says, within 10 % of its budget and within [`BUDGET_SKILL_TOLERANCE`]
+/// of the most skilful configuration of the run whose time fits it.
+pub const BUDGET_MULTIPLES: [f32; 3] = [0.25, 0.5, 1.0];
+
+/// How much skill a budget row may give away against the best configuration that fits it.
+pub const BUDGET_SKILL_TOLERANCE: f64 = 0.02;
+
+/// How far over its budget a budget row's median time may land, as a share of the budget.
+pub const BUDGET_TIME_TOLERANCE: f64 = 0.1;
+
+/// Frames a budget row is timed over once its budget settled (each pass's median over them).
+pub const BUDGET_FRAMES: usize = 30;
 
 /// Interleaved rounds of the full plan at [`COMPARISON_RESOLUTION`] ([`SweepPlan::rounds`]).
 pub const FULL_PLAN_ROUNDS: usize = 3;
@@ -574,12 +624,23 @@ impl SweepPlan {
 
     /// The same plan with only the configurations whose label ([`SweepConfig::label`])
     /// contains one of `parts`, and the floor and Bevy's SSAO, which every table compares
-    /// against: a partial rerun.
+    /// against: a partial rerun. A budget kept keeps the rows of its ladder's rungs, which
+    /// score it.
     pub fn only(mut self, parts: &[String]) -> Self {
+        let named = |config: &SweepConfig| parts.iter().any(|part| config.label().contains(part));
+        let budgets = self
+            .configs
+            .iter()
+            .any(|c| matches!(c, SweepConfig::Budget { .. }) && named(c));
+        let rung = |config: &SweepConfig| {
+            config
+                .ours()
+                .is_some_and(|s| crate::AO_LADDER.iter().any(|(q, _)| q.settings() == s))
+        };
         self.configs.retain(|config| match config {
-            SweepConfig::Default | SweepConfig::Ao { .. } => {
-                parts.iter().any(|part| config.label().contains(part))
-            }
+            SweepConfig::Default => named(config),
+            SweepConfig::Ao { .. } => named(config) || (budgets && rung(config)),
+            SweepConfig::Budget { .. } => named(config),
             SweepConfig::BevySsao(_) | SweepConfig::Floor => true,
             // The motion vectors' cost, while a configuration with a history stays.
             SweepConfig::FloorMotionVectors => parts.iter().any(|part| {
@@ -606,7 +667,10 @@ impl SweepPlan {
 
     /// Every (configuration, resolution) step; the error resolution comes first, and the
     /// round resolution's configurations come [`rounds`](Self::rounds) times over, round after
-    /// round. A finished sweep has one row per distinct step ([`merge_rounds`]).
+    /// round. A finished sweep has one row per distinct step ([`merge_rounds`]). The budgets
+    /// run last, once each, at the round resolution only, after every round of Bevy's SSAO
+    /// High there (their budgets are multiples of its time); without it, or without the round
+    /// resolution among the timed ones, there are none.
     pub fn steps(&self) -> Vec<(usize, UVec2)> {
         let mut resolutions = vec![self.error_resolution];
         resolutions.extend(
@@ -616,13 +680,15 @@ impl SweepPlan {
         );
         let limit = self.all_presets_up_to_pixels;
         let configs = self.configs.len();
+        let is_budget = |c: usize| matches!(self.configs[c], SweepConfig::Budget { .. });
         let rounds = |r: UVec2| match r == self.round_resolution {
             true => self.rounds.max(1),
             false => 1,
         };
-        resolutions
+        let mut steps = resolutions
             .iter()
             .flat_map(|&r| (0..rounds(r) * configs).map(move |i| (i % configs, r)))
+            .filter(|&(c, _)| !is_budget(c))
             .filter(|&(c, r)| {
                 let pixels = u64::from(r.x) * u64::from(r.y);
                 // Above the limit: the high preset only, and of HBAO's estimators only the
@@ -643,7 +709,18 @@ impl SweepPlan {
                         _ => true,
                     }
             })
-            .collect()
+            .collect::<Vec<_>>();
+        let bevy_high = self.configs.contains(&SweepConfig::BevySsao(
+            ScreenSpaceAmbientOcclusionQualityLevel::High,
+        ));
+        if bevy_high && self.resolutions.contains(&self.round_resolution) {
+            steps.extend(
+                (0..configs)
+                    .filter(|&c| is_budget(c))
+                    .map(|c| (c, self.round_resolution)),
+            );
+        }
+        steps
     }
 }
 
@@ -800,7 +877,38 @@ pub fn evaluate(
         }
     }
     add_motion_vector_cost(&mut evaluation.rows);
+    score_budgets(&mut evaluation.rows);
     Ok(evaluation)
+}
+
+/// Gives every budget row the scores of its settled rung: those of the first scored row of the
+/// same scene that runs the rung's settings (the same image the budget's camera would show
+/// there). A rung the run did not score leaves the row unscored.
+pub fn score_budgets(rows: &mut [ReportRow]) {
+    let scores: Vec<Option<ReportRow>> = rows
+        .iter()
+        .map(|r| {
+            let rung = r.row.budget?.rung.settings();
+            rows.iter()
+                .find(|s| {
+                    s.scene == r.scene
+                        && s.skill().is_some()
+                        && s.radius == Some(REPORT_RADIUS)
+                        && s.history.is_none()
+                        && s.row.config.ours() == Some(rung)
+                })
+                .cloned()
+        })
+        .collect();
+    for (row, scored) in rows.iter_mut().zip(scores) {
+        if let Some(scored) = scored {
+            row.radius = scored.radius;
+            row.metrics = scored.metrics;
+            row.surface = scored.surface;
+            row.rmse_vs_screen_limit = scored.rmse_vs_screen_limit;
+            row.error_map = scored.error_map;
+        }
+    }
 }
 
 /// Adds to every row of a configuration with a history the cost of Bevy's motion-vector
@@ -877,18 +985,49 @@ mod tests {
         // SSAO, SSAO+ and cosine HBAO at full and half resolution and with the depth pyramid x
         // 2 blurs at High, SSAO and SSAO+ with the pyramid, the default, 4 Bevy levels, the floor.
         assert_eq!(at_4k.len(), 10 + 2 + 1 + 4 + 1);
-        for (size, rounds) in [(UVec2::new(1440, 810), 1), (COMPARISON_RESOLUTION, 3)] {
+        let budgets = BUDGET_MULTIPLES.len();
+        let per_round = plan.configs.len() - budgets;
+        for (size, rounds, budget_steps) in [
+            (UVec2::new(1440, 810), 1, 0),
+            (COMPARISON_RESOLUTION, 3, budgets),
+        ] {
             let at_size: Vec<usize> = steps
                 .iter()
                 .filter(|(_, r)| *r == size)
                 .map(|(c, _)| *c)
                 .collect();
-            assert_eq!(at_size.len(), rounds * plan.configs.len(), "at {size}");
+            assert_eq!(
+                at_size.len(),
+                rounds * per_round + budget_steps,
+                "at {size}"
+            );
             // Round after round: every configuration once before any twice.
-            let first_round: Vec<usize> = (0..plan.configs.len()).collect();
-            for round in at_size.chunks(plan.configs.len()) {
+            let first_round: Vec<usize> = (0..per_round).collect();
+            for round in at_size[..rounds * per_round].chunks(per_round) {
                 assert_eq!(round, first_round, "at {size}");
             }
+        }
+        // The budgets come last, once each, at 1080p: after every round of Bevy's High there.
+        let budget_steps: Vec<(usize, UVec2)> = (per_round..plan.configs.len())
+            .map(|c| (c, COMPARISON_RESOLUTION))
+            .collect();
+        assert_eq!(steps[steps.len() - budgets..], budget_steps);
+        let multiples: Vec<SweepConfig> = BUDGET_MULTIPLES
+            .map(|times_bevy_high| SweepConfig::Budget { times_bevy_high })
+            .to_vec();
+        assert_eq!(plan.configs[per_round..], multiples);
+        // Without 1080p among the timed resolutions there is no budget to set.
+        let is_budget = |c: &SweepConfig| matches!(c, SweepConfig::Budget { .. });
+        for other in [
+            plan.clone().error_only(),
+            plan.clone().timed_at(&[UVec2::new(640, 360)]),
+        ] {
+            assert!(
+                !other
+                    .steps()
+                    .iter()
+                    .any(|(c, _)| is_budget(&other.configs[*c]))
+            );
         }
         // SSAO, SSAO+, cosine HBAO, the two finite-thickness cosine HBAOs, half-resolution
         // cosine HBAO and it with back faces at 3 presets, gl_ssao, horizon and depth-pyramid
@@ -896,9 +1035,10 @@ mod tests {
         // and it and half-resolution Low with a history (x 2 blurs), one slice of more steps
         // unblurred (one layer and back faces, each with and without a history), the default,
         // 4 Bevy levels, the two floors.
+        // And three budgets.
         assert_eq!(
             plan.configs.len(),
-            7 * 3 * 2 + 3 * 2 + 2 + 2 + 4 + 4 + 1 + 4 + 2
+            7 * 3 * 2 + 3 * 2 + 2 + 2 + 4 + 4 + 1 + 4 + 2 + 3
         );
         // The default's row says what it is, and a partial rerun can name it alone.
         assert_eq!(
@@ -929,6 +1069,34 @@ mod tests {
         assert!(labels.contains(&"floor-motion_vectors/-/none".to_string()));
     }
 
+    /// Bug guarded: a budget row that no row of the run can score (a rung whose settings the
+    /// sweep never runs, or runs at another radius), or a partial rerun of the budgets that
+    /// drops its rungs' rows.
+    #[test]
+    fn every_rung_of_the_budget_ladder_is_a_row_of_the_full_plan() {
+        let plan = SweepPlan::full("s", Transform::IDENTITY);
+        for (rung, _) in crate::AO_LADDER {
+            let settings = rung.settings();
+            assert!(
+                plan.configs
+                    .iter()
+                    .any(|c| matches!(c, SweepConfig::Ao { .. }) && c.ours() == Some(settings)),
+                "{rung:?} has no row"
+            );
+            let config = SweepConfig::Ao {
+                settings,
+                preset: AoPreset::Low,
+            };
+            assert_eq!(config.radius(), REPORT_RADIUS, "{rung:?}");
+        }
+        let budgets = plan.only(&["budget".into()]);
+        let labels: Vec<String> = budgets.configs.iter().map(SweepConfig::label).collect();
+        // Three budgets, the four rungs, Bevy's four levels and the floor.
+        assert_eq!(labels.len(), 3 + 4 + 4 + 1, "{labels:?}");
+        assert!(labels.contains(&"budget/0.25x/-".to_string()));
+        assert!(labels.contains(&"hbao-cosine-back_faces-half/medium/bilateral".to_string()));
+    }
+
     /// The motion vectors cost what the floor's frame gains with them, added to the rows with a
     /// history only, at the scene and size where both floors ran.
     #[test]
@@ -946,6 +1114,7 @@ mod tests {
                     ao: None,
                     bytes_per_pixel: None,
                     ao_format: None,
+                    budget: None,
                 },
             )
         };

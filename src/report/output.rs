@@ -8,7 +8,9 @@ use bevy::prelude::*;
 use bevy::render::renderer::RenderAdapterInfo;
 
 use super::table;
-use super::{FLOOR_SAMPLE_FACTOR, SweepConfig, SweepRow};
+use super::{
+    BUDGET_SKILL_TOLERANCE, BUDGET_TIME_TOLERANCE, FLOOR_SAMPLE_FACTOR, SweepConfig, SweepRow,
+};
 use crate::AoBlur;
 use crate::AoPreset;
 use crate::AoThickness;
@@ -256,7 +258,7 @@ pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
 /// axes, and every row's error is relative to no AO at its own radius.
 fn error_points<'a>(rows: &'a [ReportRow], scene: &str) -> Vec<(&'a ReportRow, f64, f64)> {
     rows.iter()
-        .filter(|r| r.scene == scene)
+        .filter(|r| r.scene == scene && r.row.budget.is_none())
         .filter_map(|r| Some((r, r.row.total_median_ms()?, 1.0 - r.skill()?)))
         .collect()
 }
@@ -279,9 +281,10 @@ fn compared_at<'a>(rows: &'a [ReportRow], scene: &str, size: UVec2) -> Vec<Compa
                 && UVec2::new(r.row.width, r.row.height) == size
         })
     };
+    // A budget row borrows its rung's skill: the rung's own row stands for it.
     let mut compared: Vec<Compared> = rows
         .iter()
-        .filter(|r| r.scene == scene && r.skill().is_some())
+        .filter(|r| r.scene == scene && r.skill().is_some() && r.row.budget.is_none())
         .filter_map(|scored| {
             let at_size = timed(&scored.row.config)?;
             Some(Compared {
@@ -468,6 +471,90 @@ fn back_faces_section(md: &mut String, rows: &[ReportRow], scene: &str, size: UV
     }
 }
 
+/// The most skilful single-frame configuration of `compared` whose time fits `budget_ms`.
+fn best_fitting<'a, 'b>(compared: &'b [Compared<'a>], budget_ms: f64) -> Option<&'b Compared<'a>> {
+    compared
+        .iter()
+        .filter(|c| c.ms <= budget_ms && c.scored.history.is_none())
+        .max_by(|a, b| {
+            a.scored
+                .skill()
+                .unwrap_or(0.0)
+                .total_cmp(&b.scored.skill().unwrap_or(0.0))
+        })
+}
+
+/// The `report.md` section of a scene's budget rows: each budget's median time and settled rung
+/// beside the most skilful single-frame configuration whose time at `size` fits it.
+fn budget_section(md: &mut String, rows: &[ReportRow], scene: &str, size: UVec2) {
+    let budgets: Vec<&ReportRow> = rows
+        .iter()
+        .filter(|r| r.scene == scene && r.row.budget.is_some())
+        .filter(|r| UVec2::new(r.row.width, r.row.height) == size)
+        .collect();
+    if budgets.is_empty() {
+        return;
+    }
+    let compared = compared_at(rows, scene, size);
+    let _ = writeln!(
+        md,
+        "\n## Time budgets, scene `{scene}` at {w}x{h}\n\n`AoBudget` at multiples of Bevy's SSAO \
+         High's time in this run: `ms` is the median of each pass of the rung it settled on \
+         over the frames after it settled, `skill` that rung's own row's. `best fitting`: the \
+         most skilful single-frame row of this run whose time fits the budget (the ladder has \
+         no history rows). The goal: `ms` at most {:.0} % over the budget and `skill` within \
+         {BUDGET_SKILL_TOLERANCE} of the best fitting.\n\n\
+         | budget | budget ms | ms | x budget | rung | settled after frames | changes after | \
+         skill | best fitting | its ms | its skill | goal |\n\
+         |---|---:|---:|---:|---|---:|---:|---:|---|---:|---:|---|",
+        BUDGET_TIME_TOLERANCE * 100.0,
+        w = size.x,
+        h = size.y
+    );
+    for r in budgets {
+        let Some(outcome) = r.row.budget else {
+            continue;
+        };
+        let ms = r.row.total_median_ms();
+        let best = best_fitting(&compared, outcome.budget_ms);
+        let best_skill = best.and_then(|b| b.scored.skill());
+        let within_time =
+            ms.is_some_and(|ms| ms <= (1.0 + BUDGET_TIME_TOLERANCE) * outcome.budget_ms);
+        let within_skill = match (r.skill(), best_skill) {
+            (Some(skill), Some(best)) => skill >= best - BUDGET_SKILL_TOLERANCE,
+            // Nothing fits: any rung is as good as the run knows.
+            (Some(_), None) => true,
+            (None, _) => false,
+        };
+        let goal = match (within_time, within_skill) {
+            (true, true) => "met",
+            (false, true) => "**missed** (time)",
+            (true, false) => "**missed** (skill)",
+            (false, false) => "**missed** (time, skill)",
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {goal} |",
+            r.row.config.preset(),
+            outcome.budget_ms,
+            fmt(ms, 1),
+            fmt(ms.map(|ms| ms / outcome.budget_ms), 2),
+            outcome.rung.name(),
+            outcome
+                .settled_after_frames
+                .map_or("never".to_string(), |f| f.to_string()),
+            outcome.changes_after_settling,
+            fmt(r.skill(), 3),
+            best.map_or("-".to_string(), |b| format!(
+                "`{}`",
+                b.scored.configuration_label()
+            )),
+            fmt(best.map(|b| b.ms), 1),
+            fmt(best_skill, 3),
+        );
+    }
+}
+
 /// The (label, time at `size`, 1 - skill) points of [`compared_at`], for its chart.
 fn comparison_points(rows: &[ReportRow], scene: &str, size: UVec2) -> Vec<(String, f64, f64)> {
     compared_at(rows, scene, size)
@@ -485,7 +572,7 @@ pub(super) fn scaling_series(rows: &[ReportRow]) -> Vec<(String, Vec<(f64, f64)>
         let config = &r.row.config;
         let chosen = match config {
             SweepConfig::BevySsao(_) | SweepConfig::Floor => true,
-            SweepConfig::FloorMotionVectors => false,
+            SweepConfig::FloorMotionVectors | SweepConfig::Budget { .. } => false,
             SweepConfig::Ao { settings, preset } => {
                 *preset == AoPreset::High && settings.blur == AoBlur::None
             }
@@ -695,6 +782,9 @@ fn to_markdown(
     for scene in scenes(rows) {
         back_faces_section(&mut md, rows, &scene, super::COMPARISON_RESOLUTION);
     }
+    for scene in scenes(rows) {
+        budget_section(&mut md, rows, &scene, super::COMPARISON_RESOLUTION);
+    }
     let series = scaling_series(rows);
     if !series.is_empty() {
         md += "\n## Scaling with resolution\n\nFitted exponent of GPU time against pixel count \
@@ -784,6 +874,7 @@ mod tests {
                     ao: None,
                     bytes_per_pixel: Some(4.0),
                     ao_format: None,
+                    budget: None,
                 },
             )
         }
@@ -831,6 +922,81 @@ mod tests {
             "| hbao-cosine/high/bilateral | full | 0.5000 | 10.000 | 0.250 | 5.000 | 0.800 | 4.00 |"
         );
         assert!(compared_at(&rows, "s", UVec2::new(640, 360)).is_empty());
+    }
+
+    /// Bug guarded: a budget held against a row that does not fit it (over budget, or a row
+    /// with a history, which the ladder cannot run), a budget row standing in the comparison
+    /// with a borrowed skill, or a goal read from the wrong side of a tolerance. Bevy's High
+    /// takes 100 ms at 1080p; ours 20, 40 and 90 ms (skill 0.70, 0.80, 0.85), a history row
+    /// 30 ms (0.95).
+    #[test]
+    fn budgets_meet_the_best_single_frame_row_that_fits() {
+        use super::super::{BudgetOutcome, score_budgets};
+        use crate::{AmbientOcclusion, AoQuality, AoTemporal};
+        let (small, large) = (UVec2::new(320, 180), super::super::COMPARISON_RESOLUTION);
+        let rung = |quality: AoQuality| SweepConfig::Ao {
+            settings: quality.settings(),
+            preset: AoPreset::Medium,
+        };
+        let history = SweepConfig::Ao {
+            settings: AmbientOcclusion::default().with_temporal(AoTemporal::accumulate()),
+            preset: AoPreset::Low,
+        };
+        let mut rows = vec![];
+        for (config, ms, skill) in [
+            (rung(AoQuality::Fast), 20.0, 0.70),
+            (rung(AoQuality::Balanced), 40.0, 0.80),
+            (rung(AoQuality::High), 90.0, 0.85),
+            (history.clone(), 30.0, 0.95),
+        ] {
+            rows.push(timed_row(config.clone(), small, 1.0, Some(skill)));
+            rows.push(timed_row(config, large, ms, None));
+        }
+        rows[6].history = Some(super::HistoryScore {
+            camera: CameraMotion::Still,
+            frames: 16,
+            skill_min: None,
+            disoccluded_error: None,
+        });
+        // Budgets of 50 ms (on Balanced: met), 95 ms (on Balanced: 0.05 below High, missed on
+        // skill) and 25 ms (on Fast at 28 ms: 12 % over, missed on time).
+        for (times, rung, ms) in [
+            (0.5, AoQuality::Balanced, 41.0),
+            (0.95, AoQuality::Balanced, 41.0),
+            (0.25, AoQuality::Fast, 28.0),
+        ] {
+            let mut row = timed_row(
+                SweepConfig::Budget {
+                    times_bevy_high: times,
+                },
+                large,
+                ms,
+                None,
+            );
+            row.row.budget = Some(BudgetOutcome {
+                budget_ms: 100.0 * f64::from(times),
+                rung,
+                settled_after_frames: Some(40),
+                changes_after_settling: 0,
+            });
+            rows.push(row);
+        }
+        score_budgets(&mut rows);
+        let skills: Vec<Option<f64>> = rows[8..].iter().map(ReportRow::skill).collect();
+        assert_eq!(skills, [Some(0.80), Some(0.80), Some(0.70)]);
+        // The budget rows stay out of the comparison (their rungs stand for them).
+        assert_eq!(compared_at(&rows, "s", large).len(), 4);
+        let mut md = String::new();
+        budget_section(&mut md, &rows, "s", large);
+        let lines: Vec<&str> = md.lines().filter(|l| l.starts_with("| 0.")).collect();
+        assert_eq!(
+            lines,
+            [
+                "| 0.5x | 50.0 | 41.0 | 0.82 | balanced | 40 | 0 | 0.800 | `hbao-cosine-half/4x4/bilateral` | 40.0 | 0.800 | met |",
+                "| 0.95x | 95.0 | 41.0 | 0.43 | balanced | 40 | 0 | 0.800 | `hbao-cosine-half/medium/bilateral` | 90.0 | 0.850 | **missed** (skill) |",
+                "| 0.25x | 25.0 | 28.0 | 1.12 | fast | 40 | 0 | 0.700 | `hbao-cosine-half/2x4/bilateral` | 20.0 | 0.700 | **missed** (time) |",
+            ]
+        );
     }
 
     /// Bug guarded: a back-face row held against another configuration's one-layer skill (a

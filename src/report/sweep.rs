@@ -6,21 +6,25 @@ use std::time::Instant;
 
 use bevy::camera::RenderTarget;
 use bevy::core_pipeline::tonemapping::Tonemapping;
+use bevy::pbr::ScreenSpaceAmbientOcclusionQualityLevel;
 use bevy::prelude::*;
 use bevy::render::gpu_readback::{Readback, ReadbackComplete};
 use bevy::render::render_resource::TextureFormat;
 use bevy::render::renderer::{RenderAdapter, RenderDevice};
 
-use super::{SweepConfig, SweepPlan};
-use crate::AoDiagnosticsPlugin;
-use crate::diagnostics::{AoPass, AoTimings, TimingStats};
+use super::{BUDGET_FRAMES, SweepConfig, SweepPlan};
+use crate::diagnostics::{AoPass, AoTimings, TimingKey, TimingStats};
 use crate::ground_truth::ReferenceCamera;
 use crate::inspect::AoOutputImage;
+use crate::{AoBudget, AoBudgetState, AoBudgetStatus, AoDiagnosticsPlugin, AoQuality};
 
 /// Frames after a step's change before an AO readback counts (the readback lags the change).
 const CAPTURE_AFTER_FRAMES: u32 = 4;
 /// Camera order of the sweep camera, after any camera a game is likely to have.
 const SWEEP_CAMERA_ORDER: isize = 1000;
+/// Frames a budget step may take to settle and be timed before the sweep records what it has
+/// (each rung needs the timings' warm-up and the controller's samples; a climb takes a few).
+const BUDGET_FRAME_LIMIT: u32 = 600;
 
 /// Runs [`Sweep`]s (adds [`AoDiagnosticsPlugin`] if missing).
 #[derive(Default)]
@@ -56,6 +60,23 @@ pub struct SweepRow {
     pub bytes_per_pixel: Option<f64>,
     /// The format of this crate's AO textures on the device (`None` for Bevy's SSAO).
     pub ao_format: Option<TextureFormat>,
+    /// What a [`SweepConfig::Budget`] step's budget did (`None` for every other step).
+    pub budget: Option<BudgetOutcome>,
+}
+
+/// Where a budget step's [`AoBudget`] went: the row's passes are its rung's, timed over
+/// [`BUDGET_FRAMES`] frames once it settled.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BudgetOutcome {
+    /// The budget in ms: the multiple of Bevy's SSAO High's median time at the step's
+    /// resolution in the same run.
+    pub budget_ms: f64,
+    /// The rung it settled on (the last it ran, if it never settled).
+    pub rung: AoQuality,
+    /// Frames from the step's start until the budget last settled; `None`: it never did.
+    pub settled_after_frames: Option<u32>,
+    /// Times the rung changed or the budget left its settled state after first settling.
+    pub changes_after_settling: u32,
 }
 
 impl SweepRow {
@@ -111,6 +132,17 @@ struct Step {
     frame_times: Vec<f64>,
     last_frame: Instant,
     readback: Option<Entity>,
+    /// A budget step's progress.
+    budget: Option<BudgetProgress>,
+}
+
+/// How far a budget step is.
+struct BudgetProgress {
+    budget_ms: f64,
+    /// The rung, since when and from which frame the budget has stood settled on it.
+    settled: Option<(AoQuality, Instant, u32)>,
+    ever_settled: bool,
+    changes_after_settling: u32,
 }
 
 /// The sweep in progress, if any: start one with [`Sweep::start`], poll
@@ -252,8 +284,13 @@ fn drive_sweep(world: &mut World) {
             .push(now.duration_since(step.last_frame).as_secs_f64() * 1000.0);
     }
     step.last_frame = now;
+    let budget_step = step.budget.is_some();
     if frames == CAPTURE_AFTER_FRAMES {
         *sweep.captured.lock().unwrap() = None;
+    }
+    if budget_step {
+        drive_budget_step(world, camera, config, size, index);
+        return;
     }
 
     let timings = world.resource::<AoTimings>();
@@ -304,16 +341,7 @@ fn drive_sweep(world: &mut World) {
         Some((ao, depth)) => (Some(ao), Some(depth)),
         None => (None, None),
     };
-    // The format the plugin chose: it depends on the device and on the shader checks.
-    let checks = world
-        .get_resource::<crate::inspect::AoShaderChecks>()
-        .copied()
-        .unwrap_or_default();
-    let ao_format = world
-        .get_resource::<RenderAdapter>()
-        .zip(world.get_resource::<RenderDevice>())
-        .map(|(adapter, device)| crate::inspect::ao_texture_format(adapter, device, checks))
-        .filter(|_| !matches!(config, SweepConfig::BevySsao(_)));
+    let ao_format = ao_format(world).filter(|_| !matches!(config, SweepConfig::BevySsao(_)));
     let row = SweepRow {
         config: config.clone(),
         width: size.x,
@@ -323,6 +351,7 @@ fn drive_sweep(world: &mut World) {
         ao,
         bytes_per_pixel: ao_format.and_then(|f| config.bytes_per_pixel(size, f)),
         ao_format,
+        budget: None,
     };
     let total = row.total_median_ms().unwrap_or(f64::NAN);
     let step_count = sweep.steps.len();
@@ -350,6 +379,154 @@ fn drive_sweep(world: &mut World) {
     world.resource_mut::<Sweep>().results.rows.push(row);
 }
 
+/// The format the plugin chose for its AO textures: it depends on the device and on the
+/// shader checks.
+fn ao_format(world: &World) -> Option<TextureFormat> {
+    let checks = world
+        .get_resource::<crate::inspect::AoShaderChecks>()
+        .copied()
+        .unwrap_or_default();
+    world
+        .get_resource::<RenderAdapter>()
+        .zip(world.get_resource::<RenderDevice>())
+        .map(|(adapter, device)| crate::inspect::ao_texture_format(adapter, device, checks))
+}
+
+/// The median of Bevy's SSAO High's rows at `size` so far (one per round).
+fn bevy_high_ms(rows: &[SweepRow], size: UVec2) -> Option<f64> {
+    let high = SweepConfig::BevySsao(ScreenSpaceAmbientOcclusionQualityLevel::High);
+    let times = rows
+        .iter()
+        .filter(|r| r.config == high && UVec2::new(r.width, r.height) == size)
+        .filter_map(SweepRow::total_median_ms);
+    TimingStats::of(times).map(|s| s.median_ms)
+}
+
+/// Each pass of `rung` on `camera` at `size`, with the statistics of its GPU times of the last
+/// `window`.
+fn rung_passes(
+    timings: &AoTimings,
+    camera: Entity,
+    rung: AoQuality,
+    size: UVec2,
+    window: std::time::Duration,
+) -> Vec<(AoPass, Option<TimingStats>)> {
+    let settings = rung.settings();
+    let algorithm = settings.sanitized().0.algorithm.name();
+    let configuration = crate::diagnostics::configuration_label(&settings);
+    crate::diagnostics::camera_passes(&settings, false, false, false)
+        .into_iter()
+        .map(|pass| {
+            let key = TimingKey::new(camera, algorithm, &configuration, pass, size);
+            (pass, timings.recent_stats(&key, window))
+        })
+        .collect()
+}
+
+/// One frame of a budget step: follows the budget until it stands settled on one rung, times
+/// that rung over [`BUDGET_FRAMES`] frames, and records the row (or, past
+/// [`BUDGET_FRAME_LIMIT`] frames, what it has, with a warning).
+fn drive_budget_step(
+    world: &mut World,
+    camera: Entity,
+    config: &SweepConfig,
+    size: UVec2,
+    index: usize,
+) {
+    let status = world
+        .get::<AoBudgetStatus>(camera)
+        .copied()
+        .unwrap_or_default();
+    let now = Instant::now();
+    let mut sweep = world.resource_mut::<Sweep>();
+    let step = sweep.step.as_mut().unwrap();
+    let frames = step.frames;
+    let progress = step.budget.as_mut().unwrap();
+    let settled = matches!(
+        status.state,
+        AoBudgetState::Settled | AoBudgetState::OverBudget
+    );
+    match (settled, progress.settled) {
+        (true, Some((rung, _, _))) if rung == status.rung => {}
+        (true, _) => {
+            if progress.settled.is_some() {
+                progress.changes_after_settling += 1;
+            }
+            progress.settled = Some((status.rung, now, frames));
+            progress.ever_settled = true;
+        }
+        (false, Some(_)) => {
+            progress.changes_after_settling += 1;
+            progress.settled = None;
+        }
+        (false, None) => {}
+    }
+    let (rung, since, settled_frame) = progress.settled.unwrap_or((status.rung, now, frames));
+    let budget_ms = progress.budget_ms;
+    let changes = progress.changes_after_settling;
+    let stands = progress.settled.is_some();
+    let window = now.saturating_duration_since(since);
+    let passes = rung_passes(world.resource::<AoTimings>(), camera, rung, size, window);
+    let timed = passes
+        .iter()
+        .all(|(_, s)| s.is_some_and(|s| s.count >= BUDGET_FRAMES));
+    if !(timed && stands) && frames < BUDGET_FRAME_LIMIT {
+        return;
+    }
+    if !(timed && stands) {
+        warn!(
+            "bevy_ao sweep: {} at {}x{}: the budget of {budget_ms:.1} ms did not settle and time \
+             a rung within {BUDGET_FRAME_LIMIT} frames (state {:?} on {})",
+            config.label(),
+            size.x,
+            size.y,
+            status.state,
+            rung.name()
+        );
+    }
+    let sweep = world.resource::<Sweep>();
+    let step = sweep.step.as_ref().unwrap();
+    let frame_ms =
+        TimingStats::of(step.frame_times.iter().copied()).map_or(f64::NAN, |s| s.median_ms);
+    let ever_settled = step.budget.as_ref().is_some_and(|b| b.ever_settled);
+    let ao_format = ao_format(world);
+    let row = SweepRow {
+        config: config.clone(),
+        width: size.x,
+        height: size.y,
+        passes,
+        frame_ms,
+        ao: None,
+        bytes_per_pixel: ao_format.map(|f| {
+            crate::inspect::ao_texture_bytes(&rung.settings(), size, f) as f64
+                / (f64::from(size.x) * f64::from(size.y))
+        }),
+        ao_format,
+        budget: Some(BudgetOutcome {
+            budget_ms,
+            rung,
+            settled_after_frames: ever_settled.then_some(settled_frame),
+            changes_after_settling: changes,
+        }),
+    };
+    info!(
+        "bevy_ao sweep [{}/{}] {} {} {}x{}: budget {budget_ms:.1} ms settled on {} after {} \
+         frames, {:.3} ms AO, {changes} changes after settling",
+        index + 1,
+        sweep.steps.len(),
+        sweep.plan.as_ref().map_or("", |p| p.scene.as_str()),
+        config.label(),
+        size.x,
+        size.y,
+        rung.name(),
+        settled_frame,
+        row.total_median_ms().unwrap_or(f64::NAN),
+    );
+    // The next step starts next frame, after the budget's removal was seen.
+    world.entity_mut(camera).remove::<AoBudget>();
+    world.resource_mut::<Sweep>().results.rows.push(row);
+}
+
 /// Points the camera at a fresh target of the step's size with the step's configuration.
 fn begin_step(
     world: &mut World,
@@ -362,9 +539,33 @@ fn begin_step(
     let target = world
         .resource_mut::<Assets<Image>>()
         .add(target_image(size));
+    let budget = match config {
+        SweepConfig::Budget { times_bevy_high } => {
+            let bevy_high = bevy_high_ms(&world.resource::<Sweep>().results.rows, size);
+            if bevy_high.is_none() {
+                warn!(
+                    "bevy_ao sweep: {} at {}x{}: no time of Bevy's SSAO High to set it from",
+                    config.label(),
+                    size.x,
+                    size.y
+                );
+            }
+            Some(BudgetProgress {
+                budget_ms: bevy_high.map_or(f64::NAN, |ms| ms * f64::from(*times_bevy_high)),
+                settled: None,
+                ever_settled: false,
+                changes_after_settling: 0,
+            })
+        }
+        _ => None,
+    };
     let mut entity = world.entity_mut(camera);
     entity.insert(RenderTarget::Image(target.into()));
     config.apply(&mut entity);
+    if let Some(progress) = &budget {
+        // Not finite (no Bevy time): the budget warns and holds its cheapest rung.
+        entity.insert(AoBudget::ms(progress.budget_ms as f32));
+    }
     let readback = capture.then(|| {
         let image = world
             .resource_mut::<Assets<Image>>()
@@ -389,6 +590,7 @@ fn begin_step(
         frame_times: Vec::new(),
         last_frame: Instant::now(),
         readback,
+        budget,
     });
 }
 
@@ -467,6 +669,7 @@ mod tests {
             ao: ao.map(|v| vec![v]),
             bytes_per_pixel: Some(1.0),
             ao_format: None,
+            budget: None,
         }
     }
 

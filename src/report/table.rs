@@ -132,6 +132,14 @@ pub(super) fn columns() -> Vec<Column> {
                     .map(|h| h.frames.into()),
             )
         }),
+        // A budget row: its budget and the rung it settled on.
+        column("budget_ms", |r| {
+            Cell::number(r.row.budget.map(|b| b.budget_ms), 3)
+        }),
+        column(
+            "rung",
+            text(|r| r.row.budget.map_or(String::new(), |b| b.rung.name().into())),
+        ),
         column("width", |r| Cell::Integer(Some(r.row.width.into()))),
         column("height", |r| Cell::Integer(Some(r.row.height.into()))),
         column("pixels", |r| {
@@ -307,6 +315,7 @@ mod tests {
                 ao: None,
                 bytes_per_pixel: Some(2.0),
                 ao_format: Some(bevy::render::render_resource::TextureFormat::R16Float),
+                budget: None,
             },
         )
     }

@@ -69,20 +69,26 @@ mod unit {
             let settings = AmbientOcclusion::from(quality);
             assert!(settings.sanitized().1.is_empty(), "{quality:?}");
         }
-        // Cheapest first: the single-frame levels' samples per AO texel grow, then Temporal's 16
-        // a frame, which add up over its history; only Ultra is full resolution.
+        // Cheapest first: the single-frame levels' samples per AO texel grow (Ultra spends
+        // High's on a second depth layer), then Temporal's 16 a frame, which add up over its
+        // history; all at half resolution, only Ultra with back faces.
         let samples = AoQuality::ALL.map(|q| match q.settings().algorithm {
             AoAlgorithm::Hbao(h) => h.directions * h.steps,
             other => panic!("{q:?} runs {other:?}"),
         });
-        assert_eq!(samples, [8, 16, 32, 96, 16]);
+        assert_eq!(samples, [8, 16, 32, 32, 16]);
         // Only Temporal keeps a history (and so reads motion vectors).
         assert!(
             AoQuality::ALL
                 .iter()
                 .all(|&q| q.settings().reads_motion_vectors() == (q == AoQuality::Temporal))
         );
-        assert_eq!(AoQuality::Ultra.settings().resolution, AoResolution::Full);
+        for quality in AoQuality::ALL {
+            let settings = quality.settings();
+            assert_eq!(settings.resolution, AoResolution::Half, "{quality:?}");
+            let back_faces = matches!(settings.thickness, AoThickness::BackFaces { .. });
+            assert_eq!(back_faces, quality == AoQuality::Ultra, "{quality:?}");
+        }
     }
 
     #[test]
