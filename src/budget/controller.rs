@@ -13,8 +13,13 @@ pub(crate) const DOWN_ABOVE: f64 = 1.05;
 pub(crate) const UP_BELOW: f64 = 0.9;
 /// Seconds after a change before the next step up.
 pub(crate) const HOLD_SECONDS: f64 = 1.0;
-/// A rung's own measurement predicts it for this many seconds; older, the report's ratios do.
+/// A rung's own measurement predicts it for this many seconds or [`LEARNED_FRAMES`] frames,
+/// whichever is longer; older, the report's ratios do.
 pub(crate) const LEARNED_SECONDS: f64 = 10.0;
+/// On a slow device measuring one rung takes tens of frames, many seconds: in frames, a rung's
+/// measurement outlives the measurement of the rung it stepped down to, so the controller does
+/// not climb back to a rung it just measured over budget.
+pub(crate) const LEARNED_FRAMES: u64 = 240;
 
 /// One frame's view of a camera.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -43,8 +48,10 @@ pub(crate) struct Controller {
     last_change: Option<f64>,
     /// The viewport's pixels at the last observation.
     pixels: Option<u64>,
-    /// Each rung's last measured ms per pixel and when it was measured.
-    learned: Vec<Option<(f64, f64)>>,
+    /// Each rung's last measured ms per pixel, and when (seconds, frame) it was measured.
+    learned: Vec<Option<(f64, f64, u64)>>,
+    /// Observations so far.
+    frames: u64,
 }
 
 impl Controller {
@@ -62,6 +69,7 @@ impl Controller {
             last_change: None,
             pixels: None,
             learned: vec![None; costs.len()],
+            frames: 0,
         }
     }
 
@@ -81,14 +89,16 @@ impl Controller {
         let pixels = pixels as f64;
         let fresh = |r: usize| {
             self.learned[r]
-                .filter(|(_, at)| now - at <= LEARNED_SECONDS)
-                .map(|(per_pixel, _)| per_pixel)
+                .filter(|(_, at, frame)| {
+                    now - at <= LEARNED_SECONDS || self.frames - frame <= LEARNED_FRAMES
+                })
+                .map(|(per_pixel, _, _)| per_pixel)
         };
         if let Some(per_pixel) = fresh(rung) {
             return Some(per_pixel * pixels);
         }
         let (from, per_pixel) = (0..self.costs.len())
-            .filter_map(|r| self.learned[r].map(|(p, at)| (r, p, at)))
+            .filter_map(|r| self.learned[r].map(|(p, at, _)| (r, p, at)))
             .max_by(|a, b| a.2.total_cmp(&b.2))
             .map(|(r, p, _)| (r, p))?;
         Some(per_pixel * pixels * self.costs[rung] / self.costs[from])
@@ -97,6 +107,7 @@ impl Controller {
     /// Takes one frame's observation; `ready(rung)` says whether a rung's pipelines are
     /// compiled. Returns the rung to run this frame.
     pub(crate) fn step(&mut self, seen: Observation, ready: impl Fn(usize) -> bool) -> usize {
+        self.frames += 1;
         let resized = self.pixels.is_some_and(|p| p != seen.pixels);
         self.pixels = Some(seen.pixels);
         let since_change = seen.now - *self.last_change.get_or_insert(seen.now);
@@ -104,7 +115,7 @@ impl Controller {
             .measured
             .filter(|(ms, count)| *count >= MIN_SAMPLES && ms.is_finite() && *ms >= 0.0);
         if let Some((ms, _)) = measured {
-            self.learned[self.rung] = Some((ms / seen.pixels.max(1) as f64, seen.now));
+            self.learned[self.rung] = Some((ms / seen.pixels.max(1) as f64, seen.now, self.frames));
         }
         let budget = seen.budget_ms;
         let fits = |r: usize, share: f64| {
@@ -139,7 +150,8 @@ mod tests {
     use super::*;
     use crate::diagnostics::TimingStats;
 
-    /// The ladder's relative costs in the tests: those of the committed report's rungs.
+    /// The ladder's relative costs in the tests: those of an earlier committed report's rungs
+    /// (the last a full-resolution rung, seven times the one below).
     const COSTS: [f64; 4] = [149.6, 178.4, 231.8, 1648.9];
     const FPS: f64 = 60.0;
     const PIXELS: u64 = 1920 * 1080;
@@ -153,11 +165,13 @@ mod tests {
         skip: usize,
         pixels: u64,
         changes: Vec<(f64, usize)>,
+        fps: f64,
     }
 
     impl Scripted {
         fn new() -> Self {
             Self {
+                fps: FPS,
                 controller: Controller::new(&COSTS),
                 frame: 0,
                 samples: Vec::new(),
@@ -168,7 +182,7 @@ mod tests {
         }
 
         fn now(&self) -> f64 {
-            self.frame as f64 / FPS
+            self.frame as f64 / self.fps
         }
 
         /// Runs one frame; the GPU time of the rung that ran is `ms(rung, now)`.
@@ -257,6 +271,29 @@ mod tests {
             }
             assert_eq!(camera.controller.rung(), rung, "budget {budget} ms");
         }
+    }
+
+    /// Bug this catches: on a slow device (half a frame a second, so measuring a rung takes
+    /// 40 s) a rung's measurement forgotten before the rung below it is measured: the controller
+    /// climbs back, on the report's ratio, to the rung it just measured over budget, again and
+    /// again. Here the top rung really takes three times what the ratio says (a heavy scene
+    /// for its back faces); the budget fits the ratio's prediction, not the truth.
+    #[test]
+    fn a_slow_device_does_not_climb_back_to_a_rung_measured_over_budget() {
+        let truth = |r: usize| match r {
+            3 => 3.0 * true_ms(3),
+            r => true_ms(r),
+        };
+        let budget = 1.2 * true_ms(3);
+        let mut camera = Scripted {
+            fps: 0.5,
+            ..Scripted::new()
+        };
+        for _ in 0..230 {
+            camera.frame(budget, PIXELS, |r, _| truth(r), ALWAYS);
+        }
+        let rungs: Vec<usize> = camera.changes.iter().map(|c| c.1).collect();
+        assert_eq!(rungs, [3, 2], "{:?}", camera.changes);
     }
 
     /// Bug this catches: decisions on single samples (noise of +-20 % crosses the thresholds

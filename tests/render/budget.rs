@@ -93,12 +93,13 @@ fn a_budget_between_two_rungs_holds_the_lower_and_a_larger_one_climbs() {
     let [_, _, (high, high_cost), (ultra, ultra_cost)] = AO_LADDER;
     let high_ms = measure(&mut harness, high.settings(), 20);
     let ultra_ms = measure(&mut harness, ultra.settings(), 12);
+    // Ultra is High's counts with back faces: their pass and the second layer's reads.
     assert!(
-        ultra_ms > 2.5 * high_ms,
-        "Ultra ({ultra_ms:.2} ms) should cost several times High ({high_ms:.2} ms) here"
+        ultra_ms > 1.5 * high_ms,
+        "Ultra ({ultra_ms:.2} ms) should cost half as much again as High ({high_ms:.2} ms) here"
     );
-    // Between High and Ultra, well clear of both.
-    let between = 2.0 * high_ms;
+    // Between High and Ultra, well clear of both (at least 22 % from each).
+    let between = (high_ms * ultra_ms).sqrt();
     harness.camera_mut().insert(AoBudget::ms(between as f32));
     let frames = settle_on(&mut harness, high, 200, "budget between High and Ultra");
     let median = held_median(&mut harness, high);
