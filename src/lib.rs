@@ -42,18 +42,8 @@
 
 mod budget;
 pub mod diagnostics;
-#[cfg(feature = "ground-truth")]
-pub mod ground_truth;
-#[cfg(feature = "harness")]
-pub mod harness;
 pub mod kernel;
-#[cfg(feature = "metrics")]
-pub use ao_metrics as metrics;
 mod render;
-#[cfg(feature = "report")]
-pub mod report;
-#[cfg(feature = "scenes")]
-pub mod scenes;
 mod settings;
 
 pub use budget::{AO_LADDER, AoBudget, AoBudgetState, AoBudgetStatus};
@@ -79,9 +69,17 @@ pub mod prelude {
 
 /// Read-outs and checks for tests and tools, which a game does not need: the camera's AO
 /// copied into an image, the AO textures' memory, NaN checks compiled into the shaders, and
-/// the floor pass that times the passes' fixed cost.
+/// the floor pass that times the passes' fixed cost. With the feature `inspect`, blocking
+/// read-backs of the plugin's own textures (the lab crate's harness uses them).
 pub mod inspect {
     pub use crate::diagnostics::AoFloorPass;
+    #[cfg(feature = "inspect")]
+    pub use crate::render::HistoryTexel;
+    #[cfg(feature = "inspect")]
+    pub use crate::render::readback::{
+        BackFaceLayers, DepthPyramidLevel, read_ao_pass_output, read_back_face_layers,
+        read_depth_pyramid, read_history, read_output_image,
+    };
     pub use crate::render::{AoRenderStats, ao_texture_bytes, ao_texture_format};
     pub use crate::settings::{AoOutputImage, AoShaderChecks, NON_FINITE_SENTINEL};
 }

@@ -164,7 +164,7 @@ MUTATIONS = [
 
 
 def cargo_test(args, log):
-    command = ["cargo", "test", "--quiet", "--all-features"] + args
+    command = ["cargo", "test", "--quiet", "--workspace", "--all-features"] + args
     start = time.time()
     done = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     log.write(f"\n$ {' '.join(command)}\n{done.stdout}")

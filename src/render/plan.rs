@@ -54,7 +54,7 @@ pub(crate) fn depth_pyramid_size(target: UVec2) -> UVec2 {
 /// per-pixel mip level of a mipmapped texture about 1.3 times slower than from mip 0 (HBAO at
 /// 640x360). Origin and size of `level` for a first level of `base` texels
 /// (`pyramid_level_origin` in `pass_bindings.wgsl`).
-#[cfg(any(test, feature = "harness"))]
+#[cfg(any(test, feature = "inspect"))]
 pub(crate) fn depth_pyramid_level_rect(base: UVec2, level: u32) -> (UVec2, UVec2) {
     let size = base >> level;
     let origin = match level {
@@ -72,7 +72,7 @@ pub(crate) fn depth_pyramid_atlas_size(target: UVec2) -> UVec2 {
 
 /// The first level's size recovered from the atlas's (`pyramid_base_size` in
 /// `pass_bindings.wgsl` does the same): the inverse of [`depth_pyramid_atlas_size`].
-#[cfg(any(test, feature = "harness"))]
+#[cfg(any(test, feature = "inspect"))]
 pub(crate) fn depth_pyramid_base_of_atlas(atlas: UVec2) -> UVec2 {
     UVec2::new((2 * atlas.x + 1) / 3, atlas.y)
 }

@@ -136,14 +136,14 @@ impl ViewAoHistory {
     }
 
     /// The texture this frame writes (after the frame: the newest history).
-    #[cfg(feature = "harness")]
+    #[cfg(feature = "inspect")]
     pub(crate) fn written(&self) -> &Texture {
         &self.textures[self.write].0
     }
 }
 
 /// One texel of a history as read back (`unpack_history` in temporal.wgsl).
-#[cfg(feature = "harness")]
+#[cfg(feature = "inspect")]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HistoryTexel {
     /// The accumulated visibility.
@@ -154,7 +154,7 @@ pub struct HistoryTexel {
     pub depth: f32,
 }
 
-#[cfg(feature = "harness")]
+#[cfg(feature = "inspect")]
 impl HistoryTexel {
     /// Decodes a texel: bits 0-15 the depth as binary16, 16-27 the visibility as 12-bit unorm,
     /// 28-31 the frames less one.
@@ -223,7 +223,7 @@ mod tests {
         assert!(start.is_cut(&frame(Vec3::ZERO, Quat::IDENTITY, &other)));
     }
 
-    #[cfg(feature = "harness")]
+    #[cfg(feature = "inspect")]
     #[test]
     fn unpack_reads_the_shaders_layout() {
         // Depth 2.5 (binary16 0x4100), visibility 2048 / 4095, 7 frames.

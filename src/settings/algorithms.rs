@@ -230,7 +230,7 @@ impl HbaoSettings {
     /// rotations each pixel's few slices become 16 times as many after the blur, while a
     /// horizon missed between two steps stays missed (measured on the report's scenes: 4
     /// directions x 8 steps is as accurate as 8 x 8, and clearly better than 6 x 6).
-    pub(crate) fn counts_for(estimator: HbaoEstimator, preset: AoPreset) -> (u32, u32) {
+    pub fn counts_for(estimator: HbaoEstimator, preset: AoPreset) -> (u32, u32) {
         match (estimator, preset) {
             (HbaoEstimator::GlSsao, AoPreset::Low) => (4, 3),
             (HbaoEstimator::GlSsao, AoPreset::Medium) => (6, 4),

@@ -1,5 +1,5 @@
-//! Image metrics on float AO images, and PNG exports. No game engine: `bevy_ao` re-exports this
-//! crate as `bevy_ao::metrics` (feature `metrics`), and the `ao-metrics` tool builds on it alone.
+//! Image metrics on float AO images, and PNG exports. No game engine: `bevy_ao`'s lab re-exports
+//! this crate as `bevy_ao_lab::metrics`, and the `ao-metrics` tool builds on it alone.
 //!
 //! Every metric works on `f32` values in [0, 1] (1 = unoccluded), so errors that 8-bit images
 //! would hide stay visible. One line each, `a` the image under test and `b` the reference:

@@ -1,0 +1,1061 @@
+//! The report's files: `results.csv`, `results.json`, `report.md` and the charts.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use bevy::pbr::ScreenSpaceAmbientOcclusionQualityLevel;
+use bevy::prelude::*;
+use bevy::render::renderer::RenderAdapterInfo;
+
+use super::table;
+use super::{
+    BUDGET_SKILL_TOLERANCE, BUDGET_TIME_TOLERANCE, FLOOR_SAMPLE_FACTOR, SweepConfig, SweepRow,
+};
+use crate::metrics::{Metrics, OCCLUDED_BELOW, OPEN_FROM, SurfaceMetrics};
+use bevy_ao::AoBlur;
+use bevy_ao::AoPreset;
+use bevy_ao::AoThickness;
+
+/// The adapter the timings come from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DeviceInfo {
+    /// Adapter name (e.g. `llvmpipe (LLVM 15.0.6, 256 bits)`).
+    pub name: String,
+    /// Driver name and version.
+    pub driver: String,
+    /// Graphics backend.
+    pub backend: String,
+    /// Whether it is a CPU driver (lavapipe): its times are CPU times.
+    pub is_cpu: bool,
+}
+
+impl DeviceInfo {
+    /// The app's render adapter.
+    pub fn from_world(world: &World) -> Option<Self> {
+        let info = world.get_resource::<RenderAdapterInfo>()?;
+        Some(Self {
+            name: info.name.clone(),
+            driver: format!("{} {}", info.driver, info.driver_info)
+                .trim()
+                .to_string(),
+            backend: format!("{:?}", info.backend),
+            is_cpu: info.device_type == wgpu_types::DeviceType::Cpu,
+        })
+    }
+
+    /// `cpu` or `gpu`: results of the two kinds are never mixed in one table or folder.
+    pub fn kind(&self) -> &'static str {
+        if self.is_cpu { "cpu" } else { "gpu" }
+    }
+
+    /// A folder name for this device's results: the kind, then the adapter name in lower-case
+    /// words (`cpu-llvmpipe-llvm-15-0-6-256-bits`).
+    pub fn folder_name(&self) -> String {
+        let words: String = self
+            .name
+            .chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() {
+                    c.to_ascii_lowercase()
+                } else {
+                    ' '
+                }
+            })
+            .collect();
+        let words: Vec<&str> = words.split_whitespace().collect();
+        format!("{}-{}", self.kind(), words.join("-"))
+    }
+}
+
+/// One report row: a sweep step of a scene, with its error against the reference at one radius
+/// when the step was at the error resolution.
+#[derive(Clone, Debug)]
+pub struct ReportRow {
+    /// Scene name.
+    pub scene: String,
+    /// The measured step.
+    pub row: SweepRow,
+    /// The reference radius the errors are measured at.
+    pub radius: Option<f32>,
+    /// Whole-image metrics against the reference (sky included).
+    pub metrics: Option<Metrics>,
+    /// Errors on the scored pixels (sky and surface mismatches masked).
+    pub surface: Option<SurfaceMetrics>,
+    /// RMSE against the screen-space limit at the same radius, on the scored pixels: the
+    /// estimator's own error, the part a better estimator could remove.
+    pub rmse_vs_screen_limit: Option<f64>,
+    /// The error map's path relative to the report's folder.
+    pub error_map: Option<String>,
+    /// For a configuration with a history, how its camera moved and what it scored there
+    /// (`None`: a still camera scored on one frame, as every other row).
+    pub history: Option<HistoryScore>,
+}
+
+/// How the camera of a temporal row moved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CameraMotion {
+    /// A still camera, scored a given number of frames after its history started.
+    Still,
+    /// A scripted orbit, every frame scored against its own reference.
+    Path,
+}
+
+impl CameraMotion {
+    /// `still` or `path`, the `camera` column.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Still => "still",
+            Self::Path => "path",
+        }
+    }
+}
+
+/// What a temporal row measured beyond its error metrics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HistoryScore {
+    /// How the camera moved.
+    pub camera: CameraMotion,
+    /// Still: the frames since the history started (the history's length when scored).
+    /// Path: the frames along the path, each scored.
+    pub frames: u32,
+    /// Path: the lowest per-frame skill (the row's skill is the per-frame mean).
+    pub skill_min: Option<f64>,
+    /// Path: the mean |AO - reference| on the pixels whose history started over in their
+    /// frame (for a row without a history: on the same pixels of the history's run).
+    pub disoccluded_error: Option<f64>,
+}
+
+impl ReportRow {
+    /// A row with timings only.
+    pub fn unscored(scene: &str, row: &SweepRow) -> Self {
+        Self {
+            scene: scene.to_string(),
+            row: row.clone(),
+            radius: None,
+            metrics: None,
+            surface: None,
+            rmse_vs_screen_limit: None,
+            error_map: None,
+            history: None,
+        }
+    }
+
+    /// The skill score, if scored.
+    pub fn skill(&self) -> Option<f64> {
+        self.surface.map(|s| s.skill).filter(|s| s.is_finite())
+    }
+
+    /// `algorithm/preset/blur` with the scored radius when there is one (`.../r0.73`), and a
+    /// temporal row's camera (`still 16`, `path`).
+    pub fn label(&self) -> String {
+        let label = match self.radius {
+            Some(radius) => format!("{} r{radius:.2}", self.row.config.label()),
+            None => self.row.config.label(),
+        };
+        match self.history {
+            Some(h) if h.camera == CameraMotion::Still => format!("{label} still {}", h.frames),
+            Some(h) => format!("{label} {}", h.camera.name()),
+            None => label,
+        }
+    }
+
+    /// The configuration's label with a temporal row's camera, without the radius.
+    pub fn configuration_label(&self) -> String {
+        match self.history {
+            Some(h) if h.camera == CameraMotion::Still => {
+                format!("{} still {}", self.row.config.label(), h.frames)
+            }
+            Some(h) => format!("{} {}", self.row.config.label(), h.camera.name()),
+            None => self.row.config.label(),
+        }
+    }
+}
+
+/// The screen-space limit of a scene at one radius, scored against the full reference: what one
+/// depth layer with a constant thickness cannot know.
+#[derive(Clone, Debug)]
+pub struct ScreenLimitRow {
+    /// Scene name.
+    pub scene: String,
+    /// Ray length (the AO radius).
+    pub radius: f32,
+    /// Thickness behind visible surfaces.
+    pub thickness: f32,
+    /// The limit's errors against the reference.
+    pub surface: SurfaceMetrics,
+}
+
+/// One line per error column, for `report.md`.
+const COLUMN_DEFINITIONS: &str = "Error columns (at the error resolution, against the ray-traced reference at the row's `radius`):\n\n\
+- `rmse`, `bias`, `ssim`, `psnr`, `max_abs_error`, `within_0_05`: the whole image, sky included (kept for comparison with earlier reports).\n\
+- Every other column is measured on the *scored* pixels only: sky and pixels where the reference and the rasteriser see different surfaces (silhouettes) are masked out.\n\
+- `rmse_surface`: RMSE over the scored pixels.\n\
+- `rmse_occluded`, `bias_occluded`: RMSE and mean signed error (negative = too dark) where the reference is below OCCLUDED.\n\
+- `false_occlusion`: mean darkening (1 - AO) where the reference is at least OPEN: occlusion drawn on open surfaces.\n\
+- `skill`: 1 - MSE / MSE of no AO (AO = 1) at the same radius on the same pixels: 1 is perfect, 0 is no better than no AO.\n\
+- `rmse_vs_screen_limit`: RMSE against the screen-space limit at the same radius: the estimator's own error, which an estimator reading one depth layer can drive to zero.\n";
+
+fn fmt(value: Option<f64>, digits: usize) -> String {
+    match value {
+        Some(v) if v.is_finite() => format!("{v:.digits$}"),
+        _ => String::new(),
+    }
+}
+
+/// Least-squares slope of log(time) against log(pixels): 1 means time grows linearly with the
+/// pixel count. `None` with fewer than two distinct sizes.
+pub fn fit_exponent(points: &[(f64, f64)]) -> Option<f64> {
+    let logs: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|(p, t)| *p > 0.0 && *t > 0.0)
+        .map(|(p, t)| (p.ln(), t.ln()))
+        .collect();
+    let n = logs.len() as f64;
+    let (mx, my) = (
+        logs.iter().map(|l| l.0).sum::<f64>() / n,
+        logs.iter().map(|l| l.1).sum::<f64>() / n,
+    );
+    let sxx: f64 = logs.iter().map(|(x, _)| (x - mx).powi(2)).sum();
+    let sxy: f64 = logs.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+    (logs.len() >= 2 && sxx > 1e-12).then(|| sxy / sxx)
+}
+
+/// The points of a scaling series at the seed's resolutions, 360x800 (288 000 pixels) and
+/// larger: the range issue #12's exponent goal is stated over, without the smaller sizes where
+/// a pass's fixed cost flattens the curve.
+pub(super) fn seed_range(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let smallest = super::SEED_RESOLUTIONS
+        .iter()
+        .map(|r| f64::from(r.x) * f64::from(r.y))
+        .fold(f64::INFINITY, f64::min);
+    points.iter().copied().filter(|p| p.0 >= smallest).collect()
+}
+
+/// Indices of the points (time, error) no other point beats in both (lower is better), sorted
+/// by time.
+pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..points.len())
+        .filter(|&i| points[i].0.is_finite() && points[i].1.is_finite())
+        .collect();
+    order.sort_by(|&a, &b| {
+        points[a]
+            .0
+            .total_cmp(&points[b].0)
+            .then(points[a].1.total_cmp(&points[b].1))
+    });
+    let mut front = Vec::new();
+    let mut best_error = f64::INFINITY;
+    for i in order {
+        if points[i].1 < best_error {
+            best_error = points[i].1;
+            front.push(i);
+        }
+    }
+    front
+}
+
+/// The (time, 1 - skill) point of each row of a scene that has both: lower is better on both
+/// axes, and every row's error is relative to no AO at its own radius.
+fn error_points<'a>(rows: &'a [ReportRow], scene: &str) -> Vec<(&'a ReportRow, f64, f64)> {
+    rows.iter()
+        .filter(|r| r.scene == scene && r.row.budget.is_none())
+        .filter_map(|r| Some((r, r.row.total_median_ms()?, 1.0 - r.skill()?)))
+        .collect()
+}
+
+/// One scored configuration of a scene at the comparison resolution: its error row (at the
+/// error resolution) and its time there.
+struct Compared<'a> {
+    scored: &'a ReportRow,
+    ms: f64,
+    bytes_per_pixel: Option<f64>,
+}
+
+/// Every scored row of a scene with the time of the same configuration at `size`, fastest
+/// first; empty when the scene was not timed at `size`.
+fn compared_at<'a>(rows: &'a [ReportRow], scene: &str, size: UVec2) -> Vec<Compared<'a>> {
+    let timed = |config: &SweepConfig| {
+        rows.iter().find(|r| {
+            r.scene == scene
+                && r.row.config == *config
+                && UVec2::new(r.row.width, r.row.height) == size
+        })
+    };
+    // A budget row borrows its rung's skill: the rung's own row stands for it.
+    let mut compared: Vec<Compared> = rows
+        .iter()
+        .filter(|r| r.scene == scene && r.skill().is_some() && r.row.budget.is_none())
+        .filter_map(|scored| {
+            let at_size = timed(&scored.row.config)?;
+            Some(Compared {
+                scored,
+                ms: at_size.row.total_median_ms()?,
+                bytes_per_pixel: at_size.row.bytes_per_pixel,
+            })
+        })
+        .collect();
+    compared.sort_by(|a, b| a.ms.total_cmp(&b.ms));
+    compared
+}
+
+/// The `report.md` section comparing every configuration at `size`: times (also as multiples of
+/// Bevy's SSAO High and of the floor), skill and memory, the Pareto front, and its chart.
+fn comparison_section(md: &mut String, rows: &[ReportRow], scene: &str, size: UVec2) {
+    let compared = compared_at(rows, scene, size);
+    if compared.is_empty() {
+        return;
+    }
+    let time_of = |wanted: &dyn Fn(&SweepConfig) -> bool| {
+        compared
+            .iter()
+            .find(|c| wanted(&c.scored.row.config))
+            .map(|c| c.ms)
+    };
+    let bevy_high =
+        time_of(&|c| *c == SweepConfig::BevySsao(ScreenSpaceAmbientOcclusionQualityLevel::High));
+    let floor = time_of(&|c| *c == SweepConfig::Floor);
+    let ratio = |ms: f64, of: Option<f64>| fmt(of.map(|of| ms / of), 3);
+    let _ = writeln!(
+        md,
+        "\n## Scene `{scene}` at {}x{}\n\nSkill from the error resolution's image, time at {}x{} \
+         (sum of the AO passes' medians), fastest first. `x bevy high` and `x floor`: the time as \
+         a multiple of Bevy's SSAO High and of the floor pass in the same run. `B/px`: bytes of \
+         this crate's AO textures per pixel.\n\n\
+         | configuration | resolution | radius | ms | x bevy high | x floor | skill | B/px |\n\
+         |---|---|---:|---:|---:|---:|---:|---:|",
+        size.x, size.y, size.x, size.y
+    );
+    for c in &compared {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {:.3} | {} | {} | {} | {} |",
+            c.scored.configuration_label(),
+            c.scored.row.config.resolution(),
+            fmt(c.scored.radius.map(f64::from), 4),
+            c.ms,
+            ratio(c.ms, bevy_high),
+            ratio(c.ms, floor),
+            fmt(c.scored.skill(), 3),
+            fmt(c.bytes_per_pixel, 2),
+        );
+    }
+    let xy: Vec<(f64, f64)> = compared
+        .iter()
+        .map(|c| (c.ms, 1.0 - c.scored.skill().unwrap_or(f64::NAN)))
+        .collect();
+    let names: Vec<String> = pareto_front(&xy)
+        .iter()
+        .map(|&i| {
+            let c = &compared[i];
+            format!(
+                "`{}` ({:.3} ms, skill {:.3})",
+                c.scored.label(),
+                c.ms,
+                1.0 - xy[i].1
+            )
+        })
+        .collect();
+    if !names.is_empty() {
+        let _ = writeln!(
+            md,
+            "\nPareto front at {}x{}, fastest first: {}.",
+            size.x,
+            size.y,
+            names.join(", ")
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\n![Error against time at {w}x{h}, {scene}](error_vs_time_{scene}_{w}x{h}.png)",
+        w = size.x,
+        h = size.y
+    );
+}
+
+/// Back faces may lose to one layer by at most this much skill (issue #33's goal).
+pub const BACK_FACES_TOLERANCE: f64 = 0.01;
+
+/// One back-face row of a scene beside the same settings with one layer: skills at the error
+/// resolution and times at the comparison resolution.
+struct BackFacesVersusOneLayer<'a> {
+    back_faces: &'a ReportRow,
+    infinite: Option<f64>,
+    constant: Option<f64>,
+    ms: [Option<f64>; 2],
+}
+
+/// Every scored back-face row of `scene` with the skill of its settings under `Infinite` and
+/// under the screen-space limit's `Constant` thickness, where the run scored them.
+fn back_faces_versus_one_layer<'a>(
+    rows: &'a [ReportRow],
+    scene: &str,
+    size: UVec2,
+) -> Vec<BackFacesVersusOneLayer<'a>> {
+    let in_scene = |config: &SweepConfig, scored: bool| {
+        rows.iter().find(|r| {
+            r.scene == scene
+                && r.row.config == *config
+                && match scored {
+                    true => r.skill().is_some(),
+                    false => UVec2::new(r.row.width, r.row.height) == size,
+                }
+        })
+    };
+    let with = |config: &SweepConfig, thickness: AoThickness| match config {
+        SweepConfig::Ao { settings, preset } => SweepConfig::Ao {
+            settings: settings.with_thickness(thickness),
+            preset: *preset,
+        },
+        other => other.clone(),
+    };
+    rows.iter()
+        .filter(|r| r.scene == scene && r.skill().is_some())
+        .filter(|r| r.row.config.ours().is_some_and(|s| s.renders_back_faces()))
+        .map(|r| {
+            let infinite = with(&r.row.config, AoThickness::Infinite);
+            let constant = with(
+                &r.row.config,
+                AoThickness::Constant(super::SCREEN_LIMIT_THICKNESS),
+            );
+            let time = |c: &SweepConfig| in_scene(c, false).and_then(|t| t.row.total_median_ms());
+            BackFacesVersusOneLayer {
+                back_faces: r,
+                infinite: in_scene(&infinite, true).and_then(ReportRow::skill),
+                constant: in_scene(&constant, true).and_then(ReportRow::skill),
+                ms: [time(&r.row.config), time(&infinite)],
+            }
+        })
+        .collect()
+}
+
+/// The `report.md` section that holds each back-face row against the better of the two
+/// one-layer thicknesses at equal counts ([`BACK_FACES_TOLERANCE`]).
+fn back_faces_section(md: &mut String, rows: &[ReportRow], scene: &str, size: UVec2) {
+    let paired = back_faces_versus_one_layer(rows, scene, size);
+    if paired.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "\n## Back faces against one layer, scene `{scene}`\n\nEach back-face row beside the \
+         same settings with `Infinite` and with `Constant({thickness})` thickness: `margin` is \
+         its skill less the better of the two, and the goal is a margin of at least \
+         -{BACK_FACES_TOLERANCE}. Times at {w}x{h}.\n\n\
+         | configuration | resolution | skill | skill infinite | skill constant | margin | goal | \
+         ms | ms infinite |\n|---|---|---:|---:|---:|---:|---|---:|---:|",
+        thickness = super::SCREEN_LIMIT_THICKNESS,
+        w = size.x,
+        h = size.y
+    );
+    for p in &paired {
+        let skill = p.back_faces.skill();
+        let best = p.infinite.into_iter().chain(p.constant).reduce(f64::max);
+        let margin = skill.zip(best).map(|(s, b)| s - b);
+        let goal = match margin {
+            Some(m) if m >= -BACK_FACES_TOLERANCE => "met",
+            Some(_) => "**missed**",
+            None => "-",
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {goal} | {} | {} |",
+            p.back_faces.configuration_label(),
+            p.back_faces.row.config.resolution(),
+            fmt(skill, 3),
+            fmt(p.infinite, 3),
+            fmt(p.constant, 3),
+            fmt(margin, 3),
+            fmt(p.ms[0], 1),
+            fmt(p.ms[1], 1),
+        );
+    }
+}
+
+/// The most skilful single-frame configuration of `compared` whose time fits `budget_ms`.
+fn best_fitting<'a, 'b>(compared: &'b [Compared<'a>], budget_ms: f64) -> Option<&'b Compared<'a>> {
+    compared
+        .iter()
+        .filter(|c| c.ms <= budget_ms && c.scored.history.is_none())
+        .max_by(|a, b| {
+            a.scored
+                .skill()
+                .unwrap_or(0.0)
+                .total_cmp(&b.scored.skill().unwrap_or(0.0))
+        })
+}
+
+/// The `report.md` section of a scene's budget rows: each budget's median time and settled rung
+/// beside the most skilful single-frame configuration whose time at `size` fits it.
+fn budget_section(md: &mut String, rows: &[ReportRow], scene: &str, size: UVec2) {
+    let budgets: Vec<&ReportRow> = rows
+        .iter()
+        .filter(|r| r.scene == scene && r.row.budget.is_some())
+        .filter(|r| UVec2::new(r.row.width, r.row.height) == size)
+        .collect();
+    if budgets.is_empty() {
+        return;
+    }
+    let compared = compared_at(rows, scene, size);
+    let _ = writeln!(
+        md,
+        "\n## Time budgets, scene `{scene}` at {w}x{h}\n\n`AoBudget` at multiples of Bevy's SSAO \
+         High's time in this run: `ms` is the median of each pass of the rung it settled on \
+         over the frames after it settled, `skill` that rung's own row's. `best fitting`: the \
+         most skilful single-frame row of this run whose time fits the budget (the ladder has \
+         no history rows). The goal: `ms` at most {:.0} % over the budget and `skill` within \
+         {BUDGET_SKILL_TOLERANCE} of the best fitting.\n\n\
+         | budget | budget ms | ms | x budget | rung | settled after frames | changes after | \
+         skill | best fitting | its ms | its skill | goal |\n\
+         |---|---:|---:|---:|---|---:|---:|---:|---|---:|---:|---|",
+        BUDGET_TIME_TOLERANCE * 100.0,
+        w = size.x,
+        h = size.y
+    );
+    for r in budgets {
+        let Some(outcome) = r.row.budget else {
+            continue;
+        };
+        let ms = r.row.total_median_ms();
+        let best = best_fitting(&compared, outcome.budget_ms);
+        let best_skill = best.and_then(|b| b.scored.skill());
+        let within_time =
+            ms.is_some_and(|ms| ms <= (1.0 + BUDGET_TIME_TOLERANCE) * outcome.budget_ms);
+        let within_skill = match (r.skill(), best_skill) {
+            (Some(skill), Some(best)) => skill >= best - BUDGET_SKILL_TOLERANCE,
+            // Nothing fits: any rung is as good as the run knows.
+            (Some(_), None) => true,
+            (None, _) => false,
+        };
+        let goal = match (within_time, within_skill) {
+            (true, true) => "met",
+            (false, true) => "**missed** (time)",
+            (true, false) => "**missed** (skill)",
+            (false, false) => "**missed** (time, skill)",
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {goal} |",
+            r.row.config.preset(),
+            outcome.budget_ms,
+            fmt(ms, 1),
+            fmt(ms.map(|ms| ms / outcome.budget_ms), 2),
+            outcome.rung.name(),
+            outcome
+                .settled_after_frames
+                .map_or("never".to_string(), |f| f.to_string()),
+            outcome.changes_after_settling,
+            fmt(r.skill(), 3),
+            best.map_or("-".to_string(), |b| format!(
+                "`{}`",
+                b.scored.configuration_label()
+            )),
+            fmt(best.map(|b| b.ms), 1),
+            fmt(best_skill, 3),
+        );
+    }
+}
+
+/// The (label, time at `size`, 1 - skill) points of [`compared_at`], for its chart.
+fn comparison_points(rows: &[ReportRow], scene: &str, size: UVec2) -> Vec<(String, f64, f64)> {
+    compared_at(rows, scene, size)
+        .iter()
+        .filter_map(|c| Some((c.scored.label(), c.ms, 1.0 - c.scored.skill()?)))
+        .collect()
+}
+
+/// Per algorithm line of the scaling chart and exponent table: the label, and (pixels, ms) at
+/// each resolution of the first scene with more than one resolution. Our algorithms at the
+/// high preset without blur, Bevy's SSAO at each level, and the floor.
+pub(super) fn scaling_series(rows: &[ReportRow]) -> Vec<(String, Vec<(f64, f64)>)> {
+    let mut series: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    for r in rows {
+        let config = &r.row.config;
+        let chosen = match config {
+            SweepConfig::BevySsao(_) | SweepConfig::Floor => true,
+            SweepConfig::FloorMotionVectors | SweepConfig::Budget { .. } => false,
+            SweepConfig::Ao { settings, preset } => {
+                *preset == AoPreset::High && settings.blur == AoBlur::None
+            }
+            // What a game gets: its own line.
+            SweepConfig::Default => true,
+        };
+        let Some(ms) = r.row.total_median_ms().filter(|_| chosen) else {
+            continue;
+        };
+        let label = match config {
+            SweepConfig::BevySsao(_) => format!("bevy_ssao/{}", config.preset()),
+            SweepConfig::Default => "default".into(),
+            _ => config.series_name(),
+        };
+        let label = format!("{}:{label}", r.scene);
+        let pixels = f64::from(r.row.width) * f64::from(r.row.height);
+        match series.iter_mut().find(|(l, _)| *l == label) {
+            // A step scored at two radii is one measurement: one point.
+            Some((_, points)) if points.iter().any(|p| p.0 == pixels) => {}
+            Some((_, points)) => points.push((pixels, ms)),
+            None => series.push((label, vec![(pixels, ms)])),
+        }
+    }
+    series.retain(|(_, points)| points.len() > 1);
+    for (_, points) in &mut series {
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    series
+}
+
+/// Writes `results.csv`, `results.json`, `report.md`, `time_vs_resolution.png` and one
+/// `error_vs_time_<scene>.png` per scene into `dir`.
+pub fn write_report(
+    dir: &Path,
+    device: &DeviceInfo,
+    rows: &[ReportRow],
+    screen_limits: &[ScreenLimitRow],
+    notes: &[String],
+) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let write = |name: &str, text: String| {
+        std::fs::write(dir.join(name), text).map_err(|e| format!("{name}: {e}"))
+    };
+    table::write_csv(&dir.join("results.csv"), rows)?;
+    write(
+        "results.json",
+        table::to_json(device, rows, screen_limits, notes),
+    )?;
+    write("report.md", to_markdown(device, rows, screen_limits, notes))?;
+    let series = scaling_series(rows);
+    if !series.is_empty() {
+        super::charts::time_against_resolution(
+            &dir.join("time_vs_resolution.png"),
+            device,
+            &series,
+        )?;
+    }
+    for scene in scenes(rows) {
+        let points = error_points(rows, &scene);
+        if points.is_empty() {
+            continue;
+        }
+        let labelled: Vec<(String, f64, f64)> =
+            points.iter().map(|(r, t, e)| (r.label(), *t, *e)).collect();
+        super::charts::error_against_time(
+            &dir.join(format!("error_vs_time_{scene}.png")),
+            device,
+            &scene,
+            &labelled,
+        )?;
+        let size = super::COMPARISON_RESOLUTION;
+        let compared = comparison_points(rows, &scene, size);
+        if !compared.is_empty() {
+            super::charts::error_against_time(
+                &dir.join(format!("error_vs_time_{scene}_{}x{}.png", size.x, size.y)),
+                device,
+                &format!("{scene} at {}x{}", size.x, size.y),
+                &compared,
+            )?;
+        }
+    }
+    Ok(())
+}
+
+fn scenes(rows: &[ReportRow]) -> Vec<String> {
+    let mut scenes: Vec<String> = Vec::new();
+    for r in rows {
+        if !scenes.contains(&r.scene) {
+            scenes.push(r.scene.clone());
+        }
+    }
+    scenes
+}
+
+fn to_markdown(
+    device: &DeviceInfo,
+    rows: &[ReportRow],
+    screen_limits: &[ScreenLimitRow],
+    notes: &[String],
+) -> String {
+    let mut md = String::from("# bevy_ao: speed against error\n\n");
+    let _ = writeln!(
+        md,
+        "Device: **{}** ({}, {}; {} timings{}).\n",
+        device.name,
+        device.driver,
+        device.backend,
+        device.kind().to_uppercase(),
+        if device.is_cpu {
+            ": a CPU Vulkan driver, so absolute times are CPU times; compare ratios only"
+        } else {
+            ""
+        }
+    );
+    for note in notes {
+        let _ = writeln!(md, "- {note}");
+    }
+    let _ = writeln!(
+        md,
+        "\nTimes are GPU times in ms (median over the samples after warm-up, the `samples` \
+         column: the floor takes {FLOOR_SAMPLE_FACTOR} times as many; total = sum of the AO \
+         passes' medians).\n"
+    );
+    md += &COLUMN_DEFINITIONS
+        .replace("OCCLUDED", &OCCLUDED_BELOW.to_string())
+        .replace("OPEN", &OPEN_FROM.to_string());
+    if !screen_limits.is_empty() {
+        md += "\n## The screen-space limit\n\nThe same cosine-weighted rays as the reference, \
+               marched against the rasterised depth buffer with a constant thickness behind every \
+               visible surface: the best any estimator reading one depth layer can do. Its error \
+               against the reference is what one depth layer cannot know.\n\n\
+               | scene | radius | thickness | skill | rmse_surface | rmse_occluded | bias_occluded | false_occlusion |\n\
+               |---|---:|---:|---:|---:|---:|---:|---:|\n";
+        for limit in screen_limits {
+            let m = &limit.surface;
+            let _ = writeln!(
+                md,
+                "| {} | {:.4} | {:.2} | {} | {} | {} | {} | {} |",
+                limit.scene,
+                limit.radius,
+                limit.thickness,
+                fmt(Some(m.skill), 3),
+                fmt(Some(m.rmse_surface), 4),
+                fmt(Some(m.rmse_occluded), 4),
+                fmt(Some(m.bias_occluded), 4),
+                fmt(Some(m.false_occlusion), 4),
+            );
+        }
+    }
+
+    for scene in scenes(rows) {
+        let _ = writeln!(md, "\n## Scene `{scene}`\n");
+        md += "| algorithm | variant | preset | blur | resolution | radius | size | total ms | p95 ms | ns/px | frame ms | B/px | skill | rmse_surface | rmse_occluded | bias_occluded | false_occlusion | rmse_vs_screen_limit | rmse (image) |\n";
+        md += "|---|---|---|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+        for r in rows.iter().filter(|r| r.scene == scene) {
+            let row = &r.row;
+            let surface = |name| fmt(table::surface_metric(r, name), 4);
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} | {} | {}x{} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                row.config.algorithm(),
+                row.config.variant(),
+                row.config.preset(),
+                row.config.blur(),
+                row.config.resolution(),
+                fmt(r.radius.map(f64::from), 4),
+                row.width,
+                row.height,
+                fmt(row.total_median_ms(), 3),
+                fmt(row.total_p95_ms(), 3),
+                fmt(row.ns_per_pixel(), 1),
+                fmt(Some(row.frame_ms), 1),
+                fmt(row.bytes_per_pixel, 2),
+                fmt(r.skill(), 3),
+                surface("rmse_surface"),
+                surface("rmse_occluded"),
+                surface("bias_occluded"),
+                surface("false_occlusion"),
+                fmt(r.rmse_vs_screen_limit, 4),
+                fmt(table::metric(r, "rmse"), 4),
+            );
+        }
+        let points = error_points(rows, &scene);
+        let xy: Vec<(f64, f64)> = points.iter().map(|(_, t, e)| (*t, *e)).collect();
+        let front = pareto_front(&xy);
+        if !front.is_empty() {
+            md += "\nPareto front of skill against time (no other setting is both faster and more \
+                   skilful), fastest first: ";
+            let names: Vec<String> = front
+                .iter()
+                .map(|&i| {
+                    format!(
+                        "`{}` ({:.3} ms, skill {:.3})",
+                        points[i].0.label(),
+                        points[i].1,
+                        1.0 - points[i].2
+                    )
+                })
+                .collect();
+            md += &names.join(", ");
+            md += ".\n";
+        }
+    }
+    for scene in scenes(rows) {
+        comparison_section(&mut md, rows, &scene, super::COMPARISON_RESOLUTION);
+    }
+    for scene in scenes(rows) {
+        back_faces_section(&mut md, rows, &scene, super::COMPARISON_RESOLUTION);
+    }
+    for scene in scenes(rows) {
+        budget_section(&mut md, rows, &scene, super::COMPARISON_RESOLUTION);
+    }
+    let series = scaling_series(rows);
+    if !series.is_empty() {
+        md += "\n## Scaling with resolution\n\nFitted exponent of GPU time against pixel count \
+               (1.0 = linear), per line of `time_vs_resolution.png`, over every resolution and \
+               over the seed's (360x800 and up):\n\n| series | exponent | from 360x800 | \
+               smallest | largest |\n|---|---:|---:|---:|---:|\n";
+        for (label, points) in &series {
+            let (first, last) = (points[0], points[points.len() - 1]);
+            let _ = writeln!(
+                md,
+                "| {label} | {} | {} | {:.3} ms @ {:.0} px | {:.3} ms @ {:.0} px |",
+                fmt(fit_exponent(points), 3),
+                fmt(fit_exponent(&seed_range(points)), 3),
+                first.1,
+                first.0,
+                last.1,
+                last.0
+            );
+        }
+        md += "\n![GPU time against resolution](time_vs_resolution.png)\n";
+    }
+    for scene in scenes(rows) {
+        if !error_points(rows, &scene).is_empty() {
+            let _ = writeln!(
+                md,
+                "\n![Error against time, {scene}](error_vs_time_{scene}.png)"
+            );
+        }
+    }
+    md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bevy_ao::diagnostics::{AoPass, TimingStats};
+
+    #[test]
+    fn exponent_of_power_laws() {
+        let linear: Vec<_> = [1e4, 1e5, 1e6].iter().map(|&p| (p, 2e-5 * p)).collect();
+        assert!((fit_exponent(&linear).unwrap() - 1.0).abs() < 1e-9);
+        let sqrt: Vec<_> = [1e4, 1e6].iter().map(|&p: &f64| (p, p.sqrt())).collect();
+        assert!((fit_exponent(&sqrt).unwrap() - 0.5).abs() < 1e-9);
+        assert_eq!(fit_exponent(&[(1e4, 1.0)]), None);
+        assert_eq!(fit_exponent(&[(1e4, 1.0), (1e4, 2.0)]), None);
+    }
+
+    /// Bug guarded: the seed-range exponent fitting 320x180 or 640x360 too (this series is
+    /// flat below 360x800 and linear from it), or dropping 360x800 itself (then two points).
+    #[test]
+    fn seed_range_exponent_starts_at_360x800() {
+        let points = [
+            (320.0 * 180.0, 5.0),
+            (640.0 * 360.0, 5.0),
+            (360.0 * 800.0, 1e-5 * 288_000.0),
+            (800.0 * 600.0, 1e-5 * 480_000.0),
+            (1920.0 * 1080.0, 1e-5 * 2_073_600.0),
+        ];
+        let seed = seed_range(&points);
+        assert_eq!(seed.len(), 3);
+        assert!((fit_exponent(&seed).unwrap() - 1.0).abs() < 1e-9);
+        assert!(fit_exponent(&points).unwrap() < 0.9);
+    }
+
+    /// A row of scene `s` timed at `size` in `ms` (one HBAO pass), scored with `skill` at the
+    /// report's radius where one is given.
+    fn timed_row(config: SweepConfig, size: UVec2, ms: f64, skill: Option<f64>) -> ReportRow {
+        ReportRow {
+            radius: skill.map(|_| 0.5),
+            surface: skill.map(|skill| SurfaceMetrics {
+                pixels: 1,
+                rmse_surface: 0.1,
+                rmse_occluded: 0.1,
+                bias_occluded: 0.0,
+                occluded_share: 0.5,
+                false_occlusion: 0.0,
+                skill,
+            }),
+            ..ReportRow::unscored(
+                "s",
+                &SweepRow {
+                    config,
+                    width: size.x,
+                    height: size.y,
+                    passes: vec![(AoPass::Hbao, TimingStats::of([ms]))],
+                    frame_ms: ms,
+                    ao: None,
+                    bytes_per_pixel: Some(4.0),
+                    ao_format: None,
+                    budget: None,
+                },
+            )
+        }
+    }
+
+    /// Bug guarded: a comparison that pairs a configuration's skill with another one's time, or
+    /// divides by the wrong peer. Three configurations, each scored at 320x180 and timed at
+    /// 1920x1080; the 1080p times are 10, 40 and 2 ms, so ours is 0.25x Bevy's High and 5x
+    /// the floor, and the 320x180 times (100, 1, 1 ms) must not leak in.
+    #[test]
+    fn the_comparison_pairs_each_skill_with_its_own_time_at_1080p() {
+        use bevy_ao::{AmbientOcclusion, HbaoSettings};
+        let ours = SweepConfig::Ao {
+            settings: AmbientOcclusion::hbao(HbaoSettings::default()),
+            preset: AoPreset::High,
+        };
+        let bevy = SweepConfig::BevySsao(ScreenSpaceAmbientOcclusionQualityLevel::High);
+        let row = |config: &SweepConfig, size: UVec2, ms: f64, skill: Option<f64>| {
+            timed_row(config.clone(), size, ms, skill)
+        };
+        let (small, large) = (UVec2::new(320, 180), super::super::COMPARISON_RESOLUTION);
+        let rows = [
+            row(&ours, small, 100.0, Some(0.8)),
+            row(&bevy, small, 1.0, Some(0.3)),
+            row(&SweepConfig::Floor, small, 1.0, Some(0.0)),
+            row(&ours, large, 10.0, None),
+            row(&bevy, large, 40.0, None),
+            row(&SweepConfig::Floor, large, 2.0, None),
+        ];
+        let compared = compared_at(&rows, "s", large);
+        let times: Vec<(f64, Option<f64>)> =
+            compared.iter().map(|c| (c.ms, c.scored.skill())).collect();
+        assert_eq!(
+            times,
+            [(2.0, Some(0.0)), (10.0, Some(0.8)), (40.0, Some(0.3))]
+        );
+        let mut md = String::new();
+        comparison_section(&mut md, &rows, "s", large);
+        let line = md
+            .lines()
+            .find(|l| l.starts_with("| hbao-cosine/high"))
+            .unwrap();
+        assert_eq!(
+            line,
+            "| hbao-cosine/high/bilateral | full | 0.5000 | 10.000 | 0.250 | 5.000 | 0.800 | 4.00 |"
+        );
+        assert!(compared_at(&rows, "s", UVec2::new(640, 360)).is_empty());
+    }
+
+    /// Bug guarded: a budget held against a row that does not fit it (over budget, or a row
+    /// with a history, which the ladder cannot run), a budget row standing in the comparison
+    /// with a borrowed skill, or a goal read from the wrong side of a tolerance. Bevy's High
+    /// takes 100 ms at 1080p; ours 20, 40 and 90 ms (skill 0.70, 0.80, 0.85), a history row
+    /// 30 ms (0.95).
+    #[test]
+    fn budgets_meet_the_best_single_frame_row_that_fits() {
+        use super::super::{BudgetOutcome, score_budgets};
+        use bevy_ao::{AmbientOcclusion, AoQuality, AoTemporal};
+        let (small, large) = (UVec2::new(320, 180), super::super::COMPARISON_RESOLUTION);
+        let rung = |quality: AoQuality| SweepConfig::Ao {
+            settings: quality.settings(),
+            preset: AoPreset::Medium,
+        };
+        let history = SweepConfig::Ao {
+            settings: AmbientOcclusion::default().with_temporal(AoTemporal::accumulate()),
+            preset: AoPreset::Low,
+        };
+        let mut rows = vec![];
+        for (config, ms, skill) in [
+            (rung(AoQuality::Fast), 20.0, 0.70),
+            (rung(AoQuality::Balanced), 40.0, 0.80),
+            (rung(AoQuality::High), 90.0, 0.85),
+            (history.clone(), 30.0, 0.95),
+        ] {
+            rows.push(timed_row(config.clone(), small, 1.0, Some(skill)));
+            rows.push(timed_row(config, large, ms, None));
+        }
+        rows[6].history = Some(super::HistoryScore {
+            camera: CameraMotion::Still,
+            frames: 16,
+            skill_min: None,
+            disoccluded_error: None,
+        });
+        // Budgets of 50 ms (on Balanced: met), 95 ms (on Balanced: 0.05 below High, missed on
+        // skill) and 25 ms (on Fast at 28 ms: 12 % over, missed on time).
+        for (times, rung, ms) in [
+            (0.5, AoQuality::Balanced, 41.0),
+            (0.95, AoQuality::Balanced, 41.0),
+            (0.25, AoQuality::Fast, 28.0),
+        ] {
+            let mut row = timed_row(
+                SweepConfig::Budget {
+                    times_bevy_high: times,
+                },
+                large,
+                ms,
+                None,
+            );
+            row.row.budget = Some(BudgetOutcome {
+                budget_ms: 100.0 * f64::from(times),
+                rung,
+                settled_after_frames: Some(40),
+                changes_after_settling: 0,
+            });
+            rows.push(row);
+        }
+        score_budgets(&mut rows);
+        let skills: Vec<Option<f64>> = rows[8..].iter().map(ReportRow::skill).collect();
+        assert_eq!(skills, [Some(0.80), Some(0.80), Some(0.70)]);
+        // The budget rows stay out of the comparison (their rungs stand for them).
+        assert_eq!(compared_at(&rows, "s", large).len(), 4);
+        let mut md = String::new();
+        budget_section(&mut md, &rows, "s", large);
+        let lines: Vec<&str> = md.lines().filter(|l| l.starts_with("| 0.")).collect();
+        assert_eq!(
+            lines,
+            [
+                "| 0.5x | 50.0 | 41.0 | 0.82 | balanced | 40 | 0 | 0.800 | `hbao-cosine-half/4x4/bilateral` | 40.0 | 0.800 | met |",
+                "| 0.95x | 95.0 | 41.0 | 0.43 | balanced | 40 | 0 | 0.800 | `hbao-cosine-half/medium/bilateral` | 90.0 | 0.850 | **missed** (skill) |",
+                "| 0.25x | 25.0 | 28.0 | 1.12 | fast | 40 | 0 | 0.700 | `hbao-cosine-half/2x4/bilateral` | 20.0 | 0.700 | **missed** (time) |",
+            ]
+        );
+    }
+
+    /// Bug guarded: a back-face row held against another configuration's one-layer skill (a
+    /// different blur, preset or resolution) or against the worse of the two. The high preset
+    /// at full resolution has both one-layer rows; half resolution has `Infinite` only.
+    #[test]
+    fn back_faces_meet_the_better_one_layer_row_at_equal_settings() {
+        use bevy_ao::{AmbientOcclusion, AoResolution, HbaoSettings};
+        let config =
+            |thickness: AoThickness, resolution: AoResolution, blur: AoBlur| SweepConfig::Ao {
+                settings: AmbientOcclusion::hbao(HbaoSettings::default())
+                    .with_preset(AoPreset::High)
+                    .with_resolution(resolution)
+                    .with_thickness(thickness)
+                    .with_blur(blur),
+                preset: AoPreset::High,
+            };
+        let (small, large) = (UVec2::new(320, 180), super::super::COMPARISON_RESOLUTION);
+        let (full, half) = (AoResolution::Full, AoResolution::Half);
+        let back_faces = AoThickness::back_faces();
+        let constant = AoThickness::Constant(super::super::SCREEN_LIMIT_THICKNESS);
+        let infinite = AoThickness::Infinite;
+        let scored = |config, skill| timed_row(config, small, 1.0, Some(skill));
+        let rows = [
+            scored(config(back_faces, full, AoBlur::None), 0.830),
+            scored(config(infinite, full, AoBlur::None), 0.884),
+            scored(config(constant, full, AoBlur::None), 0.893),
+            // Another blur's one-layer row must not be the one compared.
+            scored(config(infinite, full, AoBlur::bilateral()), 0.5),
+            scored(config(back_faces, half, AoBlur::None), 0.900),
+            scored(config(infinite, half, AoBlur::None), 0.905),
+            timed_row(config(back_faces, full, AoBlur::None), large, 30.0, None),
+            timed_row(config(infinite, full, AoBlur::None), large, 10.0, None),
+        ];
+        let mut md = String::new();
+        back_faces_section(&mut md, &rows, "s", large);
+        let lines: Vec<&str> = md.lines().filter(|l| l.starts_with("| hbao")).collect();
+        assert_eq!(
+            lines,
+            [
+                "| hbao-cosine-back_faces/high/none | full | 0.830 | 0.884 | 0.893 | -0.063 | \
+                 **missed** | 30.0 | 10.0 |",
+                "| hbao-cosine-back_faces-half/high/none | half | 0.900 | 0.905 |  | -0.005 | met |  \
+                 |  |",
+            ]
+        );
+    }
+
+    #[test]
+    fn pareto_front_keeps_the_undominated() {
+        let points = [
+            (1.0, 0.5),
+            (2.0, 0.3),
+            (3.0, 0.4),
+            (0.5, 0.9),
+            (4.0, 0.1),
+            (2.0, 0.2),
+        ];
+        assert_eq!(pareto_front(&points), [3, 0, 5, 4]);
+        assert!(pareto_front(&[(f64::NAN, 1.0)]).is_empty());
+    }
+}

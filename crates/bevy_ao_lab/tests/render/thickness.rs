@@ -1,0 +1,430 @@
+//! `AoThickness`: the back-face depth pass against analytic geometry, the fallback where no back
+//! face exists, and HBAO's cosine estimator with back faces against the ray-traced reference
+//! where a constant thickness is measurably wrong.
+
+use bevy::prelude::*;
+use bevy_ao::{AmbientOcclusion, AoBlur, AoResolution, AoThickness, HbaoSettings};
+use bevy_ao_lab::ground_truth::{
+    ReferenceAo, ReferenceCamera, ReferenceScene, ReferenceSettings, render_reference,
+};
+
+use crate::harness::{Frame, Harness};
+use crate::scenes::{self, Pinhole};
+use crate::ssao_model::Aabb;
+
+/// HBAO's cosine estimator at its defaults (radius 0.5 m), unblurred, with a thickness.
+fn hbao(thickness: AoThickness) -> AmbientOcclusion {
+    AmbientOcclusion::hbao(HbaoSettings::default())
+        .with_blur(AoBlur::None)
+        .with_thickness(thickness)
+}
+
+/// The reference (radius 0.5 m, 256 rays per pixel: sigma 0.031 per pixel) of the harness's
+/// scene and camera.
+fn truth(harness: &mut Harness) -> ReferenceAo {
+    harness.render(2);
+    let camera = harness.camera;
+    let world = harness.app.world_mut();
+    let scene = ReferenceScene::from_world(world).unwrap();
+    let camera = ReferenceCamera::from_world(world, camera).unwrap();
+    render_reference(&scene, &camera, &ReferenceSettings::default())
+}
+
+fn mean(values: &[f32], pixels: &[usize]) -> f32 {
+    pixels.iter().map(|&i| values[i]).sum::<f32>() / pixels.len() as f32
+}
+
+/// Pixels whose rasterised depth is that of the plane `plane(ray) -> distance` at a point
+/// `inside(hit)` accepts: the visible part of a known surface.
+fn plane_pixels(
+    camera: &Pinhole,
+    frame: &Frame,
+    distance: impl Fn(Vec3, Vec3) -> f32,
+    inside: impl Fn(Vec3) -> bool,
+) -> Vec<usize> {
+    let eye = camera.transform.translation;
+    let forward = camera.transform.forward().as_vec3();
+    (0..camera.height)
+        .flat_map(|py| (0..camera.width).map(move |px| (px, py)))
+        .filter_map(|(px, py)| {
+            let ray = camera.pixel_ray(px, py);
+            let t = distance(eye, ray);
+            let depth = t * ray.dot(forward);
+            let i = (py * camera.width + px) as usize;
+            let seen = t > 0.0 && (frame.depth[i] - depth).abs() < 1e-3 * depth;
+            (seen && inside(eye + ray * t)).then_some(i)
+        })
+        .collect()
+}
+
+/// A 0.4 m cube 10 cm in front of the crease wall, seen head-on at 40 cm from the floor.
+fn cube_camera() -> Pinhole {
+    Pinhole::looking_at(
+        Vec3::new(0.0, 0.3, 0.5),
+        Vec3::new(0.0, 0.2, -2.0),
+        240,
+        180,
+    )
+}
+
+/// The chair of the showcase without its back: four 4 cm legs and a 4 cm seat at 0.5 m.
+fn chair_boxes() -> Vec<(Vec3, Vec3)> {
+    let mut boxes: Vec<(Vec3, Vec3)> = [(-0.9, 0.5), (-0.5, 0.5), (-0.9, 0.9), (-0.5, 0.9)]
+        .map(|(x, z)| (Vec3::new(x, 0.25, z), Vec3::new(0.04, 0.5, 0.04)))
+        .to_vec();
+    boxes.push((Vec3::new(-0.7, 0.52, 0.7), Vec3::new(0.5, 0.04, 0.5)));
+    boxes
+}
+
+/// Looking at the chair from the front and above, under its seat.
+fn chair_camera() -> Pinhole {
+    Pinhole::looking_at(
+        Vec3::new(0.3, 1.3, 2.6),
+        Vec3::new(-0.7, 0.2, 0.7),
+        240,
+        180,
+    )
+}
+
+/// The back-face pass stores, per pixel, the nearest and the farthest back face: for a cube
+/// before the 1 m deep crease wall, seen low enough that rays leaving the cube's back enter the
+/// wall, the exit from the first box a ray meets (the cube's) and from the last (the wall's);
+/// nothing (0) on the floor plane, which has no back face, and on sky. Analytic exits through
+/// pixel centres, within 1e-4 of the view depth plus the storage's step (half-float reversed
+/// Z or its reciprocal: one step of 10 stored significand bits, at most 2^-10 of the depth,
+/// since the conversion may round either way), on every pixel whose four neighbours meet the
+/// same boxes (silhouette pixels are the rasteriser's coverage rule, not the pass). Caught:
+/// culling back faces (the front depth, off by the box's depth), the layers swapped (the
+/// wall's exit behind the cube), the reciprocal dropped, a viewport at the wrong offset.
+#[test]
+fn back_faces_of_closed_boxes_are_their_far_sides() {
+    let camera = Pinhole::looking_at(
+        Vec3::new(0.5, 0.45, 0.3),
+        Vec3::new(0.0, 0.2, -2.0),
+        200,
+        150,
+    );
+    let (w, h) = (camera.width, camera.height);
+    let solids = [
+        (Vec3::new(0.0, 0.2, -1.7), Vec3::splat(0.4)),
+        (scenes::CREASE_WALL.0, scenes::CREASE_WALL.1),
+    ];
+    let mut harness = Harness::new(w, h, |world, entity| {
+        scenes::spawn_floor_patch(world, scenes::CREASE_FLOOR.0, scenes::CREASE_FLOOR.1);
+        for (centre, size) in solids {
+            scenes::spawn_box(world, centre, size);
+        }
+        world
+            .entity_mut(entity)
+            .insert((camera.transform, hbao(AoThickness::back_faces())));
+    });
+    harness.render(3);
+    let layers = harness.back_face_layers().expect("a back-face texture");
+    assert_eq!((layers.width, layers.height), (w, h));
+    let boxes: Vec<Aabb> = solids
+        .iter()
+        .map(|&(c, s)| Aabb::from_center_size(c, s))
+        .collect();
+    let eye = camera.transform.translation;
+    let forward = camera.transform.forward().as_vec3();
+    // Per pixel: the nearest and the farthest exit, each as its box and view depth, or none
+    // (floor, sky). The pass has no depth test, so exits behind the floor count too.
+    let exits = |x: u32, y: u32| -> Option<[(usize, f32); 2]> {
+        let ray = camera.pixel_ray(x, y);
+        let exits: Vec<(usize, f32)> = boxes
+            .iter()
+            .enumerate()
+            .filter_map(|(i, b)| b.exit(eye, ray).map(|t| (i, t * ray.dot(forward))))
+            .collect();
+        let nearest = *exits.iter().min_by(|a, b| a.1.total_cmp(&b.1))?;
+        let farthest = *exits.iter().max_by(|a, b| a.1.total_cmp(&b.1))?;
+        Some([nearest, farthest])
+    };
+    let boxes_of = |e: Option<[(usize, f32); 2]>| e.map(|[n, f]| (n.0, f.0));
+    let (mut checked, mut two_boxes, mut empty, mut failures) = (0, 0, 0, Vec::new());
+    for y in 1..h - 1 {
+        for x in 1..w - 1 {
+            let here = exits(x, y);
+            let neighbours = [(x - 1, y), (x + 1, y), (x, y - 1), (x, y + 1)];
+            if neighbours
+                .iter()
+                .any(|&(nx, ny)| boxes_of(exits(nx, ny)) != boxes_of(here))
+            {
+                continue;
+            }
+            let i = (y * w + x) as usize;
+            let stored = [layers.nearest[i], layers.farthest[i]];
+            let expected = here.map_or([0.0; 2], |[n, f]| [n.1, f.1]);
+            match here {
+                Some([n, f]) => {
+                    checked += 1;
+                    two_boxes += usize::from(n.0 != f.0);
+                }
+                None => empty += 1,
+            }
+            for (layer, (stored, expected)) in ["nearest", "farthest"]
+                .iter()
+                .zip(stored.into_iter().zip(expected))
+            {
+                if (stored - expected).abs() > 1e-4 * expected.max(1.0) + expected / 1024.0 {
+                    failures.push(format!("({x}, {y}) {layer}: {stored} vs {expected}"));
+                }
+            }
+        }
+    }
+    println!("{checked} box pixels ({two_boxes} through both), {empty} without a back face");
+    assert!(
+        checked > 5000 && two_boxes > 1000 && empty > 5000,
+        "{checked} / {two_boxes} / {empty}"
+    );
+    assert!(
+        failures.is_empty(),
+        "{} off: {:?}",
+        failures.len(),
+        &failures[..failures.len().min(8)]
+    );
+}
+
+/// Where nothing has a back face (a floor plane and a wall plane, both single-sided), `BackFaces` is its fallback
+/// constant exactly, on every pixel; and the fallback is read: 0.1 m and 0.4 m differ on the
+/// floor just behind a 0.3 m wall (seen over it from above), over which a 0.4 m deep wall
+/// reaches. Caught: a missing back face
+/// read as a zero-thick or infinitely thick solid instead of the fallback.
+#[test]
+fn back_faces_fall_back_to_the_constant_where_surfaces_have_none() {
+    let camera = Pinhole::looking_at(
+        Vec3::new(0.0, 3.0, 0.0),
+        Vec3::new(0.0, 0.0, -2.3),
+        200,
+        150,
+    );
+    let (w, h) = (camera.width, camera.height);
+    let mut harness = Harness::new(w, h, |world, entity| {
+        scenes::spawn_floor(world, 20.0);
+        let wall = Plane3d::new(Vec3::Z, Vec2::new(10.0, 0.15)).mesh().build();
+        scenes::spawn_mesh(world, wall, Transform::from_xyz(0.0, 0.15, -2.0));
+        world.entity_mut(entity).insert((
+            camera.transform,
+            AmbientLight {
+                brightness: 1500.0,
+                ..default()
+            },
+        ));
+    });
+    let mut render = |thickness| {
+        harness.camera_mut().insert(hbao(thickness));
+        harness.render(4)
+    };
+    let thin = render(AoThickness::Constant(0.1));
+    let thick = render(AoThickness::Constant(0.4));
+    let fallback = render(AoThickness::BackFaces { fallback: 0.1 });
+    let layers = harness.back_face_layers().expect("a back-face texture");
+    assert!(
+        layers
+            .nearest
+            .iter()
+            .chain(&layers.farthest)
+            .all(|&d| d == 0.0),
+        "a back face where none is"
+    );
+    let differing = (0..thin.ao.len())
+        .filter(|&i| thin.ao[i] != fallback.ao[i])
+        .count();
+    assert_eq!(
+        differing, 0,
+        "pixels where the fallback is not the constant"
+    );
+    let floor = |eye: Vec3, ray: Vec3| -eye.y / ray.y;
+    let behind_the_wall = |p: Vec3| p.x.abs() < 0.6 && (-2.5..-2.2).contains(&p.z);
+    let behind = plane_pixels(&camera, &thin, floor, behind_the_wall);
+    assert!(
+        behind.len() > 300,
+        "{} floor pixels behind the wall",
+        behind.len()
+    );
+    let (thin, thick) = (mean(&thin.ao, &behind), mean(&thick.ao, &behind));
+    println!("floor behind the wall: 0.1 m {thin}, 0.4 m {thick}");
+    assert!(thin - thick > 0.02, "0.1 m {thin} vs 0.4 m {thick}");
+}
+
+/// What each thickness gives against the truth on the visible part of a region: mean AO of
+/// `BackFaces`, of `Constant(0.25)`, and the truth's.
+fn region_errors(
+    harness: &mut Harness,
+    region: impl Fn(&Frame) -> Vec<usize>,
+    resolution: AoResolution,
+) -> (f32, f32, f32, usize) {
+    let truth = truth(harness).ao;
+    let mut render = |thickness| {
+        let settings = hbao(thickness).with_resolution(resolution);
+        harness.camera_mut().insert(settings);
+        harness.render(4)
+    };
+    let back_faces = render(AoThickness::back_faces());
+    let constant = render(AoThickness::Constant(0.25));
+    let pixels = region(&back_faces);
+    assert_eq!(pixels, region(&constant));
+    (
+        mean(&back_faces.ao, &pixels),
+        mean(&constant.ao, &pixels),
+        mean(&truth, &pixels),
+        pixels.len(),
+    )
+}
+
+/// The tolerance of a region's mean AO against the truth, for the cosine estimator with back
+/// faces: its own budget on the analytic wall (0.03: slice angles, a horizon up to a step short,
+/// pixelation), the bitmask's rounding of arc ends to 1/32 of a slice (unbiased; under 0.005 on
+/// a mean of hundreds of pixels), the reference's noise (sigma 0.031 per pixel, under 0.005 on
+/// the mean) and what one depth layer with its back cannot see (the sides of objects between
+/// front and back: 0.01 allowed). "Measurably off" is beyond this by more than 0.03.
+const BACK_FACE_TOLERANCE: f32 = 0.05;
+
+/// A region's two claims: back faces within [`BACK_FACE_TOLERANCE`] of the truth, the constant
+/// off by more than the tolerance plus 0.03 (measurably wrong).
+fn assert_back_faces_beat_the_constant(case: &str, (back_faces, constant, truth): (f32, f32, f32)) {
+    assert!(
+        (back_faces - truth).abs() < BACK_FACE_TOLERANCE,
+        "{case}: back faces {back_faces} vs {truth}"
+    );
+    assert!(
+        (constant - truth).abs() > BACK_FACE_TOLERANCE + 0.03,
+        "{case}: 0.25 m {constant} vs {truth}"
+    );
+}
+
+/// Around a cube 10 cm before a wall, seen head-on, the wall is dark from the cube's back
+/// (0.4 m behind its visible face, 0.1 m from the wall): one depth layer sees only the front,
+/// 0.5 m away, beyond the radius. With back faces the wall's mean AO is within
+/// [`BACK_FACE_TOLERANCE`] of the truth; a constant 0.25 m cuts the cube short and is too
+/// bright by more than the tolerance plus 0.03.
+#[test]
+fn back_faces_darken_the_wall_behind_a_cube_as_the_truth_does() {
+    let camera = cube_camera();
+    let mut harness = Harness::new(camera.width, camera.height, |world, entity| {
+        scenes::box_near_wall_scene(world, entity, 0.1);
+        world.entity_mut(entity).insert(camera.transform);
+    });
+    let around_the_cube = |frame: &Frame| {
+        let wall = |eye: Vec3, ray: Vec3| (-2.0 - eye.z) / ray.z;
+        let near_cube = |p: Vec3| p.x.abs() < 0.35 && p.y > 0.02 && p.y < 0.55;
+        plane_pixels(&camera, frame, wall, near_cube)
+    };
+    let (back_faces, constant, truth, pixels) =
+        region_errors(&mut harness, around_the_cube, AoResolution::Full);
+    println!(
+        "wall around the cube ({pixels} px): back faces {back_faces}, 0.25 m {constant}, truth {truth}"
+    );
+    assert!(pixels > 800, "{pixels} wall pixels");
+    assert_back_faces_beat_the_constant("wall", (back_faces, constant, truth));
+}
+
+/// Under the 4 cm seat of a chair, the floor sees the seat above it and open space between:
+/// with back faces the seat is 4 cm thick and the floor's mean AO is within
+/// [`BACK_FACE_TOLERANCE`] of the truth, at full and at half resolution (back faces rendered at
+/// half resolution too); a constant 0.25 m fills the space under the seat and is too dark by
+/// far more.
+#[test]
+fn back_faces_keep_the_space_under_a_chair_seat_open() {
+    let camera = chair_camera();
+    let mut harness = Harness::new(camera.width, camera.height, |world, entity| {
+        scenes::spawn_floor(world, 20.0);
+        for (centre, size) in chair_boxes() {
+            scenes::spawn_box(world, centre, size);
+        }
+        world.entity_mut(entity).insert((
+            camera.transform,
+            AmbientLight {
+                brightness: 1500.0,
+                ..default()
+            },
+        ));
+    });
+    let under_the_seat = |frame: &Frame| {
+        let floor = |eye: Vec3, ray: Vec3| -eye.y / ray.y;
+        let seat = |p: Vec3| (-0.93..-0.47).contains(&p.x) && (0.47..0.93).contains(&p.z);
+        plane_pixels(&camera, frame, floor, seat)
+    };
+    for resolution in [AoResolution::Full, AoResolution::Half] {
+        let (back_faces, constant, truth, pixels) =
+            region_errors(&mut harness, under_the_seat, resolution);
+        println!(
+            "under the seat, {resolution:?} ({pixels} px): back faces {back_faces}, 0.25 m {constant}, truth {truth}"
+        );
+        assert!(pixels > 500, "{pixels} floor pixels");
+        let case = format!("{resolution:?}");
+        assert_back_faces_beat_the_constant(&case, (back_faces, constant, truth));
+    }
+}
+
+/// On hollow props of thin closed planks (`BenchScene::HollowProps`: an open cart on posts,
+/// a table with an apron, a closed crate), the nearest back face behind a visible plank is
+/// 2 to 3 cm away while more of the prop, hidden behind it, stops the rays that pass behind it.
+/// Back faces with the solid running to the farthest back face where that lies within the
+/// radius score at least the better one-layer thickness (`Infinite` or `Constant(0.25)`) minus
+/// 0.01, as issue #33 asks, against the ray-traced reference with the report's masks and skill
+/// (High preset, unblurred, 240x135: measured 0.881 against 0.835 and 0.720). Caught: the
+/// nearest back face alone (0.553 against 0.828 in the report's quick run at 320x180). The
+/// farthest one at any distance scores 0.844 there but drops the hard cases from 0.970 to
+/// 0.763 (a pole before a wall becomes a slab), which `thin_object_halo_width_against_the_reference`
+/// catches (a 7 px halo). What stays
+/// out of reach is pinned too: the floor deep under the cart reads 0.2 to 0.4 too open.
+#[test]
+fn back_faces_on_hollow_props_are_no_worse_than_one_layer() {
+    use bevy_ao::AoPreset;
+    use bevy_ao_lab::metrics::{AoImage, compare_surface};
+    use bevy_ao_lab::report::MISMATCH_TOLERANCE;
+    use bevy_ao_lab::scenes::BenchScene;
+
+    let scene = BenchScene::HollowProps;
+    let camera = Pinhole {
+        transform: scene.camera_pose(),
+        ..Pinhole::looking_at(Vec3::Z, Vec3::ZERO, 240, 135)
+    };
+    let (w, h) = (camera.width, camera.height);
+    let mut harness = Harness::new(w, h, scenes::bench_scene(scene));
+    let reference = truth(&mut harness);
+    let truth = AoImage::new(w, h, reference.ao.clone()).unwrap();
+    let mut render = |thickness| {
+        let settings = hbao(thickness).with_preset(AoPreset::High);
+        harness.camera_mut().insert(settings);
+        harness.render(4)
+    };
+    let frames = [
+        ("infinite", render(AoThickness::Infinite)),
+        ("0.25 m", render(AoThickness::Constant(0.25))),
+        ("back faces", render(AoThickness::back_faces())),
+    ];
+    let mask = reference.scored_mask(&frames[0].1.depth, MISMATCH_TOLERANCE);
+    let skills = frames.each_ref().map(|(name, frame)| {
+        let image = AoImage::new(w, h, frame.ao.clone()).unwrap();
+        let surface = compare_surface(&image, &truth, &mask).unwrap();
+        println!(
+            "{name}: skill {:.3}, bias where occluded {:+.3}",
+            surface.skill, surface.bias_occluded
+        );
+        surface.skill
+    });
+    let one_layer = skills[0].max(skills[1]);
+    assert!(
+        skills[2] >= one_layer - 0.01,
+        "back faces {:.3} against one layer's best {one_layer:.3}",
+        skills[2]
+    );
+    // The limit that stays: the floor deep under the cart's body, whose rays meet the hidden
+    // underside of its bottom more than the radius behind the visible near wall.
+    let floor = |eye: Vec3, ray: Vec3| -eye.y / ray.y;
+    let deep_under_the_cart = |p: Vec3| (-1.2..0.0).contains(&p.x) && (-1.15..-0.8).contains(&p.z);
+    let back_faces = &frames[2].1;
+    let pixels = plane_pixels(&camera, back_faces, floor, deep_under_the_cart);
+    let (ours, truth) = (mean(&back_faces.ao, &pixels), mean(&reference.ao, &pixels));
+    println!(
+        "deep under the cart ({} px): back faces {ours}, truth {truth}",
+        pixels.len()
+    );
+    assert!(pixels.len() > 150, "{} floor pixels", pixels.len());
+    assert!(
+        (0.2..0.4).contains(&(ours - truth)),
+        "deep under the cart: back faces {ours} vs {truth} (docs/limitations.md says 0.3 too open)"
+    );
+}
