@@ -43,6 +43,7 @@
 mod budget;
 pub mod diagnostics;
 pub mod kernel;
+mod pass;
 mod render;
 mod settings;
 
@@ -72,7 +73,7 @@ pub mod prelude {
 /// the floor pass that times the passes' fixed cost. With the feature `inspect`, blocking
 /// read-backs of the plugin's own textures (the lab crate's harness uses them).
 pub mod inspect {
-    pub use crate::diagnostics::AoFloorPass;
+    pub use crate::pass::AoFloorPass;
     #[cfg(feature = "inspect")]
     pub use crate::render::HistoryTexel;
     #[cfg(feature = "inspect")]

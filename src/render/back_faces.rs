@@ -44,7 +44,7 @@ use nonmax::NonMaxU32;
 use super::plan::{BACK_FACE_DEPTH_FORMAT, half_size};
 use super::{AoPipelines, ExtractedAo, ViewAoTextures};
 use crate::AmbientOcclusion;
-use crate::diagnostics::AoPass;
+use crate::pass::AoPass;
 
 /// Registers the phase's instance buffers and batching with Bevy (`Plugin::build`).
 pub(crate) fn build(app: &mut App) {

@@ -2,8 +2,10 @@
 //! bind groups, and the passes in Bevy's `Core3d` schedule.
 
 mod back_faces;
+mod bevy_ssao_copy;
 mod constants;
 mod extract;
+mod extracted;
 pub(crate) mod passes;
 pub(crate) mod pbr_slot;
 pub(crate) mod plan;
@@ -24,7 +26,7 @@ use bevy::shader::load_shader_library;
 
 use crate::inspect::{AoOutputImage, AoShaderChecks};
 use crate::{AmbientOcclusion, AoDebugView};
-pub(crate) use extract::ExtractedAo;
+pub(crate) use extracted::ExtractedAo;
 pub(crate) use prepare::{AoPipelines, ViewAoTextures};
 #[cfg(feature = "inspect")]
 pub use temporal::HistoryTexel;
@@ -156,4 +158,5 @@ pub(crate) fn finish(app: &mut App) {
             ),
         );
     pbr_slot::add_systems(render_app);
+    bevy_ssao_copy::add_systems(render_app);
 }

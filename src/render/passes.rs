@@ -7,12 +7,11 @@ use bevy::render::render_resource::*;
 use bevy::render::renderer::{RenderContext, ViewQuery};
 use bevy::render::view::{ViewTarget, ViewUniformOffset};
 
-use super::pbr_slot::BevySsaoCopy;
 use super::prepare::{CopyBinding, ViewAoBindGroups, ViewAoPipelines};
 use super::{AoPipelines, ViewAoHistory};
 use bevy::render::sync_world::MainEntity;
 
-use crate::diagnostics::AoPass;
+use crate::pass::AoPass;
 
 /// Computes the view's AO texture from its prepass, then blurs it: one compute pass each,
 /// each in its own timing span.
@@ -140,25 +139,8 @@ pub(crate) fn copy_to_output_image_pass(
     }
 }
 
-/// Copies Bevy's own SSAO output into the view's [`AoOutputImage`](crate::inspect::AoOutputImage).
-pub(crate) fn copy_bevy_ssao_to_output_image_pass(
-    view: ViewQuery<(
-        &ExtractedCamera,
-        &MainEntity,
-        &BevySsaoCopy,
-        &ViewUniformOffset,
-    )>,
-    pipelines: Res<AoPipelines>,
-    pipeline_cache: Res<PipelineCache>,
-    ctx: RenderContext,
-) {
-    let (camera, main_entity, copy, view_offset) = view.into_inner();
-    let view = (camera, main_entity, view_offset);
-    record_copy(view, &copy.0, &pipelines, &pipeline_cache, ctx);
-}
-
 /// The copy into an [`AoOutputImage`](crate::inspect::AoOutputImage), whichever AO its bind group reads.
-fn record_copy(
+pub(super) fn record_copy(
     (camera, main_entity, view_offset): (&ExtractedCamera, &MainEntity, &ViewUniformOffset),
     copy: &CopyBinding,
     pipelines: &AoPipelines,

@@ -23,8 +23,8 @@
 //!    texture in the pub field, and run `prepare_mesh_view_bind_groups` once more, so PBR's view
 //!    bind group binds our texture; then the borrowed resources are dropped again.
 //!
-//! Bevy's own SSAO, on cameras that use it instead of ours, is left alone; only its final AO
-//! texture is read, to copy it into an [`AoOutputImage`](crate::inspect::AoOutputImage) for comparisons.
+//! Bevy's own SSAO, on cameras that use it instead of ours, is left alone (`bevy_ssao_copy.rs`
+//! reads its final AO texture, a pub field, for the lab's comparisons).
 //!
 //! Costs: one extra run of `prepare_mesh_view_bind_groups` per frame while any camera uses AO,
 //! and Bevy's SSAO pipeline compiled once for the donors. The `pbr_slot` render tests fail
@@ -38,12 +38,10 @@
 //! ([`drop_stale_background_motion_vectors`]).
 
 use bevy::camera::{CameraOutputMode, MsaaWriteback};
-use bevy::core_pipeline::prepass::ViewPrepassTextures;
 use bevy::core_pipeline::prepass::background_motion_vectors::{
     BackgroundMotionVectorsBindGroup, BackgroundMotionVectorsPipelineId,
 };
 use bevy::core_pipeline::prepass::{MotionVectorPrepass, NormalPrepass};
-use bevy::core_pipeline::schedule::{Core3d, Core3dSystems};
 use bevy::ecs::schedule::ScheduleLabel;
 use bevy::ecs::schedule::common_conditions::any_with_component;
 use bevy::pbr::{
@@ -52,16 +50,11 @@ use bevy::pbr::{
 };
 use bevy::prelude::*;
 use bevy::render::camera::ExtractedCamera;
-use bevy::render::render_asset::RenderAssets;
-use bevy::render::render_resource::PipelineCache;
 use bevy::render::renderer::RenderDevice;
-use bevy::render::texture::{CachedTexture, GpuImage};
-use bevy::render::view::ViewUniforms;
+use bevy::render::texture::CachedTexture;
 use bevy::render::{Render, RenderSystems};
 
-use super::prepare::CopyBinding;
-use super::{AoPipelines, ExtractedAo, ViewAoTextures};
-use crate::inspect::AoOutputImage;
+use super::{ExtractedAo, ViewAoTextures};
 
 /// Bevy's SSAO plugin needs this many storage textures per stage; without them it does not load
 /// and the PBR slot does not exist.
@@ -199,79 +192,6 @@ fn return_resources(
     }
 }
 
-/// On a view that runs Bevy's own SSAO and has an [`AoOutputImage`]: the bind group that copies
-/// Bevy's AO into that image, so tools compare Bevy's SSAO with ours pixel for pixel.
-#[derive(Component)]
-pub(crate) struct BevySsaoCopy(pub CopyBinding);
-
-/// Builds each Bevy-SSAO view's [`BevySsaoCopy`] from Bevy's final (denoised) AO texture, the
-/// one pub field of its resources. Refused, with one warning, for a viewport that is not the
-/// whole render target: Bevy 0.19.1's SSAO then reads its depth from the wrong place (its
-/// depth preprocessing maps `pixel / viewport size` over the target-sized prepass), so there
-/// is no right AO to copy.
-fn prepare_bevy_ssao_copy(
-    mut commands: Commands,
-    device: Res<RenderDevice>,
-    pipeline_cache: Res<PipelineCache>,
-    pipelines: Res<AoPipelines>,
-    view_uniforms: Res<ViewUniforms>,
-    images: Res<RenderAssets<GpuImage>>,
-    stale: Query<Entity, With<BevySsaoCopy>>,
-    views: Query<
-        (
-            Entity,
-            &ExtractedCamera,
-            &ScreenSpaceAmbientOcclusionResources,
-            &ViewPrepassTextures,
-            &AoOutputImage,
-        ),
-        Without<ExtractedAo>,
-    >,
-    mut warned_viewport: Local<bool>,
-) {
-    for view in &stale {
-        commands.entity(view).remove::<BevySsaoCopy>();
-    }
-    let Some(view_binding) = view_uniforms.uniforms.binding() else {
-        return;
-    };
-    for (view, camera, resources, prepass, output_image) in &views {
-        let whole_target = camera.viewport.as_ref().is_none_or(|v| {
-            v.physical_position == UVec2::ZERO
-                && Some(v.physical_size) == camera.physical_target_size
-        });
-        if !whole_target {
-            if !*warned_viewport {
-                *warned_viewport = true;
-                warn!(
-                    "bevy_ao: Bevy's SSAO on a viewport smaller than its render target computes \
-                     its AO from the wrong depth (Bevy 0.19.1); its AoOutputImage is not written"
-                );
-            }
-            continue;
-        }
-        let Some(depth) = prepass.depth_view() else {
-            continue;
-        };
-        let ao = &resources
-            .screen_space_ambient_occlusion_texture
-            .default_view;
-        // Bevy's SSAO refuses MSAA: its depth is single-sampled.
-        if let Some(copy) = pipelines.copy_binding(
-            &device,
-            &pipeline_cache,
-            &images,
-            camera,
-            output_image,
-            (depth, false),
-            ao,
-            view_binding.clone(),
-        ) {
-            commands.entity(view).insert(BevySsaoCopy(copy));
-        }
-    }
-}
-
 /// Adds the slot systems to the render app at the points Bevy's PBR expects.
 /// Takes Bevy's background-motion-vectors pipeline and bind group off views that no longer have
 /// a motion-vector prepass (Bevy inserts them while one exists and never removes them).
@@ -318,15 +238,7 @@ pub(crate) fn add_systems(render_app: &mut SubApp) {
                 .after(RenderSystems::PrepareBindGroups)
                 .before(RenderSystems::Render)
                 .run_if(any_with_component::<SlotDonor>),
-            prepare_bevy_ssao_copy.in_set(RenderSystems::PrepareBindGroups),
             drop_stale_background_motion_vectors.in_set(RenderSystems::PrepareBindGroups),
         ),
-    );
-    // Bevy's `ssao` system is private: after the main pass its AO is certainly written.
-    render_app.add_systems(
-        Core3d,
-        super::passes::copy_bevy_ssao_to_output_image_pass
-            .after(Core3dSystems::MainPass)
-            .before(Core3dSystems::PostProcess),
     );
 }

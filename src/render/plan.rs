@@ -5,7 +5,7 @@
 use bevy::math::UVec2;
 use bevy::render::render_resource::TextureFormat;
 
-use crate::diagnostics::AoPass;
+use crate::pass::AoPass;
 use crate::{
     AmbientOcclusion, AoAlgorithm, AoBlur, AoResolution, AoTemporal, AoThickness, HbaoEstimator,
     NormalSource,
@@ -186,7 +186,7 @@ pub(crate) enum AoPassKey {
     Temporal { frames: u32, weighted_slices: u32 },
     /// The depth pyramid's reduction of the depth buffer.
     DepthPyramid,
-    /// The [`AoFloorPass`](crate::diagnostics::AoFloorPass) benchmark.
+    /// The [`AoFloorPass`](crate::pass::AoFloorPass) benchmark.
     Floor,
 }
 

@@ -1,4 +1,4 @@
-// The bind group every AO and blur compute pass shares (`pass_layout` in prepare.rs). Binding 4
+// The bind group every AO and blur compute pass shares (`pass_layout` in prepare/pipelines.rs). Binding 4
 // holds each pass's own constants struct, declared by the pass's shader (constants.rs).
 #define_import_path bevy_ao::pass_bindings
 

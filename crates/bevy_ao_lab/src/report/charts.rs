@@ -6,7 +6,7 @@ use std::sync::Once;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
-use super::output::{DeviceInfo, pareto_front};
+use super::rows::{DeviceInfo, pareto_front};
 
 const SIZE: (u32, u32) = (960, 640);
 

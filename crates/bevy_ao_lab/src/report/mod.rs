@@ -10,12 +10,13 @@
 
 mod charts;
 mod output;
+mod rows;
 mod sweep;
 mod table;
 
-pub use output::{
+pub use output::write_report;
+pub use rows::{
     CameraMotion, DeviceInfo, HistoryScore, ReportRow, ScreenLimitRow, fit_exponent, pareto_front,
-    write_report,
 };
 pub use sweep::{
     BudgetOutcome, Sweep, SweepPlugin, SweepProgress, SweepResults, SweepRow, decode_ao_readback,

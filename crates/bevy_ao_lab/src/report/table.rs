@@ -7,7 +7,7 @@ use std::path::Path;
 use serde::Serialize;
 use serde_json::{Map, Value};
 
-use super::output::{CameraMotion, DeviceInfo, ReportRow, ScreenLimitRow};
+use super::rows::{CameraMotion, DeviceInfo, ReportRow, ScreenLimitRow};
 use bevy_ao::diagnostics::{AoPass, TimingStats};
 
 /// One value of a row, numbers already rounded to their column's digits.

@@ -1,10 +1,8 @@
-//! Pipelines, per-view textures, uniforms and bind groups.
+//! The passes' pipelines: the layouts and shaders every view shares, specialised per pass,
+//! MSAA and projection, and the pipelines of each view's planned passes.
 
 use bevy::asset::load_embedded_asset;
 use bevy::core_pipeline::FullscreenShader;
-use bevy::core_pipeline::prepass::ViewPrepassTextures;
-use bevy::diagnostic::FrameCount;
-use bevy::image::ToExtents;
 use bevy::prelude::*;
 use bevy::render::camera::ExtractedCamera;
 use bevy::render::render_asset::RenderAssets;
@@ -13,20 +11,17 @@ use bevy::render::render_resource::binding_types::{
     texture_storage_2d, uniform_buffer, uniform_buffer_sized,
 };
 use bevy::render::render_resource::*;
-use bevy::render::renderer::{RenderAdapter, RenderAdapterInfo, RenderDevice, RenderQueue};
+use bevy::render::renderer::{RenderAdapter, RenderAdapterInfo, RenderDevice};
 use bevy::render::sync_world::MainEntity;
-use bevy::render::texture::{CachedTexture, FallbackImage, GpuImage, TextureCache};
-use bevy::render::view::{ExtractedView, ViewTarget, ViewUniform, ViewUniforms};
+use bevy::render::texture::GpuImage;
+use bevy::render::view::{ExtractedView, ViewTarget, ViewUniform};
 use bevy::shader::ShaderDefVal;
 
-use super::constants::{self, ConstantsBuffer, ViewGeometry};
-use super::plan::{
-    AoPassKey, AoTextureSlot, BACK_FACE_DEPTH_FORMAT, DEPTH_PYRAMID_FORMAT, HISTORY_FORMAT,
-    PassInput, PlannedPass, ThicknessSource, back_face_depth_size, depth_pyramid_atlas_size,
-};
-use super::temporal::{HistoryFrame, ViewAoHistory};
-use super::{AoRenderStats, ExtractedAo};
 use crate::inspect::{AoOutputImage, AoShaderChecks};
+use crate::render::ExtractedAo;
+use crate::render::plan::{
+    AoPassKey, DEPTH_PYRAMID_FORMAT, HISTORY_FORMAT, PassInput, PlannedPass, ThicknessSource,
+};
 use crate::settings::AO_IMAGE_FORMAT;
 use crate::{AoDebugView, HbaoEstimator};
 
@@ -37,7 +32,8 @@ pub(crate) struct AoPipelines {
     pub ao_format: TextureFormat,
     /// The copy's layouts: single-sampled depth, and multisampled (MSAA cameras).
     copy_layouts: [BindGroupLayoutDescriptor; 2],
-    debug_layout: BindGroupLayoutDescriptor,
+    /// The debug view's layout.
+    pub(super) debug_layout: BindGroupLayoutDescriptor,
     ssao_shader: Handle<Shader>,
     hbao_shader: Handle<Shader>,
     blur_box_shader: Handle<Shader>,
@@ -116,7 +112,7 @@ impl FromWorld for AoPipelines {
             .get_resource::<AoShaderChecks>()
             .copied()
             .unwrap_or_default();
-        let ao_format = super::ao_texture_format(
+        let ao_format = crate::render::ao_texture_format(
             world.resource::<RenderAdapter>(),
             world.resource::<RenderDevice>(),
             checks,
@@ -505,423 +501,5 @@ pub(crate) fn prepare_ao_pipelines(
         commands
             .entity(entity)
             .insert(ViewAoPipelines { passes, debug_view });
-    }
-}
-
-/// The AO textures of one view.
-#[derive(Component)]
-pub struct ViewAoTextures {
-    /// Written by the AO pass (and by the bilateral blur's second direction).
-    pub ao: CachedTexture,
-    /// The blurs' other texture, only while the plan uses it.
-    pub scratch: Option<CachedTexture>,
-    /// The upsample's full-resolution output, only at half resolution.
-    pub full: Option<CachedTexture>,
-    /// The linear-depth pyramid, only while a planned pass reads it.
-    pub depth_pyramid: Option<CachedTexture>,
-    /// The nearest back faces' depth, only while the AO pass reads it.
-    pub back_faces: Option<CachedTexture>,
-    /// What PBR, the copy and the debug view read: where the plan's last pass wrote.
-    pub output: CachedTexture,
-}
-
-impl ViewAoTextures {
-    fn slot(&self, slot: AoTextureSlot) -> Option<&TextureView> {
-        match slot {
-            AoTextureSlot::Ao => Some(&self.ao.default_view),
-            AoTextureSlot::Scratch => self.scratch.as_ref().map(|t| &t.default_view),
-            AoTextureSlot::Full => self.full.as_ref().map(|t| &t.default_view),
-            AoTextureSlot::DepthPyramid => self.depth_pyramid.as_ref().map(|t| &t.default_view),
-        }
-    }
-}
-
-/// Per-view constants, one entry per planned pass (`None` for passes without constants).
-#[derive(Component, Default)]
-pub struct ViewAoConstants {
-    buffers: Vec<Option<ConstantsBuffer>>,
-}
-
-pub(crate) fn prepare_ao_textures(
-    mut commands: Commands,
-    mut texture_cache: ResMut<TextureCache>,
-    device: Res<RenderDevice>,
-    queue: Res<RenderQueue>,
-    pipelines: Res<AoPipelines>,
-    mut stats: ResMut<AoRenderStats>,
-    frame_count: Res<FrameCount>,
-    mut views: Query<(
-        Entity,
-        &ExtractedCamera,
-        &ExtractedView,
-        &ExtractedAo,
-        Option<&mut ViewAoConstants>,
-        Option<&mut ViewAoHistory>,
-    )>,
-) {
-    *stats = AoRenderStats::default();
-    let texel_bytes = u64::from(pipelines.ao_format.block_copy_size(None).unwrap_or(4));
-    for (entity, camera, view, extracted, constants, history) in &mut views {
-        // Target-sized, like the prepass textures: PBR reads AO at framebuffer coordinates, and
-        // a viewport's pixels sit at its offset inside the target.
-        let Some(target) = camera.physical_target_size else {
-            continue;
-        };
-        let plan = &extracted.plan;
-        // Target-sized, like the prepass textures: PBR reads AO at framebuffer coordinates, and
-        // a viewport's pixels sit at its offset inside the target. Half-resolution textures are
-        // half the target, indexed from the viewport's corner (no other view reads them). Either
-        // way a viewport that changes size keeps its textures.
-        let mut texture = |label, size: UVec2, mip_level_count, format| {
-            texture_cache.get(
-                &device,
-                TextureDescriptor {
-                    label: Some(label),
-                    size: size.to_extents(),
-                    mip_level_count,
-                    sample_count: 1,
-                    dimension: TextureDimension::D2,
-                    format,
-                    // COPY_DST: filled with 1 from the CPU while the passes cannot run;
-                    // COPY_SRC: read back by the test harness.
-                    usage: TextureUsages::STORAGE_BINDING
-                        | TextureUsages::TEXTURE_BINDING
-                        | TextureUsages::COPY_DST
-                        | TextureUsages::COPY_SRC,
-                    view_formats: &[],
-                },
-            )
-        };
-        let half = plan.half_resolution();
-        let ao_size = match half {
-            true => super::plan::half_size(target),
-            false => target,
-        };
-        let format = pipelines.ao_format;
-        let ao = texture("bevy_ao_texture", ao_size, 1, format);
-        let scratch = plan
-            .uses_scratch()
-            .then(|| texture("bevy_ao_blur_texture", ao_size, 1, format));
-        let full = half.then(|| texture("bevy_ao_full_resolution_texture", target, 1, format));
-        let depth_pyramid = plan.uses_depth_pyramid().then(|| {
-            let size = depth_pyramid_atlas_size(target);
-            texture("bevy_ao_depth_pyramid", size, 1, DEPTH_PYRAMID_FORMAT)
-        });
-        let back_faces = plan.uses_back_faces().then(|| {
-            texture_cache.get(
-                &device,
-                TextureDescriptor {
-                    label: Some("bevy_ao_back_face_depth"),
-                    size: back_face_depth_size(target, half).to_extents(),
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: TextureDimension::D2,
-                    format: BACK_FACE_DEPTH_FORMAT,
-                    // COPY_SRC: read back by the test harness.
-                    usage: TextureUsages::RENDER_ATTACHMENT
-                        | TextureUsages::TEXTURE_BINDING
-                        | TextureUsages::COPY_SRC,
-                    view_formats: &[],
-                },
-            )
-        });
-        let output = match plan.output() {
-            AoTextureSlot::Ao => &ao,
-            AoTextureSlot::Scratch => scratch.as_ref().unwrap_or(&ao),
-            AoTextureSlot::Full => full.as_ref().unwrap_or(&ao),
-            // Never a plan's output: the pyramid is read by the AO pass, not by PBR.
-            AoTextureSlot::DepthPyramid => &ao,
-        }
-        .clone();
-        stats.views += 1;
-        stats.ao_texture_bytes += plan.texture_bytes(target, texel_bytes);
-
-        let (previous_view_from_view, history_valid) = match plan.history_frames() {
-            Some(_) => {
-                let frame = HistoryFrame {
-                    world_from_view: view.world_from_view.to_matrix(),
-                    clip_from_view: view.clip_from_view,
-                    viewport: view.viewport,
-                    settings: extracted.clone(),
-                };
-                match history {
-                    Some(mut history) if history.size() == ao_size => {
-                        history.begin_frame(frame_count.0, frame)
-                    }
-                    // New, or resized with the target: zeroed textures, no history.
-                    _ => {
-                        let mut history = ViewAoHistory::new(&device, ao_size);
-                        let started = history.begin_frame(frame_count.0, frame);
-                        commands.entity(entity).insert(history);
-                        started
-                    }
-                }
-            }
-            None => {
-                if history.is_some() {
-                    commands.entity(entity).remove::<ViewAoHistory>();
-                }
-                (Mat4::IDENTITY, false)
-            }
-        };
-        let geometry = ViewGeometry {
-            clip_from_view: view.clip_from_view,
-            height: view.viewport.w as f32,
-            previous_view_from_view,
-            history_valid,
-        };
-        let mut previous = constants
-            .map(|mut c| std::mem::take(&mut c.buffers))
-            .unwrap_or_default()
-            .into_iter();
-        let buffers = plan
-            .passes()
-            .iter()
-            .map(|planned| {
-                let old = previous.next().flatten();
-                constants::encode(
-                    planned,
-                    (&extracted.algorithm, &extracted.blur, extracted.thickness),
-                    geometry,
-                )
-                .map(|bytes| ConstantsBuffer::update(old, bytes, &device, &queue))
-            })
-            .collect();
-        commands.entity(entity).insert((
-            ViewAoTextures {
-                ao,
-                scratch,
-                full,
-                depth_pyramid,
-                back_faces,
-                output,
-            },
-            ViewAoConstants { buffers },
-        ));
-    }
-}
-
-/// Bind groups of one view's passes.
-#[derive(Component)]
-pub struct ViewAoBindGroups {
-    /// One per compute pass, in [`ViewAoPipelines::passes`] order.
-    pub passes: Vec<BindGroup>,
-    /// Present when the view has an [`AoOutputImage`] of the right size.
-    pub copy_to_image: Option<CopyBinding>,
-    /// Present when the view has [`AoDebugView`].
-    pub debug_view: Option<BindGroup>,
-}
-
-/// Writes 1 (unoccluded) over a view's viewport in `texture`, from the CPU: it needs no pipeline,
-/// so it works while every pipeline is still compiling.
-fn fill_with_unoccluded(
-    queue: &RenderQueue,
-    texture: &CachedTexture,
-    camera: &ExtractedCamera,
-    format: TextureFormat,
-) {
-    let Some((origin, size)) = camera
-        .viewport
-        .as_ref()
-        .map(|v| (v.physical_position, v.physical_size))
-        .or_else(|| camera.physical_target_size.map(|size| (UVec2::ZERO, size)))
-    else {
-        return;
-    };
-    let one: &[u8] = match format {
-        TextureFormat::R8Unorm => &[0xff],
-        TextureFormat::R16Float => &[0x00, 0x3c],
-        _ => &[0x00, 0x00, 0x80, 0x3f],
-    };
-    let data = one.repeat((size.x * size.y) as usize);
-    queue.write_texture(
-        texel_copy_at(&texture.texture, origin),
-        &data,
-        TexelCopyBufferLayout {
-            offset: 0,
-            bytes_per_row: Some(size.x * one.len() as u32),
-            rows_per_image: None,
-        },
-        size.to_extents(),
-    );
-}
-
-/// A copy to or from `texture`'s mip 0, starting at texel `origin`.
-pub(super) fn texel_copy_at(texture: &Texture, origin: UVec2) -> TexelCopyTextureInfo<'_> {
-    TexelCopyTextureInfo {
-        texture,
-        mip_level: 0,
-        origin: Origin3d {
-            x: origin.x,
-            y: origin.y,
-            z: 0,
-        },
-        aspect: TextureAspect::All,
-    }
-}
-
-pub(crate) fn prepare_ao_bind_groups(
-    mut commands: Commands,
-    device: Res<RenderDevice>,
-    queue: Res<RenderQueue>,
-    pipeline_cache: Res<PipelineCache>,
-    pipelines: Res<AoPipelines>,
-    view_uniforms: Res<ViewUniforms>,
-    images: Res<RenderAssets<GpuImage>>,
-    fallback: Res<FallbackImage>,
-    views: Query<(
-        Entity,
-        &ExtractedCamera,
-        &ExtractedAo,
-        &ViewAoTextures,
-        &ViewAoConstants,
-        &ViewPrepassTextures,
-        Option<&AoOutputImage>,
-        Has<AoDebugView>,
-        &ViewAoPipelines,
-        Option<&ViewAoHistory>,
-    )>,
-) {
-    let Some(view_binding) = view_uniforms.uniforms.binding() else {
-        return;
-    };
-    for (
-        entity,
-        camera,
-        extracted,
-        textures,
-        constants,
-        prepass,
-        output_image,
-        debug_view,
-        view_pipelines,
-        history,
-    ) in &views
-    {
-        // Until every pass can run (pipelines compiling, a prepass texture not there yet) the
-        // texture PBR reads holds 1: never zeroed, uninitialised or another setting's AO.
-        let compiled = view_pipelines
-            .passes
-            .iter()
-            .all(|p| pipeline_cache.get_compute_pipeline(p.id).is_some());
-        let fill_if_not_run = |ran: bool| {
-            if !ran {
-                fill_with_unoccluded(&queue, &textures.output, camera, pipelines.ao_format);
-            }
-        };
-        // Stale bind groups must not outlive a frame in which they cannot be rebuilt.
-        let mut entity_commands = commands.entity(entity);
-        let Some(depth) = prepass.depth_view() else {
-            entity_commands.remove::<ViewAoBindGroups>();
-            fill_if_not_run(false);
-            continue;
-        };
-        let passes = extracted
-            .plan
-            .passes()
-            .iter()
-            .zip(&constants.buffers)
-            .zip(&view_pipelines.passes)
-            .map(|((planned, constants), pipeline)| {
-                let input = match planned.input {
-                    PassInput::Nothing => Some(&fallback.d2.texture_view),
-                    // None while the normal prepass is being added to the camera.
-                    PassInput::PrepassNormals => prepass.normal_view(),
-                    PassInput::Texture(slot) => textures.slot(slot),
-                }?;
-                let view = view_binding.clone();
-                let layout =
-                    pipeline_cache.get_bind_group_layout(&pipelines.pass_layout(pipeline.key));
-                if let AoPassKey::Temporal { .. } = planned.key {
-                    let (read, write) = history?.read_and_write();
-                    return Some(device.create_bind_group(
-                        "bevy_ao_temporal_bind_group",
-                        &layout,
-                        &BindGroupEntries::with_indices((
-                            (0, depth),
-                            (1, input),
-                            (2, textures.slot(planned.output)?),
-                            (3, view),
-                            (4, constants.as_ref()?.buffer.as_entire_binding()),
-                            // None while the motion-vector prepass is being added.
-                            (8, prepass.motion_vectors_view()?),
-                            (9, read),
-                            (10, write),
-                        )),
-                    ));
-                }
-                if planned.key == AoPassKey::DepthPyramid {
-                    let pyramid = textures.slot(AoTextureSlot::DepthPyramid)?;
-                    return Some(device.create_bind_group(
-                        "bevy_ao_depth_pyramid_bind_group",
-                        &layout,
-                        &BindGroupEntries::with_indices(((0, depth), (3, view), (6, pyramid))),
-                    ));
-                }
-                let output = textures.slot(planned.output)?;
-                // Cut off after the constants for the passes that do not read the pyramid.
-                let (pyramid, count) = match planned.key.reads_depth_pyramid() {
-                    true => (textures.slot(AoTextureSlot::DepthPyramid)?, 6),
-                    false => (&fallback.d2.texture_view, 5),
-                };
-                Some(match constants {
-                    Some(constants) => {
-                        let mut entries = BindGroupEntries::sequential((
-                            depth,
-                            input,
-                            output,
-                            view,
-                            constants.buffer.as_entire_binding(),
-                            pyramid,
-                        ))[..count]
-                            .to_vec();
-                        if planned.key.reads_back_faces() {
-                            let back_faces = textures.back_faces.as_ref()?;
-                            entries.push(BindGroupEntry {
-                                binding: 7,
-                                resource: BindingResource::TextureView(&back_faces.default_view),
-                            });
-                        }
-                        device.create_bind_group("bevy_ao_pass_bind_group", &layout, &entries)
-                    }
-                    None => device.create_bind_group(
-                        "bevy_ao_pass_bind_group",
-                        &layout,
-                        &BindGroupEntries::sequential((depth, input, output, view)),
-                    ),
-                })
-            })
-            .collect::<Option<Vec<_>>>();
-        let Some(passes) = passes else {
-            entity_commands.remove::<ViewAoBindGroups>();
-            fill_if_not_run(false);
-            continue;
-        };
-        fill_if_not_run(compiled);
-        let output = &textures.output.default_view;
-        let copy_to_image = output_image.and_then(|image| {
-            pipelines.copy_binding(
-                &device,
-                &pipeline_cache,
-                &images,
-                camera,
-                image,
-                (depth, extracted.samples > 1),
-                output,
-                view_binding.clone(),
-            )
-        });
-        let debug_view = debug_view.then(|| {
-            device.create_bind_group(
-                "bevy_ao_debug_view_bind_group",
-                &pipeline_cache.get_bind_group_layout(&pipelines.debug_layout),
-                &BindGroupEntries::single(output),
-            )
-        });
-        entity_commands.insert(ViewAoBindGroups {
-            passes,
-            copy_to_image,
-            debug_view,
-        });
     }
 }

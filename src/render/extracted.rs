@@ -1,0 +1,44 @@
+//! What the render world knows of a camera's AO: its settings, sanitized, with their pass plan
+//! (every render-world module reads it; only `extract.rs` writes it).
+
+use bevy::prelude::*;
+
+use super::plan::PassPlan;
+use crate::{AmbientOcclusion, AoAlgorithm, AoBlur, AoThickness};
+
+/// Render-world copy of a camera's AO settings, every parameter already in range.
+#[derive(Component, Clone, Debug, PartialEq)]
+pub struct ExtractedAo {
+    /// The sanitized algorithm and parameters.
+    pub algorithm: AoAlgorithm,
+    /// The sanitized blur.
+    pub blur: AoBlur,
+    /// The sanitized thickness (`Infinite` unless the algorithm reads it).
+    pub thickness: AoThickness,
+    /// The compute passes these settings run.
+    pub(crate) plan: PassPlan,
+    /// The camera has `TemporalJitter` (TAA): the noise changes every frame.
+    pub temporal_noise: bool,
+    /// MSAA samples per pixel of the camera (1 without MSAA): the prepass textures the passes
+    /// read are multisampled above 1.
+    pub samples: u32,
+    /// Whether the main-world camera has a normal prepass (the PBR slot must not add one).
+    pub camera_has_normal_prepass: bool,
+}
+
+impl ExtractedAo {
+    /// The sanitized settings and their plan, for a camera without MSAA, TAA or a normal
+    /// prepass of its own (the caller sets those).
+    pub(crate) fn of_settings(settings: &AmbientOcclusion, floor_only: bool) -> Self {
+        let (sanitized, _) = settings.sanitized();
+        Self {
+            algorithm: sanitized.algorithm,
+            blur: sanitized.blur,
+            thickness: sanitized.thickness,
+            plan: PassPlan::new(&sanitized, floor_only),
+            temporal_noise: false,
+            samples: 1,
+            camera_has_normal_prepass: false,
+        }
+    }
+}
