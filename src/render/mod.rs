@@ -15,7 +15,7 @@ pub(crate) mod readback;
 mod temporal;
 mod warm_up;
 
-use bevy::asset::embedded_asset;
+use bevy::asset::{embedded_asset, load_embedded_asset};
 use bevy::core_pipeline::schedule::{Core3d, Core3dSystems};
 use bevy::prelude::*;
 use bevy::render::extract_component::ExtractComponentPlugin;
@@ -31,6 +31,49 @@ pub(crate) use prepare::{AoPipelines, ViewAoTextures};
 #[cfg(feature = "inspect")]
 pub use temporal::HistoryTexel;
 pub(crate) use temporal::ViewAoHistory;
+
+/// The passes' shaders, loaded here beside their registration in [`build`]: the embedded-asset
+/// macros resolve a shader's path from the file that names it.
+pub(crate) struct AoShaders {
+    /// The copy into an `AoOutputImage`.
+    pub copy_to_image: Handle<Shader>,
+    /// SSAO and SSAO+.
+    pub ssao: Handle<Shader>,
+    /// HBAO, its three estimators.
+    pub hbao: Handle<Shader>,
+    /// The 4x4 box blur.
+    pub blur_box: Handle<Shader>,
+    /// The bilateral blur, both directions.
+    pub blur_bilateral: Handle<Shader>,
+    /// The floor pass.
+    pub floor: Handle<Shader>,
+    /// The depth-aware upsample.
+    pub upsample: Handle<Shader>,
+    /// The depth pyramid.
+    pub depth_pyramid: Handle<Shader>,
+    /// The history.
+    pub temporal: Handle<Shader>,
+    /// The debug view (a fragment shader).
+    pub debug_view: Handle<Shader>,
+}
+
+impl AoShaders {
+    /// Handles of every pass's shader.
+    pub(crate) fn load(world: &World) -> Self {
+        Self {
+            copy_to_image: load_embedded_asset!(world, "shaders/copy_to_image.wgsl"),
+            ssao: load_embedded_asset!(world, "shaders/ssao.wgsl"),
+            hbao: load_embedded_asset!(world, "shaders/hbao.wgsl"),
+            blur_box: load_embedded_asset!(world, "shaders/blur_box.wgsl"),
+            blur_bilateral: load_embedded_asset!(world, "shaders/blur_bilateral.wgsl"),
+            floor: load_embedded_asset!(world, "shaders/floor.wgsl"),
+            upsample: load_embedded_asset!(world, "shaders/upsample.wgsl"),
+            depth_pyramid: load_embedded_asset!(world, "shaders/depth_pyramid.wgsl"),
+            temporal: load_embedded_asset!(world, "shaders/temporal.wgsl"),
+            debug_view: load_embedded_asset!(world, "shaders/debug_view.wgsl"),
+        }
+    }
+}
 
 /// Render-world counters of what the plugin prepared in the last frame, for tests and tools
 /// (read it from the render sub-app's world).

@@ -1,7 +1,6 @@
 //! The passes' pipelines: the layouts and shaders every view shares, specialised per pass,
 //! MSAA and projection, and the pipelines of each view's planned passes.
 
-use bevy::asset::load_embedded_asset;
 use bevy::core_pipeline::FullscreenShader;
 use bevy::prelude::*;
 use bevy::render::camera::ExtractedCamera;
@@ -138,7 +137,8 @@ impl FromWorld for AoPipelines {
                 texture_2d(TextureSampleType::Float { filterable: false }),
             ),
         );
-        let copy_shader = load_embedded_asset!(world, "shaders/copy_to_image.wgsl");
+        let shaders = crate::render::AoShaders::load(world);
+        let copy_shader = shaders.copy_to_image;
         let copy_pipelines = [false, true].map(|multisampled| {
             world
                 .resource::<PipelineCache>()
@@ -157,15 +157,15 @@ impl FromWorld for AoPipelines {
             ao_format,
             copy_layouts,
             debug_layout,
-            ssao_shader: load_embedded_asset!(world, "shaders/ssao.wgsl"),
-            hbao_shader: load_embedded_asset!(world, "shaders/hbao.wgsl"),
-            blur_box_shader: load_embedded_asset!(world, "shaders/blur_box.wgsl"),
-            blur_bilateral_shader: load_embedded_asset!(world, "shaders/blur_bilateral.wgsl"),
-            floor_shader: load_embedded_asset!(world, "shaders/floor.wgsl"),
-            upsample_shader: load_embedded_asset!(world, "shaders/upsample.wgsl"),
-            depth_pyramid_shader: load_embedded_asset!(world, "shaders/depth_pyramid.wgsl"),
-            temporal_shader: load_embedded_asset!(world, "shaders/temporal.wgsl"),
-            debug_shader: load_embedded_asset!(world, "shaders/debug_view.wgsl"),
+            ssao_shader: shaders.ssao,
+            hbao_shader: shaders.hbao,
+            blur_box_shader: shaders.blur_box,
+            blur_bilateral_shader: shaders.blur_bilateral,
+            floor_shader: shaders.floor,
+            upsample_shader: shaders.upsample,
+            depth_pyramid_shader: shaders.depth_pyramid,
+            temporal_shader: shaders.temporal,
+            debug_shader: shaders.debug_view,
             fullscreen: world.resource::<FullscreenShader>().clone(),
             copy_pipelines,
             cpu_adapter: world.resource::<RenderAdapterInfo>().device_type
