@@ -11,9 +11,9 @@ use super::{
 /// cosine estimator (GTAO's slice integral) at a radius of 0.5 m, chosen from the speed-against-
 /// error fronts of the committed reports; Fast, Balanced and High are on the 1920x1080 front of
 /// `report/cpu-llvmpipe-llvm-15-0-6-256-bits/default/`, whose numbers these are (its `default`
-/// row is [`AoQuality::Balanced`] itself), Ultra on that of the hollow-props rerun. Cost is the ratio to Bevy's own SSAO at its High
-/// level in the same run at 1920x1080 (lavapipe, a CPU driver: ratios, not times, carry over to
-/// a GPU, and they move between runs); skill is the share of no AO's squared error removed
+/// row is [`AoQuality::Balanced`] itself), Ultra on that of the hollow-props rerun. Cost is the
+/// ratio to Bevy's own SSAO at its High level in the same run at 1920x1080 (lavapipe, a CPU
+/// driver: ratios, not times, carry over to a GPU, and they move between runs); skill is the share of no AO's squared error removed
 /// against a ray-traced reference on the showcase scene (1 is perfect, 0 no better than no AO;
 /// Bevy's SSAO High: 0.33).
 ///

@@ -1,4 +1,4 @@
-//! A CPU ray-traced reference AO (feature `ground-truth`): the cosine-weighted fraction of the
+//! A CPU ray-traced reference AO: the cosine-weighted fraction of the
 //! hemisphere around the true geometric normal whose rays escape within the AO radius.
 //!
 //! Geometry comes from a Bevy [`World`] (every `Mesh3d` with its `GlobalTransform`), so any scene

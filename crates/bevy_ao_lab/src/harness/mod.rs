@@ -1,5 +1,5 @@
 //! A headless Bevy app that renders a procedural scene into an image on whatever Vulkan adapter
-//! exists (lavapipe in CI) and reads back the lit image and the AO texture (feature `harness`),
+//! exists (lavapipe in CI) and reads back the lit image and the AO texture,
 //! with the scenes of known geometry the tests, the examples and the report share.
 
 pub mod fixtures;

@@ -1,6 +1,6 @@
 //! Render tests: real frames on whatever Vulkan adapter exists (lavapipe in CI), read back and
 //! checked against what the algorithms and Bevy's PBR must produce. One binary, many modules,
-//! so Bevy links once. Needs the `tools` feature (harness, scenes, reference, metrics):
+//! so Bevy links once. Part of the lab crate (harness, scenes, reference, metrics):
 //! `cargo test --workspace --all-features`.
 
 use bevy_ao_lab::harness;
