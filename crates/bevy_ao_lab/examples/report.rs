@@ -335,7 +335,8 @@ fn measure_scene(
              point {} m ahead for {} frames, each scored against its own reference (the row's \
              skill and errors are per-frame means, `skill_min` the worst frame), and \
              `disoccluded_error` is the mean |AO - reference| on the pixels whose history started \
-             over in their frame; the `path` row of the same pass without a history is scored on \
+             over in their frame (`disoccluded_pixels` of them over the path, \
+             `disoccluded_error_se` its standard error); the `path` row of the same pass without a history is scored on \
              those pixels too. Their time includes the temporal pass and `motion_vectors_median_ms`, \
              the frame time of the floor with Bevy's motion-vector prepass less the floor's.",
             temporal::PATH_DEGREES_PER_FRAME,
@@ -452,6 +453,8 @@ fn score_histories(
                 frames,
                 skill_min: None,
                 disoccluded_error: None,
+                disoccluded_pixels: None,
+                disoccluded_error_se: None,
             };
             rows.push(row(surface, history));
         }

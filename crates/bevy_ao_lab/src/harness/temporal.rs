@@ -36,12 +36,12 @@ pub fn path_pose(start: Transform, frame: u32) -> Transform {
     pose
 }
 
-/// One scored frame: its metrics and its mean |AO - reference| on the pixels where the
-/// history started over in that frame (with the count of those pixels).
+/// One scored frame: its metrics and the sum and sum of squares of |AO - reference| on the
+/// pixels where the history started over in that frame, with the count of those pixels.
 #[derive(Clone, Copy, Debug)]
 struct FrameScore {
     surface: SurfaceMetrics,
-    disoccluded: (f64, usize),
+    disoccluded: (f64, f64, usize),
 }
 
 /// A reference as the scores read it: the traced AO and the pixels scored against it (sky and
@@ -272,7 +272,11 @@ fn frame_score(ao: &[f32], reference: &Scored, disoccluded: &[bool]) -> Result<F
         .collect();
     Ok(FrameScore {
         surface: surface(ao, reference)?,
-        disoccluded: (errors.iter().sum(), errors.len()),
+        disoccluded: (
+            errors.iter().sum(),
+            errors.iter().map(|e| e * e).sum(),
+            errors.len(),
+        ),
     })
 }
 
@@ -292,14 +296,64 @@ fn summarise(frames: &[FrameScore]) -> (SurfaceMetrics, HistoryScore) {
         false_occlusion: mean(|s| s.false_occlusion),
         skill: mean(|s| s.skill),
     };
-    let (sum, count) = frames.iter().fold((0.0, 0), |(s, c), f| {
-        (s + f.disoccluded.0, c + f.disoccluded.1)
+    let (sum, squares, count) = frames.iter().fold((0.0, 0.0, 0), |(s, q, c), f| {
+        (
+            s + f.disoccluded.0,
+            q + f.disoccluded.1,
+            c + f.disoccluded.2,
+        )
+    });
+    let n = count as f64;
+    // The standard error of the mean error: its noise, for comparing two rows' errors.
+    let standard_error = (count > 1).then(|| {
+        let mean = sum / n;
+        ((squares / n - mean * mean).max(0.0) / (n - 1.0)).sqrt()
     });
     let score = HistoryScore {
         camera: CameraMotion::Path,
         frames: frames.len() as u32,
         skill_min: frames.iter().map(|f| f.surface.skill).reduce(f64::min),
-        disoccluded_error: (count > 0).then(|| sum / count as f64),
+        disoccluded_error: (count > 0).then(|| sum / n),
+        disoccluded_pixels: Some(count as u64),
+        disoccluded_error_se: standard_error,
     };
     (surface, score)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Bug guarded: the disoccluded error or its noise taken per frame instead of per pixel
+    /// (a frame of 1 pixel would weigh as much as one of 3), or a population deviation where
+    /// the mean's standard error is meant. Frames of errors {0.1} and {0.2, 0.3, 0.4}: mean
+    /// 0.25 over 4 pixels, sample deviation 0.1291, standard error 0.0645.
+    #[test]
+    fn the_disoccluded_error_is_a_mean_over_pixels_with_its_standard_error() {
+        let surface = SurfaceMetrics {
+            pixels: 10,
+            rmse_surface: 0.1,
+            rmse_occluded: 0.1,
+            bias_occluded: 0.0,
+            occluded_share: 0.5,
+            false_occlusion: 0.0,
+            skill: 0.8,
+        };
+        let frame = |errors: &[f64]| FrameScore {
+            surface,
+            disoccluded: (
+                errors.iter().sum(),
+                errors.iter().map(|e| e * e).sum(),
+                errors.len(),
+            ),
+        };
+        let (_, history) = summarise(&[frame(&[0.1]), frame(&[0.2, 0.3, 0.4])]);
+        assert_eq!(history.disoccluded_pixels, Some(4));
+        assert!((history.disoccluded_error.unwrap() - 0.25).abs() < 1e-12);
+        let se = history.disoccluded_error_se.unwrap();
+        assert!((se - 0.129_099 / 2.0).abs() < 1e-5, "{se}");
+        // One pixel has no spread to speak of.
+        let (_, one) = summarise(&[frame(&[0.1])]);
+        assert_eq!(one.disoccluded_error_se, None);
+    }
 }

@@ -710,6 +710,8 @@ mod tests {
             frames: 16,
             skill_min: None,
             disoccluded_error: None,
+            disoccluded_pixels: None,
+            disoccluded_error_se: None,
         });
         // Budgets of 50 ms (on Balanced: met), 95 ms (on Balanced: 0.05 below High, missed on
         // skill) and 25 ms (on Fast at 28 ms: 12 % over, missed on time).

@@ -115,6 +115,10 @@ pub struct HistoryScore {
     /// Path: the mean |AO - reference| on the pixels whose history started over in their
     /// frame (for a row without a history: on the same pixels of the history's run).
     pub disoccluded_error: Option<f64>,
+    /// Path: those pixels, summed over the path's frames.
+    pub disoccluded_pixels: Option<u64>,
+    /// Path: the standard error of `disoccluded_error` (its noise over those pixels).
+    pub disoccluded_error_se: Option<f64>,
 }
 
 impl ReportRow {

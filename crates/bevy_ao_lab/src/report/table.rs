@@ -191,6 +191,12 @@ pub(super) fn columns() -> Vec<Column> {
         column("disoccluded_error", |r| {
             Cell::number(r.history.and_then(|h| h.disoccluded_error), 5)
         }),
+        column("disoccluded_error_se", |r| {
+            Cell::number(r.history.and_then(|h| h.disoccluded_error_se), 5)
+        }),
+        column("disoccluded_pixels", |r| {
+            Cell::Integer(r.history.and_then(|h| h.disoccluded_pixels))
+        }),
         column(
             "error_map",
             text(|r| r.error_map.clone().unwrap_or_default()),
