@@ -36,6 +36,18 @@ pub fn camera_passes(
     passes
 }
 
+/// The keys under which a camera with `settings` at a viewport of `size` files the GPU times of
+/// its AO work (no floor pass, copy or debug view), one per pass in frame order: what a budget
+/// counts.
+pub fn ao_work_keys(camera: Entity, settings: &AmbientOcclusion, size: UVec2) -> Vec<TimingKey> {
+    let algorithm = settings.sanitized().0.algorithm.name();
+    let configuration = configuration_label(settings);
+    camera_passes(settings, false, false, false)
+        .into_iter()
+        .map(|pass| TimingKey::new(camera, algorithm, &configuration, pass, size))
+        .collect()
+}
+
 /// The configuration a camera's timings are filed under: the algorithm (with HBAO's
 /// estimator), its sample counts, the depth pyramid, the blur, a half resolution and a
 /// thickness, e.g. `hbao-cosine 8x12 bilateral` or `ssao 16 pyramid none half`.

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 use bevy::prelude::*;
 use bevy::render::extract_component::ExtractComponent;
 
-use crate::diagnostics::{TimingKey, TimingStats, camera_passes, configuration_label};
+use crate::diagnostics::{TimingStats, ao_work_keys};
 use crate::{AmbientOcclusion, AoQuality, AoTimings};
 use controller::{Controller, MEDIAN_OF, Observation};
 
@@ -218,13 +218,10 @@ fn measured_ms(
     size: UVec2,
     since: Instant,
 ) -> Option<(f64, usize)> {
-    let configuration = configuration_label(settings);
-    let algorithm = settings.sanitized().0.algorithm.name().to_string();
     let window = Instant::now().saturating_duration_since(since);
     let mut total = 0.0;
     let mut fewest = usize::MAX;
-    for pass in camera_passes(settings, false, false, false) {
-        let key = TimingKey::new(camera, &algorithm, &configuration, pass, size);
+    for key in ao_work_keys(camera, settings, size) {
         let recent = timings.recent(&key, window);
         let stats = TimingStats::of(recent.iter().rev().take(MEDIAN_OF).map(|s| s.1))?;
         total += stats.median_ms;

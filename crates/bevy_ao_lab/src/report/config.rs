@@ -168,17 +168,16 @@ impl SweepConfig {
     /// with AO textures in `format`; `None` for Bevy's SSAO (not this crate's textures) and
     /// for a budget (its rung's, known once it ran).
     pub fn bytes_per_pixel(&self, size: UVec2, format: TextureFormat) -> Option<f64> {
-        let bytes = match self {
+        match self {
             SweepConfig::Default | SweepConfig::Ao { .. } => {
-                bevy_ao::inspect::ao_texture_bytes(&self.ours()?, size, format)
+                Some(ao_bytes_per_pixel(&self.ours()?, size, format))
             }
             // One target-sized texture, nothing else (the motion vectors are Bevy's).
             SweepConfig::Floor | SweepConfig::FloorMotionVectors => {
-                u64::from(format.block_copy_size(None)?) * u64::from(size.x) * u64::from(size.y)
+                Some(f64::from(format.block_copy_size(None)?))
             }
-            SweepConfig::BevySsao(_) | SweepConfig::Budget { .. } => return None,
-        };
-        Some(bytes as f64 / (f64::from(size.x) * f64::from(size.y)))
+            SweepConfig::BevySsao(_) | SweepConfig::Budget { .. } => None,
+        }
     }
 
     /// A one-line label: `algorithm/preset/blur`, the algorithm with its variant
@@ -447,6 +446,17 @@ impl SweepConfig {
         }
         configs
     }
+}
+
+/// Bytes of this crate's AO textures per viewport pixel for `settings` on a full-target camera
+/// of `size`, with AO textures in `format`.
+pub(super) fn ao_bytes_per_pixel(
+    settings: &AmbientOcclusion,
+    size: UVec2,
+    format: TextureFormat,
+) -> f64 {
+    bevy_ao::inspect::ao_texture_bytes(settings, size, format) as f64
+        / (f64::from(size.x) * f64::from(size.y))
 }
 
 #[cfg(test)]

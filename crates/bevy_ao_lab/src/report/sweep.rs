@@ -14,7 +14,7 @@ use bevy::render::renderer::{RenderAdapter, RenderDevice};
 
 use super::{BUDGET_FRAMES, SweepConfig, SweepPlan};
 use crate::ground_truth::ReferenceCamera;
-use bevy_ao::diagnostics::{AoPass, AoTimings, TimingKey, TimingStats};
+use bevy_ao::diagnostics::{AoPass, AoTimings, TimingStats};
 use bevy_ao::inspect::AoOutputImage;
 use bevy_ao::{AoBudget, AoBudgetState, AoBudgetStatus, AoDiagnosticsPlugin, AoQuality};
 
@@ -73,7 +73,8 @@ pub struct BudgetOutcome {
     pub budget_ms: f64,
     /// The rung it settled on (the last it ran, if it never settled).
     pub rung: AoQuality,
-    /// Frames from the step's start until the budget last settled; `None`: it never did.
+    /// Frames from the step's start until the budget last settled; `None`: it did not stand
+    /// settled when the row was recorded.
     pub settled_after_frames: Option<u32>,
     /// Times the rung changed or the budget left its settled state after first settling.
     pub changes_after_settling: u32,
@@ -136,12 +137,18 @@ struct Step {
     budget: Option<BudgetProgress>,
 }
 
+impl Step {
+    /// The median wall-clock time between the step's sampled frames, in ms.
+    fn median_frame_ms(&self) -> f64 {
+        TimingStats::of(self.frame_times.iter().copied()).map_or(f64::NAN, |s| s.median_ms)
+    }
+}
+
 /// How far a budget step is.
 struct BudgetProgress {
     budget_ms: f64,
     /// The rung, since when and from which frame the budget has stood settled on it.
     settled: Option<(AoQuality, Instant, u32)>,
-    ever_settled: bool,
     changes_after_settling: u32,
 }
 
@@ -331,8 +338,7 @@ fn drive_sweep(world: &mut World) {
         );
     }
     let step = sweep.step.as_ref().unwrap();
-    let frame_ms =
-        TimingStats::of(step.frame_times.iter().copied()).map_or(f64::NAN, |s| s.median_ms);
+    let frame_ms = step.median_frame_ms();
     let readback = step.readback;
     let decoded = captured
         .filter(|_| capture)
@@ -411,15 +417,9 @@ fn rung_passes(
     size: UVec2,
     window: std::time::Duration,
 ) -> Vec<(AoPass, Option<TimingStats>)> {
-    let settings = rung.settings();
-    let algorithm = settings.sanitized().0.algorithm.name();
-    let configuration = bevy_ao::diagnostics::configuration_label(&settings);
-    bevy_ao::diagnostics::camera_passes(&settings, false, false, false)
+    bevy_ao::diagnostics::ao_work_keys(camera, &rung.settings(), size)
         .into_iter()
-        .map(|pass| {
-            let key = TimingKey::new(camera, algorithm, &configuration, pass, size);
-            (pass, timings.recent_stats(&key, window))
-        })
+        .map(|key| (key.pass, timings.recent_stats(&key, window)))
         .collect()
 }
 
@@ -453,7 +453,6 @@ fn drive_budget_step(
                 progress.changes_after_settling += 1;
             }
             progress.settled = Some((status.rung, now, frames));
-            progress.ever_settled = true;
         }
         (false, Some(_)) => {
             progress.changes_after_settling += 1;
@@ -485,10 +484,7 @@ fn drive_budget_step(
         );
     }
     let sweep = world.resource::<Sweep>();
-    let step = sweep.step.as_ref().unwrap();
-    let frame_ms =
-        TimingStats::of(step.frame_times.iter().copied()).map_or(f64::NAN, |s| s.median_ms);
-    let ever_settled = step.budget.as_ref().is_some_and(|b| b.ever_settled);
+    let frame_ms = sweep.step.as_ref().unwrap().median_frame_ms();
     let ao_format = ao_format(world);
     let row = SweepRow {
         config: config.clone(),
@@ -497,15 +493,13 @@ fn drive_budget_step(
         passes,
         frame_ms,
         ao: None,
-        bytes_per_pixel: ao_format.map(|f| {
-            bevy_ao::inspect::ao_texture_bytes(&rung.settings(), size, f) as f64
-                / (f64::from(size.x) * f64::from(size.y))
-        }),
+        bytes_per_pixel: ao_format
+            .map(|f| super::config::ao_bytes_per_pixel(&rung.settings(), size, f)),
         ao_format,
         budget: Some(BudgetOutcome {
             budget_ms,
             rung,
-            settled_after_frames: ever_settled.then_some(settled_frame),
+            settled_after_frames: stands.then_some(settled_frame),
             changes_after_settling: changes,
         }),
     };
@@ -553,7 +547,6 @@ fn begin_step(
             Some(BudgetProgress {
                 budget_ms: bevy_high.map_or(f64::NAN, |ms| ms * f64::from(*times_bevy_high)),
                 settled: None,
-                ever_settled: false,
                 changes_after_settling: 0,
             })
         }
