@@ -22,3 +22,4 @@ mod switching;
 mod temporal;
 mod thickness;
 mod timings;
+mod viewports;
