@@ -8,6 +8,11 @@ use crate::AmbientOcclusion;
 
 /// One timed GPU pass.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Reflect)]
+#[cfg_attr(
+    feature = "serialize",
+    derive(serde::Serialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum AoPass {
     /// The [`AoFloorPass`] benchmark: read depth, write the AO texture, nothing else.
     Floor,

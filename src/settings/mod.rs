@@ -259,6 +259,15 @@ pub enum AoPreset {
 impl AoPreset {
     /// All presets, cheapest first.
     pub const ALL: [Self; 3] = [Self::Low, Self::Medium, Self::High];
+
+    /// `low`, `medium` or `high`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Low => "low",
+            Self::Medium => "medium",
+            Self::High => "high",
+        }
+    }
 }
 
 /// The screen-space AO algorithm of a camera, each variant carrying its own parameters.

@@ -9,4 +9,6 @@ pub(crate) use bind_groups::{ViewAoBindGroups, prepare_ao_bind_groups};
 pub(crate) use pipelines::{
     AoPipelineKey, AoPipelines, CopyBinding, ViewAoPipelines, prepare_ao_pipelines,
 };
-pub(crate) use textures::{ViewAoConstants, ViewAoTextures, prepare_ao_textures, texel_copy_at};
+#[cfg(feature = "inspect")]
+pub(crate) use textures::texel_copy_at;
+pub(crate) use textures::{ViewAoConstants, ViewAoTextures, prepare_ao_textures};

@@ -5,7 +5,7 @@ use bevy::pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityL
 use bevy::prelude::*;
 
 use bevy::render::render_resource::TextureFormat;
-use bevy_ao::diagnostics::AoPass;
+use bevy_ao::diagnostics::{AoConfiguration, AoPass};
 use bevy_ao::{
     AmbientOcclusion, AoAlgorithm, AoBlur, AoPreset, AoQuality, AoResolution, AoTemporal,
     AoThickness, HbaoEstimator, HbaoSettings, SsaoPlusSettings, SsaoSettings,
@@ -54,80 +54,57 @@ impl SweepConfig {
         }
     }
 
-    /// Variant column: the HBAO estimator (`gl_ssao`, `horizon`, `cosine`) with its option
-    /// (`-pyramid`, `-constant` and `-back_faces` thickness); for SSAO and SSAO+ `pyramid` or
-    /// empty.
-    pub fn variant(&self) -> &'static str {
-        match self.ours() {
-            Some(settings) if settings.reads_thickness() => match settings.thickness {
-                AoThickness::BackFaces { .. } => "cosine-back_faces",
-                _ => "cosine-constant",
-            },
-            Some(settings) => match settings.algorithm {
-                AoAlgorithm::Hbao(h) if settings.depth_pyramid => match h.estimator {
-                    HbaoEstimator::GlSsao => "gl_ssao-pyramid",
-                    HbaoEstimator::Horizon => "horizon-pyramid",
-                    HbaoEstimator::Cosine => "cosine-pyramid",
-                },
-                AoAlgorithm::Hbao(h) => h.estimator.name(),
-                _ if settings.depth_pyramid => "pyramid",
-                _ => "",
-            },
-            _ => "",
-        }
-    }
-
-    /// Algorithm column: `ssao`, `ssao_plus`, `hbao`, `bevy_ssao` or `floor`.
-    pub fn algorithm(&self) -> &'static str {
+    /// The plugin's name of the row's configuration ([`AoConfiguration`]; Bevy's SSAO and the
+    /// floor too), `None` for a budget, whose configuration is its rung's.
+    pub fn configuration(&self) -> Option<AoConfiguration> {
         match self {
             SweepConfig::Default | SweepConfig::Ao { .. } => {
-                self.ours().map_or("", |s| s.algorithm.name())
+                self.ours().as_ref().map(AoConfiguration::of)
             }
-            SweepConfig::BevySsao(_) => "bevy_ssao",
-            SweepConfig::Floor => "floor",
-            SweepConfig::FloorMotionVectors => "floor-motion_vectors",
-            SweepConfig::Budget { .. } => "budget",
+            SweepConfig::BevySsao(quality) => {
+                Some(AoConfiguration::bevy_ssao(&ScreenSpaceAmbientOcclusion {
+                    quality_level: *quality,
+                    ..default()
+                }))
+            }
+            SweepConfig::Floor => Some(AoConfiguration::floor()),
+            SweepConfig::FloorMotionVectors => Some(AoConfiguration {
+                algorithm: "floor-motion_vectors",
+                series: "floor-motion_vectors".into(),
+                ..AoConfiguration::floor()
+            }),
+            SweepConfig::Budget { .. } => None,
         }
     }
 
-    /// Preset column: `low`, `medium`, `high` (Bevy: also `ultra`), `-` for the floor; an HBAO
-    /// configuration whose counts are not its preset's shows them as `{directions}x{steps}`; a
-    /// budget its multiple of Bevy's SSAO High (`0.25x`).
+    /// Variant column: the HBAO estimator (`gl_ssao`, `horizon`, `cosine`) with its option
+    /// (`-pyramid`, `-constant` and `-back_faces` thickness); for SSAO and SSAO+ `pyramid` or
+    /// empty ([`AoConfiguration::variant`]).
+    pub fn variant(&self) -> &'static str {
+        self.configuration().map_or("", |c| c.variant)
+    }
+
+    /// Algorithm column: `ssao`, `ssao_plus`, `hbao`, `bevy_ssao`, `floor` (and the floor with
+    /// motion vectors) or `budget`.
+    pub fn algorithm(&self) -> &'static str {
+        self.configuration().map_or("budget", |c| c.algorithm)
+    }
+
+    /// Preset column: `low`, `medium`, `high` (Bevy: also `ultra`), `-` for the floor; a
+    /// configuration whose counts are no preset's shows them (`2x4`); the default settings'
+    /// row `default`; a budget its multiple of Bevy's SSAO High (`0.25x`).
     pub fn preset(&self) -> String {
-        match self {
-            SweepConfig::Default => "default".into(),
-            SweepConfig::Ao { settings, preset } => match settings.algorithm {
-                AoAlgorithm::Hbao(h)
-                    if (h.directions, h.steps)
-                        != HbaoSettings::counts_for(h.estimator, *preset) =>
-                {
-                    format!("{}x{}", h.directions, h.steps)
-                }
-                _ => format!("{preset:?}").to_lowercase(),
-            },
-            SweepConfig::BevySsao(quality) => match quality {
-                ScreenSpaceAmbientOcclusionQualityLevel::Custom {
-                    slice_count,
-                    samples_per_slice_side,
-                } => format!("{slice_count}x{samples_per_slice_side}"),
-                other => format!("{other:?}").to_lowercase(),
-            },
-            SweepConfig::Floor | SweepConfig::FloorMotionVectors => "-".into(),
-            SweepConfig::Budget { times_bevy_high } => format!("{times_bevy_high}x"),
+        match (self, self.configuration()) {
+            (SweepConfig::Default, _) => "default".into(),
+            (SweepConfig::Budget { times_bevy_high }, _) => format!("{times_bevy_high}x"),
+            (_, configuration) => configuration.map(|c| c.preset).unwrap_or_default(),
         }
     }
 
     /// Blur column: the blur's name; Bevy's SSAO always runs its own spatial denoiser; `-` for
     /// a budget (its rung's).
     pub fn blur(&self) -> &'static str {
-        match self {
-            SweepConfig::Default | SweepConfig::Ao { .. } => {
-                self.ours().map_or("", |s| s.blur.name())
-            }
-            SweepConfig::BevySsao(_) => "denoise",
-            SweepConfig::Floor | SweepConfig::FloorMotionVectors => "none",
-            SweepConfig::Budget { .. } => "-",
-        }
+        self.configuration().map_or("-", |c| c.blur)
     }
 
     /// Resolution column: `full`, or `half` for ours at [`AoResolution::Half`]; `-` for a
@@ -145,18 +122,7 @@ impl SweepConfig {
     /// The algorithm with its variant, if any, `-half` at half resolution and `-temporal` with
     /// a history (`ssao`, `hbao-cosine`, `hbao-cosine-half`, `hbao-cosine-half-temporal`).
     pub fn series_name(&self) -> String {
-        let name = match self.variant() {
-            "" => self.algorithm().to_string(),
-            variant => format!("{}-{variant}", self.algorithm()),
-        };
-        let name = match self.resolution() {
-            "half" => format!("{name}-half"),
-            _ => name,
-        };
-        match self.ours() {
-            Some(settings) if settings.temporal != AoTemporal::Off => format!("{name}-temporal"),
-            _ => name,
-        }
+        self.configuration().map_or("budget".into(), |c| c.series)
     }
 
     /// The settings of one of ours that keeps a history, `None` for every other row.
@@ -180,8 +146,9 @@ impl SweepConfig {
         }
     }
 
-    /// A one-line label: `algorithm/preset/blur`, the algorithm with its variant
-    /// (`hbao-cosine`).
+    /// A one-line label, `series/preset/blur`: the plugin's [`AoConfiguration`] name, under
+    /// which its timings are filed too, but for the default settings' row (`.../default/...`)
+    /// and a budget's (`budget/0.5x/-`).
     pub fn label(&self) -> String {
         format!("{}/{}/{}", self.series_name(), self.preset(), self.blur())
     }

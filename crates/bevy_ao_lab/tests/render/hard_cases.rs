@@ -5,7 +5,7 @@ use bevy::camera::{RenderTarget, ScalingMode, Viewport};
 use bevy::diagnostic::DiagnosticsStore;
 use bevy::prelude::*;
 use bevy_ao::AoPass;
-use bevy_ao::diagnostics::{camera_passes, configuration_label, gpu_time_path};
+use bevy_ao::diagnostics::{AoConfiguration, camera_passes, gpu_time_path};
 use bevy_ao::{
     AmbientOcclusion, AoAlgorithm, AoBlur, AoResolution, AoThickness, HbaoEstimator, HbaoSettings,
     SsaoPlusSettings, SsaoSettings,
@@ -104,7 +104,7 @@ fn far_depths_stay_finite_and_unbanded() {
                 .camera_mut()
                 .insert(settings.with_blur(AoBlur::None));
             let frame = harness.render(4);
-            let name = format!("{} at {height}", configuration_label(&settings));
+            let name = format!("{} at {height}", AoConfiguration::of(&settings));
             assert_valid(&frame.ao, &name);
             let rows: Vec<f32> = (4..60)
                 .map(|y| frame.ao_mean(Region::new(4, y, 60, y + 1)))

@@ -7,7 +7,7 @@ use std::time::Duration;
 use bevy::camera::Viewport;
 use bevy::diagnostic::DiagnosticsStore;
 use bevy_ao::AoPreset;
-use bevy_ao::diagnostics::{TimingKey, TimingStats, configuration_label, gpu_time_path};
+use bevy_ao::diagnostics::{AoConfiguration, TimingKey, TimingStats, gpu_time_path};
 use bevy_ao::inspect::AoFloorPass;
 use bevy_ao::{
     AmbientOcclusion, AoBlur, AoPass, AoResolution, AoTimings, HbaoSettings, SsaoSettings,
@@ -16,17 +16,10 @@ use bevy_ao::{
 use crate::harness::Harness;
 use crate::scenes::{self, CREASE_SIZE};
 
-/// The key of one of the harness camera's passes at the crease scene's size; `configuration`
-/// is [`configuration_label`] of its settings, or the algorithm for Bevy's SSAO and the floor.
-fn key(harness: &Harness, algorithm: &str, configuration: &str, pass: AoPass) -> TimingKey {
-    TimingKey {
-        camera: harness.camera,
-        algorithm: algorithm.into(),
-        configuration: configuration.into(),
-        pass,
-        width: CREASE_SIZE.0,
-        height: CREASE_SIZE.1,
-    }
+/// The key of one of the harness camera's passes at the crease scene's size.
+fn key(harness: &Harness, configuration: &AoConfiguration, pass: AoPass) -> TimingKey {
+    let size = UVec2::new(CREASE_SIZE.0, CREASE_SIZE.1);
+    TimingKey::new(harness.camera, configuration.clone(), pass, size)
 }
 
 fn timings(harness: &Harness) -> &AoTimings {
@@ -38,7 +31,7 @@ fn timings(harness: &Harness) -> &AoTimings {
 #[test]
 fn timings_are_filed_per_camera_algorithm_pass_and_resolution() {
     let ssao = AmbientOcclusion::ssao(SsaoSettings::default()).with_blur(AoBlur::Box4x4);
-    let ssao_configuration = configuration_label(&ssao);
+    let ssao_configuration = AoConfiguration::of(&ssao);
     let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
         world.entity_mut(camera).insert(ssao);
@@ -50,7 +43,7 @@ fn timings_are_filed_per_camera_algorithm_pass_and_resolution() {
     for _ in 0..30 {
         let counted = |pass| {
             timings(&harness)
-                .stats(&key(&harness, "ssao", &ssao_configuration, pass))
+                .stats(&key(&harness, &ssao_configuration, pass))
                 .is_some_and(|s| s.count >= 2)
         };
         if passes.into_iter().all(counted) {
@@ -63,7 +56,7 @@ fn timings_are_filed_per_camera_algorithm_pass_and_resolution() {
     let store = harness.app.world().resource::<DiagnosticsStore>();
     let mut series_of = Vec::new();
     for pass in passes {
-        let key = key(&harness, "ssao", &ssao_configuration, pass);
+        let key = key(&harness, &ssao_configuration, pass);
         let series: Vec<f64> = timings(&harness)
             .recent(&key, Duration::from_secs(3600))
             .into_iter()
@@ -89,15 +82,29 @@ fn timings_are_filed_per_camera_algorithm_pass_and_resolution() {
     );
     let csv = timings(&harness).to_csv();
     assert_eq!(csv.lines().count(), 4, "{csv}");
-    assert!(
-        timings(&harness)
-            .to_json()
-            .contains("\"pass\": \"blur_box\"")
+    // The summary serialized by serde: one flat object per series, passes by their names.
+    let json = serde_json::to_value(timings(&harness).summary()).unwrap();
+    let blur = &json[1];
+    assert_eq!(
+        (
+            &blur["pass"],
+            &blur["algorithm"],
+            &blur["preset"],
+            &blur["blur"]
+        ),
+        (
+            &"blur_box".into(),
+            &"ssao".into(),
+            &"high".into(),
+            &"box".into()
+        ),
+        "{json}"
     );
+    assert_eq!(blur["count"], series_of[1].len(), "{json}");
 
     let hbao = AmbientOcclusion::hbao(HbaoSettings::default()).with_blur(AoBlur::None);
     harness.camera_mut().insert(hbao);
-    let hbao_key = key(&harness, "hbao", &configuration_label(&hbao), AoPass::Hbao);
+    let hbao_key = key(&harness, &AoConfiguration::of(&hbao), AoPass::Hbao);
     for _ in 0..(warmup + 30) {
         if timings(&harness).stats(&hbao_key).is_some() {
             break;
@@ -105,7 +112,7 @@ fn timings_are_filed_per_camera_algorithm_pass_and_resolution() {
         harness.render(1);
     }
     assert!(timings(&harness).stats(&hbao_key).is_some());
-    let ssao_key = key(&harness, "ssao", &ssao_configuration, AoPass::Ssao);
+    let ssao_key = key(&harness, &ssao_configuration, AoPass::Ssao);
     assert!(
         timings(&harness).stats(&ssao_key).is_some(),
         "the change threw away what was measured before it"
@@ -122,12 +129,7 @@ fn a_camera_touched_every_frame_still_gets_timings() {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
         world.entity_mut(camera).insert(settings);
     });
-    let wanted = key(
-        &harness,
-        "hbao",
-        &configuration_label(&settings),
-        AoPass::Hbao,
-    );
+    let wanted = key(&harness, &AoConfiguration::of(&settings), AoPass::Hbao);
     let warmup = timings(&harness).warmup_samples as u32;
     for _ in 0..(warmup + 40) {
         harness.camera_mut().get_mut::<Camera>().unwrap().is_active = true;
@@ -167,14 +169,12 @@ fn timings_keep_every_configuration_and_resolution() {
         });
         for settings in configurations {
             harness.camera_mut().insert(settings);
-            let wanted = TimingKey {
-                camera: harness.camera,
-                algorithm: "hbao".into(),
-                configuration: configuration_label(&settings),
-                pass: AoPass::Hbao,
-                width: size.x,
-                height: size.y,
-            };
+            let wanted = TimingKey::new(
+                harness.camera,
+                AoConfiguration::of(&settings),
+                AoPass::Hbao,
+                size,
+            );
             for _ in 0..(warmup + 40) {
                 harness.render(1);
                 if timings(&harness).stats(&wanted).is_some() {
@@ -187,7 +187,7 @@ fn timings_keep_every_configuration_and_resolution() {
     let series: Vec<_> = timings(&harness)
         .iter()
         .filter(|(k, _)| k.pass == AoPass::Hbao)
-        .map(|(k, _)| (k.configuration.clone(), k.width))
+        .map(|(k, _)| (k.configuration.to_string(), k.width))
         .collect();
     assert_eq!(series.len(), 6, "{series:?}");
 }
@@ -207,13 +207,13 @@ fn floor_pass_writes_unoccluded_and_is_timed_alone() {
     assert!(frame.ao.iter().all(|&ao| ao == 1.0));
     let passes: Vec<_> = timings(&harness)
         .keys_of(harness.camera)
-        .map(|k| (k.algorithm.clone(), k.pass))
+        .map(|k| (k.configuration.to_string(), k.pass))
         .collect();
     assert_eq!(
         passes,
         [
-            ("floor".to_string(), AoPass::Floor),
-            ("floor".to_string(), AoPass::CopyToImage)
+            ("floor/-/none".to_string(), AoPass::Floor),
+            ("floor/-/none".to_string(), AoPass::CopyToImage)
         ]
     );
 }
@@ -244,12 +244,11 @@ fn bevy_ssao_is_read_back_and_timed_as_the_peer() {
         "crease {crease}, open {open}"
     );
     // Timestamps arrive a few frames late, later still on a loaded machine: wait for them.
-    let bevy_key = key(
-        &harness,
-        "Bevy SSAO Medium",
-        "Bevy SSAO Medium",
-        AoPass::BevySsao,
-    );
+    let medium = AoConfiguration {
+        preset: "medium".into(),
+        ..AoConfiguration::bevy_ssao(&default())
+    };
+    let bevy_key = key(&harness, &medium, AoPass::BevySsao);
     for _ in 0..30 {
         if timings(&harness).stats(&bevy_key).is_some() {
             break;

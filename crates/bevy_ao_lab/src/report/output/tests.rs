@@ -151,7 +151,7 @@ fn budgets_meet_the_best_single_frame_row_that_fits() {
     assert_eq!(
         lines,
         [
-            "| 0.5x | 50.0 | 41.0 | 0.82 | balanced | 40 | 0 | 0.800 | `hbao-cosine-half/4x4/bilateral` | 40.0 | 0.800 | met |",
+            "| 0.5x | 50.0 | 41.0 | 0.82 | balanced | 40 | 0 | 0.800 | `hbao-cosine-half/low/bilateral` | 40.0 | 0.800 | met |",
             "| 0.95x | 95.0 | 41.0 | 0.43 | balanced | 40 | 0 | 0.800 | `hbao-cosine-half/medium/bilateral` | 90.0 | 0.850 | **missed** (skill) |",
             "| 0.25x | 25.0 | 28.0 | 1.12 | fast | 40 | 0 | 0.700 | `hbao-cosine-half/2x4/bilateral` | 20.0 | 0.700 | **missed** (time) |",
         ]

@@ -10,14 +10,17 @@ use std::collections::{BTreeMap, HashMap, VecDeque};
 use std::time::{Duration, Instant};
 
 use bevy::diagnostic::{DiagnosticPath, DiagnosticsStore};
-use bevy::pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityLevel};
+use bevy::pbr::ScreenSpaceAmbientOcclusion;
 use bevy::prelude::*;
 use bevy::render::diagnostic::RenderDiagnosticsPlugin;
 
 use crate::inspect::AoOutputImage;
 pub use crate::pass::{AoFloorPass, AoPass, BEVY_SSAO_SPAN, gpu_time_path};
 use crate::render::plan::PassPlan;
-use crate::{AmbientOcclusion, AoAlgorithm, AoDebugView, AoResolution, AoThickness};
+use crate::{AmbientOcclusion, AoDebugView};
+pub use configuration::AoConfiguration;
+
+mod configuration;
 
 /// The passes a camera with these components runs in a frame, in order.
 pub fn camera_passes(
@@ -40,60 +43,23 @@ pub fn camera_passes(
 /// its AO work (no floor pass, copy or debug view), one per pass in frame order: what a budget
 /// counts.
 pub fn ao_work_keys(camera: Entity, settings: &AmbientOcclusion, size: UVec2) -> Vec<TimingKey> {
-    let algorithm = settings.sanitized().0.algorithm.name();
-    let configuration = configuration_label(settings);
+    let configuration = AoConfiguration::of(settings);
     camera_passes(settings, false, false, false)
         .into_iter()
-        .map(|pass| TimingKey::new(camera, algorithm, &configuration, pass, size))
+        .map(|pass| TimingKey::new(camera, configuration.clone(), pass, size))
         .collect()
-}
-
-/// The configuration a camera's timings are filed under: the algorithm (with HBAO's
-/// estimator), its sample counts, the depth pyramid, the blur, a half resolution and a
-/// thickness, e.g. `hbao-cosine 8x12 bilateral` or `ssao 16 pyramid none half`.
-pub fn configuration_label(settings: &AmbientOcclusion) -> String {
-    let settings = settings.sanitized().0;
-    let (algorithm, counts) = match settings.algorithm {
-        AoAlgorithm::Ssao(s) => ("ssao".to_string(), s.kernel_size.to_string()),
-        AoAlgorithm::SsaoPlus(s) => ("ssao_plus".to_string(), s.kernel_size.to_string()),
-        AoAlgorithm::Hbao(h) => (
-            format!("hbao-{}", h.estimator.name()),
-            format!("{}x{}", h.directions, h.steps),
-        ),
-    };
-    let pyramid = match settings.depth_pyramid {
-        true => " pyramid",
-        false => "",
-    };
-    let resolution = match settings.resolution {
-        AoResolution::Full => "",
-        AoResolution::Half => " half",
-    };
-    let thickness = match settings.thickness {
-        AoThickness::Infinite => String::new(),
-        AoThickness::Constant(metres) => format!(" thickness {metres}"),
-        AoThickness::BackFaces { .. } => " back_faces".to_string(),
-    };
-    let temporal = match settings.temporal.max_frames() {
-        Some(frames) => format!(" temporal {frames}"),
-        None => String::new(),
-    };
-    format!(
-        "{algorithm} {counts}{pyramid} {}{resolution}{thickness}{temporal}",
-        settings.blur.name()
-    )
 }
 
 /// What a camera's timings are filed under.
 #[derive(Clone, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "serialize", derive(serde::Serialize))]
 pub struct TimingKey {
-    /// The main-world camera entity.
+    /// The main-world camera entity (serialized as its `index v generation` name).
+    #[cfg_attr(feature = "serialize", serde(serialize_with = "serialize_entity"))]
     pub camera: Entity,
-    /// What the camera ran: an algorithm's name, `floor`, or `Bevy SSAO <quality>`.
-    pub algorithm: String,
-    /// How it ran: the sample counts and the blur ([`configuration_label`]); for Bevy's SSAO
-    /// and the floor pass, the same as `algorithm`.
-    pub configuration: String,
+    /// What the camera ran: one of this crate's configurations, Bevy's SSAO or the floor.
+    #[cfg_attr(feature = "serialize", serde(flatten))]
+    pub configuration: AoConfiguration,
     /// The timed pass.
     pub pass: AoPass,
     /// Physical viewport width in pixels.
@@ -103,18 +69,11 @@ pub struct TimingKey {
 }
 
 impl TimingKey {
-    /// The key of `pass` of `camera` at a viewport of `size`.
-    pub fn new(
-        camera: Entity,
-        algorithm: &str,
-        configuration: &str,
-        pass: AoPass,
-        size: UVec2,
-    ) -> Self {
+    /// The key of `pass` of `camera` running `configuration` at a viewport of `size`.
+    pub fn new(camera: Entity, configuration: AoConfiguration, pass: AoPass, size: UVec2) -> Self {
         Self {
             camera,
-            algorithm: algorithm.into(),
-            configuration: configuration.into(),
+            configuration,
             pass,
             width: size.x,
             height: size.y,
@@ -122,8 +81,30 @@ impl TimingKey {
     }
 }
 
+#[cfg(feature = "serialize")]
+fn serialize_entity<S: serde::Serializer>(
+    camera: &Entity,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    serializer.collect_str(camera)
+}
+
+/// One series of [`AoTimings`]: its key and its statistics (serialized flat, one object per
+/// series).
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serialize", derive(serde::Serialize))]
+pub struct TimingSummary {
+    /// What the series is filed under.
+    #[cfg_attr(feature = "serialize", serde(flatten))]
+    pub key: TimingKey,
+    /// Its samples' statistics.
+    #[cfg_attr(feature = "serialize", serde(flatten))]
+    pub stats: TimingStats,
+}
+
 /// Summary of one series of GPU times.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serialize", derive(serde::Serialize))]
 pub struct TimingStats {
     /// Median GPU time in ms.
     pub median_ms: f64,
@@ -284,54 +265,39 @@ impl AoTimings {
         series.samples.push_back((time, ms));
     }
 
-    /// Each series as (column, value, whether the value is text), in [`to_csv`](Self::to_csv)
-    /// column order.
-    fn rows(&self) -> impl Iterator<Item = [(&'static str, String, bool); 9]> {
-        self.iter().map(|(key, stats)| {
-            [
-                ("camera", key.camera.to_string(), true),
-                ("algorithm", key.algorithm.clone(), true),
-                ("configuration", key.configuration.clone(), true),
-                ("pass", key.pass.name().to_string(), true),
-                ("width", key.width.to_string(), false),
-                ("height", key.height.to_string(), false),
-                ("median_ms", format!("{:.4}", stats.median_ms), false),
-                ("p95_ms", format!("{:.4}", stats.p95_ms), false),
-                ("count", stats.count.to_string(), false),
-            ]
-        })
+    /// Every series with at least one sample, in key order, with its statistics: what
+    /// [`to_csv`](Self::to_csv) writes, and (with the `serialize` feature) what a game hands to
+    /// serde for JSON or any other format.
+    pub fn summary(&self) -> Vec<TimingSummary> {
+        self.iter()
+            .map(|(key, stats)| TimingSummary {
+                key: key.clone(),
+                stats,
+            })
+            .collect()
     }
 
-    /// One line per series: camera, algorithm, configuration, pass, width, height, median_ms,
-    /// p95_ms, count.
+    /// One line per series: camera, algorithm, configuration (its `series/preset/blur` name),
+    /// pass, width, height, median_ms, p95_ms, count.
     pub fn to_csv(&self) -> String {
         let mut csv = String::from(
             "camera,algorithm,configuration,pass,width,height,median_ms,p95_ms,count\n",
         );
-        for row in self.rows() {
-            let values: Vec<String> = row.into_iter().map(|(_, value, _)| value).collect();
-            csv += &values.join(",");
-            csv.push('\n');
+        for TimingSummary { key, stats } in self.summary() {
+            csv += &format!(
+                "{},{},{},{},{},{},{:.4},{:.4},{}\n",
+                key.camera,
+                key.configuration.algorithm,
+                key.configuration,
+                key.pass.name(),
+                key.width,
+                key.height,
+                stats.median_ms,
+                stats.p95_ms,
+                stats.count
+            );
         }
         csv
-    }
-
-    /// The same data as [`to_csv`](Self::to_csv), as a JSON array of objects.
-    pub fn to_json(&self) -> String {
-        let rows: Vec<String> = self
-            .rows()
-            .map(|row| {
-                let fields: Vec<String> = row
-                    .into_iter()
-                    .map(|(name, value, text)| match text {
-                        true => format!("\"{name}\": \"{value}\""),
-                        false => format!("\"{name}\": {value}"),
-                    })
-                    .collect();
-                format!("  {{{}}}", fields.join(", "))
-            })
-            .collect();
-        format!("[\n{}\n]\n", rows.join(",\n"))
     }
 
     /// Takes the measurements of `path` newer than the last ones taken.
@@ -350,21 +316,6 @@ impl AoTimings {
         }
         new
     }
-}
-
-/// The name a camera using Bevy's built-in SSAO is filed under.
-pub fn bevy_ssao_label(settings: &ScreenSpaceAmbientOcclusion) -> String {
-    let quality = match settings.quality_level {
-        ScreenSpaceAmbientOcclusionQualityLevel::Low => "Low".to_string(),
-        ScreenSpaceAmbientOcclusionQualityLevel::Medium => "Medium".to_string(),
-        ScreenSpaceAmbientOcclusionQualityLevel::High => "High".to_string(),
-        ScreenSpaceAmbientOcclusionQualityLevel::Ultra => "Ultra".to_string(),
-        ScreenSpaceAmbientOcclusionQualityLevel::Custom {
-            slice_count,
-            samples_per_slice_side,
-        } => format!("{slice_count}x{samples_per_slice_side}"),
-    };
-    format!("Bevy SSAO {quality}")
 }
 
 /// Collects the AO passes' GPU times into [`AoTimings`] every frame (and adds Bevy's
@@ -414,7 +365,7 @@ pub(crate) fn collect_ao_timings(
             .insert(camera, size)
             .is_some_and(|old| old != size)
     };
-    let mut wanted: Vec<(Entity, String, String, AoPass, UVec2)> = Vec::new();
+    let mut wanted: Vec<(Entity, AoConfiguration, AoPass, UVec2)> = Vec::new();
     for (camera, view, settings, floor, output, debug) in &ours {
         // Late samples of the old settings (or viewport) must not land in a series.
         if settings.is_changed() || resized(camera, view) {
@@ -423,14 +374,12 @@ pub(crate) fn collect_ao_timings(
         let (Some(size), true) = (view.physical_viewport_size(), view.is_active) else {
             continue;
         };
-        let (label, configuration) = if floor {
-            ("floor".to_string(), "floor".to_string())
-        } else {
-            let name = settings.sanitized().0.algorithm.name().to_string();
-            (name, configuration_label(&settings))
+        let configuration = match floor {
+            true => AoConfiguration::floor(),
+            false => AoConfiguration::of(&settings),
         };
         for pass in camera_passes(&settings, floor, output, debug) {
-            wanted.push((camera, label.clone(), configuration.clone(), pass, size));
+            wanted.push((camera, configuration.clone(), pass, size));
         }
     }
     // Bevy's span is global: it can be attributed only while one camera uses Bevy's SSAO.
@@ -443,8 +392,8 @@ pub(crate) fn collect_ao_timings(
     match active.as_slice() {
         [(camera, view, settings)] => {
             if let Some(size) = view.physical_viewport_size() {
-                let label = bevy_ssao_label(settings);
-                wanted.push((*camera, label.clone(), label, AoPass::BevySsao, size));
+                let configuration = AoConfiguration::bevy_ssao(settings);
+                wanted.push((*camera, configuration, AoPass::BevySsao, size));
             }
         }
         [] => {}
@@ -457,10 +406,10 @@ pub(crate) fn collect_ao_timings(
         }
         _ => {}
     }
-    for (camera, algorithm, configuration, pass, size) in wanted {
+    for (camera, configuration, pass, size) in wanted {
         let path = gpu_time_path(pass, camera);
         for (time, ms) in timings.take_new(&store, &path) {
-            let key = TimingKey::new(camera, &algorithm, &configuration, pass, size);
+            let key = TimingKey::new(camera, configuration.clone(), pass, size);
             timings.record(key, time, ms);
         }
     }
@@ -469,7 +418,7 @@ pub(crate) fn collect_ao_timings(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::AoBlur;
+    use crate::{AoAlgorithm, AoBlur, AoThickness};
 
     #[test]
     fn span_names_are_per_camera_and_distinct() {
@@ -509,10 +458,12 @@ mod tests {
             ..default()
         };
         let camera = Entity::from_raw_u32(1).unwrap();
-        let key = |configuration: &str| TimingKey {
+        let key = |preset: &str| TimingKey {
             camera,
-            algorithm: "hbao".into(),
-            configuration: configuration.into(),
+            configuration: AoConfiguration {
+                preset: preset.into(),
+                ..AoConfiguration::floor()
+            },
             pass: AoPass::Hbao,
             width: 8,
             height: 8,
@@ -534,34 +485,54 @@ mod tests {
         timings.record(key("d"), at(50), 1.0);
         let names: Vec<String> = timings
             .iter()
-            .map(|(k, _)| k.configuration.clone())
+            .map(|(k, _)| k.configuration.preset.clone())
             .collect();
         assert_eq!(names, ["a", "c"], "d is still warming up");
         assert!(timings.series.contains_key(&key("d")));
     }
 
+    /// Bugs caught: two configurations under one name (a blur, a resolution, a thickness or a
+    /// pyramid left out), or a preset's counts shown as counts.
     #[test]
-    fn configuration_labels_name_counts_and_blur() {
+    fn configurations_are_named_by_series_preset_and_blur() {
+        let name = |settings: &AmbientOcclusion| AoConfiguration::of(settings).to_string();
         let hbao = AmbientOcclusion::hbao(default());
-        assert_eq!(configuration_label(&hbao), "hbao-cosine 8x12 bilateral");
+        assert_eq!(name(&hbao), "hbao-cosine/high/bilateral");
         let low = AmbientOcclusion::ssao(default())
             .with_preset(crate::AoPreset::Low)
             .with_blur(AoBlur::None);
-        assert_eq!(configuration_label(&low), "ssao 16 none");
-        let half = low.with_resolution(AoResolution::Half);
-        assert_eq!(configuration_label(&half), "ssao 16 none half");
-        let pyramid = half.with_depth_pyramid(true);
-        assert_eq!(configuration_label(&pyramid), "ssao 16 pyramid none half");
-        let pyramid = hbao.with_depth_pyramid(true);
+        assert_eq!(name(&low), "ssao/low/none");
+        let half = low.with_resolution(crate::AoResolution::Half);
+        assert_eq!(name(&half), "ssao-half/low/none");
         assert_eq!(
-            configuration_label(&pyramid),
-            "hbao-cosine 8x12 pyramid bilateral"
+            name(&half.with_depth_pyramid(true)),
+            "ssao-pyramid-half/low/none"
+        );
+        assert_eq!(
+            name(&hbao.with_depth_pyramid(true)),
+            "hbao-cosine-pyramid/high/bilateral"
         );
         let temporal = half.with_temporal(crate::AoTemporal::accumulate());
+        assert_eq!(name(&temporal), "ssao-half-temporal/low/none");
+        let mut counts = AmbientOcclusion::hbao(crate::HbaoSettings {
+            directions: 2,
+            steps: 4,
+            ..default()
+        });
+        assert_eq!(name(&counts), "hbao-cosine/2x4/bilateral");
+        counts.algorithm = AoAlgorithm::Ssao(crate::SsaoSettings {
+            kernel_size: 24,
+            ..default()
+        });
+        assert_eq!(name(&counts), "ssao/24/bilateral");
+        let constant = hbao.with_thickness(AoThickness::Constant(0.25));
+        assert_eq!(name(&constant), "hbao-cosine-constant/high/bilateral");
+        let bevy = ScreenSpaceAmbientOcclusion::default();
         assert_eq!(
-            configuration_label(&temporal),
-            "ssao 16 none half temporal 16"
+            AoConfiguration::bevy_ssao(&bevy).to_string(),
+            "bevy_ssao/high/denoise"
         );
+        assert_eq!(AoConfiguration::floor().to_string(), "floor/-/none");
     }
 
     #[test]
@@ -571,10 +542,10 @@ mod tests {
             window: 4,
             ..default()
         };
+        let ssao = AmbientOcclusion::ssao(default()).with_blur(AoBlur::Box4x4);
         let key = TimingKey {
             camera: Entity::from_raw_u32(1).unwrap(),
-            algorithm: "SSAO".into(),
-            configuration: "ssao 64 box".into(),
+            configuration: AoConfiguration::of(&ssao),
             pass: AoPass::Ssao,
             width: 8,
             height: 8,
@@ -592,7 +563,7 @@ mod tests {
                 .lines()
                 .nth(1)
                 .unwrap()
-                .contains(",ssao 64 box,ssao,8,8,3.5000,5.0000,4")
+                .ends_with(",ssao,ssao/high/box,ssao,8,8,3.5000,5.0000,4")
         );
         let other = TimingKey {
             camera: Entity::from_raw_u32(2).unwrap(),
@@ -637,8 +608,8 @@ mod tests {
             [AoPass::BackFaces, AoPass::Hbao]
         );
         assert_eq!(
-            configuration_label(&back_faces),
-            "hbao-cosine 8x12 none back_faces"
+            AoConfiguration::of(&back_faces).to_string(),
+            "hbao-cosine-back_faces/high/none"
         );
     }
 }
