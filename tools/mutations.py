@@ -85,7 +85,7 @@ MUTATIONS = [
     (
         "history-blend-fixed",
         "src/render/shaders/temporal.wgsl",
-        "result = mix(kept, current, 1.0 / f32(frames));",
+        "result = mix(kept, current, blend);",
         "result = mix(kept, current, 1.0 / constants.max_frames);",
         RENDER + ["temporal::still_history_is_the_mean_of_the_frames_it_saw"],
         "the history blends 1/max_frames from its first frame (not the mean of its frames)",
@@ -159,6 +159,22 @@ MUTATIONS = [
             "switching::each_algorithm_gets_only_the_prepass_it_reads",
         ],
         "a prepass the plugin added stays after the settings stop reading it",
+    ),
+    (
+        "binding-renumbered-in-wgsl",
+        "src/render/shaders/temporal.wgsl",
+        "@group(0) @binding(9) var history_in: texture_2d<u32>;",
+        "@group(0) @binding(8) var history_in: texture_2d<u32>;",
+        LIB + ["bindings::"],
+        "a shader declares a binding at another index than the layout and the bind group",
+    ),
+    (
+        "binding-missing-from-a-pass",
+        "src/render/bindings.rs",
+        "bindings.extend(self.reads_back_faces().then_some(BackFaceDepth));",
+        "bindings.extend(self.reads_back_faces().then_some(BackFaceDepth).filter(|_| false));",
+        RENDER + ["thickness::back_faces_of_closed_boxes_are_their_far_sides"],
+        "the back-face pass's depth is left out of HBAO's layout and bind group",
     ),
 ]
 

@@ -3,6 +3,7 @@
 
 mod back_faces;
 mod bevy_ssao_copy;
+mod bindings;
 mod constants;
 mod extract;
 mod extracted;

@@ -14,7 +14,8 @@ use bevy::render::view::ViewUniforms;
 use crate::AoDebugView;
 use crate::inspect::AoOutputImage;
 use crate::render::ExtractedAo;
-use crate::render::plan::{AoPassKey, AoTextureSlot, PassInput};
+use crate::render::bindings::PassBinding;
+use crate::render::plan::{AoTextureSlot, PassInput};
 use crate::render::temporal::ViewAoHistory;
 
 use super::pipelines::{AoPipelines, CopyBinding, ViewAoPipelines};
@@ -94,73 +95,45 @@ pub(crate) fn prepare_ao_bind_groups(
             .zip(&constants.buffers)
             .zip(&view_pipelines.passes)
             .map(|((planned, constants), pipeline)| {
-                let input = match planned.input {
-                    PassInput::Nothing => Some(&fallback.d2.texture_view),
-                    // None while the normal prepass is being added to the camera.
-                    PassInput::PrepassNormals => prepass.normal_view(),
-                    PassInput::Texture(slot) => textures.slot(slot),
-                }?;
-                let view = view_binding.clone();
+                let history = history.map(ViewAoHistory::read_and_write);
+                // None where a texture is not there yet (the normal or motion-vector prepass
+                // being added to the camera, a history not yet allocated): the pass waits.
+                let resource = |binding: PassBinding| -> Option<BindingResource> {
+                    Some(match binding {
+                        PassBinding::Depth => depth.into_binding(),
+                        PassBinding::Input => match planned.input {
+                            PassInput::Nothing => fallback.d2.texture_view.into_binding(),
+                            PassInput::PrepassNormals => prepass.normal_view()?.into_binding(),
+                            PassInput::Texture(slot) => textures.slot(slot)?.into_binding(),
+                        },
+                        PassBinding::Output => textures.slot(planned.output)?.into_binding(),
+                        PassBinding::View => view_binding.clone(),
+                        PassBinding::Constants => constants.as_ref()?.buffer.as_entire_binding(),
+                        PassBinding::DepthPyramid | PassBinding::DepthPyramidAtlas => {
+                            textures.slot(AoTextureSlot::DepthPyramid)?.into_binding()
+                        }
+                        PassBinding::BackFaceDepth => {
+                            textures.back_faces.as_ref()?.default_view.into_binding()
+                        }
+                        PassBinding::MotionVectors => prepass.motion_vectors_view()?.into_binding(),
+                        PassBinding::HistoryIn => history?.0.into_binding(),
+                        PassBinding::HistoryOut => history?.1.into_binding(),
+                    })
+                };
+                let entries = planned
+                    .key
+                    .bindings()
+                    .into_iter()
+                    .map(|binding| {
+                        Some(BindGroupEntry {
+                            binding: binding.index(),
+                            resource: resource(binding)?,
+                        })
+                    })
+                    .collect::<Option<Vec<_>>>()?;
                 let layout =
                     pipeline_cache.get_bind_group_layout(&pipelines.pass_layout(pipeline.key));
-                if let AoPassKey::Temporal { .. } = planned.key {
-                    let (read, write) = history?.read_and_write();
-                    return Some(device.create_bind_group(
-                        "bevy_ao_temporal_bind_group",
-                        &layout,
-                        &BindGroupEntries::with_indices((
-                            (0, depth),
-                            (1, input),
-                            (2, textures.slot(planned.output)?),
-                            (3, view),
-                            (4, constants.as_ref()?.buffer.as_entire_binding()),
-                            // None while the motion-vector prepass is being added.
-                            (8, prepass.motion_vectors_view()?),
-                            (9, read),
-                            (10, write),
-                        )),
-                    ));
-                }
-                if planned.key == AoPassKey::DepthPyramid {
-                    let pyramid = textures.slot(AoTextureSlot::DepthPyramid)?;
-                    return Some(device.create_bind_group(
-                        "bevy_ao_depth_pyramid_bind_group",
-                        &layout,
-                        &BindGroupEntries::with_indices(((0, depth), (3, view), (6, pyramid))),
-                    ));
-                }
-                let output = textures.slot(planned.output)?;
-                // Cut off after the constants for the passes that do not read the pyramid.
-                let (pyramid, count) = match planned.key.reads_depth_pyramid() {
-                    true => (textures.slot(AoTextureSlot::DepthPyramid)?, 6),
-                    false => (&fallback.d2.texture_view, 5),
-                };
-                Some(match constants {
-                    Some(constants) => {
-                        let mut entries = BindGroupEntries::sequential((
-                            depth,
-                            input,
-                            output,
-                            view,
-                            constants.buffer.as_entire_binding(),
-                            pyramid,
-                        ))[..count]
-                            .to_vec();
-                        if planned.key.reads_back_faces() {
-                            let back_faces = textures.back_faces.as_ref()?;
-                            entries.push(BindGroupEntry {
-                                binding: 7,
-                                resource: BindingResource::TextureView(&back_faces.default_view),
-                            });
-                        }
-                        device.create_bind_group("bevy_ao_pass_bind_group", &layout, &entries)
-                    }
-                    None => device.create_bind_group(
-                        "bevy_ao_pass_bind_group",
-                        &layout,
-                        &BindGroupEntries::sequential((depth, input, output, view)),
-                    ),
-                })
+                Some(device.create_bind_group("bevy_ao_pass_bind_group", &layout, &entries))
             })
             .collect::<Option<Vec<_>>>();
         let Some(passes) = passes else {

@@ -18,6 +18,7 @@ use bevy::shader::ShaderDefVal;
 
 use crate::inspect::{AoOutputImage, AoShaderChecks};
 use crate::render::ExtractedAo;
+use crate::render::bindings::PassBinding;
 use crate::render::plan::{
     AoPassKey, DEPTH_PYRAMID_FORMAT, HISTORY_FORMAT, PassInput, PlannedPass, ThicknessSource,
 };
@@ -182,89 +183,44 @@ pub struct CopyBinding {
 }
 
 impl AoPipelines {
-    /// The layout of a compute pass: depth, an input texture, the output, the view and, when the
-    /// pass has them, its constants and the depth pyramid. The depth pyramid's own pass binds
-    /// depth, the view and the pyramid's atlas (binding 6).
+    /// The layout of a compute pass: its [`bindings`](AoPassKey::bindings), each typed for the
+    /// camera's MSAA and the adapter's AO format.
     pub(crate) fn pass_layout(&self, key: AoPipelineKey) -> BindGroupLayoutDescriptor {
-        if key.pass == AoPassKey::DepthPyramid {
-            return BindGroupLayoutDescriptor::new(
-                "bevy_ao_depth_pyramid_layout",
-                &BindGroupLayoutEntries::with_indices(
-                    ShaderStages::COMPUTE,
-                    (
-                        (0, depth_entry(key.multisampled_depth)),
-                        (3, uniform_buffer::<ViewUniform>(true)),
-                        (
-                            6,
-                            texture_storage_2d(
-                                DEPTH_PYRAMID_FORMAT,
-                                StorageTextureAccess::WriteOnly,
-                            ),
-                        ),
-                    ),
-                ),
-            );
-        }
         let float_texture = texture_2d(TextureSampleType::Float { filterable: false });
-        if let AoPassKey::Temporal { .. } = key.pass {
-            // Motion vectors are multisampled exactly when depth is (the camera's MSAA).
-            let motion_vectors = match key.multisampled_depth {
-                true => texture_2d_multisampled(TextureSampleType::Float { filterable: false }),
-                false => float_texture,
-            };
-            return BindGroupLayoutDescriptor::new(
-                "bevy_ao_temporal_layout",
-                &BindGroupLayoutEntries::with_indices(
-                    ShaderStages::COMPUTE,
-                    (
-                        (0, depth_entry(key.multisampled_depth)),
-                        (1, float_texture),
-                        (
-                            2,
-                            texture_storage_2d(self.ao_format, StorageTextureAccess::WriteOnly),
-                        ),
-                        (3, uniform_buffer::<ViewUniform>(true)),
-                        (4, uniform_buffer_sized(false, None)),
-                        (8, motion_vectors),
-                        (9, texture_2d(TextureSampleType::Uint)),
-                        (
-                            10,
-                            texture_storage_2d(HISTORY_FORMAT, StorageTextureAccess::WriteOnly),
-                        ),
-                    ),
-                ),
-            );
-        }
-        let input = match key.multisampled_input {
-            true => texture_2d_multisampled(TextureSampleType::Float { filterable: false }),
-            false => float_texture,
-        };
-        let entries = BindGroupLayoutEntries::sequential(
-            ShaderStages::COMPUTE,
-            (
-                depth_entry(key.multisampled_depth),
-                input,
-                texture_storage_2d(self.ao_format, StorageTextureAccess::WriteOnly),
-                uniform_buffer::<ViewUniform>(true),
-                // Each pass's own constants struct (constants.rs); sized by its shader.
-                uniform_buffer_sized(false, None),
-                // The depth pyramid, every level.
-                texture_2d(TextureSampleType::Float { filterable: false }),
-            ),
-        );
-        let count = match (key.pass.has_constants(), key.pass.reads_depth_pyramid()) {
-            (true, true) => 6,
-            (true, false) => 5,
-            (false, _) => 4,
-        };
-        let mut entries = entries[..count].to_vec();
-        if key.pass.reads_back_faces() {
-            // The back-face depth: always single-sampled, it is this plugin's own texture.
-            entries.push(
-                texture_2d(TextureSampleType::Float { filterable: false })
-                    .build(7, ShaderStages::COMPUTE),
-            );
-        }
+        let multisampled_float =
+            texture_2d_multisampled(TextureSampleType::Float { filterable: false });
+        let entries: Vec<BindGroupLayoutEntry> = key
+            .pass
+            .bindings()
+            .into_iter()
+            .map(|binding| {
+                let entry = match binding {
+                    PassBinding::Depth => depth_entry(key.multisampled_depth),
+                    PassBinding::Input if key.multisampled_input => multisampled_float,
+                    // The back faces are always single-sampled: this plugin's own texture.
+                    PassBinding::Input | PassBinding::DepthPyramid | PassBinding::BackFaceDepth => {
+                        float_texture
+                    }
+                    PassBinding::Output => {
+                        texture_storage_2d(self.ao_format, StorageTextureAccess::WriteOnly)
+                    }
+                    PassBinding::View => uniform_buffer::<ViewUniform>(true),
+                    // Each pass's own constants struct (constants.rs); sized by its shader.
+                    PassBinding::Constants => uniform_buffer_sized(false, None),
+                    PassBinding::DepthPyramidAtlas => {
+                        texture_storage_2d(DEPTH_PYRAMID_FORMAT, StorageTextureAccess::WriteOnly)
+                    }
+                    // Motion vectors are multisampled exactly when depth is (the camera's MSAA).
+                    PassBinding::MotionVectors if key.multisampled_depth => multisampled_float,
+                    PassBinding::MotionVectors => float_texture,
+                    PassBinding::HistoryIn => texture_2d(TextureSampleType::Uint),
+                    PassBinding::HistoryOut => {
+                        texture_storage_2d(HISTORY_FORMAT, StorageTextureAccess::WriteOnly)
+                    }
+                };
+                entry.build(binding.index(), ShaderStages::COMPUTE)
+            })
+            .collect();
         BindGroupLayoutDescriptor::new("bevy_ao_pass_layout", &entries)
     }
 
