@@ -1,45 +1,38 @@
 //! The back-face depth pass of [`AoThickness::BackFaces`](crate::AoThickness): the camera's
 //! visible meshes drawn once more, their depth only, with front faces culled, so that each pixel knows
-//! where the solid it sees ends. A render phase of its own (as Bevy's
-//! `examples/shader_advanced/custom_render_phase.rs`), planned only for the cameras that ask for
-//! it: no other camera gets a phase, a texture or a draw.
+//! where the solid it sees ends. A binned render phase of its own (binned as Bevy's prepass and
+//! shadow phases are, batched by Bevy's `BinnedRenderPhasePlugin`), planned only for the
+//! cameras that ask for it: no other camera gets a phase, a texture or a draw.
 
 use std::ops::Range;
 
-use bevy::asset::load_embedded_asset;
-use bevy::core_pipeline::core_3d::TransparentSortingInfo3d;
-use bevy::ecs::entity::EntityHash;
-use bevy::ecs::system::{SystemParamItem, lifetimeless::SRes};
-use bevy::math::FloatOrd;
+use bevy::asset::{UntypedAssetId, load_embedded_asset};
 use bevy::mesh::{BaseMeshPipelineKey, MeshVertexBufferLayoutRef};
 use bevy::pbr::{
-    self, DrawMesh, MeshInputUniform, MeshPipeline, MeshPipelineKey, MeshPipelineSystems,
-    MeshPipelineViewLayoutKey, MeshUniform, RenderMeshInstances, SetMeshBindGroup,
-    SetMeshViewBindGroup, SetMeshViewEmptyBindGroup, ViewKeyCache,
+    DrawMesh, MeshPipeline, MeshPipelineKey, MeshPipelineSystems, MeshPipelineViewLayoutKey,
+    RenderMeshInstances, SetMeshBindGroup, SetMeshViewBindGroup, SetMeshViewEmptyBindGroup,
+    ViewKeyCache,
 };
 use bevy::platform::collections::HashSet;
 use bevy::prelude::*;
-use bevy::render::batching::gpu_preprocessing::{
-    BatchedInstanceBuffers, IndirectParametersCpuMetadata, UntypedPhaseIndirectParametersBuffers,
-    batch_and_prepare_sorted_render_phase,
-};
-use bevy::render::batching::{GetBatchData, GetFullBatchData};
+use bevy::render::batching::gpu_preprocessing::{GpuPreprocessingMode, GpuPreprocessingSupport};
 use bevy::render::camera::{DirtySpecializations, ExtractedCamera, PendingQueues};
 use bevy::render::diagnostic::RecordDiagnostics;
-use bevy::render::mesh::{RenderMesh, allocator::MeshAllocator};
+use bevy::render::mesh::RenderMesh;
+use bevy::render::mesh::allocator::{MeshAllocator, MeshSlabs};
 use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_phase::{
-    AddRenderCommand, CachedRenderPipelinePhaseItem, DrawFunctionId, DrawFunctions, PhaseItem,
-    PhaseItemExtraIndex, SetItemPipeline, SortedPhaseItem, SortedRenderPhasePlugin,
-    ViewSortedRenderPhases, sort_phase_system,
+    AddRenderCommand, BinnedPhaseItem, BinnedRenderPhasePlugin, BinnedRenderPhaseType,
+    CachedRenderPipelinePhaseItem, DrawFunctionId, DrawFunctions, PhaseItem, PhaseItemBatchSetKey,
+    PhaseItemExtraIndex, SetItemPipeline, ViewBinnedRenderPhases,
 };
 use bevy::render::render_resource::*;
 use bevy::render::renderer::{RenderContext, ViewQuery};
 use bevy::render::sync_world::MainEntity;
-use bevy::render::view::{ExtractedView, RenderVisibleEntities, RetainedViewEntity};
+use bevy::render::view::{
+    ExtractedView, NoIndirectDrawing, RenderVisibleEntities, RetainedViewEntity,
+};
 use bevy::render::{Extract, Render, RenderDebugFlags, RenderStartup, RenderSystems};
-use indexmap::IndexMap;
-use nonmax::NonMaxU32;
 
 use super::plan::{BACK_FACE_DEPTH_FORMAT, half_size};
 use super::{AoPipelines, ExtractedAo, ViewAoTextures};
@@ -48,7 +41,7 @@ use crate::pass::AoPass;
 
 /// Registers the phase's instance buffers and batching with Bevy (`Plugin::build`).
 pub(crate) fn build(app: &mut App) {
-    app.add_plugins(SortedRenderPhasePlugin::<BackFace3d, MeshPipeline>::new(
+    app.add_plugins(BinnedRenderPhasePlugin::<BackFace3d, MeshPipeline>::new(
         RenderDebugFlags::default(),
     ));
 }
@@ -60,48 +53,57 @@ pub(crate) fn add_to(render_app: &mut SubApp) {
         .init_resource::<SpecializedMeshPipelines<BackFacePipeline>>()
         .init_resource::<DrawFunctions<BackFace3d>>()
         .add_render_command::<BackFace3d, DrawBackFaces>()
-        .init_resource::<ViewSortedRenderPhases<BackFace3d>>()
         .init_resource::<PendingBackFaceQueues>()
         .init_resource::<NewBackFaceViews>()
         .add_systems(ExtractSchedule, extract_back_face_phases)
-        .add_systems(
-            Render,
-            (
-                queue_back_faces.in_set(RenderSystems::QueueMeshes),
-                sort_phase_system::<BackFace3d>.in_set(RenderSystems::PhaseSort),
-                batch_and_prepare_sorted_render_phase::<BackFace3d, BackFacePipeline>
-                    .in_set(RenderSystems::PrepareResources),
-            ),
-        )
+        .add_systems(Render, queue_back_faces.in_set(RenderSystems::QueueMeshes))
         .add_systems(
             RenderStartup,
             init_back_face_pipeline.after(MeshPipelineSystems),
         );
 }
 
-/// One mesh of a camera's back-face pass.
+/// The meshes of a camera's back-face pass, binned (as Bevy's prepass is): the target is
+/// max-blended with no depth test, so draw order changes nothing and meshes of one asset batch.
 pub(crate) struct BackFace3d {
-    sorting_info: TransparentSortingInfo3d,
-    distance: FloatOrd,
-    entity: (Entity, MainEntity),
-    pipeline: CachedRenderPipelineId,
-    draw_function: DrawFunctionId,
+    batch_set_key: BackFaceBatchSetKey,
+    representative_entity: (Entity, MainEntity),
     batch_range: Range<u32>,
     extra_index: PhaseItemExtraIndex,
-    indexed: bool,
+}
+
+/// What meshes that can be multi-drawn together share: the pipeline, the draw function and
+/// the mesh allocator's slabs.
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub(crate) struct BackFaceBatchSetKey {
+    pipeline: CachedRenderPipelineId,
+    draw_function: DrawFunctionId,
+    slabs: MeshSlabs,
+}
+
+impl PhaseItemBatchSetKey for BackFaceBatchSetKey {
+    fn indexed(&self) -> bool {
+        self.slabs.index_slab_id.is_some()
+    }
+}
+
+/// One bin per mesh asset.
+#[derive(Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub(crate) struct BackFaceBinKey {
+    asset_id: UntypedAssetId,
 }
 
 impl PhaseItem for BackFace3d {
     fn entity(&self) -> Entity {
-        self.entity.0
+        self.representative_entity.0
     }
 
     fn main_entity(&self) -> MainEntity {
-        self.entity.1
+        self.representative_entity.1
     }
 
     fn draw_function(&self) -> DrawFunctionId {
-        self.draw_function
+        self.batch_set_key.draw_function
     }
 
     fn batch_range(&self) -> &Range<u32> {
@@ -121,37 +123,29 @@ impl PhaseItem for BackFace3d {
     }
 }
 
-impl SortedPhaseItem for BackFace3d {
-    type SortKey = FloatOrd;
+impl BinnedPhaseItem for BackFace3d {
+    type BatchSetKey = BackFaceBatchSetKey;
+    type BinKey = BackFaceBinKey;
 
-    fn sort_key(&self) -> Self::SortKey {
-        self.distance
-    }
-
-    fn sort(items: &mut IndexMap<(Entity, MainEntity), Self, EntityHash>) {
-        // The order changes nothing: max blending is exact in any order and no depth test
-        // rejects early (a binned phase would do, issue #32); front to back is kept as Bevy's.
-        items.sort_by_key(|_, item| item.distance);
-    }
-
-    fn recalculate_sort_keys(
-        items: &mut IndexMap<(Entity, MainEntity), Self, EntityHash>,
-        view: &ExtractedView,
-    ) {
-        let rangefinder = view.rangefinder3d();
-        for item in items.values_mut() {
-            item.distance = FloatOrd(-item.sorting_info.sort_distance(&rangefinder));
+    fn new(
+        batch_set_key: Self::BatchSetKey,
+        _bin_key: Self::BinKey,
+        representative_entity: (Entity, MainEntity),
+        batch_range: Range<u32>,
+        extra_index: PhaseItemExtraIndex,
+    ) -> Self {
+        Self {
+            batch_set_key,
+            representative_entity,
+            batch_range,
+            extra_index,
         }
-    }
-
-    fn indexed(&self) -> bool {
-        self.indexed
     }
 }
 
 impl CachedRenderPipelinePhaseItem for BackFace3d {
     fn cached_pipeline(&self) -> CachedRenderPipelineId {
-        self.pipeline
+        self.batch_set_key.pipeline
     }
 }
 
@@ -243,109 +237,6 @@ type DrawBackFaces = (
     DrawMesh,
 );
 
-impl GetBatchData for BackFacePipeline {
-    type Param = (
-        SRes<RenderMeshInstances>,
-        SRes<RenderAssets<RenderMesh>>,
-        SRes<MeshAllocator>,
-    );
-    // One draw per mesh asset: no multi-draw across meshes.
-    type BatchSetCompareData = AssetId<Mesh>;
-    type BatchCompareData = ();
-    type BufferData = MeshUniform;
-
-    fn get_batch_data(
-        param: &SystemParamItem<Self::Param>,
-        (_, main_entity): (Entity, MainEntity),
-    ) -> Option<(
-        Self::BufferData,
-        Option<(Self::BatchSetCompareData, Self::BatchCompareData)>,
-    )> {
-        Some((cpu_mesh_uniform(param, main_entity)?, None))
-    }
-}
-
-/// The mesh uniform of an entity when Bevy builds mesh uniforms on the CPU (`None` under GPU
-/// building, where Bevy's preprocessing writes them).
-fn cpu_mesh_uniform(
-    (mesh_instances, _, mesh_allocator): &SystemParamItem<
-        <BackFacePipeline as GetBatchData>::Param,
-    >,
-    main_entity: MainEntity,
-) -> Option<MeshUniform> {
-    let RenderMeshInstances::CpuBuilding(ref mesh_instances) = **mesh_instances else {
-        return None;
-    };
-    let mesh_instance = mesh_instances.get(&main_entity)?;
-    let first_vertex_index = mesh_allocator
-        .mesh_vertex_slice(&mesh_instance.mesh_asset_id())
-        .map_or(0, |slice| slice.range.start);
-    Some(MeshUniform::new(
-        &mesh_instance.transforms,
-        first_vertex_index,
-        mesh_instance.material_bindings_index().slot,
-        None,
-        None,
-        None,
-        None,
-    ))
-}
-
-impl GetFullBatchData for BackFacePipeline {
-    type BufferInputData = MeshInputUniform;
-
-    fn get_index_and_compare_data(
-        (mesh_instances, _, _): &SystemParamItem<Self::Param>,
-        main_entity: MainEntity,
-    ) -> Option<(
-        NonMaxU32,
-        Option<(Self::BatchSetCompareData, Self::BatchCompareData)>,
-    )> {
-        let RenderMeshInstances::GpuBuilding(ref mesh_instances) = **mesh_instances else {
-            return None;
-        };
-        let mesh_instance = mesh_instances.get(&main_entity)?;
-        Some((
-            NonMaxU32::new(mesh_instance.gpu_specific.current_uniform_index())?,
-            mesh_instance
-                .should_batch()
-                .then_some((mesh_instance.mesh_asset_id(), ())),
-        ))
-    }
-
-    fn get_binned_batch_data(
-        param: &SystemParamItem<Self::Param>,
-        main_entity: MainEntity,
-    ) -> Option<Self::BufferData> {
-        cpu_mesh_uniform(param, main_entity)
-    }
-
-    fn write_batch_indirect_parameters_metadata(
-        indexed: bool,
-        base_output_index: u32,
-        batch_set_index: Option<NonMaxU32>,
-        indirect_parameters_buffers: &mut UntypedPhaseIndirectParametersBuffers,
-        indirect_parameters_offset: u32,
-    ) {
-        let metadata = IndirectParametersCpuMetadata {
-            base_output_index,
-            batch_set_index: batch_set_index.map_or(!0, u32::from),
-        };
-        match indexed {
-            true => indirect_parameters_buffers
-                .indexed
-                .set(indirect_parameters_offset, metadata),
-            false => indirect_parameters_buffers
-                .non_indexed
-                .set(indirect_parameters_offset, metadata),
-        }
-    }
-
-    fn get_binned_index(_: &SystemParamItem<Self::Param>, _: MainEntity) -> Option<NonMaxU32> {
-        None
-    }
-}
-
 /// The views whose back-face phase is new and not queued yet: they queue every visible mesh,
 /// not only the ones Bevy marks as changed (the meshes may have been specialized long before).
 #[derive(Default, Resource)]
@@ -354,13 +245,16 @@ pub(crate) struct NewBackFaceViews(HashSet<RetainedViewEntity>);
 /// Gives a back-face phase to every active camera whose sanitized settings render back faces,
 /// and drops the phases of the others.
 pub(crate) fn extract_back_face_phases(
-    mut phases: ResMut<ViewSortedRenderPhases<BackFace3d>>,
+    mut phases: ResMut<ViewBinnedRenderPhases<BackFace3d>>,
     mut new_views: ResMut<NewBackFaceViews>,
-    cameras: Extract<Query<(Entity, &Camera, &AmbientOcclusion), With<Camera3d>>>,
+    cameras: Extract<
+        Query<(Entity, &Camera, &AmbientOcclusion, Has<NoIndirectDrawing>), With<Camera3d>>,
+    >,
+    gpu_preprocessing_support: Res<GpuPreprocessingSupport>,
     mut live: Local<HashSet<RetainedViewEntity>>,
 ) {
     live.clear();
-    for (main_entity, camera, settings) in &cameras {
+    for (main_entity, camera, settings, no_indirect_drawing) in &cameras {
         if !camera.is_active || !settings.sanitized().0.renders_back_faces() {
             continue;
         }
@@ -369,7 +263,12 @@ pub(crate) fn extract_back_face_phases(
         if phases.get(&view).is_none() {
             new_views.0.insert(view);
         }
-        phases.prepare_for_new_frame(view);
+        // The camera's own phases' mode (Bevy's extract_core_3d_camera_phases).
+        let mode = gpu_preprocessing_support.min(match no_indirect_drawing {
+            false => GpuPreprocessingMode::Culling,
+            true => GpuPreprocessingMode::PreprocessingOnly,
+        });
+        phases.prepare_for_new_frame(view, mode);
         live.insert(view);
     }
     phases.retain(|view, _| live.contains(view));
@@ -390,8 +289,9 @@ pub(crate) fn queue_back_faces(
     back_face_pipeline: Res<BackFacePipeline>,
     render_meshes: Res<RenderAssets<RenderMesh>>,
     render_mesh_instances: Res<RenderMeshInstances>,
-    batched_instance_buffers: Option<Res<BatchedInstanceBuffers<MeshUniform, MeshInputUniform>>>,
-    mut phases: ResMut<ViewSortedRenderPhases<BackFace3d>>,
+    mesh_allocator: Res<MeshAllocator>,
+    gpu_preprocessing_support: Res<GpuPreprocessingSupport>,
+    mut phases: ResMut<ViewBinnedRenderPhases<BackFace3d>>,
     views: Query<(&ExtractedView, &RenderVisibleEntities)>,
     view_key_cache: Res<ViewKeyCache>,
     dirty_specializations: Res<DirtySpecializations>,
@@ -413,7 +313,7 @@ pub(crate) fn queue_back_faces(
         for &main_entity in
             dirty_specializations.iter_to_dequeue(view.retained_view_entity, visible)
         {
-            phase.remove(Entity::PLACEHOLDER, main_entity);
+            phase.remove(main_entity);
         }
         let to_queue: Vec<_> = match new_views.0.remove(&view.retained_view_entity) {
             true => visible.iter_visible().collect(),
@@ -450,26 +350,25 @@ pub(crate) fn queue_back_faces(
                         continue;
                     }
                 };
-            let mesh_center = pbr::get_mesh_instance_world_from_local(
-                *visible_entity,
-                mesh_instance.current_uniform_index,
-                &render_mesh_instances,
-                batched_instance_buffers.as_deref(),
-            )
-            .transform_point3(mesh.aabb_center);
-            phase.add_retained(BackFace3d {
-                sorting_info: TransparentSortingInfo3d::Sorted {
-                    mesh_center,
-                    depth_bias: 0.0,
+            let Some(slabs) = mesh_allocator.mesh_slabs(&mesh_instance.mesh_asset_id()) else {
+                continue;
+            };
+            phase.add(
+                BackFaceBatchSetKey {
+                    pipeline,
+                    draw_function,
+                    slabs,
                 },
-                distance: FloatOrd(0.0),
-                entity: (Entity::PLACEHOLDER, *visible_entity),
-                pipeline,
-                draw_function,
-                batch_range: 0..1,
-                extra_index: PhaseItemExtraIndex::None,
-                indexed: mesh.indexed(),
-            });
+                BackFaceBinKey {
+                    asset_id: mesh_instance.mesh_asset_id().into(),
+                },
+                (*render_entity, *visible_entity),
+                mesh_instance.current_uniform_index,
+                BinnedRenderPhaseType::mesh(
+                    mesh_instance.should_batch(),
+                    &gpu_preprocessing_support,
+                ),
+            );
         }
     }
 }
@@ -486,7 +385,7 @@ pub(crate) fn back_face_pass(
         &ExtractedAo,
         &ViewAoTextures,
     )>,
-    phases: Res<ViewSortedRenderPhases<BackFace3d>>,
+    phases: Res<ViewBinnedRenderPhases<BackFace3d>>,
     ao_pipelines: Res<AoPipelines>,
     mut ctx: RenderContext,
 ) {
