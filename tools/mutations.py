@@ -176,6 +176,14 @@ MUTATIONS = [
         RENDER + ["thickness::back_faces_of_closed_boxes_are_their_far_sides"],
         "the back-face pass's depth is left out of HBAO's layout and bind group",
     ),
+    (
+        "gl-ssao-doubling-dropped",
+        "src/render/shaders/hbao_thesis.wgsl",
+        "return clamp(1.0 - ao * 2.0, 0.0, 1.0);",
+        "return clamp(1.0 - ao * 1.5, 0.0, 1.0);",
+        RENDER + ["estimators::hbao_estimators_and_ssao_plus_match_their_cpu_twins"],
+        "gl_ssao's 1 - 2 AO becomes 1 - 1.5 AO (the thesis estimator, in its own file)",
+    ),
 ]
 
 

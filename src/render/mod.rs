@@ -40,7 +40,7 @@ pub(crate) struct AoShaders {
     pub copy_to_image: Handle<Shader>,
     /// SSAO and SSAO+.
     pub ssao: Handle<Shader>,
-    /// HBAO, its three estimators.
+    /// HBAO (its thesis estimators in the `hbao_thesis` library).
     pub hbao: Handle<Shader>,
     /// The 4x4 box blur.
     pub blur_box: Handle<Shader>,
@@ -129,6 +129,7 @@ pub fn ao_texture_bytes(settings: &AmbientOcclusion, target: UVec2, format: Text
 pub(crate) fn build(app: &mut App) {
     load_shader_library!(app, "shaders/ao_common.wgsl");
     load_shader_library!(app, "shaders/pass_bindings.wgsl");
+    load_shader_library!(app, "shaders/hbao_thesis.wgsl");
     embedded_asset!(app, "shaders/ssao.wgsl");
     embedded_asset!(app, "shaders/hbao.wgsl");
     embedded_asset!(app, "shaders/blur_box.wgsl");

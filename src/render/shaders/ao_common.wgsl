@@ -202,6 +202,11 @@ fn rotated(direction: vec2<f32>, turn: vec2<f32>) -> vec2<f32> {
     );
 }
 
+// The local pixel `distance` pixels from the centre pixel along a unit screen direction.
+fn step_pixel(local: vec2<i32>, direction: vec2<f32>, distance: f32) -> vec2<i32> {
+    return local + vec2<i32>(round(distance * direction));
+}
+
 // The view-space unit vector of a slice through the view vector `v` along the screen
 // `direction`, perpendicular to `v`.
 fn slice_axis(direction: vec2<f32>, v: vec3<f32>) -> vec3<f32> {

@@ -1,10 +1,7 @@
 // Horizon-based AO. Per pixel, NUM_DIRECTIONS screen-space directions of NUM_STEPS samples each
-// look for the horizon around the surface point, and one of three estimators turns it into
-// visibility:
-// - ESTIMATOR_GL_SSAO: the seed's listing 4 (NVIDIA gl_ssao's hbao.frag), the mean of each
-//   sample's sine of elevation above the tangent plane less the bias, with falloff, as 1 - 2 AO;
-// - ESTIMATOR_HORIZON: the seed's horizon integral (Bavoil & Sainz 2008), per direction the
-//   falloff-weighted rises of the running maximum elevation above the tangent;
+// look for the horizon around the surface point, and an estimator turns it into visibility. The
+// product's is ESTIMATOR_COSINE, the one this file reads as; the seed thesis's gl_ssao and
+// horizon estimators, kept for its comparison, live in hbao_thesis.wgsl.
 // - ESTIMATOR_COSINE: GTAO's slice integral (Jimenez et al. 2016): per slice through the view
 //   vector the two horizon angles within the radius and the projected normal, integrated in
 //   closed form with the cosine weight, the quantity the ray-traced reference defines. Under
@@ -22,8 +19,14 @@
 #import bevy_ao::common::{
     ScreenRect, in_rect, noise_tile_values,
     shape_visibility, view_vector, temporal_shift, is_orthographic, slice_rotation,
-    first_direction, rotated, slice_axis, PI, TAU,
+    first_direction, rotated, slice_axis, step_pixel, PI, TAU,
 }
+#ifdef ESTIMATOR_GL_SSAO
+#import bevy_ao::hbao_thesis::{GlSsaoParameters, gl_ssao_visibility}
+#endif
+#ifdef ESTIMATOR_HORIZON
+#import bevy_ao::hbao_thesis::{horizon_rise, horizon_slice}
+#endif
 
 // `HbaoConstants` in constants.rs, built on the CPU per view.
 struct HbaoConstants {
@@ -53,85 +56,6 @@ struct Surface {
     p: vec3<f32>,
     n: vec3<f32>,
     v: vec3<f32>,
-}
-
-// The local pixel `distance` pixels from the centre pixel along a unit screen direction.
-fn step_pixel(local: vec2<i32>, direction: vec2<f32>, distance: f32) -> vec2<i32> {
-    return local + vec2<i32>(round(distance * direction));
-}
-
-// Occlusion of tap `tap` (as `load_depth_tap` returns it) for surface point `p` with normal `n`
-// (gl_ssao's ComputeAO): the sine of the sample's elevation above the tangent plane less the
-// bias, fading out quadratically to zero at the radius; none from sky, which is truly open.
-fn gl_ssao_occlusion(p: vec3<f32>, n: vec3<f32>, tap: vec4<f32>) -> f32 {
-    if tap.w == 0.0 {
-        return 0.0;
-    }
-    let v = tap.xyz - p;
-    let v_dot_v = dot(v, v);
-    if v_dot_v <= 0.0 {
-        return 0.0;
-    }
-    let n_dot_v = dot(n, v) * inverseSqrt(v_dot_v);
-    let falloff = 1.0 - v_dot_v / constants.radius_squared;
-    return clamp(n_dot_v - constants.sine_bias, 0.0, 1.0) * clamp(falloff, 0.0, 1.0);
-}
-
-// gl_ssao's estimator: directions over the full circle, NUM_STEPS evenly spaced samples each.
-fn gl_ssao_visibility(
-    surface: Surface,
-    rect: ScreenRect,
-    local: vec2<i32>,
-    radius_pixels: f32,
-    rotation: f32,
-    offset: f32,
-) -> f32 {
-    let step_pixels = radius_pixels / f32(#{NUM_STEPS} + 1u);
-#ifdef DEPTH_PYRAMID
-    // Steps nearer than PYRAMID_DISTANCE read the depth buffer, the rest the depth pyramid.
-    let first_far = ceil((PYRAMID_DISTANCE - 1.0) / step_pixels - offset);
-    let near = u32(clamp(first_far, 0.0, f32(#{NUM_STEPS})));
-#else
-    let near = u32(#{NUM_STEPS});
-#endif
-    var ao = 0.0;
-    var on_screen = 0.0;
-    let start = first_direction(rotation, #{NUM_DIRECTIONS}, true);
-    var direction = start[0];
-    for (var d = 0u; d < #{NUM_DIRECTIONS}; d++) {
-        if d > 0u {
-            direction = rotated(direction, start[1]);
-        }
-        // A per-pixel start offset so the steps of neighbouring pixels interleave.
-        var s = 0u;
-        for (; s < near; s++) {
-            let sample_local = step_pixel(local, direction, (offset + f32(s)) * step_pixels + 1.0);
-            // Samples outside the view carry no information: left out of the mean.
-            if !in_rect(rect, sample_local) {
-                break;
-            }
-            on_screen += 1.0;
-            ao += gl_ssao_occlusion(surface.p, surface.n, load_depth_tap(rect, sample_local));
-        }
-#ifdef DEPTH_PYRAMID
-        // A sample that left the view ends the direction: the far loop starts past its end.
-        s = select(#{NUM_STEPS}, s, s == near);
-        for (; s < #{NUM_STEPS}; s++) {
-            let distance = (offset + f32(s)) * step_pixels + 1.0;
-            let sample_local = step_pixel(local, direction, distance);
-            if !in_rect(rect, sample_local) {
-                break;
-            }
-            on_screen += 1.0;
-            let tap = load_pyramid_tap(rect, sample_local, distance);
-            ao += gl_ssao_occlusion(surface.p, surface.n, tap);
-        }
-#endif
-    }
-    // gl_ssao: the mean over samples (here over those on screen), normalised by the bias-free
-    // range, then "1 - 2 AO".
-    ao *= constants.gl_ssao_scale / max(on_screen, 1.0);
-    return clamp(1.0 - ao * 2.0, 0.0, 1.0);
 }
 
 // What one direction of a slice found.
@@ -279,7 +203,7 @@ fn visit(state: ptr<function, March>, surface: Surface, tap: vec4<f32>) {
     let c = dot(w_unit, surface.v);
     if c > (*state).side.horizon_cos {
 #ifdef ESTIMATOR_HORIZON
-        (*state).side.rise += (1.0 - w_squared / radius_squared) * (c - (*state).side.horizon_cos);
+        (*state).side.rise += horizon_rise(w_squared, radius_squared, c, (*state).side.horizon_cos);
 #endif
         (*state).side.horizon_cos = c;
     }
@@ -503,9 +427,12 @@ fn slice_visibility(
             backward_frame,
         );
 #ifdef ESTIMATOR_HORIZON
-        occluded += forward.rise + backward.rise;
-        unoccluded += select(0.0, 1.0, forward.on_screen > 0.0)
-            + select(0.0, 1.0, backward.on_screen > 0.0);
+        let slice = horizon_slice(
+            vec2(forward.rise, forward.on_screen),
+            vec2(backward.rise, backward.on_screen),
+        );
+        occluded += slice.x;
+        unoccluded += slice.y;
 #else
         let weight = projected_length * (forward.on_screen + backward.on_screen)
             / f32(2u * #{NUM_STEPS});
@@ -578,7 +505,10 @@ fn main(
     let rotation = slice_rotation(tile, shift.x);
     let offset = fract(noise_tile_values(tile, 0u).y + shift.y);
 #ifdef ESTIMATOR_GL_SSAO
-    let visibility = gl_ssao_visibility(surface, rect, local, radius_pixels, rotation, offset);
+    let parameters =
+        GlSsaoParameters(constants.radius_squared, constants.sine_bias, constants.gl_ssao_scale);
+    let visibility =
+        gl_ssao_visibility(p, n, rect, local, radius_pixels, rotation, offset, parameters);
 #else
     let visibility = slice_visibility(surface, rect, local, radius_pixels, rotation, offset);
 #endif
