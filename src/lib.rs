@@ -76,6 +76,7 @@ pub mod inspect {
     pub use crate::pass::AoFloorPass;
     #[cfg(feature = "inspect")]
     pub use crate::render::HistoryTexel;
+    pub use crate::render::plan::{DEPTH_MIP_OFFSET, DEPTH_PYRAMID_LEVELS, PYRAMID_DISTANCE};
     #[cfg(feature = "inspect")]
     pub use crate::render::readback::{
         BackFaceLayers, DepthPyramidLevel, read_ao_pass_output, read_back_face_layers,

@@ -184,6 +184,14 @@ MUTATIONS = [
         RENDER + ["estimators::hbao_estimators_and_ssao_plus_match_their_cpu_twins"],
         "gl_ssao's 1 - 2 AO becomes 1 - 1.5 AO (the thesis estimator, in its own file)",
     ),
+    (
+        "workgroup-size-changed-in-one-shader",
+        "src/render/shaders/blur_box.wgsl",
+        "@compute @workgroup_size(8, 8, 1)",
+        "@compute @workgroup_size(16, 8, 1)",
+        LIB + ["plan::tests::shared_numbers_are_the_plans"],
+        "one shader's workgroup differs from the one the plan dispatches for",
+    ),
 ]
 
 

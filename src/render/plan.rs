@@ -40,7 +40,15 @@ pub(crate) fn texel_workgroups(size: UVec2) -> UVec2 {
 
 /// Levels of the depth pyramid: the depth buffer's mips 1 to 4 (mip 0 is the depth buffer
 /// itself, which the passes read directly), as XeGTAO's five levels.
-pub(crate) const DEPTH_PYRAMID_LEVELS: u32 = 4;
+pub const DEPTH_PYRAMID_LEVELS: u32 = 4;
+
+/// XeGTAO's `DepthMIPSamplingOffset`: a tap `D` pixels away reads depth mip `log2(D) - 3.3`, a
+/// block about a tenth of its distance wide (`pyramid_mip` in pass_bindings.wgsl).
+pub const DEPTH_MIP_OFFSET: f32 = 3.3;
+
+/// Taps nearer than this many pixels read the depth buffer, farther ones the pyramid: where
+/// the mip selection reaches mip 1, `exp2(1 + DEPTH_MIP_OFFSET)` to two decimals.
+pub const PYRAMID_DISTANCE: f32 = 19.70;
 
 /// Size of the pyramid's first level (the depth buffer's mip 1) for a render target: half the
 /// target, rounded up, and at least 8 texels a side so that every level exists. Level l is this

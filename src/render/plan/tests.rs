@@ -282,11 +282,48 @@ fn layered_texel(group: UVec2, groups: UVec2, lane: UVec2) -> UVec2 {
     tile * INTERLEAVED_TILE + lane * 4 + UVec2::new(layer % 4, layer / 4)
 }
 
+/// The numbers the plan and the shaders share are the plan's: the strip width, the workgroup
+/// and tile sizes, the pyramid's levels and mip selection, and every compute shader's
+/// `@workgroup_size`. Bug caught: one side changed alone (a dispatch sized for another
+/// workgroup leaves texels unwritten; a pyramid level the shader reads that the plan never
+/// allocated).
 #[test]
-fn shader_strip_width_is_the_plans() {
+fn shared_numbers_are_the_plans() {
     let source = include_str!("../shaders/pass_bindings.wgsl");
-    let line = format!("const STRIP_TILES: u32 = {STRIP_TILES}u;");
-    assert!(source.contains(&line), "pass_bindings.wgsl lacks `{line}`");
+    let lines = [
+        format!("const STRIP_TILES: u32 = {STRIP_TILES}u;"),
+        format!("const WORKGROUP_SIZE: u32 = {WORKGROUP_SIZE}u;"),
+        format!("const INTERLEAVED_TILE: u32 = {INTERLEAVED_TILE}u;"),
+        format!("const DEPTH_PYRAMID_LEVELS: i32 = {DEPTH_PYRAMID_LEVELS};"),
+        format!("const DEPTH_MIP_OFFSET: f32 = {DEPTH_MIP_OFFSET};"),
+        format!("const PYRAMID_DISTANCE: f32 = {PYRAMID_DISTANCE:.2};"),
+    ];
+    for line in lines {
+        assert!(source.contains(&line), "pass_bindings.wgsl lacks `{line}`");
+    }
+    assert!((PYRAMID_DISTANCE - (1.0 + DEPTH_MIP_OFFSET).exp2()).abs() < 0.005);
+    let shaders = [
+        include_str!("../shaders/ssao.wgsl"),
+        include_str!("../shaders/hbao.wgsl"),
+        include_str!("../shaders/blur_box.wgsl"),
+        include_str!("../shaders/blur_bilateral.wgsl"),
+        include_str!("../shaders/upsample.wgsl"),
+        include_str!("../shaders/temporal.wgsl"),
+        include_str!("../shaders/depth_pyramid.wgsl"),
+        include_str!("../shaders/floor.wgsl"),
+        include_str!("../shaders/copy_to_image.wgsl"),
+    ];
+    let wanted = format!("@workgroup_size({WORKGROUP_SIZE}, {WORKGROUP_SIZE}, 1)");
+    for shader in shaders {
+        let sizes: Vec<&str> = shader
+            .lines()
+            .filter(|l| l.contains("@workgroup_size"))
+            .collect();
+        assert!(
+            !sizes.is_empty() && sizes.iter().all(|l| l.contains(&wanted)),
+            "{sizes:?}: not {wanted}"
+        );
+    }
 }
 
 #[test]

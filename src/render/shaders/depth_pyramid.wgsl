@@ -7,7 +7,9 @@
 // The mean, not the nearest depth: on a plane the mean of view depth lies on or behind the
 // surface (1 / z is affine on screen, so z is convex), so coarse taps never lift an open floor
 // into its own occluder. R32Float (`DEPTH_PYRAMID_FORMAT` in plan.rs says why not R16Float).
-#import bevy_ao::pass_bindings::{view, load_depth, pyramid_base_size, pyramid_level_origin}
+#import bevy_ao::pass_bindings::{
+    view, load_depth, pyramid_base_size, pyramid_level_origin, DEPTH_PYRAMID_LEVELS, WORKGROUP_SIZE,
+}
 #import bevy_ao::common::{screen_rect, in_rect, is_sky_depth, linear_depth_from_buffer}
 
 // The pyramid's atlas: every level in one texture (`pyramid_level_origin`).
@@ -75,9 +77,9 @@ fn main(
     store_level(0, id.xy, depth_0);
     tile[lid.y][lid.x] = depth_0;
     // Each next level: a quarter of the invocations reduce the tile, then keep their texel in it.
-    for (var level = 1u; level < 4u; level++) {
+    for (var level = 1u; level < u32(DEPTH_PYRAMID_LEVELS); level++) {
         workgroupBarrier();
-        let side = 8u >> level;
+        let side = WORKGROUP_SIZE >> level;
         let reducing = all(lid.xy < vec2(side));
         var depth = 0.0;
         if reducing {

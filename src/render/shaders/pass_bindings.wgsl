@@ -270,6 +270,14 @@ fn surface_pixel(id: vec3<u32>, here: ptr<function, PassPixel>) -> bool {
 // Tiles per column strip in the order the AO passes take their tiles (why 8: `STRIP_TILES` in
 // plan.rs's tests, which model this order and check the two agree).
 const STRIP_TILES: u32 = 8u;
+// Invocations per workgroup side of every pass (`WORKGROUP_SIZE` in plan.rs, checked there, as
+// are the two below and every shader's `@workgroup_size`).
+const WORKGROUP_SIZE: u32 = 8u;
+// Texels per side of an interleaved tile (`INTERLEAVED_TILE`): 4x4 layers of 8x8 invocations.
+const INTERLEAVED_TILE: u32 = 32u;
+// Layers per side of an interleaved tile: texels of one layer agree modulo this, as the 4x4
+// noise tile's do.
+const TILE_LAYERS: u32 = INTERLEAVED_TILE / WORKGROUP_SIZE;
 
 // `surface_pixel` for the AO passes, whose workgroups take the grid layer by layer, tile by
 // tile: each 32x32-texel tile is split into the 16 interleaved layers of texels whose
@@ -288,15 +296,16 @@ fn surface_pixel_by_layer(
     here: ptr<function, PassPixel>,
 ) -> bool {
     let index = group.y * groups.x + group.x;
-    let layer = index % 16u;
-    let tile_index = index / 16u;
+    let layer = index % (TILE_LAYERS * TILE_LAYERS);
+    let tile_index = index / (TILE_LAYERS * TILE_LAYERS);
     // Dispatches are whole tiles (`workgroups` in plan.rs); the last strip may be narrower.
-    let tiles = groups.xy / 4u;
+    let tiles = groups.xy / TILE_LAYERS;
     let strip = tile_index / (STRIP_TILES * tiles.y);
     let in_strip = tile_index % (STRIP_TILES * tiles.y);
     let width = min(STRIP_TILES, tiles.x - strip * STRIP_TILES);
     let tile = vec2(strip * STRIP_TILES + in_strip % width, in_strip / width);
-    let grid = tile * 32u + lane.xy * 4u + vec2(layer % 4u, layer / 4u);
+    let grid = tile * INTERLEAVED_TILE + lane.xy * TILE_LAYERS
+        + vec2(layer % TILE_LAYERS, layer / TILE_LAYERS);
     return surface_texel(vec2<i32>(grid), here);
 }
 

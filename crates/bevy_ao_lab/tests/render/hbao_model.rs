@@ -83,10 +83,10 @@ fn position(
 }
 
 /// Levels of the pyramid, XeGTAO's mip offset and the distance from which taps read the
-/// pyramid, as in `pass_bindings.wgsl`.
-const PYRAMID_LEVELS: usize = 4;
-const DEPTH_MIP_OFFSET: f32 = 3.3;
-pub const PYRAMID_DISTANCE: f32 = 19.70;
+/// pyramid: the plugin's own (which a test of its own holds equal to `pass_bindings.wgsl`).
+const PYRAMID_LEVELS: usize = bevy_ao::inspect::DEPTH_PYRAMID_LEVELS as usize;
+use bevy_ao::inspect::DEPTH_MIP_OFFSET;
+pub use bevy_ao::inspect::PYRAMID_DISTANCE;
 
 /// A CPU build of `depth_pyramid.wgsl` for a full-target camera: level l holds the depth
 /// buffer's mip l + 1, the mean of the surface depths below each texel, computed in f32 over
