@@ -192,6 +192,14 @@ MUTATIONS = [
         LIB + ["plan::tests::shared_numbers_are_the_plans"],
         "one shader's workgroup differs from the one the plan dispatches for",
     ),
+    (
+        "history-rounding-stalls",
+        "src/render/shaders/temporal.wgsl",
+        "        stored = stored_visibility(result, kept, current);",
+        "        stored = result;",
+        RENDER + ["temporal::lost_shadows_fade_all_the_way"],
+        "the history rounds to nearest only, and stalls 8 steps short of a steady input",
+    ),
 ]
 
 

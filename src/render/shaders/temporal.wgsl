@@ -50,11 +50,24 @@ struct History {
 }
 
 // Bits 0-15 the depth as binary16, 16-27 the visibility as 12-bit unorm, 28-31 frames - 1
-// (`pack_history` in temporal.rs is the CPU twin).
+// (`HistoryTexel` in temporal.rs unpacks it on the CPU).
 fn pack_history(h: History) -> u32 {
     let depth = pack2x16float(vec2(h.depth, 0.0)) & 0xffffu;
     let ao = u32(round(clamp(h.ao, 0.0, 1.0) * 4095.0));
     return depth | (ao << 16u) | ((clamp(h.frames, 1u, 16u) - 1u) << 28u);
+}
+
+// The visibility a blend stores: `result` on the history's 12-bit grid, rounded to nearest,
+// except where that stores `kept` again while this frame lies more than half a step from it:
+// then one step towards this frame. Rounding alone stalls up to max_frames / 2 steps short of
+// a steady input (the blend's move rounds to nothing), so a lost shadow stayed 0.002 deep.
+fn stored_visibility(result: f32, kept: f32, current: f32) -> f32 {
+    let stored = round(clamp(result, 0.0, 1.0) * 4095.0);
+    let towards = clamp(current, 0.0, 1.0) * 4095.0 - stored;
+    if stored == round(clamp(kept, 0.0, 1.0) * 4095.0) && abs(towards) > 0.5 {
+        return (stored + sign(towards)) / 4095.0;
+    }
+    return stored / 4095.0;
 }
 
 // A texel never written holds 0: depth 0, which no surface has, so it reads as no history.
@@ -223,6 +236,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     var result = current;
     var frames = 1u;
+    var stored = current;
     if history.frames > 0u {
         let range = neighbourhood(rect, here.grid);
         let kept = clamp(
@@ -235,7 +249,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         // one frame (max_frames 1) keeps none of them.
         let blend = select(weight / (f32(frames - 1u) + weight), 1.0, frames <= 1u);
         result = mix(kept, current, blend);
+        stored = stored_visibility(result, kept, current);
     }
     textureStore(ao_output, texel, vec4(result));
-    textureStore(history_out, texel, vec4(pack_history(History(result, frames, -p.z))));
+    textureStore(history_out, texel, vec4(pack_history(History(stored, frames, -p.z))));
 }

@@ -19,6 +19,7 @@ mod reference;
 mod ssao;
 mod ssao_model;
 mod switching;
+mod taa;
 mod temporal;
 mod thickness;
 mod timings;

@@ -447,6 +447,42 @@ fn moving_occluders_ghost_at_most_the_clamp_margin() {
     );
 }
 
+/// A lost shadow fades all the way: 80 frames after the cube moved, where every one of the last
+/// 16 frames' AO passes wrote 1 (open in every stratum of the cycle), the history reads 1 within
+/// one step of its 12 bits. Rounding to nearest alone stalls where the blend's move rounds to
+/// nothing, up to `max_frames / 2` steps short of a steady input, so the ghost stayed for good
+/// (measured before the fix: 2963 texels stuck at 0.9983, 7 steps short).
+#[test]
+fn lost_shadows_fade_all_the_way() {
+    let (mut harness, before, after, _) = moved_cube(1.0, Vec3::new(0.45, 0.25, 0.0));
+    for _ in 0..4 * FRAMES {
+        harness.update();
+    }
+    let mut open_throughout = vec![true; before.len()];
+    for _ in 0..FRAMES {
+        harness.update();
+        let raw = harness.ao_pass_output().unwrap().2;
+        for (open, ao) in open_throughout.iter_mut().zip(raw) {
+            *open &= ao == 1.0;
+        }
+    }
+    let now = history(&mut harness);
+    let lost: Vec<usize> = (0..now.len())
+        .filter(|&i| before[i].depth > 2.9 && after[i].depth > 2.9 && now[i].depth > 2.9)
+        .filter(|&i| before[i].ao < 0.97 && open_throughout[i])
+        .collect();
+    assert!(lost.len() > 100, "{} texels lost the shadow", lost.len());
+    let worst = lost.iter().map(|&i| 1.0 - now[i].ao).fold(0.0f32, f32::max);
+    println!(
+        "{} texels lost the shadow; the history lags by at most {worst}",
+        lost.len()
+    );
+    assert!(
+        worst <= 1.0 / 4095.0 + 1e-6,
+        "the history stalls {worst} short"
+    );
+}
+
 /// A small pan keeps the history of every texel still in view and starts over where new
 /// surface enters at the screen edge; a jump past the cut distance, a changed viewport and a
 /// changed setting start over everywhere.

@@ -1,0 +1,136 @@
+//! TAA and the AO's own history on one camera: both run, TAA's on the lit image after the
+//! AO's. What the two together leave of a moved occluder's shadow, measured on the lit image.
+
+use bevy::anti_alias::taa::TemporalAntiAliasing;
+use bevy::prelude::*;
+use bevy_ao::{AmbientOcclusion, AoBlur, AoPreset, AoTemporal, HbaoSettings};
+
+use crate::harness::{Frame, Harness, luminance};
+use crate::scenes::{self, FLOOR_SIZE};
+
+/// Frames measured after the move.
+const AFTER: usize = 16;
+
+/// The lost shadow's lag on the lit image in each of the `AFTER` frames after a 0.5 m cube on an
+/// open floor (seen from 3 m above, ambient light only, so a floor pixel's lit value is its
+/// albedo times the AO PBR applied) moves 0.9 m: the mean, over the floor pixels it shadowed
+/// before and that are open now, of how much darker each frame is than the settled image
+/// (relative). HBAO at the Low preset, 1 m radius, unblurred, with the AO history or without,
+/// with TAA or without.
+fn lost_shadow_lag(taa: bool, history: bool) -> Vec<f32> {
+    let mut cube = Entity::PLACEHOLDER;
+    let settings = AmbientOcclusion::hbao(HbaoSettings {
+        radius: 0.5,
+        ..HbaoSettings::default()
+    })
+    .with_preset(AoPreset::Low)
+    .with_blur(AoBlur::None);
+    let settings = match history {
+        true => settings.with_temporal(AoTemporal::accumulate()),
+        false => settings,
+    };
+    let mut harness = Harness::new(FLOOR_SIZE.0, FLOOR_SIZE.1, |world, camera| {
+        scenes::open_floor_scene(world, camera);
+        cube = bevy_ao_lab::scenes::spawn_box(world, Vec3::new(-0.6, 0.25, 0.0), Vec3::splat(0.5));
+        world.entity_mut(camera).insert(settings);
+        if taa {
+            world
+                .entity_mut(camera)
+                .insert(TemporalAntiAliasing::default());
+        }
+    });
+    // Both histories full (the AO's 16 frames, TAA's blend of about a tenth a frame).
+    let before = harness.render(AoTemporal::DEFAULT_MAX_FRAMES + 48);
+    let moved_to = Vec3::new(0.6, 0.25, 0.0);
+    harness
+        .app
+        .world_mut()
+        .entity_mut(cube)
+        .insert(Transform::from_translation(moved_to));
+    // The first frame read back with the cube at its new place (its depth changed), then the
+    // next ones.
+    let moved = |frame: &Frame| {
+        let changed = (frame.depth.iter().zip(&before.depth))
+            .filter(|(now, was)| (*now - *was).abs() > 0.1)
+            .count();
+        changed > 100
+    };
+    let mut frames: Vec<Frame> = Vec::new();
+    for _ in 0..(AFTER + 20) {
+        let Some(frame) = harness.next_readback() else {
+            continue;
+        };
+        if !frames.is_empty() || moved(&frame) {
+            frames.push(frame);
+        }
+        if frames.len() == AFTER {
+            break;
+        }
+    }
+    assert_eq!(frames.len(), AFTER, "the moved cube never showed");
+    let settled = harness.render(AoTemporal::DEFAULT_MAX_FRAMES + 48);
+    let lost: Vec<usize> = (0..settled.ao.len())
+        .filter(|&i| before.depth[i] > 2.9 && settled.depth[i] > 2.9)
+        .filter(|&i| before.ao[i] < 0.97 && settled.ao[i] > 0.999)
+        .collect();
+    assert!(lost.len() > 100, "{} pixels lost the shadow", lost.len());
+    frames
+        .iter()
+        .map(|frame| {
+            let lag: f32 = lost
+                .iter()
+                .map(|&i| {
+                    let open = luminance(settled.lit[i]);
+                    (open - luminance(frame.lit[i])) / open
+                })
+                .sum();
+            lag / lost.len() as f32
+        })
+        .collect()
+}
+
+/// TAA on top of the AO history ghosts no more than the two apart: in each of the 16 frames
+/// after the move, the lost shadow's lag with both is at most TAA's own lag (TAA alone, the AO
+/// computed afresh every frame) plus the largest lag the AO history alone had up to that frame,
+/// plus 0.01 (the lit image's 8 bits and the noise). Why that bound: TAA's output is a convex
+/// blend of its clamped history and this frame's input, so it cannot lag its input's worst
+/// frame by more than it lags a fresh input. And the ghost fades: after 16 frames it is at most
+/// half of the first frame's (the AO history alone keeps (15/16)^15 = 0.38 of it). Measured
+/// (lavapipe), lag after 1, 4 and 16 frames: AO history 0.033, 0.027, 0.013; TAA 0.0005, 0,
+/// 0; both 0.037, 0.030, 0.015; neither 0. Bugs caught: the two histories compounding (an AO
+/// history that reads TAA's output, or TAA fed a history that never converges).
+#[test]
+fn taa_over_the_ao_history_ghosts_no_more_than_the_two_apart() {
+    let fresh = lost_shadow_lag(false, false);
+    let history = lost_shadow_lag(false, true);
+    let taa = lost_shadow_lag(true, false);
+    let both = lost_shadow_lag(true, true);
+    let show = |lags: &[f32]| {
+        [1, 2, 4, 8, 16]
+            .map(|k| format!("{k}: {:.4}", lags[k - 1]))
+            .join(", ")
+    };
+    println!("lost shadow's lag on the lit image after frames");
+    println!("  neither history: {}", show(&fresh));
+    println!("  AO history:      {}", show(&history));
+    println!("  TAA:             {}", show(&taa));
+    println!("  both:            {}", show(&both));
+    // Without either history the first frame after the move already shows the open floor.
+    assert!(fresh[0].abs() <= 0.01, "{fresh:?}");
+    for k in 0..AFTER {
+        let worst_history = history[..=k].iter().copied().fold(0.0f32, f32::max);
+        let bound = taa[k].max(0.0) + worst_history + 0.01;
+        assert!(
+            both[k] <= bound,
+            "frame {}: both histories lag {} > TAA {} + the AO history's worst {}",
+            k + 1,
+            both[k],
+            taa[k],
+            worst_history
+        );
+    }
+    assert!(
+        both[AFTER - 1] <= 0.5 * both[0].max(0.02),
+        "the ghost did not fade: {both:?}"
+    );
+}
