@@ -43,8 +43,23 @@ pub fn camera_passes(
 /// its AO work (no floor pass, copy or debug view), one per pass in frame order: what a budget
 /// counts.
 pub fn ao_work_keys(camera: Entity, settings: &AmbientOcclusion, size: UVec2) -> Vec<TimingKey> {
-    let configuration = AoConfiguration::of(settings);
-    camera_passes(settings, false, false, false)
+    camera_timing_keys(camera, settings, (false, false, false), size)
+}
+
+/// The keys of every pass a camera with these components runs at a viewport of `size`
+/// ([`camera_passes`] with its flags: the floor pass alone, an output image, a debug view),
+/// in frame order: what [`AoDiagnosticsPlugin`] files its GPU times under.
+pub fn camera_timing_keys(
+    camera: Entity,
+    settings: &AmbientOcclusion,
+    (floor_only, has_output_image, has_debug_view): (bool, bool, bool),
+    size: UVec2,
+) -> Vec<TimingKey> {
+    let configuration = match floor_only {
+        true => AoConfiguration::floor(),
+        false => AoConfiguration::of(settings),
+    };
+    camera_passes(settings, floor_only, has_output_image, has_debug_view)
         .into_iter()
         .map(|pass| TimingKey::new(camera, configuration.clone(), pass, size))
         .collect()
@@ -365,7 +380,7 @@ pub(crate) fn collect_ao_timings(
             .insert(camera, size)
             .is_some_and(|old| old != size)
     };
-    let mut wanted: Vec<(Entity, AoConfiguration, AoPass, UVec2)> = Vec::new();
+    let mut wanted: Vec<TimingKey> = Vec::new();
     for (camera, view, settings, floor, output, debug) in &ours {
         // Late samples of the old settings (or viewport) must not land in a series.
         if settings.is_changed() || resized(camera, view) {
@@ -374,13 +389,12 @@ pub(crate) fn collect_ao_timings(
         let (Some(size), true) = (view.physical_viewport_size(), view.is_active) else {
             continue;
         };
-        let configuration = match floor {
-            true => AoConfiguration::floor(),
-            false => AoConfiguration::of(&settings),
-        };
-        for pass in camera_passes(&settings, floor, output, debug) {
-            wanted.push((camera, configuration.clone(), pass, size));
-        }
+        wanted.extend(camera_timing_keys(
+            camera,
+            &settings,
+            (floor, output, debug),
+            size,
+        ));
     }
     // Bevy's span is global: it can be attributed only while one camera uses Bevy's SSAO.
     let active: Vec<_> = bevy_ssao.iter().filter(|(_, c, _)| c.is_active).collect();
@@ -393,7 +407,12 @@ pub(crate) fn collect_ao_timings(
         [(camera, view, settings)] => {
             if let Some(size) = view.physical_viewport_size() {
                 let configuration = AoConfiguration::bevy_ssao(settings);
-                wanted.push((*camera, configuration, AoPass::BevySsao, size));
+                wanted.push(TimingKey::new(
+                    *camera,
+                    configuration,
+                    AoPass::BevySsao,
+                    size,
+                ));
             }
         }
         [] => {}
@@ -406,11 +425,10 @@ pub(crate) fn collect_ao_timings(
         }
         _ => {}
     }
-    for (camera, configuration, pass, size) in wanted {
-        let path = gpu_time_path(pass, camera);
+    for key in wanted {
+        let path = gpu_time_path(key.pass, key.camera);
         for (time, ms) in timings.take_new(&store, &path) {
-            let key = TimingKey::new(camera, configuration.clone(), pass, size);
-            timings.record(key, time, ms);
+            timings.record(key.clone(), time, ms);
         }
     }
 }
