@@ -150,7 +150,12 @@ impl SweepConfig {
     /// which its timings are filed too, but for the default settings' row (`.../default/...`)
     /// and a budget's (`budget/0.5x/-`).
     pub fn label(&self) -> String {
-        format!("{}/{}/{}", self.series_name(), self.preset(), self.blur())
+        match (self, self.configuration()) {
+            (SweepConfig::Default | SweepConfig::Budget { .. }, _) | (_, None) => {
+                format!("{}/{}/{}", self.series_name(), self.preset(), self.blur())
+            }
+            (_, Some(configuration)) => configuration.to_string(),
+        }
     }
 
     /// The AO passes (the work a game pays for) this configuration records; none for a budget,
