@@ -30,12 +30,14 @@ pub(crate) enum PassBinding {
     HistoryIn,
     /// This frame's AO history.
     HistoryOut,
+    /// The tiles' importance, read and accumulated by the adaptive AO pass.
+    Importance,
 }
 
 impl PassBinding {
     /// Every binding, in index order.
     #[cfg(test)]
-    pub(crate) const ALL: [Self; 11] = [
+    pub(crate) const ALL: [Self; 12] = [
         Self::Depth,
         Self::Input,
         Self::Output,
@@ -47,6 +49,7 @@ impl PassBinding {
         Self::MotionVectors,
         Self::HistoryIn,
         Self::HistoryOut,
+        Self::Importance,
     ];
 
     /// The binding's index in group 0, the same in every pass that has it.
@@ -63,6 +66,7 @@ impl PassBinding {
             Self::MotionVectors => 8,
             Self::HistoryIn => 9,
             Self::HistoryOut => 10,
+            Self::Importance => 11,
         }
     }
 
@@ -82,6 +86,7 @@ impl PassBinding {
             Self::MotionVectors => "motion_vectors",
             Self::HistoryIn => "history_in",
             Self::HistoryOut => "history_out",
+            Self::Importance => "tile_importance",
         }
     }
 }
@@ -107,6 +112,7 @@ impl AoPassKey {
                 bindings.extend(self.has_constants().then_some(Constants));
                 bindings.extend(self.reads_depth_pyramid().then_some(DepthPyramid));
                 bindings.extend(self.reads_back_faces().then_some(BackFaceDepth));
+                bindings.extend(self.adaptive_slices().then_some(Importance));
                 bindings
             }
         }
@@ -127,7 +133,12 @@ mod tests {
                 let rest = line.trim().strip_prefix("@group(0) @binding(")?;
                 let (index, rest) = rest.split_once(')')?;
                 let rest = rest.trim().strip_prefix("var")?;
-                let rest = rest.trim_start_matches(|c: char| c != ' ').trim();
+                // `var<storage, read_write> name`: the address space may hold a space.
+                let rest = match rest.split_once('>') {
+                    Some((space, name)) if space.starts_with('<') => name,
+                    _ => rest,
+                }
+                .trim();
                 let name = rest.split(':').next()?.trim();
                 Some((index.parse().ok()?, name.to_string()))
             })
@@ -135,6 +146,8 @@ mod tests {
     }
 
     const SHARED: &str = include_str!("shaders/pass_bindings.wgsl");
+    /// The adaptive HBAO pass's library, which declares the tiles' importance.
+    const TILE_IMPORTANCE: &str = include_str!("shaders/tile_importance.wgsl");
 
     /// Each kind of pass (every flag that changes its bindings) with its own shader.
     fn passes() -> Vec<(AoPassKey, &'static str)> {
@@ -144,22 +157,24 @@ mod tests {
             prepass_normals: true,
             depth_pyramid,
         };
-        let hbao = |depth_pyramid, thickness| AoPassKey::Hbao {
+        let hbao = |depth_pyramid, thickness, adaptive_slices| AoPassKey::Hbao {
             estimator: HbaoEstimator::Cosine,
             directions: 4,
             steps: 4,
             prepass_normals: true,
             depth_pyramid,
             thickness,
+            adaptive_slices,
         };
         let ssao = include_str!("shaders/ssao.wgsl");
         let hbao_source = include_str!("shaders/hbao.wgsl");
         vec![
             (kernel(false), ssao),
             (kernel(true), ssao),
-            (hbao(false, ThicknessSource::Infinite), hbao_source),
-            (hbao(true, ThicknessSource::Constant), hbao_source),
-            (hbao(false, ThicknessSource::BackFaces), hbao_source),
+            (hbao(false, ThicknessSource::Infinite, false), hbao_source),
+            (hbao(true, ThicknessSource::Constant, false), hbao_source),
+            (hbao(false, ThicknessSource::BackFaces, false), hbao_source),
+            (hbao(false, ThicknessSource::Infinite, true), hbao_source),
             (AoPassKey::BlurBox, include_str!("shaders/blur_box.wgsl")),
             (
                 AoPassKey::BlurBilateral { horizontal: true },
@@ -195,6 +210,7 @@ mod tests {
             );
             let declared: Vec<(u32, String)> = declarations(SHARED)
                 .into_iter()
+                .chain(declarations(TILE_IMPORTANCE))
                 .chain(declarations(source))
                 .collect();
             for binding in key.bindings() {
@@ -228,6 +244,6 @@ mod tests {
             );
         }
         let all: Vec<u32> = PassBinding::ALL.iter().map(|b| b.index()).collect();
-        assert_eq!(all, (0..11).collect::<Vec<u32>>());
+        assert_eq!(all, (0..12).collect::<Vec<u32>>());
     }
 }
