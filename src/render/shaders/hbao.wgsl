@@ -15,10 +15,7 @@
 }
 #ifdef ADAPTIVE_SLICES
 #import bevy_ao::pass_bindings::layer_of_tile
-#import bevy_ao::tile_importance::{
-    importance_frames, begin_tile, publish_tile, group_slices, group_importance,
-    group_occlusion, group_texels, OCCLUSION_SCALE,
-}
+#import bevy_ao::tile_importance::{importance_frames, choose_slices, publish_texel}
 #endif
 #ifdef THICKNESS_BACK_FACES
 #import bevy_ao::pass_bindings::load_back_face_depths
@@ -480,23 +477,14 @@ fn main(
 #ifdef ADAPTIVE_SLICES
     let taken = layer_of_tile(group, groups);
     let frames = importance_frames(groups);
-    if lane_index == 0u {
-        begin_tile(frames, vec2<i32>(taken.xy), UNIFORM_SLICES);
-    }
-    let slices = workgroupUniformLoad(&group_slices);
+    let choice = choose_slices(frames, vec2<i32>(taken.xy), UNIFORM_SLICES);
+    let slices = choice.slices;
 #else
     let slices = UNIFORM_SLICES;
 #endif
     let occlusion = occlusion_here(group, groups, lane, slices);
 #ifdef ADAPTIVE_SLICES
-    if occlusion >= 0.0 {
-        atomicAdd(&group_occlusion, u32(round(occlusion * OCCLUSION_SCALE)));
-        atomicAdd(&group_texels, 1u);
-    }
-    workgroupBarrier();
-    if lane_index == 0u {
-        publish_tile(frames, taken, group_importance);
-    }
+    publish_texel(frames, taken, lane_index == 0u, choice, occlusion);
 #endif
 }
 

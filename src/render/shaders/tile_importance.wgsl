@@ -1,6 +1,6 @@
 // HBAO's adaptive slices (HbaoSampling::Adaptive, the ADAPTIVE_SLICES shader def; the buffer
-// is `ViewAoImportance` in importance.rs). Each tile's workgroups (one per layer) sum their
-// texels' occlusion into this frame's part of the buffer; the next frame's take the tile's
+// is `ViewAoImportance` in importance.rs). Each tile's texels (16 workgroups, one per layer) add
+// their occlusion into this frame's part of the buffer; the next frame's take the tile's
 // importance from it, the square root of its mean occlusion (a slice's variance grows with the
 // occlusion it can find, and the best spread of a fixed total gives each tile slices in
 // proportion to its spread), the largest of it and its 8 neighbours' (an occluder moves, the
@@ -33,11 +33,6 @@ fn tile_word(frames: ImportanceFrames, tile: vec2<u32>) -> u32 {
     return 2u + TILE_WORDS * (tile.y * frames.tiles.x + tile.x);
 }
 
-var<workgroup> group_slices: u32;
-var<workgroup> group_importance: f32;
-var<workgroup> group_occlusion: atomic<u32>;
-var<workgroup> group_texels: atomic<u32>;
-
 // Where this frame's parts of the buffer start, and the dispatch's tiles; `valid` false where
 // the buffer is too small for them (a target that grew this frame): uniform slices then.
 struct ImportanceFrames {
@@ -62,16 +57,19 @@ fn importance_frames(groups: vec3<u32>) -> ImportanceFrames {
     );
 }
 
-// A tile's slices this frame and the importance they came from (-1: none known).
+// A tile's slices this frame, the importance they came from (-1: none known), and whether the
+// tile itself held a surface in the frame before (it then counts in the frame's mean).
 struct SliceChoice {
     slices: u32,
     importance: f32,
+    counted: bool,
 }
 
 fn choose_slices(frames: ImportanceFrames, tile: vec2<i32>, uniform_slices: u32) -> SliceChoice {
     if !frames.valid {
-        return SliceChoice(uniform_slices, -1.0);
+        return SliceChoice(uniform_slices, -1.0, false);
     }
+    let own_texels = atomicLoad(&tile_importance[frames.read + tile_word(frames, vec2<u32>(tile)) + 1u]);
     var importance = -1.0;
     for (var y = -1; y <= 1; y++) {
         for (var x = -1; x <= 1; x++) {
@@ -87,49 +85,48 @@ fn choose_slices(frames: ImportanceFrames, tile: vec2<i32>, uniform_slices: u32)
             }
         }
     }
-    let counted = atomicLoad(&tile_importance[frames.read + 1u]);
-    let frame_mean = f32(atomicLoad(&tile_importance[frames.read])) / (IMPORTANCE_SCALE * f32(max(counted, 1u)));
+    let tiles_counted = atomicLoad(&tile_importance[frames.read + 1u]);
+    let frame_sum = f32(atomicLoad(&tile_importance[frames.read]));
+    let frame_mean = frame_sum / (IMPORTANCE_SCALE * f32(max(tiles_counted, 1u)));
     // No frame before, nothing found in it anywhere, or no surface near this tile: uniform.
+    let counted = own_texels > 0u && importance >= 0.0;
     if importance < 0.0 || frame_mean <= 0.0 {
-        return SliceChoice(uniform_slices, importance);
+        return SliceChoice(uniform_slices, importance, counted);
     }
     let wanted = 1.0 + f32(uniform_slices - 1u) * importance / frame_mean;
     let slices = u32(clamp(round(wanted), 1.0, f32(2u * uniform_slices)));
-    return SliceChoice(slices, importance);
+    return SliceChoice(slices, importance, counted);
 }
 
-// Sets the workgroup's variables (one invocation; the barrier after it publishes them): its
-// slices and their importance, and zero sums (Bevy's pipelines leave workgroup memory
-// uninitialised, `zero_initialize_workgroup_memory`).
-fn begin_tile(frames: ImportanceFrames, tile: vec2<i32>, uniform_slices: u32) {
-    let choice = choose_slices(frames, tile, uniform_slices);
-    group_slices = choice.slices;
-    group_importance = choice.importance;
-    atomicStore(&group_occlusion, 0u);
-    atomicStore(&group_texels, 0u);
-}
-
-// Adds the workgroup's occlusion to its tile in this frame's part; the tile's first layer also
-// adds the importance it marched by to the frame's sum, records its slices and clears the tile
-// in the part after.
-fn publish_tile(frames: ImportanceFrames, taken: vec3<u32>, importance: f32) {
+// Adds an invocation's occlusion (-1: no surface) to its tile in this frame's part. The first
+// invocation of the tile's first layer also adds the importance the tile marched by to the
+// frame's sum, records its slices and clears the tile in the part after. Every invocation adds
+// its own texel: no workgroup barrier, which lavapipe pays for dearly (its compute shaders run a
+// workgroup's invocations as coroutines; a reduction in workgroup memory with two barriers made
+// the pass 45 % slower there), and GPUs merge a workgroup's atomics to one address.
+fn publish_texel(
+    frames: ImportanceFrames,
+    taken: vec3<u32>,
+    first_invocation: bool,
+    choice: SliceChoice,
+    occlusion: f32,
+) {
     if !frames.valid {
         return;
     }
     let tile = tile_word(frames, taken.xy);
-    let texels = atomicLoad(&group_texels);
-    if texels > 0u {
-        atomicAdd(&tile_importance[frames.write + tile], atomicLoad(&group_occlusion));
-        atomicAdd(&tile_importance[frames.write + tile + 1u], texels);
+    if occlusion >= 0.0 {
+        atomicAdd(&tile_importance[frames.write + tile], u32(round(occlusion * OCCLUSION_SCALE)));
+        atomicAdd(&tile_importance[frames.write + tile + 1u], 1u);
     }
-    if taken.z != 0u {
+    if taken.z != 0u || !first_invocation {
         return;
     }
-    if texels > 0u && importance >= 0.0 {
-        atomicAdd(&tile_importance[frames.write], u32(round(importance * IMPORTANCE_SCALE)));
+    if choice.counted {
+        atomicAdd(&tile_importance[frames.write], u32(round(choice.importance * IMPORTANCE_SCALE)));
         atomicAdd(&tile_importance[frames.write + 1u], 1u);
     }
-    atomicStore(&tile_importance[frames.write + tile + 2u], group_slices);
+    atomicStore(&tile_importance[frames.write + tile + 2u], choice.slices);
     for (var word = 0u; word < TILE_WORDS; word++) {
         atomicStore(&tile_importance[frames.clear + tile + word], 0u);
     }

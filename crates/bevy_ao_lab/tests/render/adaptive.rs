@@ -191,3 +191,54 @@ fn each_tile_marches_the_slices_its_occlusion_asks_for() {
         "{mean} slices on average: {slices:?}"
     );
 }
+
+/// Adaptive slices on the crease scene at 1x1, 2x3 and 31x17 (one tile), 33x40 (four) and
+/// 1023x767 (32x24 tiles), then with the viewport changing size every frame for 60 frames (the
+/// buffer is sized for the target, the tiles follow the viewport): no render error, no NaN, AO
+/// within [0, 1]. With one tile the frame's mean importance is that tile's, so it marches
+/// exactly the uniform count: its AO equals the uniform pass's. Bugs caught: a tile index past
+/// the buffer, a mean over no tiles (a division by zero), a count of 0 slices (black) where a
+/// frame holds no occlusion.
+#[test]
+fn adaptive_slices_hold_on_tiny_odd_and_resizing_viewports() {
+    let uniform = AmbientOcclusion::hbao(HbaoSettings::default())
+        .with_preset(AoPreset::Low)
+        .with_blur(AoBlur::None);
+    let adaptive =
+        AmbientOcclusion::hbao(HbaoSettings::default().with_sampling(HbaoSampling::Adaptive))
+            .with_preset(AoPreset::Low)
+            .with_blur(AoBlur::None);
+    for (w, h) in [(1, 1), (2, 3), (31, 17), (33, 40), (1023, 767)] {
+        let mut harness = Harness::new(w, h, |world, camera| {
+            scenes::crease_scene(world, camera, 1500.0, 0.0);
+        });
+        harness.camera_mut().insert(adaptive);
+        let adaptive_frame = harness.render(6);
+        crate::hard_cases::assert_valid(&adaptive_frame.ao, &format!("{w}x{h} adaptive"));
+        if w <= TILE && h <= TILE {
+            harness.camera_mut().insert(uniform);
+            let uniform_frame = harness.render(3);
+            let worst = crate::harness::max_abs_difference(&adaptive_frame.ao, &uniform_frame.ao);
+            assert!(
+                worst <= 1e-5,
+                "{w}x{h}: one tile, {worst} from the uniform pass"
+            );
+        }
+    }
+    let (w, h) = (96, 64);
+    let mut harness = Harness::new(w, h, |world, camera| {
+        scenes::crease_scene(world, camera, 1500.0, 0.0);
+        world.entity_mut(camera).insert(adaptive);
+    });
+    for frame in 0..60u32 {
+        let size = UVec2::new(8 + (frame * 13) % (w - 8), 4 + (frame * 7) % (h - 4));
+        harness.camera_mut().get_mut::<Camera>().unwrap().viewport = Some(bevy::camera::Viewport {
+            physical_position: UVec2::ZERO,
+            physical_size: size,
+            ..default()
+        });
+        harness.update();
+    }
+    let frame = harness.render(2);
+    crate::hard_cases::assert_valid(&frame.ao, "resizing adaptive");
+}
