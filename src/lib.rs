@@ -53,9 +53,9 @@ pub use diagnostics::{AoDiagnosticsPlugin, AoPass, AoTimings};
 pub use settings::ranges;
 pub use settings::{
     AmbientOcclusion, AoAlgorithm, AoBlur, AoDebugView, AoPreset, AoQuality, AoResolution,
-    AoTemporal, AoThickness, HbaoEstimator, HbaoSampling, HbaoSettings, MAX_BLUR_RADIUS,
-    MAX_DIRECTIONS, MAX_INTENSITY, MAX_KERNEL_SIZE, MAX_RADIUS, MAX_STEPS, MIN_RADIUS,
-    NormalSource, SsaoPlusSettings, SsaoSettings,
+    AoTemporal, AoThickness, HbaoEstimator, HbaoSettings, MAX_BLUR_RADIUS, MAX_DIRECTIONS,
+    MAX_INTENSITY, MAX_KERNEL_SIZE, MAX_RADIUS, MAX_STEPS, MIN_RADIUS, NormalSource,
+    SsaoPlusSettings, SsaoSettings,
 };
 
 /// What a game uses: `use bevy_ao::prelude::*;`.
@@ -63,8 +63,8 @@ pub mod prelude {
     pub use crate::{
         AmbientOcclusion, AmbientOcclusionPlugin, AoAlgorithm, AoBlur, AoBudget, AoBudgetState,
         AoBudgetStatus, AoDebugView, AoDiagnosticsPlugin, AoPreset, AoQuality, AoResolution,
-        AoTemporal, AoThickness, AoTimings, HbaoEstimator, HbaoSampling, HbaoSettings,
-        NormalSource, SsaoPlusSettings, SsaoSettings,
+        AoTemporal, AoThickness, AoTimings, HbaoEstimator, HbaoSettings, NormalSource,
+        SsaoPlusSettings, SsaoSettings,
     };
 }
 
@@ -76,14 +76,11 @@ pub mod inspect {
     pub use crate::pass::AoFloorPass;
     #[cfg(feature = "inspect")]
     pub use crate::render::HistoryTexel;
-    pub use crate::render::plan::{
-        DEPTH_MIP_OFFSET, DEPTH_PYRAMID_LEVELS, IMPORTANCE_FRAMES, IMPORTANCE_OCCLUSION_SCALE,
-        IMPORTANCE_SCALE, IMPORTANCE_TILE_WORDS, PYRAMID_DISTANCE,
-    };
+    pub use crate::render::plan::{DEPTH_MIP_OFFSET, DEPTH_PYRAMID_LEVELS, PYRAMID_DISTANCE};
     #[cfg(feature = "inspect")]
     pub use crate::render::readback::{
         BackFaceLayers, DepthPyramidLevel, read_ao_pass_output, read_back_face_layers,
-        read_depth_pyramid, read_history, read_output_image, read_tile_importance,
+        read_depth_pyramid, read_history, read_output_image,
     };
     pub use crate::render::{AoRenderStats, ao_texture_bytes, ao_texture_format};
     pub use crate::settings::{AoOutputImage, AoShaderChecks, NON_FINITE_SENTINEL};

@@ -27,22 +27,6 @@ LIB = ["--lib", "--"]
 # test arguments after `--all-features`) that must catch it, and what the mutation breaks.
 MUTATIONS = [
     (
-        "adaptive-slices-without-base",
-        "src/render/shaders/tile_importance.wgsl",
-        "let wanted = 1.0 + f32(uniform_slices - 1u) * importance / frame_mean;",
-        "let wanted = f32(uniform_slices) * importance / frame_mean;",
-        RENDER + ["adaptive::each_tile_marches_the_slices_its_occlusion_asks_for"],
-        "adaptive slices scale the whole count by the importance, not the slices above one",
-    ),
-    (
-        "adaptive-sums-never-cleared",
-        "src/render/shaders/tile_importance.wgsl",
-        "for (var word = 0u; word < TILE_WORDS; word++) {",
-        "for (var word = 0u; word < 0u; word++) {",
-        RENDER + ["adaptive::each_tile_marches_the_slices_its_occlusion_asks_for"],
-        "a tile's sums are not cleared for the next frame but one (they add up over frames)",
-    ),
-    (
         "cosine-arc-doubled",
         "src/render/shaders/hbao.wgsl",
         "return (frame.cos_gamma + 2.0 * theta * frame.sin_gamma - cos_double) * 0.25;",

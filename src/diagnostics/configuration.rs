@@ -7,7 +7,6 @@ use bevy::pbr::{ScreenSpaceAmbientOcclusion, ScreenSpaceAmbientOcclusionQualityL
 
 use crate::{
     AmbientOcclusion, AoAlgorithm, AoPreset, AoResolution, AoTemporal, AoThickness, HbaoEstimator,
-    HbaoSampling,
 };
 
 /// What a camera ran, named once: the algorithm, the series it belongs to (the algorithm with
@@ -21,8 +20,7 @@ pub struct AoConfiguration {
     /// or empty for SSAO and SSAO+ and for Bevy's SSAO and the floor.
     pub variant: &'static str,
     /// The algorithm with its variant (HBAO's estimator, the depth pyramid, a thickness),
-    /// `-adaptive` with adaptive slices, `-half` at half resolution and `-temporal` with a
-    /// history: `hbao-cosine-half-temporal`, `hbao-cosine-adaptive-half`.
+    /// `-half` at half resolution and `-temporal` with a history: `hbao-cosine-half-temporal`.
     pub series: String,
     /// `low`, `medium` or `high` when the counts are a preset's, else the counts (`2x4` for
     /// HBAO's directions x steps, `24` for a kernel); Bevy's quality level; `-` for the floor.
@@ -41,10 +39,6 @@ impl AoConfiguration {
             "" => algorithm.to_string(),
             variant => format!("{algorithm}-{variant}"),
         };
-        if matches!(settings.algorithm, AoAlgorithm::Hbao(h) if h.sampling == HbaoSampling::Adaptive)
-        {
-            series += "-adaptive";
-        }
         if settings.resolution == AoResolution::Half {
             series += "-half";
         }

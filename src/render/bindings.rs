@@ -30,14 +30,12 @@ pub(crate) enum PassBinding {
     HistoryIn,
     /// This frame's AO history.
     HistoryOut,
-    /// The tiles' importance, read and accumulated by the adaptive AO pass.
-    Importance,
 }
 
 impl PassBinding {
     /// Every binding, in index order.
     #[cfg(test)]
-    pub(crate) const ALL: [Self; 12] = [
+    pub(crate) const ALL: [Self; 11] = [
         Self::Depth,
         Self::Input,
         Self::Output,
@@ -49,7 +47,6 @@ impl PassBinding {
         Self::MotionVectors,
         Self::HistoryIn,
         Self::HistoryOut,
-        Self::Importance,
     ];
 
     /// The binding's index in group 0, the same in every pass that has it.
@@ -66,7 +63,6 @@ impl PassBinding {
             Self::MotionVectors => 8,
             Self::HistoryIn => 9,
             Self::HistoryOut => 10,
-            Self::Importance => 11,
         }
     }
 
@@ -86,7 +82,6 @@ impl PassBinding {
             Self::MotionVectors => "motion_vectors",
             Self::HistoryIn => "history_in",
             Self::HistoryOut => "history_out",
-            Self::Importance => "tile_importance",
         }
     }
 }
@@ -112,7 +107,6 @@ impl AoPassKey {
                 bindings.extend(self.has_constants().then_some(Constants));
                 bindings.extend(self.reads_depth_pyramid().then_some(DepthPyramid));
                 bindings.extend(self.reads_back_faces().then_some(BackFaceDepth));
-                bindings.extend(self.adaptive_slices().then_some(Importance));
                 bindings
             }
         }
@@ -133,12 +127,7 @@ mod tests {
                 let rest = line.trim().strip_prefix("@group(0) @binding(")?;
                 let (index, rest) = rest.split_once(')')?;
                 let rest = rest.trim().strip_prefix("var")?;
-                // `var<storage, read_write> name`: the address space may hold a space.
-                let rest = match rest.split_once('>') {
-                    Some((space, name)) if space.starts_with('<') => name,
-                    _ => rest,
-                }
-                .trim();
+                let rest = rest.trim_start_matches(|c: char| c != ' ').trim();
                 let name = rest.split(':').next()?.trim();
                 Some((index.parse().ok()?, name.to_string()))
             })
@@ -146,8 +135,6 @@ mod tests {
     }
 
     const SHARED: &str = include_str!("shaders/pass_bindings.wgsl");
-    /// The adaptive HBAO pass's library, which declares the tiles' importance.
-    const TILE_IMPORTANCE: &str = include_str!("shaders/tile_importance.wgsl");
 
     /// Each kind of pass (every flag that changes its bindings) with its own shader.
     fn passes() -> Vec<(AoPassKey, &'static str)> {
@@ -157,24 +144,22 @@ mod tests {
             prepass_normals: true,
             depth_pyramid,
         };
-        let hbao = |depth_pyramid, thickness, adaptive_slices| AoPassKey::Hbao {
+        let hbao = |depth_pyramid, thickness| AoPassKey::Hbao {
             estimator: HbaoEstimator::Cosine,
             directions: 4,
             steps: 4,
             prepass_normals: true,
             depth_pyramid,
             thickness,
-            adaptive_slices,
         };
         let ssao = include_str!("shaders/ssao.wgsl");
         let hbao_source = include_str!("shaders/hbao.wgsl");
         vec![
             (kernel(false), ssao),
             (kernel(true), ssao),
-            (hbao(false, ThicknessSource::Infinite, false), hbao_source),
-            (hbao(true, ThicknessSource::Constant, false), hbao_source),
-            (hbao(false, ThicknessSource::BackFaces, false), hbao_source),
-            (hbao(false, ThicknessSource::Infinite, true), hbao_source),
+            (hbao(false, ThicknessSource::Infinite), hbao_source),
+            (hbao(true, ThicknessSource::Constant), hbao_source),
+            (hbao(false, ThicknessSource::BackFaces), hbao_source),
             (AoPassKey::BlurBox, include_str!("shaders/blur_box.wgsl")),
             (
                 AoPassKey::BlurBilateral { horizontal: true },
@@ -210,7 +195,6 @@ mod tests {
             );
             let declared: Vec<(u32, String)> = declarations(SHARED)
                 .into_iter()
-                .chain(declarations(TILE_IMPORTANCE))
                 .chain(declarations(source))
                 .collect();
             for binding in key.bindings() {
@@ -244,6 +228,6 @@ mod tests {
             );
         }
         let all: Vec<u32> = PassBinding::ALL.iter().map(|b| b.index()).collect();
-        assert_eq!(all, (0..12).collect::<Vec<u32>>());
+        assert_eq!(all, (0..11).collect::<Vec<u32>>());
     }
 }

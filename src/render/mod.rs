@@ -7,7 +7,6 @@ mod bindings;
 mod constants;
 mod extract;
 mod extracted;
-mod importance;
 pub(crate) mod passes;
 pub(crate) mod pbr_slot;
 pub(crate) mod plan;
@@ -29,7 +28,6 @@ use bevy::shader::load_shader_library;
 use crate::inspect::{AoOutputImage, AoShaderChecks};
 use crate::{AmbientOcclusion, AoDebugView};
 pub(crate) use extracted::ExtractedAo;
-pub(crate) use importance::ViewAoImportance;
 pub(crate) use prepare::{AoPipelines, ViewAoTextures};
 #[cfg(feature = "inspect")]
 pub use temporal::HistoryTexel;
@@ -132,7 +130,6 @@ pub(crate) fn build(app: &mut App) {
     load_shader_library!(app, "shaders/ao_common.wgsl");
     load_shader_library!(app, "shaders/pass_bindings.wgsl");
     load_shader_library!(app, "shaders/hbao_thesis.wgsl");
-    load_shader_library!(app, "shaders/tile_importance.wgsl");
     embedded_asset!(app, "shaders/ssao.wgsl");
     embedded_asset!(app, "shaders/hbao.wgsl");
     embedded_asset!(app, "shaders/blur_box.wgsl");

@@ -8,7 +8,7 @@ use bevy::render::render_resource::TextureFormat;
 use crate::pass::AoPass;
 use crate::{
     AmbientOcclusion, AoAlgorithm, AoBlur, AoResolution, AoTemporal, AoThickness, HbaoEstimator,
-    HbaoSampling, NormalSource,
+    NormalSource,
 };
 
 /// The half-resolution grid of a viewport: half its size in each axis, rounded up (texel g
@@ -123,40 +123,6 @@ pub(crate) fn back_face_depth_size(target: UVec2, half_resolution: bool) -> UVec
     }
 }
 
-/// Frames of tile importance the buffer keeps: the frame before's, read; this frame's,
-/// accumulated; and the one before that, cleared by this frame for the next (`tile_importance`
-/// in hbao.wgsl). Three, so that no pass has to clear the buffer between dispatches.
-pub const IMPORTANCE_FRAMES: u32 = 3;
-
-/// A texel's occlusion in a tile's sum, as a fixed-point `u32`: multiplied by this and rounded
-/// (a 32x32 tile's sum stays below 2^18). `OCCLUSION_SCALE` in tile_importance.wgsl.
-pub const IMPORTANCE_OCCLUSION_SCALE: f32 = 255.0;
-
-/// A tile's importance in the frame's sum, multiplied by this and rounded (a 4K target's 8100
-/// tiles stay below 2^24). `IMPORTANCE_SCALE` in tile_importance.wgsl.
-pub const IMPORTANCE_SCALE: f32 = 1024.0;
-
-/// `u32`s per tile in a frame of tile importance: its occlusion sum, its texel count and the
-/// slices it marched. `TILE_WORDS` in tile_importance.wgsl.
-pub const IMPORTANCE_TILE_WORDS: u32 = 3;
-
-/// `u32`s per frame of tile importance for an AO grid of `grid` texels: the frame's importance
-/// sum and tile count, then each tile's [`IMPORTANCE_TILE_WORDS`].
-pub(crate) fn importance_frame_words(grid: UVec2) -> u32 {
-    let tiles = grid.map(|n| n.div_ceil(INTERLEAVED_TILE));
-    2 + IMPORTANCE_TILE_WORDS * tiles.x * tiles.y
-}
-
-/// Bytes of the tile-importance buffer for a render target (sized for the whole target, the
-/// largest viewport).
-pub(crate) fn importance_buffer_bytes(target: UVec2, half_resolution: bool) -> u64 {
-    let grid = match half_resolution {
-        true => half_size(target),
-        false => target,
-    };
-    4 * u64::from(IMPORTANCE_FRAMES) * u64::from(importance_frame_words(grid))
-}
-
 /// What the cosine estimator takes to lie behind a sample's front depth.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 pub(crate) enum ThicknessSource {
@@ -215,8 +181,6 @@ pub(crate) enum AoPassKey {
         prepass_normals: bool,
         depth_pyramid: bool,
         thickness: ThicknessSource,
-        /// [`HbaoSampling::Adaptive`](crate::HbaoSampling): `directions` is the frame's mean.
-        adaptive_slices: bool,
     },
     /// The box blur over one noise tile.
     BlurBox,
@@ -255,18 +219,6 @@ impl AoPassKey {
             self,
             Self::Hbao {
                 thickness: ThicknessSource::BackFaces,
-                ..
-            }
-        )
-    }
-
-    /// Whether the pass spreads its slices by last frame's occlusion (binding 11, the tiles'
-    /// importance).
-    pub(crate) fn adaptive_slices(self) -> bool {
-        matches!(
-            self,
-            Self::Hbao {
-                adaptive_slices: true,
                 ..
             }
         )
@@ -365,7 +317,6 @@ impl PassPlan {
                         AoThickness::BackFaces { .. } => ThicknessSource::BackFaces,
                         _ => ThicknessSource::Constant,
                     },
-                    adaptive_slices: s.sampling == HbaoSampling::Adaptive,
                 },
             ),
         };
@@ -483,12 +434,6 @@ impl PassPlan {
         &self.passes[pyramid..]
     }
 
-    /// Whether the AO pass spreads its slices by the tiles' importance (and the view keeps
-    /// their buffer).
-    pub(crate) fn uses_importance(&self) -> bool {
-        self.passes.iter().any(|p| p.key.adaptive_slices())
-    }
-
     /// Whether a pass reads the depth pyramid (and the plan builds it first).
     pub(crate) fn uses_depth_pyramid(&self) -> bool {
         self.passes.first().map(|p| p.key) == Some(AoPassKey::DepthPyramid)
@@ -552,10 +497,6 @@ impl PassPlan {
                     2 * texels(grid) * u64::from(texel)
                 }
                 None => 0,
-            }
-            + match self.uses_importance() {
-                true => importance_buffer_bytes(target, self.half_resolution()),
-                false => 0,
             }
             + match self.uses_back_faces() {
                 true => {

@@ -8,7 +8,7 @@ use bevy::render::render_resource::TextureFormat;
 use bevy::render::renderer::RenderDevice;
 
 use super::temporal::HistoryTexel;
-use super::{ViewAoHistory, ViewAoImportance, ViewAoTextures, plan, prepare};
+use super::{ViewAoHistory, ViewAoTextures, plan, prepare};
 use crate::inspect::AoOutputImage;
 
 /// One level of a view's depth pyramid as read back: width, height and the linear view depth of
@@ -119,41 +119,6 @@ pub fn read_history(
         .map(|t| HistoryTexel::unpack(u32::from_le_bytes([t[0], t[1], t[2], t[3]])))
         .collect();
     Some((size.x, size.y, texels))
-}
-
-/// Reads back the tile-importance buffer of the camera `camera` (a main-world entity), every
-/// one of its `IMPORTANCE_FRAMES` parts, as the `u32` words hbao.wgsl's `tile_importance`
-/// describes; `None` when the camera's AO has no adaptive slices. A blocking copy for tests.
-pub fn read_tile_importance(render_world: &mut World, camera: Entity) -> Option<Vec<u32>> {
-    use bevy::render::render_resource::*;
-    use bevy::render::renderer::RenderQueue;
-    use bevy::render::sync_world::MainEntity;
-    let source = render_world
-        .query::<(&MainEntity, &ViewAoImportance)>()
-        .iter(render_world)
-        .find(|(main, _)| main.id() == camera)?
-        .1
-        .buffer
-        .clone();
-    let device = render_world.resource::<RenderDevice>().clone();
-    let queue = render_world.resource::<RenderQueue>().clone();
-    let buffer = device.create_buffer(&BufferDescriptor {
-        label: Some("bevy_ao_importance_readback"),
-        size: source.size(),
-        usage: BufferUsages::COPY_DST | BufferUsages::MAP_READ,
-        mapped_at_creation: false,
-    });
-    let mut encoder = device.create_command_encoder(&CommandEncoderDescriptor::default());
-    encoder.copy_buffer_to_buffer(&source, 0, &buffer, 0, source.size());
-    queue.submit([encoder.finish()]);
-    buffer.slice(..).map_async(MapMode::Read, |_| {});
-    device.poll(PollType::wait_indefinitely()).ok()?;
-    let data = buffer.slice(..).get_mapped_range().to_vec();
-    Some(
-        data.chunks_exact(4)
-            .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]))
-            .collect(),
-    )
 }
 
 /// A view's back-face layers as read back: the linear view depth of the nearest and of the

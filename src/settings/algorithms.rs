@@ -187,37 +187,6 @@ pub struct HbaoSettings {
     pub max_screen_radius: f32,
     /// Where the surface normal comes from (gl_ssao reconstructs it from depth).
     pub normals: NormalSource,
-    /// How the slices are spread over the screen: the same everywhere, or more where the
-    /// occlusion is (the cosine estimator only).
-    pub sampling: HbaoSampling,
-}
-
-/// How HBAO spreads its slices over the screen (the cosine estimator's).
-#[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-#[reflect(Default, Debug, PartialEq, Clone)]
-pub enum HbaoSampling {
-    /// Every pixel marches `ceil(directions / 2)` slices.
-    #[default]
-    Uniform,
-    /// A frame-wide limit of `ceil(directions / 2)` slices per pixel on average, spent where
-    /// the occlusion is: each tile of 32x32 AO texels marches 1 to twice that many slices, one
-    /// plus the rest in proportion to the square root of the occlusion it (or a neighbour)
-    /// found in the frame before, as ASSAO's adaptive level scales its extra taps by the frame's
-    /// mean importance. An open surface reads exactly 1 from any number of slices, so only the
-    /// occluded tiles' noise changes. With one slice there is nothing to move (and a history
-    /// spreads samples over frames instead: `sanitized` keeps that camera uniform). Adds a
-    /// storage buffer of 36 bytes per tile.
-    Adaptive,
-}
-
-impl HbaoSampling {
-    /// A short, stable name for reports (`uniform`, `adaptive`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Uniform => "uniform",
-            Self::Adaptive => "adaptive",
-        }
-    }
 }
 
 impl Default for HbaoSettings {
@@ -232,7 +201,6 @@ impl Default for HbaoSettings {
             intensity: 1.0,
             max_screen_radius: 0.25,
             normals: NormalSource::FromDepth,
-            sampling: HbaoSampling::Uniform,
         }
     }
 }
@@ -255,11 +223,6 @@ impl HbaoSettings {
     /// The same settings with another estimator.
     pub fn with_estimator(self, estimator: HbaoEstimator) -> Self {
         Self { estimator, ..self }
-    }
-
-    /// The same settings with another spread of slices.
-    pub fn with_sampling(self, sampling: HbaoSampling) -> Self {
-        Self { sampling, ..self }
     }
 
     /// Directions and steps of a preset. gl_ssao keeps the seed's counts; the horizon and
@@ -301,16 +264,6 @@ impl HbaoSettings {
                 messages,
             ),
             normals: self.normals,
-            sampling: match (self.sampling, self.estimator) {
-                (HbaoSampling::Adaptive, HbaoEstimator::GlSsao | HbaoEstimator::Horizon) => {
-                    messages.push(format!(
-                        "sampling: adaptive slices need the cosine estimator, not {}; uniform",
-                        self.estimator.name()
-                    ));
-                    HbaoSampling::Uniform
-                }
-                (sampling, _) => sampling,
-            },
         }
     }
 }

@@ -17,7 +17,7 @@ mod tests;
 mod thickness;
 
 use algorithms::kernel_size_for;
-pub use algorithms::{HbaoEstimator, HbaoSampling, HbaoSettings, SsaoPlusSettings, SsaoSettings};
+pub use algorithms::{HbaoEstimator, HbaoSettings, SsaoPlusSettings, SsaoSettings};
 pub use blur::AoBlur;
 pub use quality::AoQuality;
 pub use temporal::AoTemporal;
@@ -192,18 +192,6 @@ impl AmbientOcclusion {
         messages.extend(blur_messages);
         let resolution = self.resolution;
         let temporal = self.temporal.sanitized(&mut messages);
-        let mut algorithm = algorithm;
-        if let AoAlgorithm::Hbao(h) = &mut algorithm
-            && h.sampling == HbaoSampling::Adaptive
-            && temporal != AoTemporal::Off
-        {
-            messages.push(
-                "sampling: adaptive slices with a history; the history spreads the samples over \
-                 frames, so the slices stay uniform"
-                    .to_string(),
-            );
-            h.sampling = HbaoSampling::Uniform;
-        }
         let mut thickness = self.thickness.sanitized(&mut messages);
         if !algorithm.has_thickness() && thickness != AoThickness::Infinite {
             messages.push(format!(

@@ -130,38 +130,6 @@ mod unit {
         assert_eq!(messages.len(), 4, "{messages:?}");
     }
 
-    /// Adaptive slices stay only where they mean something: the cosine estimator without a
-    /// history. Each other case falls back to uniform with one message naming why.
-    #[test]
-    fn adaptive_slices_fall_back_to_uniform_where_they_cannot_apply() {
-        let adaptive = HbaoSettings::default().with_sampling(HbaoSampling::Adaptive);
-        let sampling = |settings: AmbientOcclusion| {
-            let (sanitized, messages) = settings.sanitized();
-            let AoAlgorithm::Hbao(h) = sanitized.algorithm else {
-                unreachable!()
-            };
-            (h.sampling, messages)
-        };
-        let kept = sampling(AmbientOcclusion::hbao(adaptive));
-        assert_eq!(kept, (HbaoSampling::Adaptive, vec![]));
-        for estimator in [HbaoEstimator::GlSsao, HbaoEstimator::Horizon] {
-            let (s, messages) =
-                sampling(AmbientOcclusion::hbao(adaptive.with_estimator(estimator)));
-            assert_eq!(s, HbaoSampling::Uniform);
-            assert!(
-                messages.len() == 1 && messages[0].contains("cosine"),
-                "{messages:?}"
-            );
-        }
-        let (s, messages) =
-            sampling(AmbientOcclusion::hbao(adaptive).with_temporal(AoTemporal::accumulate()));
-        assert_eq!(s, HbaoSampling::Uniform);
-        assert!(
-            messages.len() == 1 && messages[0].contains("history"),
-            "{messages:?}"
-        );
-    }
-
     #[test]
     fn hbao_and_blur_extremes_are_clamped() {
         let settings = AmbientOcclusion {
@@ -174,7 +142,6 @@ mod unit {
                 intensity: -1.0,
                 max_screen_radius: 0.0,
                 normals: NormalSource::FromDepth,
-                sampling: HbaoSampling::Uniform,
             }),
             blur: AoBlur::Bilateral {
                 radius: 0,
@@ -294,10 +261,6 @@ mod properties {
                 intensity: any_f32(rng),
                 max_screen_radius: any_f32(rng),
                 normals,
-                sampling: match rng.next_u64() % 2 {
-                    0 => HbaoSampling::Uniform,
-                    _ => HbaoSampling::Adaptive,
-                },
             }),
         };
         let blur = match rng.next_u64() % 3 {

@@ -302,18 +302,6 @@ fn shared_numbers_are_the_plans() {
         assert!(source.contains(&line), "pass_bindings.wgsl lacks `{line}`");
     }
     assert!((PYRAMID_DISTANCE - (1.0 + DEPTH_MIP_OFFSET).exp2()).abs() < 0.005);
-    let importance = include_str!("../shaders/tile_importance.wgsl");
-    for line in [
-        format!("const OCCLUSION_SCALE: f32 = {IMPORTANCE_OCCLUSION_SCALE:.1};"),
-        format!("const IMPORTANCE_SCALE: f32 = {IMPORTANCE_SCALE:.1};"),
-        format!("IMPORTANCE_FRAMES = {IMPORTANCE_FRAMES} frames"),
-        format!("const TILE_WORDS: u32 = {IMPORTANCE_TILE_WORDS}u;"),
-    ] {
-        assert!(
-            importance.contains(&line),
-            "tile_importance.wgsl lacks `{line}`"
-        );
-    }
     let shaders = [
         include_str!("../shaders/ssao.wgsl"),
         include_str!("../shaders/hbao.wgsl"),
@@ -347,7 +335,6 @@ fn layered_dispatch_reaches_every_texel_once() {
         prepass_normals: false,
         depth_pyramid: false,
         thickness: ThicknessSource::Infinite,
-        adaptive_slices: false,
     };
     // Sizes round, odd and below, at and above whole tiles, one strip and several with a
     // narrower last one (300: 10 tiles, 960: 30).

@@ -14,7 +14,6 @@ use bevy::render::view::ViewUniforms;
 use crate::AoDebugView;
 use crate::inspect::AoOutputImage;
 use crate::render::ExtractedAo;
-use crate::render::ViewAoImportance;
 use crate::render::bindings::PassBinding;
 use crate::render::plan::{AoTextureSlot, PassInput};
 use crate::render::temporal::ViewAoHistory;
@@ -53,7 +52,6 @@ pub(crate) fn prepare_ao_bind_groups(
         Has<AoDebugView>,
         &ViewAoPipelines,
         Option<&ViewAoHistory>,
-        Option<&ViewAoImportance>,
     )>,
 ) {
     let Some(view_binding) = view_uniforms.uniforms.binding() else {
@@ -70,7 +68,6 @@ pub(crate) fn prepare_ao_bind_groups(
         debug_view,
         view_pipelines,
         history,
-        importance,
     ) in &views
     {
         // Until every pass can run (pipelines compiling, a prepass texture not there yet) the
@@ -121,7 +118,6 @@ pub(crate) fn prepare_ao_bind_groups(
                         PassBinding::MotionVectors => prepass.motion_vectors_view()?.into_binding(),
                         PassBinding::HistoryIn => history?.0.into_binding(),
                         PassBinding::HistoryOut => history?.1.into_binding(),
-                        PassBinding::Importance => importance?.buffer.as_entire_binding(),
                     })
                 };
                 let entries = planned

@@ -6,8 +6,8 @@ use bevy::prelude::*;
 use bevy::render::camera::ExtractedCamera;
 use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_resource::binding_types::{
-    storage_buffer_sized, texture_2d, texture_2d_multisampled, texture_depth_2d,
-    texture_depth_2d_multisampled, texture_storage_2d, uniform_buffer, uniform_buffer_sized,
+    texture_2d, texture_2d_multisampled, texture_depth_2d, texture_depth_2d_multisampled,
+    texture_storage_2d, uniform_buffer, uniform_buffer_sized,
 };
 use bevy::render::render_resource::*;
 use bevy::render::renderer::{RenderAdapter, RenderAdapterInfo, RenderDevice};
@@ -217,8 +217,6 @@ impl AoPipelines {
                     PassBinding::HistoryOut => {
                         texture_storage_2d(HISTORY_FORMAT, StorageTextureAccess::WriteOnly)
                     }
-                    // Atomic u32s: read and accumulated by the same pass.
-                    PassBinding::Importance => storage_buffer_sized(false, None),
                 };
                 entry.build(binding.index(), ShaderStages::COMPUTE)
             })
@@ -316,9 +314,7 @@ impl SpecializedComputePipeline for AoPipelines {
                 prepass_normals,
                 depth_pyramid,
                 thickness,
-                adaptive_slices,
             } => {
-                flag(adaptive_slices, "ADAPTIVE_SLICES");
                 flag(prepass_normals, "NORMALS_FROM_PREPASS");
                 flag(depth_pyramid, "DEPTH_PYRAMID");
                 flag(thickness != ThicknessSource::Infinite, "THICKNESS");

@@ -13,10 +13,10 @@ use bevy::render::view::ExtractedView;
 use crate::render::constants::{self, ConstantsBuffer, ViewGeometry};
 use crate::render::plan::{
     AoTextureSlot, BACK_FACE_DEPTH_FORMAT, DEPTH_PYRAMID_FORMAT, back_face_depth_size,
-    depth_pyramid_atlas_size, importance_buffer_bytes,
+    depth_pyramid_atlas_size,
 };
 use crate::render::temporal::{HistoryFrame, ViewAoHistory};
-use crate::render::{AoRenderStats, ExtractedAo, ViewAoImportance};
+use crate::render::{AoRenderStats, ExtractedAo};
 
 use super::pipelines::AoPipelines;
 
@@ -70,12 +70,11 @@ pub(crate) fn prepare_ao_textures(
         &ExtractedAo,
         Option<&mut ViewAoConstants>,
         Option<&mut ViewAoHistory>,
-        Option<&ViewAoImportance>,
     )>,
 ) {
     *stats = AoRenderStats::default();
     let texel_bytes = u64::from(pipelines.ao_format.block_copy_size(None).unwrap_or(4));
-    for (entity, camera, view, extracted, constants, history, importance) in &mut views {
+    for (entity, camera, view, extracted, constants, history) in &mut views {
         // Target-sized, like the prepass textures: PBR reads AO at framebuffer coordinates, and
         // a viewport's pixels sit at its offset inside the target.
         let Some(target) = camera.physical_target_size else {
@@ -178,19 +177,6 @@ pub(crate) fn prepare_ao_textures(
                 (Mat4::IDENTITY, false)
             }
         };
-        let importance_bytes = importance_buffer_bytes(target, half);
-        match (plan.uses_importance(), importance) {
-            (true, Some(importance)) if importance.bytes == importance_bytes => {}
-            // New, or the target's tiles changed: zeroed, so the first frame is uniform.
-            (true, _) => {
-                let importance = ViewAoImportance::new(&device, importance_bytes);
-                commands.entity(entity).insert(importance);
-            }
-            (false, Some(_)) => {
-                commands.entity(entity).remove::<ViewAoImportance>();
-            }
-            (false, None) => {}
-        }
         let geometry = ViewGeometry {
             clip_from_view: view.clip_from_view,
             height: view.viewport.w as f32,

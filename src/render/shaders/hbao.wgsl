@@ -13,10 +13,6 @@
     ao_output, view, PassPixel, surface_pixel_by_layer, load_depth_tap, view_position_at,
     load_pyramid_tap, normal_from_depth, normal_from_prepass, PYRAMID_DISTANCE,
 }
-#ifdef ADAPTIVE_SLICES
-#import bevy_ao::pass_bindings::layer_of_tile
-#import bevy_ao::tile_importance::{importance_frames, choose_slices, publish_texel}
-#endif
 #ifdef THICKNESS_BACK_FACES
 #import bevy_ao::pass_bindings::load_back_face_depths
 #endif
@@ -387,8 +383,8 @@ fn slice_visibility(
     radius_pixels: f32,
     rotation: f32,
     offset: f32,
-    slices: u32,
 ) -> f32 {
+    let slices = (#{NUM_DIRECTIONS} + 1u) / 2u;
     var occluded = 0.0;
     var unoccluded = 0.0;
     let start = first_direction(rotation, slices, false);
@@ -464,36 +460,15 @@ fn slice_visibility(
     return clamp(1.0 - occluded / unoccluded, 0.0, 1.0);
 }
 
-// Slices per pixel of a uniform pass: `directions` paired into slices.
-const UNIFORM_SLICES: u32 = (#{NUM_DIRECTIONS} + 1u) / 2u;
-
 @compute @workgroup_size(8, 8, 1)
 fn main(
     @builtin(workgroup_id) group: vec3<u32>,
     @builtin(num_workgroups) groups: vec3<u32>,
     @builtin(local_invocation_id) lane: vec3<u32>,
-    @builtin(local_invocation_index) lane_index: u32,
 ) {
-#ifdef ADAPTIVE_SLICES
-    let taken = layer_of_tile(group, groups);
-    let frames = importance_frames(groups);
-    let choice = choose_slices(frames, vec2<i32>(taken.xy), UNIFORM_SLICES);
-    let slices = choice.slices;
-#else
-    let slices = UNIFORM_SLICES;
-#endif
-    let occlusion = occlusion_here(group, groups, lane, slices);
-#ifdef ADAPTIVE_SLICES
-    publish_texel(frames, taken, lane_index == 0u, choice, occlusion);
-#endif
-}
-
-// Computes and stores the AO of this invocation's texel and returns its occlusion (1 - the
-// visibility before `intensity`), -1 where it has no surface.
-fn occlusion_here(group: vec3<u32>, groups: vec3<u32>, lane: vec3<u32>, slices: u32) -> f32 {
     var here: PassPixel;
     if !surface_pixel_by_layer(group, groups, lane, &here) {
-        return -1.0;
+        return;
     }
     let rect = here.rect;
     let local = here.local;
@@ -522,7 +497,7 @@ fn occlusion_here(group: vec3<u32>, groups: vec3<u32>, lane: vec3<u32>, slices: 
     // Less than a pixel: nothing to sample but the pixel itself.
     if radius_pixels < 1.0 {
         textureStore(ao_output, texel, vec4(1.0));
-        return 0.0;
+        return;
     }
     // Rotations stratified over the 4x4 tile (the box blur averages all 16); offsets hashed.
     let shift = temporal_shift(view.frame_count);
@@ -535,9 +510,7 @@ fn occlusion_here(group: vec3<u32>, groups: vec3<u32>, lane: vec3<u32>, slices: 
     let visibility =
         gl_ssao_visibility(p, n, rect, local, radius_pixels, rotation, offset, parameters);
 #else
-    let visibility =
-        slice_visibility(surface, rect, local, radius_pixels, rotation, offset, slices);
+    let visibility = slice_visibility(surface, rect, local, radius_pixels, rotation, offset);
 #endif
     textureStore(ao_output, texel, vec4(shape_visibility(visibility, constants.intensity)));
-    return 1.0 - visibility;
 }

@@ -295,15 +295,6 @@ fn surface_pixel_by_layer(
     lane: vec3<u32>,
     here: ptr<function, PassPixel>,
 ) -> bool {
-    let taken = layer_of_tile(group, groups);
-    let layer = taken.z;
-    let grid = taken.xy * INTERLEAVED_TILE + lane.xy * TILE_LAYERS
-        + vec2(layer % TILE_LAYERS, layer / TILE_LAYERS);
-    return surface_texel(vec2<i32>(grid), here);
-}
-
-// The tile (xy, in tiles) and layer (z, 0 to 15) an AO pass's workgroup takes.
-fn layer_of_tile(group: vec3<u32>, groups: vec3<u32>) -> vec3<u32> {
     let index = group.y * groups.x + group.x;
     let layer = index % (TILE_LAYERS * TILE_LAYERS);
     let tile_index = index / (TILE_LAYERS * TILE_LAYERS);
@@ -312,7 +303,10 @@ fn layer_of_tile(group: vec3<u32>, groups: vec3<u32>) -> vec3<u32> {
     let strip = tile_index / (STRIP_TILES * tiles.y);
     let in_strip = tile_index % (STRIP_TILES * tiles.y);
     let width = min(STRIP_TILES, tiles.x - strip * STRIP_TILES);
-    return vec3(strip * STRIP_TILES + in_strip % width, in_strip / width, layer);
+    let tile = vec2(strip * STRIP_TILES + in_strip % width, in_strip / width);
+    let grid = tile * INTERLEAVED_TILE + lane.xy * TILE_LAYERS
+        + vec2(layer % TILE_LAYERS, layer / TILE_LAYERS);
+    return surface_texel(vec2<i32>(grid), here);
 }
 
 // `surface_pixel` of a grid texel.

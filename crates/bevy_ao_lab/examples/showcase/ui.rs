@@ -6,7 +6,7 @@ use bevy::prelude::*;
 use bevy_ao::diagnostics::AoPass;
 use bevy_ao::{
     AoBudgetState, AoBudgetStatus, AoQuality, AoResolution, AoTemporal, AoThickness, AoTimings,
-    HbaoEstimator, HbaoSampling, NormalSource,
+    HbaoEstimator, NormalSource,
 };
 use bevy_ao_lab::harness::gltf;
 use bevy_ao_lab::report::{SEED_RESOLUTIONS, Sweep};
@@ -210,12 +210,6 @@ pub fn parameter_ui(ui: &mut egui::Ui, state: &mut MenuState, status: Option<&Ao
             }
         });
         if hbao.estimator == HbaoEstimator::Cosine {
-            ui.horizontal(|ui| {
-                ui.label("slices");
-                for sampling in [HbaoSampling::Uniform, HbaoSampling::Adaptive] {
-                    ui.selectable_value(&mut hbao.sampling, sampling, sampling.name());
-                }
-            });
             let thickness = &mut state.ours.thickness;
             ui.horizontal(|ui| {
                 ui.label("thickness");

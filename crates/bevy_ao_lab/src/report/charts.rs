@@ -45,8 +45,6 @@ fn colour(label: &str) -> RGBColor {
         "hbao-cosine-back_faces" => RGBColor(227, 119, 194),
         "hbao-cosine-back_faces-half" => RGBColor(150, 40, 120),
         "hbao-cosine-back_faces-half-temporal" => RGBColor(230, 60, 150),
-        "hbao-cosine-adaptive-half" => RGBColor(255, 200, 0),
-        "hbao-cosine-back_faces-adaptive-half" => RGBColor(110, 60, 0),
         "default" => RGBColor(200, 0, 60),
         "floor" => RGBColor(127, 127, 127),
         "floor-motion_vectors" => RGBColor(90, 90, 90),

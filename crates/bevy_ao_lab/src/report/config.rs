@@ -8,7 +8,7 @@ use bevy::render::render_resource::TextureFormat;
 use bevy_ao::diagnostics::{AoConfiguration, AoPass};
 use bevy_ao::{
     AmbientOcclusion, AoAlgorithm, AoBlur, AoPreset, AoQuality, AoResolution, AoTemporal,
-    AoThickness, HbaoEstimator, HbaoSampling, HbaoSettings, SsaoPlusSettings, SsaoSettings,
+    AoThickness, HbaoEstimator, HbaoSettings, SsaoPlusSettings, SsaoSettings,
 };
 
 use super::{
@@ -356,35 +356,6 @@ impl SweepConfig {
                 }
             }
         }
-        // Adaptive slices against uniform ones at the same mean count, one layer and back faces,
-        // blurred (the front's rows); and uniform at twice the slices, the most a tile of the
-        // adaptive pass marches: what more slices can buy at all on these scenes.
-        for preset in presets {
-            let uniform =
-                hbao(HbaoSettings::default())(*preset).with_resolution(AoResolution::Half);
-            for uniform in [uniform, uniform.with_thickness(AoThickness::back_faces())] {
-                let AoAlgorithm::Hbao(h) = uniform.algorithm else {
-                    continue;
-                };
-                let adaptive = AmbientOcclusion {
-                    algorithm: AoAlgorithm::Hbao(h.with_sampling(HbaoSampling::Adaptive)),
-                    ..uniform
-                };
-                let doubled = AmbientOcclusion {
-                    algorithm: AoAlgorithm::Hbao(HbaoSettings {
-                        directions: 2 * h.directions,
-                        ..h
-                    }),
-                    ..uniform
-                };
-                for settings in [adaptive, doubled] {
-                    configs.push(SweepConfig::Ao {
-                        settings,
-                        preset: *preset,
-                    });
-                }
-            }
-        }
         // The cheapest HBAO, below the low preset: one slice (2 directions) of
         // CHEAPEST_HBAO_STEPS steps per side at half resolution, for a budget of a few
         // milliseconds (tagged with the low preset, labelled by its counts).
@@ -496,10 +467,6 @@ mod tests {
                 "hbao-cosine-half/low/bilateral",
                 "hbao-cosine-back_faces-half/low/none",
                 "hbao-cosine-back_faces-half/low/bilateral",
-                "hbao-cosine-adaptive-half/low/bilateral",
-                "hbao-cosine-half/8x4/bilateral",
-                "hbao-cosine-back_faces-adaptive-half/low/bilateral",
-                "hbao-cosine-back_faces-half/8x4/bilateral",
                 "hbao-cosine-half/2x4/none",
                 "hbao-cosine-half/2x4/bilateral",
                 "hbao-cosine-half-temporal/2x4/none",

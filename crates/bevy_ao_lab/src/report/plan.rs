@@ -4,7 +4,7 @@
 use bevy::pbr::ScreenSpaceAmbientOcclusionQualityLevel;
 use bevy::prelude::*;
 
-use bevy_ao::{AoAlgorithm, AoPreset, HbaoEstimator, HbaoSampling};
+use bevy_ao::{AoAlgorithm, AoPreset, HbaoEstimator};
 
 use super::{
     COMPARISON_RESOLUTION, FLOOR_SAMPLE_FACTOR, FULL_PLAN_ROUNDS, QUICK_RESOLUTION,
@@ -176,14 +176,7 @@ impl SweepPlan {
                 pixels <= limit
                     || match config {
                         SweepConfig::Ao { settings, preset } => {
-                            // The preset's own counts, uniform: the A/B of adaptive
-                            // slices is a 1080p question.
                             *preset == AoPreset::High
-                                && settings.algorithm.with_preset(*preset) == settings.algorithm
-                                && !matches!(
-                                    settings.algorithm,
-                                    AoAlgorithm::Hbao(h) if h.sampling == HbaoSampling::Adaptive
-                                )
                                 && !settings.reads_thickness()
                                 && !matches!(
                                     settings.algorithm,
@@ -278,11 +271,11 @@ mod tests {
         // HBAO at High (x 2 blurs), SSAO and SSAO+ with the pyramid at High, the cheapest HBAO
         // and it and half-resolution Low with a history (x 2 blurs), one slice of more steps
         // unblurred (one layer and back faces, each with and without a history), the default,
-        // 4 Bevy levels, the two floors; adaptive and doubled slices at half resolution, one
-        // layer and back faces, at 3 presets (bilateral only). And three budgets.
+        // 4 Bevy levels, the two floors.
+        // And three budgets.
         assert_eq!(
             plan.configs.len(),
-            7 * 3 * 2 + 3 * 2 + 2 + 2 + 4 + 4 + 1 + 4 + 2 + 3 * 2 * 2 + 3
+            7 * 3 * 2 + 3 * 2 + 2 + 2 + 4 + 4 + 1 + 4 + 2 + 3
         );
         // The default's row says what it is, and a partial rerun can name it alone.
         assert_eq!(
@@ -300,10 +293,9 @@ mod tests {
             .clone()
             .only(&["cosine-back_faces".into(), "hbao-cosine/high".into()]);
         let labels: Vec<String> = only.configs.iter().map(SweepConfig::label).collect();
-        // Back faces at 3 presets, full and half resolution, 2 blurs, adaptive and doubled at 3
-        // presets, and the one-slice pass with and without a history (which brings the motion
-        // vectors' floor).
-        assert_eq!(labels.len(), 12 + 2 + 6 + 2 + 4 + 2, "{labels:?}");
+        // Back faces at 3 presets, full and half resolution, 2 blurs, and the one-slice pass
+        // with and without a history (which brings the motion vectors' floor).
+        assert_eq!(labels.len(), 12 + 2 + 2 + 4 + 2, "{labels:?}");
         assert!(labels.contains(&"hbao-cosine-back_faces/high/bilateral".to_string()));
         assert!(labels.contains(&"hbao-cosine-back_faces-half/low/none".to_string()));
         assert!(labels.contains(&"hbao-cosine/high/none".to_string()));

@@ -18,9 +18,8 @@ use bevy_ao::diagnostics::{AoPass, AoTimings, TimingStats};
 use bevy_ao::inspect::AoOutputImage;
 use bevy_ao::{AoBudget, AoBudgetState, AoBudgetStatus, AoDiagnosticsPlugin, AoQuality};
 
-/// Frames after a step's change before an AO readback counts: the readback lags the change, and
-/// adaptive slices march uniform for their first two frames (no frame before to read).
-const CAPTURE_AFTER_FRAMES: u32 = 8;
+/// Frames after a step's change before an AO readback counts (the readback lags the change).
+const CAPTURE_AFTER_FRAMES: u32 = 4;
 /// Camera order of the sweep camera, after any camera a game is likely to have.
 const SWEEP_CAMERA_ORDER: isize = 1000;
 /// Frames a budget step may take to settle and be timed before the sweep records what it has

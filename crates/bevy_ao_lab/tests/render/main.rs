@@ -7,7 +7,6 @@ use bevy_ao_lab::harness;
 use bevy_ao_lab::harness::fixtures as scenes;
 use bevy_ao_lab::harness::gltf as gltf_support;
 
-mod adaptive;
 mod algorithms;
 mod budget;
 mod estimators;
