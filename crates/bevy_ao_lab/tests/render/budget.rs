@@ -91,8 +91,15 @@ fn a_budget_between_two_rungs_holds_the_lower_and_a_larger_one_climbs() {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
     });
     let [_, _, (high, high_cost), (ultra, ultra_cost)] = AO_LADDER;
-    let high_ms = measure(&mut harness, high.settings(), 20);
-    let ultra_ms = measure(&mut harness, ultra.settings(), 12);
+    // One CI run read Ultra at 1.4x High (2.1x alone), below its own time alone, so not load
+    // alone: Ultra runs once before it is measured (its back-face phase's meshes queued), and
+    // the two are measured in turns, twice each, the mean of each kept.
+    measure(&mut harness, ultra.settings(), 4);
+    let (mut high_ms, mut ultra_ms) = (0.0, 0.0);
+    for _ in 0..2 {
+        high_ms += measure(&mut harness, high.settings(), 10) / 2.0;
+        ultra_ms += measure(&mut harness, ultra.settings(), 8) / 2.0;
+    }
     // Ultra is High's counts with back faces: their pass and the second layer's reads.
     assert!(
         ultra_ms > 1.5 * high_ms,
