@@ -86,6 +86,16 @@ fn chair_camera() -> Pinhole {
     )
 }
 
+/// Low and to the side of the crease wall, so that rays leaving a box before it enter the wall.
+fn low_view_of_the_wall() -> Pinhole {
+    Pinhole::looking_at(
+        Vec3::new(0.5, 0.45, 0.3),
+        Vec3::new(0.0, 0.2, -2.0),
+        200,
+        150,
+    )
+}
+
 /// The back-face pass stores, per pixel, the nearest and the farthest back face: for a cube
 /// before the 1 m deep crease wall, seen low enough that rays leaving the cube's back enter the
 /// wall, the exit from the first box a ray meets (the cube's) and from the last (the wall's);
@@ -98,12 +108,7 @@ fn chair_camera() -> Pinhole {
 /// wall's exit behind the cube), the reciprocal dropped, a viewport at the wrong offset.
 #[test]
 fn back_faces_of_closed_boxes_are_their_far_sides() {
-    let camera = Pinhole::looking_at(
-        Vec3::new(0.5, 0.45, 0.3),
-        Vec3::new(0.0, 0.2, -2.0),
-        200,
-        150,
-    );
+    let camera = low_view_of_the_wall();
     let (w, h) = (camera.width, camera.height);
     let solids = [
         (Vec3::new(0.0, 0.2, -1.7), Vec3::splat(0.4)),
@@ -427,4 +432,67 @@ fn back_faces_on_hollow_props_are_no_worse_than_one_layer() {
         (0.2..0.4).contains(&(ours - truth)),
         "deep under the cart: back faces {ours} vs {truth} (docs/limitations.md says 0.3 too open)"
     );
+}
+
+/// Bevy's GPU occlusion culling (`OcclusionCulling` on the camera) also culls the back-face
+/// pass's draws: the crease wall with a visible 0.4 m cube before it and a hidden one behind
+/// it, rendered with and without culling. With it, the nearest layer is the same on every
+/// pixel, and the farthest differs only on pixels whose ray crosses the hidden cube (its back
+/// faces culled, as its front ones are), on at least 100 of them (so culling ran); the AO is the
+/// same (the hidden cube lies more than the radius behind the wall's front). Bugs caught: a
+/// back-face phase that loses its visible meshes under the two-phase culling (an empty or
+/// partial layer), or one that culls what is visible.
+#[test]
+fn occlusion_culling_drops_only_hidden_meshes_from_the_back_faces() {
+    use bevy::render::occlusion_culling::OcclusionCulling;
+    let camera = low_view_of_the_wall();
+    let hidden = (Vec3::new(0.0, 0.2, -3.4), Vec3::splat(0.4));
+    let render = |culling: bool| {
+        let mut harness = Harness::new(camera.width, camera.height, |world, entity| {
+            scenes::spawn_floor_patch(world, scenes::CREASE_FLOOR.0, scenes::CREASE_FLOOR.1);
+            scenes::spawn_box(world, Vec3::new(0.0, 0.2, -1.7), Vec3::splat(0.4));
+            scenes::spawn_box(world, scenes::CREASE_WALL.0, scenes::CREASE_WALL.1);
+            scenes::spawn_box(world, hidden.0, hidden.1);
+            let mut camera_entity = world.entity_mut(entity);
+            camera_entity.insert((camera.transform, hbao(AoThickness::back_faces())));
+            if culling {
+                camera_entity.insert(OcclusionCulling);
+            }
+        });
+        // Culling tests against last frame's depth: a few frames for it to settle.
+        let frame = harness.render(8);
+        let layers = harness.back_face_layers().expect("a back-face texture");
+        (frame.ao, layers)
+    };
+    let (ao, layers) = render(false);
+    let (culled_ao, culled) = render(true);
+    let hidden_box = Aabb::from_center_size(hidden.0, hidden.1);
+    let eye = camera.transform.translation;
+    let mut through_hidden = 0;
+    for y in 0..camera.height {
+        for x in 0..camera.width {
+            let i = (y * camera.width + x) as usize;
+            assert!(
+                (layers.nearest[i] - culled.nearest[i]).abs() <= 1e-6,
+                "({x}, {y}): nearest {} without culling, {} with",
+                layers.nearest[i],
+                culled.nearest[i]
+            );
+            let crosses = hidden_box.exit(eye, camera.pixel_ray(x, y)).is_some();
+            let differs = (layers.farthest[i] - culled.farthest[i]).abs() > 1e-6;
+            assert!(
+                crosses || !differs,
+                "({x}, {y}): farthest {} without culling, {} with, off the hidden cube",
+                layers.farthest[i],
+                culled.farthest[i]
+            );
+            through_hidden += usize::from(crosses && differs);
+        }
+    }
+    assert!(
+        through_hidden >= 100,
+        "{through_hidden} pixels lost the hidden cube"
+    );
+    let worst = crate::harness::max_abs_difference(&ao, &culled_ao);
+    assert!(worst <= 1e-6, "AO differs by {worst} with culling");
 }
