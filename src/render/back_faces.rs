@@ -34,8 +34,8 @@ use bevy::render::view::{
 };
 use bevy::render::{Extract, Render, RenderDebugFlags, RenderStartup, RenderSystems};
 
-use super::plan::{BACK_FACE_DEPTH_FORMAT, half_size};
-use super::{AoPipelines, ExtractedAo, ViewAoTextures};
+use super::plan::BACK_FACE_DEPTH_FORMAT;
+use super::{AoPipelines, ViewAoTextures};
 use crate::AmbientOcclusion;
 use crate::pass::AoPass;
 
@@ -374,15 +374,16 @@ pub(crate) fn queue_back_faces(
 }
 
 /// Renders a camera's back faces into its back-face depth texture (cleared to 0, "none"),
-/// inside the pass's own timing span: the camera's viewport at full resolution, the corner of
-/// the half-sized texture at half resolution.
+/// inside the pass's own timing span, over the camera's viewport at full resolution whatever
+/// the AO's resolution: the AO pass reads each tap's back faces at the full-resolution pixel
+/// whose depth it read. (A half-resolution layer, rasterised between four pixels, gave a
+/// pole's edge pixels the back face of the wall behind it: a slab to the wall.)
 pub(crate) fn back_face_pass(
     world: &World,
     view: ViewQuery<(
         &ExtractedCamera,
         &ExtractedView,
         &MainEntity,
-        &ExtractedAo,
         &ViewAoTextures,
     )>,
     phases: Res<ViewBinnedRenderPhases<BackFace3d>>,
@@ -390,7 +391,7 @@ pub(crate) fn back_face_pass(
     mut ctx: RenderContext,
 ) {
     let view_entity = view.entity();
-    let (camera, extracted_view, main_entity, extracted, textures) = view.into_inner();
+    let (camera, extracted_view, main_entity, textures) = view.into_inner();
     let (Some(texture), Some(phase)) = (
         textures.back_faces.as_ref(),
         phases.get(&extracted_view.retained_view_entity),
@@ -400,16 +401,11 @@ pub(crate) fn back_face_pass(
     let Some(viewport_size) = camera.physical_viewport_size else {
         return;
     };
-    let (origin, size) = match extracted.plan.half_resolution() {
-        true => (UVec2::ZERO, half_size(viewport_size)),
-        false => (
-            camera
-                .viewport
-                .as_ref()
-                .map_or(UVec2::ZERO, |v| v.physical_position),
-            viewport_size,
-        ),
-    };
+    let origin = camera
+        .viewport
+        .as_ref()
+        .map_or(UVec2::ZERO, |v| v.physical_position);
+    let size = viewport_size;
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
     let span_name = AoPass::BackFaces.span_name(main_entity.id());

@@ -113,16 +113,6 @@ pub(crate) const HISTORY_FORMAT: TextureFormat = TextureFormat::R32Uint;
 /// at 10 m); Depth16Unorm would lose 15 cm at 10 m.
 pub(crate) const BACK_FACE_DEPTH_FORMAT: TextureFormat = TextureFormat::Rg16Float;
 
-/// Size of the back-face depth texture for a render target: the AO's grid, the whole target at
-/// full resolution, half of it at half resolution (rendered from the corner, as the other
-/// half-resolution textures).
-pub(crate) fn back_face_depth_size(target: UVec2, half_resolution: bool) -> UVec2 {
-    match half_resolution {
-        true => half_size(target),
-        false => target,
-    }
-}
-
 /// What the cosine estimator takes to lie behind a sample's front depth.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 pub(crate) enum ThicknessSource {
@@ -501,7 +491,8 @@ impl PassPlan {
             + match self.uses_back_faces() {
                 true => {
                     let texel = BACK_FACE_DEPTH_FORMAT.block_copy_size(None).unwrap_or(4);
-                    texels(back_face_depth_size(target, self.half_resolution())) * u64::from(texel)
+                    // Full resolution at either AO resolution (see `back_face_pass`).
+                    texels(target) * u64::from(texel)
                 }
                 false => 0,
             }

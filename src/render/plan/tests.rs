@@ -128,10 +128,9 @@ fn the_depth_pyramid_has_four_levels_from_half_the_target() {
 }
 
 /// Back faces are planned for HBAO's cosine estimator under `BackFaces` only, and counted
-/// at the AO's grid: 4 bytes (two layers) per pixel at full resolution, per half-resolution
-/// texel at half.
+/// at full resolution at either AO resolution: 4 bytes (two layers) per pixel.
 #[test]
-fn back_faces_only_where_read_and_counted_at_the_ao_grid() {
+fn back_faces_only_where_read_and_counted_at_full_resolution() {
     let target = UVec2::new(1281, 721);
     let cosine = AmbientOcclusion::hbao(HbaoSettings::default()).with_blur(AoBlur::None);
     let plain = PassPlan::new(&cosine, false);
@@ -155,7 +154,7 @@ fn back_faces_only_where_read_and_counted_at_the_ao_grid() {
     let half_plain = cosine.with_resolution(AoResolution::Half);
     assert_eq!(
         PassPlan::new(&half, false).texture_bytes(target, 2),
-        PassPlan::new(&half_plain, false).texture_bytes(target, 2) + 641 * 361 * 4
+        PassPlan::new(&half_plain, false).texture_bytes(target, 2) + 1281 * 721 * 4
     );
     // Sanitizing drops the thickness of the other estimators, so they plan none.
     let horizon = HbaoSettings::default().with_estimator(HbaoEstimator::Horizon);

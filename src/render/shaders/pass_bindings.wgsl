@@ -50,14 +50,10 @@
 @group(0) @binding(7) var back_face_depth: texture_2d<f32>;
 
 // View depths of the nearest and the farthest back face seen through a local pixel, 0 where
-// there is none. Under HALF_RESOLUTION the back faces were rendered at half resolution: the
-// texel covering the pixel.
+// there is none (rendered at full resolution at either AO resolution, so a tap's back faces
+// are those of the pixel whose depth it read).
 fn load_back_face_depths(rect: ScreenRect, local: vec2<i32>) -> vec2<f32> {
-#ifdef HALF_RESOLUTION
-    let texel = local >> vec2(1u);
-#else
     let texel = rect.origin + local;
-#endif
     let layers = textureLoad(back_face_depth, texel, 0).rg;
     // None (0) stays 0; a farthest layer at infinity (1 / 0 = inf) comes back as 0, none too.
     let farthest = select(1.0 / layers.y, 0.0, layers.y == 0.0);

@@ -113,10 +113,12 @@ fn skill_against_the_truth_on_the_crease() {
 /// truth's 1), along the middle row. SSAO (no range check) and HBAO at the seed's 2 m radius
 /// (its falloff still weighs a 1.5 m gap by 0.44) must show a halo, at most the width measured
 /// here (lavapipe) plus one pixel; SSAO+'s range check, HBAO at 0.5 m and HBAO's cosine
-/// estimator with back faces must show none. Bugs caught: a range check that stops working
+/// estimator with back faces, at full and at half resolution, must show none. Bugs caught: a range check that stops working
 /// (SSAO+ haloes), a radius test dropped from HBAO (HBAO at 0.5 m haloes), back faces that fill
 /// the 1.5 m between the pole and the wall (the farthest back face taken at any distance: a
-/// 7 px halo), and no AO at all (no halo where one must be).
+/// 7 px halo), back faces at half resolution read from a half-resolution layer (rasterised
+/// between four pixels, it gave the pole's edge pixels the wall's back face: a slab to the
+/// wall), and no AO at all (no halo where one must be).
 #[test]
 fn thin_object_halo_width_against_the_reference() {
     let (w, h) = crate::scenes::POLE_SIZE;
@@ -151,6 +153,13 @@ fn thin_object_halo_width_against_the_reference() {
             AmbientOcclusion::hbao(bevy_ao::HbaoSettings::default())
                 .with_thickness(bevy_ao::AoThickness::back_faces()),
             HALO_BOUNDS[4],
+        ),
+        (
+            "hbao cosine, back faces, half resolution",
+            AmbientOcclusion::hbao(bevy_ao::HbaoSettings::default())
+                .with_thickness(bevy_ao::AoThickness::back_faces())
+                .with_resolution(bevy_ao::AoResolution::Half),
+            HALO_BOUNDS[5],
         ),
     ];
     harness.render(2);
@@ -195,5 +204,6 @@ fn thin_object_halo_width_against_the_reference() {
 }
 
 /// Measured halo widths in pixels (SSAO, SSAO+, HBAO at 0.5 m, HBAO at 2 m, HBAO's cosine
-/// estimator with back faces) plus one: 1 means "no halo" (measured 0).
-const HALO_BOUNDS: [usize; 5] = [2, 1, 1, 3, 1];
+/// estimator with back faces at full and at half resolution) plus one: 1 means "no halo"
+/// (measured 0).
+const HALO_BOUNDS: [usize; 6] = [2, 1, 1, 3, 1, 1];
