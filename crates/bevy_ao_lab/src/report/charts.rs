@@ -42,6 +42,7 @@ fn colour(label: &str) -> RGBColor {
         "hbao-cosine-half-temporal" => RGBColor(0, 160, 90),
         "hbao-cosine-pyramid" => RGBColor(188, 189, 34),
         "hbao-cosine-constant" => RGBColor(140, 86, 75),
+        "hbao-cosine-constant-half" => RGBColor(90, 50, 40),
         "hbao-cosine-back_faces" => RGBColor(227, 119, 194),
         "hbao-cosine-back_faces-half" => RGBColor(150, 40, 120),
         "hbao-cosine-back_faces-half-temporal" => RGBColor(230, 60, 150),

@@ -12,7 +12,8 @@ use bevy_ao::{
 };
 
 use super::{
-    BEVY_SSAO_RADIUS, BUDGET_MULTIPLES, CHEAPEST_HBAO_STEPS, REPORT_RADIUS, SCREEN_LIMIT_THICKNESS,
+    BEVY_SSAO_RADIUS, BUDGET_MULTIPLES, CHEAPEST_HBAO_STEPS, MORE_HBAO_STEPS, REPORT_RADIUS,
+    SCREEN_LIMIT_THICKNESS,
 };
 
 /// One row of the sweep: what the camera runs.
@@ -251,8 +252,9 @@ impl SweepConfig {
     /// the cosine estimator with the depth pyramid at the last of `presets`, SSAO and SSAO+ with
     /// the pyramid and their box blur at the last of `presets`, the cosine estimator with a
     /// constant and a back-face thickness at each of `presets`, the cosine estimator at half
-    /// resolution, with the horizon and with back faces, at each of `presets` and, where
-    /// `presets` has the low one, at one slice of [`CHEAPEST_HBAO_STEPS`] steps; then Bevy's
+    /// resolution with each thickness at each of `presets` and, where `presets` has the medium
+    /// one, blurred at 4 directions of [`MORE_HBAO_STEPS`] steps, and, where `presets` has the
+    /// low one, at one slice of [`CHEAPEST_HBAO_STEPS`] steps; then Bevy's
     /// SSAO at each of `bevy_levels`, the floor, and, where `bevy_levels` has High, a budget at
     /// each of [`BUDGET_MULTIPLES`] of its time.
     pub fn all(
@@ -342,18 +344,41 @@ impl SweepConfig {
                 }
             }
         }
-        // The cosine estimator again at half resolution: the fast path, with the horizon and
-        // with back faces (where the second layer is worth its cost on the cheap side).
+        // The cosine estimator again at half resolution: the fast path, with the horizon, the
+        // constant thickness and back faces (where the second layer is worth its cost on the
+        // cheap side, held against both one-layer thicknesses as at full resolution).
+        let half_with_every_thickness = |settings: AmbientOcclusion| {
+            let settings = settings.with_resolution(AoResolution::Half);
+            [
+                settings,
+                settings.with_thickness(AoThickness::Constant(SCREEN_LIMIT_THICKNESS)),
+                settings.with_thickness(AoThickness::back_faces()),
+            ]
+        };
         for preset in presets {
-            let settings =
-                hbao(HbaoSettings::default())(*preset).with_resolution(AoResolution::Half);
-            for settings in [settings, settings.with_thickness(AoThickness::back_faces())] {
+            for settings in half_with_every_thickness(hbao(HbaoSettings::default())(*preset)) {
                 for blur in [AoBlur::None, settings.blur] {
                     configs.push(SweepConfig::Ao {
                         settings: settings.with_blur(blur),
                         preset: *preset,
                     });
                 }
+            }
+        }
+        // The medium preset's 4 directions with the high preset's steps at half resolution,
+        // blurred, with each thickness (tagged with the medium preset, labelled by its counts).
+        if presets.contains(&AoPreset::Medium) {
+            let more_steps = AmbientOcclusion::hbao(HbaoSettings {
+                radius: REPORT_RADIUS,
+                directions: 4,
+                steps: MORE_HBAO_STEPS,
+                ..HbaoSettings::default()
+            });
+            for settings in half_with_every_thickness(more_steps) {
+                configs.push(SweepConfig::Ao {
+                    settings,
+                    preset: AoPreset::Medium,
+                });
             }
         }
         // The cheapest HBAO, below the low preset: one slice (2 directions) of
@@ -465,6 +490,8 @@ mod tests {
                 "hbao-cosine-back_faces/low/bilateral",
                 "hbao-cosine-half/low/none",
                 "hbao-cosine-half/low/bilateral",
+                "hbao-cosine-constant-half/low/none",
+                "hbao-cosine-constant-half/low/bilateral",
                 "hbao-cosine-back_faces-half/low/none",
                 "hbao-cosine-back_faces-half/low/bilateral",
                 "hbao-cosine-half/2x4/none",

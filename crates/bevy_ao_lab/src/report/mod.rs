@@ -73,6 +73,11 @@ pub const FLOOR_SAMPLE_FACTOR: usize = 8;
 /// `hbao-cosine-half/2x4`): as many as the low preset's, on half its slices.
 pub const CHEAPEST_HBAO_STEPS: u32 = 4;
 
+/// Steps per side of the report's `4x12` rows (half resolution, each thickness, blurred): the
+/// medium preset's 4 directions with the high preset's steps, where back faces at half
+/// resolution meet issue #33's showcase goal.
+pub const MORE_HBAO_STEPS: u32 = 12;
+
 /// The report's budgets, as multiples of Bevy's SSAO High's time in the same run (issue #30):
 /// each lands, the goal says, within 10 % of its budget and within [`BUDGET_SKILL_TOLERANCE`]
 /// of the most skilful configuration of the run whose time fits it.
