@@ -96,6 +96,7 @@ struct March {
     // the radius), the view depth where its solid ends, and whether there is one (not sky).
     previous: vec3<f32>,
     previous_back: f32,
+    previous_front: Front,
     has_previous: bool,
 }
 
@@ -122,7 +123,15 @@ fn march(
     tangent_cos: f32,
     frame: SliceFrame,
 ) -> Side {
-    var state = March(Side(tangent_cos, 0.0, 0.0, 0u), vec3(0.0), false, vec3(0.0), 0.0, false);
+    var state = March(
+        Side(tangent_cos, 0.0, 0.0, 0u),
+        vec3(0.0),
+        false,
+        vec3(0.0),
+        0.0,
+        Front(0.0, false),
+        false,
+    );
     let reach = max(radius_pixels - 1.0, 0.0);
 #ifdef DEPTH_PYRAMID
     let near = near_steps(reach, offset);
@@ -302,6 +311,20 @@ fn sector_bits(a: f32, b: f32) -> u32 {
     return below_end & ~below_first;
 }
 
+// A sample's front point inside the radius, seen from the surface point: its fraction of the
+// slice's measure (`slice_fraction`) and whether it lies above the biased tangent plane. Each
+// is computed once per sample and shared by its own arc, the bridge to its neighbours and the
+// cover below it.
+struct Front {
+    fraction: f32,
+    above: bool,
+}
+
+fn front_of(surface: Surface, frame: SliceFrame, w: vec3<f32>) -> Front {
+    let above = dot(surface.n, w) >= constants.sine_bias * length(w);
+    return Front(slice_fraction(frame, surface, w), above);
+}
+
 // One sample of a march under THICKNESS: the solid it sees runs from its front point to the
 // point `behind.back` deep on the same line of sight; the arc between them, where it lies inside
 // the radius, is occluded (even when the front is beyond it: a thick object's back can be near).
@@ -325,26 +348,39 @@ fn visit_slab(
         return;
     }
     let inside = dot(w, w) < constants.radius_squared;
-    if (*state).has_previous && ((*state).has_inside || inside) {
-        bridge(state, surface, frame, w, behind.back, inside);
-    }
+    var front = Front(0.0, false);
     if inside {
-        cover_below(state, surface, frame, w, behind.extent);
+        front = front_of(surface, frame, w);
+    }
+    if (*state).has_previous && ((*state).has_inside || inside) {
+        bridge(state, surface, frame, w, behind.back, inside, front);
+    }
+    let solid = clip_to_radius(w, along_sight(tap.xyz, behind.back) - surface.p);
+    if inside {
+        cover_below(state, surface, frame, w, behind.extent, front);
+        // The solid starts at the front, inside: only its far end is left to map.
+        let far = solid.far;
+        if front.above || dot(surface.n, far) >= constants.sine_bias * length(far) {
+            (*state).side.bits |= sector_bits(front.fraction, slice_fraction(frame, surface, far));
+        }
+    } else {
+        occlude(state, surface, frame, solid);
     }
     (*state).previous = w;
     (*state).previous_back = behind.back;
+    (*state).previous_front = front;
     (*state).has_previous = true;
     (*state).has_inside = inside;
-    occlude(state, surface, frame, clip_to_radius(w, along_sight(tap.xyz, behind.back) - surface.p));
 }
 
 // What the depth buffer holds between the last sample and this one (`w`, relative to the
-// surface point, its solid ending at view depth `back`), at least one of them inside the radius.
-// Where the two solids overlap in depth one surface runs across (the chord between the fronts
-// closes the arcs of both into one); likewise where this sample leaves the radius in front of
-// where the last one's solid ends (the horizon's crossing). Elsewhere a depth edge lies between
-// them, and each surface runs half-way to the other: its solid, moved to the line of sight
-// through the screen point midway, is occluded too.
+// surface point, its solid ending at view depth `back`; `front` where it lies inside the
+// radius), at least one of them inside the radius. Where the two solids overlap in depth one
+// surface runs across (the chord between the fronts closes the arcs of both into one);
+// likewise where this sample leaves the radius in front of where the last one's solid ends (the
+// horizon's crossing). Elsewhere a depth edge lies between them, and each surface runs half-way
+// to the other: its solid, moved to the line of sight through the screen point midway, is
+// occluded too.
 fn bridge(
     state: ptr<function, March>,
     surface: Surface,
@@ -352,32 +388,39 @@ fn bridge(
     w: vec3<f32>,
     back: f32,
     inside: bool,
+    front: Front,
 ) {
     let previous = (*state).previous;
     let previous_back = (*state).previous_back;
-    let front = -(w.z + surface.p.z);
-    let previous_front = -(previous.z + surface.p.z);
+    let depth = -(w.z + surface.p.z);
+    let previous_depth = -(previous.z + surface.p.z);
     let d = w - previous;
-    let leaves = !inside && dot(d, d) < constants.radius_squared && front <= previous_back;
-    if leaves || (front <= previous_back && previous_front <= back) {
+    let leaves = !inside && dot(d, d) < constants.radius_squared && depth <= previous_back;
+    let overlap = depth <= previous_back && previous_depth <= back;
+    let both_inside = inside && (*state).has_inside;
+    if both_inside && overlap {
+        // The chord lies inside the radius (a ball is convex): its ends are the two fronts.
+        let previous_front = (*state).previous_front;
+        if front.above || previous_front.above {
+            (*state).side.bits |= sector_bits(previous_front.fraction, front.fraction);
+        }
+    } else if leaves || overlap {
         occlude(state, surface, frame, clip_to_radius(previous, w));
-        return;
-    }
-    if inside && (*state).has_inside {
+    } else if both_inside {
         let midway = midway_sight(previous + surface.p, w + surface.p);
         let p = surface.p;
         occlude(
             state,
             surface,
             frame,
-            clip_to_radius(along_sight(midway, front) - p, along_sight(midway, back) - p),
+            clip_to_radius(along_sight(midway, depth) - p, along_sight(midway, back) - p),
         );
         occlude(
             state,
             surface,
             frame,
             clip_to_radius(
-                along_sight(midway, previous_front) - p,
+                along_sight(midway, previous_depth) - p,
                 along_sight(midway, previous_back) - p,
             ),
         );
@@ -394,12 +437,13 @@ fn cover_below(
     frame: SliceFrame,
     w: vec3<f32>,
     extent: f32,
+    front: Front,
 ) {
     let depth = -surface.p.z;
     let spans = -(w.z + surface.p.z) <= depth && depth <= extent;
-    if spans && dot(surface.n, w) >= constants.sine_bias * length(w) {
+    if spans && front.above {
         let tangent = select(0.0, 1.0, frame.sign > 0.0);
-        (*state).side.bits |= sector_bits(slice_fraction(frame, surface, w), tangent);
+        (*state).side.bits |= sector_bits(front.fraction, tangent);
     }
 }
 
