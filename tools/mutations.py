@@ -131,6 +131,22 @@ MUTATIONS = [
         "the back-face pass draws front faces",
     ),
     (
+        "bitmask-exit-crossing-dropped",
+        "src/render/shaders/hbao.wgsl",
+        "        if continues {",
+        "        if false && continues {",
+        RENDER + ["thickness::bitmask_matches_its_cpu_twin_beside_a_crate_and_under_a_plank"],
+        "the bitmask drops the arc up to where a solid leaves the radius",
+    ),
+    (
+        "back-faces-at-half-resolution",
+        "src/render/shaders/pass_bindings.wgsl",
+        "    let texel = rect.origin + local;\n    let layers = textureLoad(back_face_depth",
+        "    let texel = (rect.origin + local) & vec2(-2);\n    let layers = textureLoad(back_face_depth",
+        RENDER + ["reference::thin_object_halo_width_against_the_reference"],
+        "the AO pass reads the back faces of the even pixel of its tap's 2x2 block (as a half-resolution layer did)",
+    ),
+    (
         "constants-fields-reordered",
         "src/render/constants.rs",
         "    sine_bias: f32,\n    /// gl_ssao's normalisation of the biased sines, `1 / (1 - sine_bias)`.\n"

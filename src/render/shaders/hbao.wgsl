@@ -92,12 +92,8 @@ struct March {
     side: Side,
     inside: vec3<f32>,
     has_inside: bool,
-    // THICKNESS: the last sample relative to the surface point (whether or not it lies inside
-    // the radius), the view depth where its solid ends, and whether there is one (not sky).
-    previous: vec3<f32>,
-    previous_back: f32,
-    previous_front: Front,
-    has_previous: bool,
+    // THICKNESS: the view depth where the last inside sample's solid ends.
+    inside_back: f32,
 }
 
 // The first of NUM_STEPS quadratically spaced steps (distance 1 + ((k + offset) / NUM_STEPS)^2
@@ -123,15 +119,7 @@ fn march(
     tangent_cos: f32,
     frame: SliceFrame,
 ) -> Side {
-    var state = March(
-        Side(tangent_cos, 0.0, 0.0, 0u),
-        vec3(0.0),
-        false,
-        vec3(0.0),
-        0.0,
-        Front(0.0, false),
-        false,
-    );
+    var state = March(Side(tangent_cos, 0.0, 0.0, 0u), vec3(0.0), false, 0.0);
     let reach = max(radius_pixels - 1.0, 0.0);
 #ifdef DEPTH_PYRAMID
     let near = near_steps(reach, offset);
@@ -147,7 +135,7 @@ fn march(
         }
         let tap = load_depth_tap(rect, sample_local);
 #ifdef THICKNESS
-        visit_slab(&state, surface, frame, tap, behind_tap(rect, sample_local, tap));
+        visit_slab(&state, surface, frame, tap, back_depth(rect, sample_local, tap));
 #else
         visit(&state, surface, tap);
 #endif
@@ -162,7 +150,7 @@ fn march(
         }
         let tap = load_pyramid_tap(rect, sample_local, distance);
 #ifdef THICKNESS
-        visit_slab(&state, surface, frame, tap, behind_tap(rect, sample_local, tap));
+        visit_slab(&state, surface, frame, tap, back_depth(rect, sample_local, tap));
 #else
         visit(&state, surface, tap);
 #endif
@@ -221,41 +209,23 @@ fn visit(state: ptr<function, March>, surface: Surface, tap: vec4<f32>) {
     }
 }
 
-// What lies behind the surface a tap sees, as view depths.
-struct Behind {
-    // Where the tap's solid ends: under back faces the farthest back face where it lies within
-    // the radius behind the visible surface (what lies between, a closed prop's hollow or its
-    // hidden parts, stops every ray from outside that reaches it), else the nearest; the
-    // constant thickness where no back face lies behind.
-    back: f32,
-    // How deep the object reaches: the farthest back face at any distance, at least `back`.
-    extent: f32,
-}
-
-fn behind_tap(rect: ScreenRect, local: vec2<i32>, tap: vec4<f32>) -> Behind {
+// The view depth at which the solid seen by `tap` (as `load_depth_tap` returns it) ends: under
+// back faces the farthest back face where it lies within the radius behind the visible surface
+// (what lies between, a closed prop's hollow or its hidden parts, stops every ray from outside
+// that reaches it), else the nearest; the constant thickness where no back face lies behind.
+fn back_depth(rect: ScreenRect, local: vec2<i32>, tap: vec4<f32>) -> f32 {
     let front = -tap.z;
 #ifdef THICKNESS_BACK_FACES
     let layers = load_back_face_depths(rect, local);
     // Farther than the radius, the space between is as likely open (a pole before a wall); a
     // farthest layer past half-float range (1 / z overflowed) reads 0 and leaves the nearest.
     let use_farthest = layers.y > 0.0 && layers.y - front <= constants.radius;
-    let nearest_or_farthest = select(layers.x, layers.y, use_farthest);
+    let back = select(layers.x, layers.y, use_farthest);
     // None behind the surface (a single plane, an open mesh): the fallback constant.
-    let back = select(front + constants.thickness, nearest_or_farthest, nearest_or_farthest >= front);
-    return Behind(back, max(back, layers.y));
+    return select(front + constants.thickness, back, back >= front);
 #else
-    let back = front + constants.thickness;
-    return Behind(back, back);
+    return front + constants.thickness;
 #endif
-}
-
-// A point on the line of sight through the screen point midway between view-space points `a`
-// and `b` (the screen is linear in x / z and y / z under perspective, in x and y orthographic).
-fn midway_sight(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
-    if is_orthographic(view.clip_from_view) {
-        return vec3(0.5 * (a.xy + b.xy), -1.0);
-    }
-    return a / -a.z + b / -b.z;
 }
 
 // The point at view depth `depth` on the line of sight through view-space point `q`.
@@ -311,150 +281,50 @@ fn sector_bits(a: f32, b: f32) -> u32 {
     return below_end & ~below_first;
 }
 
-// A sample's front point inside the radius, seen from the surface point: its fraction of the
-// slice's measure (`slice_fraction`) and whether it lies above the biased tangent plane. Each
-// is computed once per sample and shared by its own arc, the bridge to its neighbours and the
-// cover below it.
-struct Front {
-    fraction: f32,
-    above: bool,
-}
-
-fn front_of(surface: Surface, frame: SliceFrame, w: vec3<f32>) -> Front {
-    let above = dot(surface.n, w) >= constants.sine_bias * length(w);
-    return Front(slice_fraction(frame, surface, w), above);
-}
-
 // One sample of a march under THICKNESS: the solid it sees runs from its front point to the
-// point `behind.back` deep on the same line of sight; the arc between them, where it lies inside
-// the radius, is occluded (even when the front is beyond it: a thick object's back can be near).
-// Samples are sparse, so what lies between two of them is bridged (`bridge`), and a sample over
-// the surface point covers the arc below it (`cover_below`).
+// point `back` deep on the same line of sight; the arc between them, where it lies inside the
+// radius, is occluded (even when the front is beyond it: a thick object's back can be near).
 fn visit_slab(
     state: ptr<function, March>,
     surface: Surface,
     frame: SliceFrame,
     tap: vec4<f32>,
-    behind: Behind,
+    back: f32,
 ) {
     (*state).side.on_screen += 1.0;
     if tap.w == 0.0 {
         (*state).has_inside = false;
-        (*state).has_previous = false;
         return;
     }
     let w = tap.xyz - surface.p;
     if dot(w, w) <= 0.0 {
         return;
     }
-    let inside = dot(w, w) < constants.radius_squared;
-    var front = Front(0.0, false);
-    if inside {
-        front = front_of(surface, frame, w);
-    }
-    if (*state).has_previous && ((*state).has_inside || inside) {
-        bridge(state, surface, frame, w, behind.back, inside, front);
-    }
-    let solid = clip_to_radius(w, along_sight(tap.xyz, behind.back) - surface.p);
-    if inside {
-        cover_below(state, surface, frame, w, behind.extent, front);
-        // The solid starts at the front, inside: only its far end is left to map.
-        let far = solid.far;
-        if front.above || dot(surface.n, far) >= constants.sine_bias * length(far) {
-            (*state).side.bits |= sector_bits(front.fraction, slice_fraction(frame, surface, far));
+    if dot(w, w) >= constants.radius_squared {
+        // As for the horizon: the solid of the last inside sample continued out of the radius
+        // (this sample lies in front of where that solid ends): the arc up to the crossing is
+        // occluded too.
+        let inside = (*state).inside;
+        let d = w - inside;
+        let continues = (*state).has_inside && dot(d, d) < constants.radius_squared
+            && -tap.z <= (*state).inside_back;
+        (*state).has_inside = false;
+        if continues {
+            occlude(state, surface, frame, clip_to_radius(inside, w));
         }
     } else {
-        occlude(state, surface, frame, solid);
+        (*state).inside = w;
+        (*state).has_inside = true;
+        (*state).inside_back = back;
     }
-    (*state).previous = w;
-    (*state).previous_back = behind.back;
-    (*state).previous_front = front;
-    (*state).has_previous = true;
-    (*state).has_inside = inside;
+    occlude(state, surface, frame, clip_to_radius(w, along_sight(tap.xyz, back) - surface.p));
 }
 
-// What the depth buffer holds between the last sample and this one (`w`, relative to the
-// surface point, its solid ending at view depth `back`; `front` where it lies inside the
-// radius), at least one of them inside the radius. Where the two solids overlap in depth one
-// surface runs across (the chord between the fronts closes the arcs of both into one);
-// likewise where this sample leaves the radius in front of where the last one's solid ends (the
-// horizon's crossing). Elsewhere a depth edge lies between them, and each surface runs half-way
-// to the other: its solid, moved to the line of sight through the screen point midway, is
-// occluded too.
-fn bridge(
-    state: ptr<function, March>,
-    surface: Surface,
-    frame: SliceFrame,
-    w: vec3<f32>,
-    back: f32,
-    inside: bool,
-    front: Front,
-) {
-    let previous = (*state).previous;
-    let previous_back = (*state).previous_back;
-    let depth = -(w.z + surface.p.z);
-    let previous_depth = -(previous.z + surface.p.z);
-    let d = w - previous;
-    let leaves = !inside && dot(d, d) < constants.radius_squared && depth <= previous_back;
-    let overlap = depth <= previous_back && previous_depth <= back;
-    let both_inside = inside && (*state).has_inside;
-    if both_inside && overlap {
-        // The chord lies inside the radius (a ball is convex): its ends are the two fronts.
-        let previous_front = (*state).previous_front;
-        if front.above || previous_front.above {
-            (*state).side.bits |= sector_bits(previous_front.fraction, front.fraction);
-        }
-    } else if leaves || overlap {
-        occlude(state, surface, frame, clip_to_radius(previous, w));
-    } else if both_inside {
-        let midway = midway_sight(previous + surface.p, w + surface.p);
-        let p = surface.p;
-        occlude(
-            state,
-            surface,
-            frame,
-            clip_to_radius(along_sight(midway, depth) - p, along_sight(midway, back) - p),
-        );
-        occlude(
-            state,
-            surface,
-            frame,
-            clip_to_radius(
-                along_sight(midway, previous_depth) - p,
-                along_sight(midway, previous_back) - p,
-            ),
-        );
-    }
-}
-
-// A sample inside the radius whose object reaches from in front of the surface point to behind
-// it (its front nearer than the point, `extent` deeper) stands over or around the point: an
-// overhang, or a wall whose foot its own edge hides. The arc from the tangent plane up to the
-// sample is taken as occluded, as the horizon takes it below every sample.
-fn cover_below(
-    state: ptr<function, March>,
-    surface: Surface,
-    frame: SliceFrame,
-    w: vec3<f32>,
-    extent: f32,
-    front: Front,
-) {
-    let depth = -surface.p.z;
-    let spans = -(w.z + surface.p.z) <= depth && depth <= extent;
-    if spans && front.above {
-        let tangent = select(0.0, 1.0, frame.sign > 0.0);
-        (*state).side.bits |= sector_bits(front.fraction, tangent);
-    }
-}
-
-// Sets the sectors of a solid segment's part inside the radius, unless both its ends lie below
-// the biased tangent plane (either can be its highest point seen from the surface).
+// Sets the sectors of a solid segment's part inside the radius, unless it lies below the
+// biased tangent plane (its nearer end is its highest point seen from the surface).
 fn occlude(state: ptr<function, March>, surface: Surface, frame: SliceFrame, solid: Clipped) {
     let near = solid.near.xyz;
-    let far = solid.far;
-    let below = dot(surface.n, near) < constants.sine_bias * length(near)
-        && dot(surface.n, far) < constants.sine_bias * length(far);
-    if solid.near.w == 0.0 || below {
+    if solid.near.w == 0.0 || dot(surface.n, near) < constants.sine_bias * length(near) {
         return;
     }
     let arc = sector_bits(

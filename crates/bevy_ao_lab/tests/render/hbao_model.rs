@@ -444,20 +444,15 @@ fn march(
     };
     let radius_squared = settings.radius * settings.radius;
     let mut inside: Option<Vec3> = None;
-    // Thickness: the last sample relative to `p`, the view depth where its solid ends, and
-    // whether it lay inside the radius (the shader's `previous`, `previous_back`, `has_inside`).
-    let mut previous: Option<(Vec3, f32, bool)> = None;
+    // Thickness: where the last inside sample's solid ends (view depth).
+    let mut inside_back = 0.0;
     let occlude = |side: &mut Side, frame: &SliceFrame, (near, far): (Option<Vec3>, Vec3)| {
         let Some(near) = near else { return };
-        let below = |q: Vec3| n.dot(q) < settings.sine_bias * q.length();
-        if below(near) && below(far) {
+        if n.dot(near) < settings.sine_bias * near.length() {
             return;
         }
         side.bits |= sector_bits(frame.fraction(v, near), frame.fraction(v, far));
     };
-    // The shader's `along_sight` and `midway_sight` (perspective).
-    let along_sight = |q: Vec3, depth: f32| q * (depth / -q.z);
-    let midway_sight = |a: Vec3, b: Vec3| a / -a.z + b / -b.z;
     let steps = match sampling {
         Sampling::Shader(_) | Sampling::HistoryFrame { .. } => settings.steps,
         Sampling::Continuum { steps, .. } => steps,
@@ -484,7 +479,6 @@ fn march(
         };
         let Some(s) = tap else {
             inside = None;
-            previous = None;
             continue;
         };
         if let Some((thickness, frame)) = slab {
@@ -493,37 +487,19 @@ fn march(
             if w.length_squared() <= 0.0 {
                 continue;
             }
-            let (front, back) = (-s.z, -s.z + thickness);
-            let is_inside = w.length_squared() < radius_squared;
-            // bridge: what lies between the last sample and this one.
-            if let Some((last, last_back, last_inside)) = previous.filter(|l| l.2 || is_inside) {
-                let last_front = -(last.z + p.z);
-                let leaves = !is_inside
-                    && (w - last).length_squared() < radius_squared
-                    && front <= last_back;
-                if leaves || (front <= last_back && last_front <= back) {
+            let back = -s.z + thickness;
+            if w.length_squared() >= radius_squared {
+                let continues = inside.take().filter(|last| {
+                    (w - *last).length_squared() < radius_squared && -s.z <= inside_back
+                });
+                if let Some(last) = continues {
                     occlude(&mut side, &frame, clip_to_radius(last, w, radius_squared));
-                } else if is_inside && last_inside {
-                    let midway = midway_sight(last + p, s);
-                    for (f, b) in [(front, back), (last_front, last_back)] {
-                        let solid = (along_sight(midway, f) - p, along_sight(midway, b) - p);
-                        occlude(
-                            &mut side,
-                            &frame,
-                            clip_to_radius(solid.0, solid.1, radius_squared),
-                        );
-                    }
                 }
+            } else {
+                inside = Some(w);
+                inside_back = back;
             }
-            // cover_below: an object reaching from before the point to behind it (a constant
-            // thickness's extent is its back).
-            let spans = front <= -p.z && -p.z <= back;
-            if is_inside && spans && n.dot(w) >= settings.sine_bias * w.length() {
-                let tangent = if frame.sign > 0.0 { 1.0 } else { 0.0 };
-                side.bits |= sector_bits(frame.fraction(v, w), tangent);
-            }
-            previous = Some((w, back, is_inside));
-            let back_point = along_sight(s, back) - p;
+            let back_point = s * (back / -s.z) - p;
             occlude(
                 &mut side,
                 &frame,

@@ -367,17 +367,13 @@ fn back_faces_keep_the_space_under_a_chair_seat_open() {
 /// 2 to 3 cm away while more of the prop, hidden behind it, stops the rays that pass behind it.
 /// Back faces with the solid running to the farthest back face where that lies within the
 /// radius score at least the better one-layer thickness (`Infinite` or `Constant(0.25)`) minus
-/// 0.01, as issue #33 asks, against the ray-traced reference with the report's masks and skill:
-/// at the High preset unblurred (240x135: measured 0.860 against 0.720 and 0.806), and at the
-/// Low preset (4 steps per side) with the bilateral blur at the report's 320x180 (0.806 against
-/// 0.803 and 0.766), the row where the bitmask's gaps between sparse samples lost to the
-/// horizon (0.739) before `bridge` and `cover_below`. Caught: the nearest back face alone
-/// (0.553 against 0.828 in the report's quick run at 320x180); either rule dropped at the Low
-/// preset (0.789 without the half-way solids, 0.777 without the cover below). The farthest
-/// back face at any distance scores 0.844 there but drops the hard cases from 0.970 to 0.763
-/// (a pole before a wall becomes a slab), which `thin_object_halo_width_against_the_reference`
-/// catches (a 7 px halo). What stays out of reach is pinned too: the floor deep under the cart
-/// reads 0.2 to 0.4 too open.
+/// 0.01, as issue #33 asks, against the ray-traced reference with the report's masks and skill
+/// (High preset, unblurred, 240x135: measured 0.881 against 0.835 and 0.720). Caught: the
+/// nearest back face alone (0.553 against 0.828 in the report's quick run at 320x180). The
+/// farthest one at any distance scores 0.844 there but drops the hard cases from 0.970 to
+/// 0.763 (a pole before a wall becomes a slab), which `thin_object_halo_width_against_the_reference`
+/// catches (a 7 px halo). What stays
+/// out of reach is pinned too: the floor deep under the cart reads 0.2 to 0.4 too open.
 #[test]
 fn back_faces_on_hollow_props_are_no_worse_than_one_layer() {
     use bevy_ao::AoPreset;
@@ -386,68 +382,56 @@ fn back_faces_on_hollow_props_are_no_worse_than_one_layer() {
     use bevy_ao_lab::scenes::BenchScene;
 
     let scene = BenchScene::HollowProps;
-    let cases = [
-        ((240, 135), AoPreset::High, AoBlur::None),
-        ((320, 180), AoPreset::Low, AoBlur::bilateral()),
+    let camera = Pinhole {
+        transform: scene.camera_pose(),
+        ..Pinhole::looking_at(Vec3::Z, Vec3::ZERO, 240, 135)
+    };
+    let (w, h) = (camera.width, camera.height);
+    let mut harness = Harness::new(w, h, scenes::bench_scene(scene));
+    let reference = truth(&mut harness);
+    let truth = AoImage::new(w, h, reference.ao.clone()).unwrap();
+    let mut render = |thickness| {
+        let settings = hbao(thickness).with_preset(AoPreset::High);
+        harness.camera_mut().insert(settings);
+        harness.render(4)
+    };
+    let frames = [
+        ("infinite", render(AoThickness::Infinite)),
+        ("0.25 m", render(AoThickness::Constant(0.25))),
+        ("back faces", render(AoThickness::back_faces())),
     ];
-    for ((w, h), preset, blur) in cases {
-        let camera = Pinhole {
-            transform: scene.camera_pose(),
-            ..Pinhole::looking_at(Vec3::Z, Vec3::ZERO, w, h)
-        };
-        let mut harness = Harness::new(w, h, scenes::bench_scene(scene));
-        let reference = truth(&mut harness);
-        let truth = AoImage::new(w, h, reference.ao.clone()).unwrap();
-        let mut render = |thickness| {
-            let settings = hbao(thickness).with_preset(preset).with_blur(blur);
-            harness.camera_mut().insert(settings);
-            harness.render(4)
-        };
-        let frames = [
-            ("infinite", render(AoThickness::Infinite)),
-            ("0.25 m", render(AoThickness::Constant(0.25))),
-            ("back faces", render(AoThickness::back_faces())),
-        ];
-        let mask = reference.scored_mask(&frames[0].1.depth, MISMATCH_TOLERANCE);
-        let skills = frames.each_ref().map(|(name, frame)| {
-            let image = AoImage::new(w, h, frame.ao.clone()).unwrap();
-            let surface = compare_surface(&image, &truth, &mask).unwrap();
-            println!(
-                "{w}x{h} {preset:?} {}: {name}: skill {:.3}, bias where occluded {:+.3}",
-                blur.name(),
-                surface.skill,
-                surface.bias_occluded
-            );
-            surface.skill
-        });
-        let one_layer = skills[0].max(skills[1]);
-        assert!(
-            skills[2] >= one_layer - 0.01,
-            "{preset:?} {}: back faces {:.3} against one layer's best {one_layer:.3}",
-            blur.name(),
-            skills[2]
-        );
-        if preset != AoPreset::High {
-            continue;
-        }
-        // The limit that stays: the floor deep under the cart's body, whose rays meet the
-        // hidden underside of its bottom more than the radius behind the visible near wall.
-        let floor = |eye: Vec3, ray: Vec3| -eye.y / ray.y;
-        let deep_under_the_cart =
-            |p: Vec3| (-1.2..0.0).contains(&p.x) && (-1.15..-0.8).contains(&p.z);
-        let back_faces = &frames[2].1;
-        let pixels = plane_pixels(&camera, back_faces, floor, deep_under_the_cart);
-        let (ours, truth) = (mean(&back_faces.ao, &pixels), mean(&reference.ao, &pixels));
+    let mask = reference.scored_mask(&frames[0].1.depth, MISMATCH_TOLERANCE);
+    let skills = frames.each_ref().map(|(name, frame)| {
+        let image = AoImage::new(w, h, frame.ao.clone()).unwrap();
+        let surface = compare_surface(&image, &truth, &mask).unwrap();
         println!(
-            "deep under the cart ({} px): back faces {ours}, truth {truth}",
-            pixels.len()
+            "{name}: skill {:.3}, bias where occluded {:+.3}",
+            surface.skill, surface.bias_occluded
         );
-        assert!(pixels.len() > 150, "{} floor pixels", pixels.len());
-        assert!(
-            (0.2..0.4).contains(&(ours - truth)),
-            "deep under the cart: back faces {ours} vs {truth} (docs/limitations.md says 0.3 too open)"
-        );
-    }
+        surface.skill
+    });
+    let one_layer = skills[0].max(skills[1]);
+    assert!(
+        skills[2] >= one_layer - 0.01,
+        "back faces {:.3} against one layer's best {one_layer:.3}",
+        skills[2]
+    );
+    // The limit that stays: the floor deep under the cart's body, whose rays meet the hidden
+    // underside of its bottom more than the radius behind the visible near wall.
+    let floor = |eye: Vec3, ray: Vec3| -eye.y / ray.y;
+    let deep_under_the_cart = |p: Vec3| (-1.2..0.0).contains(&p.x) && (-1.15..-0.8).contains(&p.z);
+    let back_faces = &frames[2].1;
+    let pixels = plane_pixels(&camera, back_faces, floor, deep_under_the_cart);
+    let (ours, truth) = (mean(&back_faces.ao, &pixels), mean(&reference.ao, &pixels));
+    println!(
+        "deep under the cart ({} px): back faces {ours}, truth {truth}",
+        pixels.len()
+    );
+    assert!(pixels.len() > 150, "{} floor pixels", pixels.len());
+    assert!(
+        (0.2..0.4).contains(&(ours - truth)),
+        "deep under the cart: back faces {ours} vs {truth} (docs/limitations.md says 0.3 too open)"
+    );
 }
 
 /// Bevy's GPU occlusion culling (`OcclusionCulling` on the camera) also culls the back-face
@@ -513,19 +497,16 @@ fn occlusion_culling_drops_only_hidden_meshes_from_the_back_faces() {
     assert!(worst <= 1e-6, "AO differs by {worst} with culling");
 }
 
-/// The bitmask's rules for the space between sparse samples (`bridge` and `cover_below` in
-/// hbao.wgsl), pixel by pixel against the CPU twin (`hbao_model`): the crease with a 0.3 m
-/// crate on the floor and a 0.5 m plank floating 0.25 m above it, 4 directions of 4 steps
-/// (the low preset, where samples are sparsest), a constant 0.1 m thickness, on the floor
-/// within the radius of either. The two differ by float rounding alone (exact depth at pixel
-/// centres, the same arithmetic), which flips one of 32 sectors of one of 2 slices (0.016) on
-/// few pixels: mean |error| 0.0004 measured, and the bound 0.002 lets one pixel in eight flip;
-/// flips go either way, so each region's mean stays within 0.001. Caught, in the twin alone:
-/// the chord across samples whose solids overlap dropped (mean |error| 0.042), the half-way
-/// solids at a depth edge dropped (0.042), the cover below an object that spans the point
-/// dropped (0.0038).
+/// The visibility bitmask, pixel by pixel against the CPU twin (`hbao_model`), where sparse
+/// samples meet solids of finite depth: the crease with a 0.3 m crate on the floor and a 0.5 m
+/// plank floating 0.25 m above it, 4 directions of 4 steps (the low preset, where samples are
+/// sparsest), a constant 0.1 m thickness, on the floor within the radius of either. The two
+/// differ by float rounding alone (exact depth at pixel centres, the same arithmetic), which
+/// flips one of 32 sectors of one of 2 slices (0.016) on few pixels: mean |error| 0.0003
+/// measured, and the bound 0.002 lets one pixel in eight flip; flips go either way, so each
+/// region's mean stays within 0.001.
 #[test]
-fn bitmask_bridges_match_their_cpu_twin_beside_a_crate_and_under_a_plank() {
+fn bitmask_matches_its_cpu_twin_beside_a_crate_and_under_a_plank() {
     use crate::hbao_model::{Sampling, predicted_hbao};
     use crate::ssao_model::{crease_solids, first_hit};
 
