@@ -286,12 +286,13 @@ fn sweep_measures_every_configuration() {
     let steps = plan.steps().len();
     let plan_samples = plan.samples;
     // SSAO, SSAO+, HBAO's three estimators, the cosine one with the depth pyramid, with a
-    // constant and a back-face thickness, at half resolution, at half resolution with back
-    // faces and with one slice, and the last two with a history, each with and without blur;
+    // constant and a back-face thickness, at half resolution, at half resolution with the
+    // constant, with back faces and with one slice, and the last two with a history, each with
+    // and without blur;
     // one slice of more steps, unblurred, with one layer and back faces, each with and without
     // a history; SSAO and SSAO+ with the pyramid; the default; Bevy; the floor, and the floor
     // with motion vectors: once at the error resolution, twice at the timed one.
-    let configs = 13 * 2 + 4 + 2 + 1 + 1 + 2;
+    let configs = 14 * 2 + 4 + 2 + 1 + 1 + 2;
     assert_eq!(steps, 3 * configs);
     harness.app.world_mut().resource_mut::<Sweep>().start(plan);
     let mut frames = 0;
@@ -361,11 +362,10 @@ fn sweep_measures_every_configuration() {
             } + match settings.depth_pyramid {
                 true => pyramid,
                 false => 0.0,
-            } + match (settings.renders_back_faces(), settings.resolution) {
-                // One Rg16Float texel (two layers) per AO texel.
-                (true, AoResolution::Full) => 4.0,
-                (true, AoResolution::Half) => 1.0,
-                (false, _) => 0.0,
+            } + match settings.renders_back_faces() {
+                // One Rg16Float texel (two layers) per pixel, at either AO resolution.
+                true => 4.0,
+                false => 0.0,
             } + histories;
             assert_eq!(row.bytes_per_pixel, Some(expected), "{label}");
         } else {
