@@ -504,7 +504,8 @@ fn occlusion_culling_drops_only_hidden_meshes_from_the_back_faces() {
 /// differ by float rounding alone (exact depth at pixel centres, the same arithmetic), which
 /// flips one of 32 sectors of one of 2 slices (0.016) on few pixels: mean |error| 0.0003
 /// measured, and the bound 0.002 lets one pixel in eight flip; flips go either way, so each
-/// region's mean stays within 0.001.
+/// region's mean stays within 0.001. Caught: the arc up to where a solid leaves the radius
+/// dropped from the shader (mutation `bitmask-exit-crossing-dropped`).
 #[test]
 fn bitmask_matches_its_cpu_twin_beside_a_crate_and_under_a_plank() {
     use crate::hbao_model::{Sampling, predicted_hbao};
