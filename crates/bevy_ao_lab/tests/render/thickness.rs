@@ -509,7 +509,7 @@ fn occlusion_culling_drops_only_hidden_meshes_from_the_back_faces() {
 #[test]
 fn bitmask_matches_its_cpu_twin_beside_a_crate_and_under_a_plank() {
     use crate::hbao_model::{Sampling, predicted_hbao};
-    use crate::ssao_model::{crease_solids, first_hit};
+    use crate::ssao_model::crease_solids;
 
     let camera = scenes::crease_camera();
     let crate_box = Aabb::from_center_size(Vec3::new(-0.45, 0.15, -1.1), Vec3::splat(0.3));
@@ -534,22 +534,19 @@ fn bitmask_matches_its_cpu_twin_beside_a_crate_and_under_a_plank() {
     );
     let frame = harness.render(4);
     let eye = camera.transform.translation;
-    // Floor pixels within the radius (horizontally) of the crate or under the plank's reach.
+    // Visible floor pixels within the radius (horizontally) of the crate or the plank.
     let near = |solid: &Aabb, p: Vec3| {
         let closest = p.clamp(solid.min, solid.max);
         Vec2::new(p.x - closest.x, p.z - closest.z).length() < settings.radius
     };
+    let floor = |eye: Vec3, ray: Vec3| -eye.y / ray.y;
+    let pixels = plane_pixels(&camera, &frame, floor, |p| {
+        near(&crate_box, p) || near(&plank, p)
+    });
     let (mut by_crate, mut by_plank) = (Vec::new(), Vec::new());
     let mut errors = Vec::new();
-    for (x, y) in (0..camera.height).flat_map(|y| (0..camera.width).map(move |x| (x, y))) {
-        let ray = camera.pixel_ray(x, y);
-        let Some(t) = first_hit(&boxes, eye, ray) else {
-            continue;
-        };
-        let p = eye + ray * t;
-        if p.y.abs() > 1e-3 || !(near(&crate_box, p) || near(&plank, p)) {
-            continue;
-        }
+    for i in pixels {
+        let (x, y) = (i as u32 % camera.width, i as u32 / camera.width);
         let sampling = Sampling::Shader(None);
         let Some(twin) = predicted_hbao(
             &camera,
@@ -562,9 +559,10 @@ fn bitmask_matches_its_cpu_twin_beside_a_crate_and_under_a_plank() {
         ) else {
             continue;
         };
-        let gpu = frame.ao_at(x, y);
+        let gpu = frame.ao[i];
         errors.push((gpu - twin).abs());
-        match near(&crate_box, p) {
+        let ray = camera.pixel_ray(x, y);
+        match near(&crate_box, eye + ray * floor(eye, ray)) {
             true => by_crate.push((gpu, twin)),
             false => by_plank.push((gpu, twin)),
         }
@@ -582,7 +580,7 @@ fn bitmask_matches_its_cpu_twin_beside_a_crate_and_under_a_plank() {
         println!("{name} ({count} px): gpu {gpu:.4}, twin {twin:.4}");
         assert!(region.len() > 300, "{name}: {} pixels", region.len());
         assert!(
-            (gpu - twin).abs() < 0.02,
+            (gpu - twin).abs() < 0.001,
             "{name}: gpu {gpu} vs twin {twin}"
         );
     }
