@@ -405,7 +405,6 @@ pub(crate) fn back_face_pass(
         .viewport
         .as_ref()
         .map_or(UVec2::ZERO, |v| v.physical_position);
-    let size = viewport_size;
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
     let span_name = AoPass::BackFaces.span_name(main_entity.id());
@@ -434,8 +433,8 @@ pub(crate) fn back_face_pass(
         pass.set_viewport(
             origin.x as f32,
             origin.y as f32,
-            size.x as f32,
-            size.y as f32,
+            viewport_size.x as f32,
+            viewport_size.y as f32,
             0.0,
             1.0,
         );

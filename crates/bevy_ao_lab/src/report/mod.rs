@@ -74,8 +74,8 @@ pub const FLOOR_SAMPLE_FACTOR: usize = 8;
 pub const CHEAPEST_HBAO_STEPS: u32 = 4;
 
 /// Steps per side of the report's `4x12` rows (half resolution, each thickness, blurred): the
-/// medium preset's 4 directions with the high preset's steps, where back faces at half
-/// resolution meet issue #33's showcase goal.
+/// medium preset's 4 directions with the high preset's steps, the back-face row nearest issue
+/// #33's 1080p goal.
 pub const MORE_HBAO_STEPS: u32 = 12;
 
 /// The report's budgets, as multiples of Bevy's SSAO High's time in the same run (issue #30):
