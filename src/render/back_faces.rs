@@ -34,8 +34,8 @@ use bevy::render::view::{
 };
 use bevy::render::{Extract, Render, RenderDebugFlags, RenderStartup, RenderSystems};
 
-use super::plan::BACK_FACE_DEPTH_FORMAT;
-use super::{AoPipelines, ViewAoTextures};
+use super::plan::{BACK_FACE_DEPTH_FORMAT, back_face_viewport};
+use super::{AoPipelines, ExtractedAo, ViewAoTextures};
 use crate::AmbientOcclusion;
 use crate::pass::AoPass;
 
@@ -374,16 +374,15 @@ pub(crate) fn queue_back_faces(
 }
 
 /// Renders a camera's back faces into its back-face depth texture (cleared to 0, "none"),
-/// inside the pass's own timing span, over the camera's viewport at full resolution whatever
-/// the AO's resolution: the AO pass reads each tap's back faces at the full-resolution pixel
-/// whose depth it read. (A half-resolution layer, rasterised between four pixels, gave a
-/// pole's edge pixels the back face of the wall behind it: a slab to the wall.)
+/// inside the pass's own timing span: over the camera's viewport at full resolution, on the
+/// half-resolution grid's pixels at half (see `back_face_viewport`).
 pub(crate) fn back_face_pass(
     world: &World,
     view: ViewQuery<(
         &ExtractedCamera,
         &ExtractedView,
         &MainEntity,
+        &ExtractedAo,
         &ViewAoTextures,
     )>,
     phases: Res<ViewBinnedRenderPhases<BackFace3d>>,
@@ -391,7 +390,7 @@ pub(crate) fn back_face_pass(
     mut ctx: RenderContext,
 ) {
     let view_entity = view.entity();
-    let (camera, extracted_view, main_entity, textures) = view.into_inner();
+    let (camera, extracted_view, main_entity, extracted, textures) = view.into_inner();
     let (Some(texture), Some(phase)) = (
         textures.back_faces.as_ref(),
         phases.get(&extracted_view.retained_view_entity),
@@ -430,14 +429,9 @@ pub(crate) fn back_face_pass(
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        pass.set_viewport(
-            origin.x as f32,
-            origin.y as f32,
-            viewport_size.x as f32,
-            viewport_size.y as f32,
-            0.0,
-            1.0,
-        );
+        let [x, y, width, height] =
+            back_face_viewport(origin, viewport_size, extracted.plan.half_resolution());
+        pass.set_viewport(x, y, width, height, 0.0, 1.0);
         if let Err(err) = phase.render(&mut pass, world, view_entity) {
             error!("bevy_ao: back-face pass: {err:?}");
         }

@@ -113,6 +113,33 @@ pub(crate) const HISTORY_FORMAT: TextureFormat = TextureFormat::R32Uint;
 /// at 10 m); Depth16Unorm would lose 15 cm at 10 m.
 pub(crate) const BACK_FACE_DEPTH_FORMAT: TextureFormat = TextureFormat::Rg16Float;
 
+/// Size of the back-face depth texture for a render target: the whole target at full
+/// resolution; at half resolution the half-resolution grid from the corner and one texel more
+/// each way, room for the quarter-texel shift of [`back_face_viewport`].
+pub(crate) fn back_face_depth_size(target: UVec2, half_resolution: bool) -> UVec2 {
+    match half_resolution {
+        true => half_size(target) + 1,
+        false => target,
+    }
+}
+
+/// The back-face pass's viewport (x, y, width, height in texels) for a camera viewport at
+/// `origin` of `size` pixels. At full resolution the camera's own. At half resolution half its
+/// size, from a quarter texel past the corner: texel g's centre then sees through the centre of
+/// pixel 2g, the grid pixel whose depth the AO pass reads (a layer rasterised between four
+/// pixels gave a pole's edge pixels the back face of the wall behind it).
+pub(crate) fn back_face_viewport(origin: UVec2, size: UVec2, half_resolution: bool) -> [f32; 4] {
+    match half_resolution {
+        true => [0.25, 0.25, size.x as f32 / 2.0, size.y as f32 / 2.0],
+        false => [
+            origin.x as f32,
+            origin.y as f32,
+            size.x as f32,
+            size.y as f32,
+        ],
+    }
+}
+
 /// What the cosine estimator takes to lie behind a sample's front depth.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 pub(crate) enum ThicknessSource {
@@ -491,8 +518,7 @@ impl PassPlan {
             + match self.uses_back_faces() {
                 true => {
                     let texel = BACK_FACE_DEPTH_FORMAT.block_copy_size(None).unwrap_or(4);
-                    // Full resolution at either AO resolution (see `back_face_pass`).
-                    texels(target) * u64::from(texel)
+                    texels(back_face_depth_size(target, self.half_resolution())) * u64::from(texel)
                 }
                 false => 0,
             }

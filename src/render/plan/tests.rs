@@ -127,10 +127,11 @@ fn the_depth_pyramid_has_four_levels_from_half_the_target() {
     }
 }
 
-/// Back faces are planned for HBAO's cosine estimator under `BackFaces` only, and counted
-/// at full resolution at either AO resolution: 4 bytes (two layers) per pixel.
+/// Back faces are planned for HBAO's cosine estimator under `BackFaces` only, and counted at
+/// the AO's grid: 4 bytes (two layers) per pixel at full resolution, per half-resolution texel
+/// and a border texel (`back_face_depth_size`) at half.
 #[test]
-fn back_faces_only_where_read_and_counted_at_full_resolution() {
+fn back_faces_only_where_read_and_counted_at_the_ao_grid() {
     let target = UVec2::new(1281, 721);
     let cosine = AmbientOcclusion::hbao(HbaoSettings::default()).with_blur(AoBlur::None);
     let plain = PassPlan::new(&cosine, false);
@@ -154,7 +155,7 @@ fn back_faces_only_where_read_and_counted_at_full_resolution() {
     let half_plain = cosine.with_resolution(AoResolution::Half);
     assert_eq!(
         PassPlan::new(&half, false).texture_bytes(target, 2),
-        PassPlan::new(&half_plain, false).texture_bytes(target, 2) + 1281 * 721 * 4
+        PassPlan::new(&half_plain, false).texture_bytes(target, 2) + 642 * 362 * 4
     );
     // Sanitizing drops the thickness of the other estimators, so they plan none.
     let horizon = HbaoSettings::default().with_estimator(HbaoEstimator::Horizon);
@@ -164,6 +165,42 @@ fn back_faces_only_where_read_and_counted_at_full_resolution() {
     assert!(
         !PassPlan::new(&back_faces, true).uses_back_faces(),
         "floor pass"
+    );
+}
+
+/// At half resolution the back-face layer's texel g is rasterised through the centre of pixel
+/// 2g of the camera's viewport, the pixel whose depth the AO pass reads with it, and its viewport
+/// fits the texture; at full resolution it is the camera's viewport. Bug caught: a layer
+/// rasterised between four pixels (a slab from a pole's edge to the wall behind it).
+#[test]
+fn half_resolution_back_faces_are_rasterised_at_the_grid_pixels() {
+    for (target, size) in [
+        (UVec2::new(1281, 721), UVec2::new(1281, 721)),
+        (UVec2::new(1920, 1080), UVec2::new(640, 360)),
+        (UVec2::new(7, 5), UVec2::new(7, 5)),
+    ] {
+        let [x, y, width, height] = back_face_viewport(UVec2::new(3, 2), size, true);
+        let texture = back_face_depth_size(target, true);
+        assert!(x >= 0.0 && y >= 0.0, "{size}");
+        assert!(
+            x + width <= texture.x as f32 && y + height <= texture.y as f32,
+            "{size}"
+        );
+        // The viewport maps the camera's pixel coordinate p (0 to size) to x + p * width / size.
+        for g in [UVec2::ZERO, half_size(size) - 1] {
+            let texel_centre = g.as_vec2() + 0.5;
+            let seen = (texel_centre - bevy::math::Vec2::new(x, y)) * size.as_vec2()
+                / bevy::math::Vec2::new(width, height);
+            assert_eq!(seen, (2 * g).as_vec2() + 0.5, "{size} {g}");
+        }
+    }
+    assert_eq!(
+        back_face_viewport(UVec2::new(3, 2), UVec2::new(640, 360), false),
+        [3.0, 2.0, 640.0, 360.0]
+    );
+    assert_eq!(
+        back_face_depth_size(UVec2::new(1281, 721), false),
+        UVec2::new(1281, 721)
     );
 }
 

@@ -12,7 +12,8 @@ use bevy::render::view::ExtractedView;
 
 use crate::render::constants::{self, ConstantsBuffer, ViewGeometry};
 use crate::render::plan::{
-    AoTextureSlot, BACK_FACE_DEPTH_FORMAT, DEPTH_PYRAMID_FORMAT, depth_pyramid_atlas_size,
+    AoTextureSlot, BACK_FACE_DEPTH_FORMAT, DEPTH_PYRAMID_FORMAT, back_face_depth_size,
+    depth_pyramid_atlas_size,
 };
 use crate::render::temporal::{HistoryFrame, ViewAoHistory};
 use crate::render::{AoRenderStats, ExtractedAo};
@@ -124,7 +125,7 @@ pub(crate) fn prepare_ao_textures(
                 &device,
                 TextureDescriptor {
                     label: Some("bevy_ao_back_face_depth"),
-                    size: target.to_extents(),
+                    size: back_face_depth_size(target, half).to_extents(),
                     mip_level_count: 1,
                     sample_count: 1,
                     dimension: TextureDimension::D2,

@@ -104,6 +104,22 @@ fn near_steps(reach: f32, offset: f32) -> u32 {
     return u32(clamp(first, 0.0, n));
 }
 
+// The local pixel a tap `distance` pixels along `direction` from the surface's pixel reads.
+// Under half-resolution back faces it is a pixel of the half grid (even coordinates, at least
+// one grid step away), the only pixels whose back faces the layer holds: a tap's front and
+// back then lie on one line of sight.
+fn tap_pixel(local: vec2<i32>, direction: vec2<f32>, distance: f32) -> vec2<i32> {
+#ifdef HALF_RESOLUTION
+#ifdef THICKNESS_BACK_FACES
+    return local + 2 * vec2<i32>(round(max(distance, 2.0) * 0.5 * direction));
+#else
+    return step_pixel(local, direction, distance);
+#endif
+#else
+    return step_pixel(local, direction, distance);
+#endif
+}
+
 // Marches one screen direction from the surface point: samples at quadratically growing
 // distances (denser near the point, where contact occluders are), within the radius in 3D. Under
 // DEPTH_PYRAMID near samples come from the depth buffer and far ones from the pyramid, each in
@@ -129,7 +145,7 @@ fn march(
     var k = 0u;
     for (; k < near; k++) {
         let t = (f32(k) + offset) / f32(#{NUM_STEPS});
-        let sample_local = step_pixel(local, direction, 1.0 + t * t * reach);
+        let sample_local = tap_pixel(local, direction, 1.0 + t * t * reach);
         if !in_rect(rect, sample_local) {
             return state.side;
         }
@@ -144,7 +160,7 @@ fn march(
     for (; k < #{NUM_STEPS}; k++) {
         let t = (f32(k) + offset) / f32(#{NUM_STEPS});
         let distance = 1.0 + t * t * reach;
-        let sample_local = step_pixel(local, direction, distance);
+        let sample_local = tap_pixel(local, direction, distance);
         if !in_rect(rect, sample_local) {
             return state.side;
         }

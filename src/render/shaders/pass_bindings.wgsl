@@ -45,15 +45,19 @@
 #ifdef THICKNESS_BACK_FACES
 // The nearest back face behind each pixel (reversed Z, 0 where none) and the reciprocal of the
 // farthest (0 where none), rendered by the back-face pass (back_faces.rs) for HBAO under
-// `AoThickness::BackFaces`: sized to the AO's grid, target pixels at full resolution, the half
-// grid from the corner under HALF_RESOLUTION.
+// `AoThickness::BackFaces`: target pixels at full resolution; under HALF_RESOLUTION the half
+// grid from the corner, texel g seen through the centre of local pixel 2g.
 @group(0) @binding(7) var back_face_depth: texture_2d<f32>;
 
 // View depths of the nearest and the farthest back face seen through a local pixel, 0 where
-// there is none (rendered at full resolution at either AO resolution, so a tap's back faces
-// are those of the pixel whose depth it read).
+// there is none. Under HALF_RESOLUTION only the grid's pixels (even coordinates) have theirs:
+// the AO pass's taps land on them (`tap_pixel` in hbao.wgsl).
 fn load_back_face_depths(rect: ScreenRect, local: vec2<i32>) -> vec2<f32> {
+#ifdef HALF_RESOLUTION
+    let texel = local >> vec2(1u);
+#else
     let texel = rect.origin + local;
+#endif
     let layers = textureLoad(back_face_depth, texel, 0).rg;
     // None (0) stays 0; a farthest layer at infinity (1 / 0 = inf) comes back as 0, none too.
     let farthest = select(1.0 / layers.y, 0.0, layers.y == 0.0);

@@ -366,7 +366,8 @@ impl SweepConfig {
             }
         }
         // The medium preset's 4 directions with the high preset's steps at half resolution,
-        // blurred, with each thickness (tagged with the medium preset, labelled by its counts).
+        // with each thickness, each with and without blur (tagged with the medium preset,
+        // labelled by its counts).
         if presets.contains(&AoPreset::Medium) {
             let more_steps = AmbientOcclusion::hbao(HbaoSettings {
                 radius: REPORT_RADIUS,
@@ -375,10 +376,12 @@ impl SweepConfig {
                 ..HbaoSettings::default()
             });
             for settings in half_with_every_thickness(more_steps) {
-                configs.push(SweepConfig::Ao {
-                    settings,
-                    preset: AoPreset::Medium,
-                });
+                for blur in [AoBlur::None, settings.blur] {
+                    configs.push(SweepConfig::Ao {
+                        settings: settings.with_blur(blur),
+                        preset: AoPreset::Medium,
+                    });
+                }
             }
         }
         // The cheapest HBAO, below the low preset: one slice (2 directions) of

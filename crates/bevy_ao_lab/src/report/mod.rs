@@ -73,7 +73,7 @@ pub const FLOOR_SAMPLE_FACTOR: usize = 8;
 /// `hbao-cosine-half/2x4`): as many as the low preset's, on half its slices.
 pub const CHEAPEST_HBAO_STEPS: u32 = 4;
 
-/// Steps per side of the report's `4x12` rows (half resolution, each thickness, blurred): the
+/// Steps per side of the report's `4x12` rows (half resolution, each thickness and blur): the
 /// medium preset's 4 directions with the high preset's steps, the back-face row nearest issue
 /// #33's 1080p goal.
 pub const MORE_HBAO_STEPS: u32 = 12;

@@ -269,13 +269,13 @@ mod tests {
         // SSAO, SSAO+, cosine HBAO, the two finite-thickness cosine HBAOs, half-resolution
         // cosine HBAO with each of the three thicknesses at 3 presets, gl_ssao, horizon and
         // depth-pyramid HBAO at High (x 2 blurs), SSAO and SSAO+ with the pyramid at High,
-        // half-resolution 4x12 with each thickness (blurred), the cheapest HBAO and it and
+        // half-resolution 4x12 with each thickness (x 2 blurs), the cheapest HBAO and it and
         // half-resolution Low with a history (x 2 blurs), one slice of more steps unblurred
         // (one layer and back faces, each with and without a history), the default, 4 Bevy
         // levels, the two floors. And three budgets.
         assert_eq!(
             plan.configs.len(),
-            8 * 3 * 2 + 3 * 2 + 2 + 3 + 2 + 4 + 4 + 1 + 4 + 2 + 3
+            8 * 3 * 2 + 3 * 2 + 2 + 3 * 2 + 2 + 4 + 4 + 1 + 4 + 2 + 3
         );
         // The default's row says what it is, and a partial rerun can name it alone.
         assert_eq!(
@@ -293,9 +293,10 @@ mod tests {
             .clone()
             .only(&["cosine-back_faces".into(), "hbao-cosine/high".into()]);
         let labels: Vec<String> = only.configs.iter().map(SweepConfig::label).collect();
-        // Back faces at 3 presets, full and half resolution, 2 blurs, at 4x12 at half, and the
-        // one-slice pass with and without a history (which brings the motion vectors' floor).
-        assert_eq!(labels.len(), 12 + 1 + 2 + 2 + 4 + 2, "{labels:?}");
+        // Back faces at 3 presets, full and half resolution, 2 blurs, at 4x12 at half (2 blurs),
+        // and the one-slice pass with and without a history (which brings the motion vectors'
+        // floor).
+        assert_eq!(labels.len(), 12 + 2 + 2 + 2 + 4 + 2, "{labels:?}");
         assert!(labels.contains(&"hbao-cosine-back_faces/high/bilateral".to_string()));
         assert!(labels.contains(&"hbao-cosine-back_faces-half/low/none".to_string()));
         assert!(labels.contains(&"hbao-cosine/high/none".to_string()));

@@ -336,8 +336,7 @@ fn sweep_measures_every_configuration() {
         // This crate's textures: the AO texture, the blur's second one, and at half resolution
         // both at a quarter of the pixels (both sizes are even) plus the full-resolution output;
         // with the depth pyramid its R32Float atlas: level 0 half the target (at least 8 a side)
-        // beside a column half as wide; with back faces their R16Float texture (the AO's grid:
-        // the target here).
+        // beside a column half as wide; with back faces their Rg16Float texture (the AO's grid).
         let (base_w, base_h) = (row.width.div_ceil(2).max(8), row.height.div_ceil(2).max(8));
         let atlas_texels = (base_w + base_w / 2) * base_h;
         let pyramid = 4.0 * f64::from(atlas_texels) / f64::from(row.width * row.height);
@@ -362,12 +361,22 @@ fn sweep_measures_every_configuration() {
             } + match settings.depth_pyramid {
                 true => pyramid,
                 false => 0.0,
-            } + match settings.renders_back_faces() {
-                // One Rg16Float texel (two layers) per pixel, at either AO resolution.
-                true => 4.0,
-                false => 0.0,
+            } + match (settings.renders_back_faces(), settings.resolution) {
+                // One Rg16Float texel (two layers) per AO texel, at half resolution with a
+                // border texel each way (`back_face_depth_size`).
+                (true, AoResolution::Full) => 4.0,
+                (true, AoResolution::Half) => {
+                    let texels = (row.width.div_ceil(2) + 1) * (row.height.div_ceil(2) + 1);
+                    4.0 * f64::from(texels) / f64::from(row.width * row.height)
+                }
+                (false, _) => 0.0,
             } + histories;
-            assert_eq!(row.bytes_per_pixel, Some(expected), "{label}");
+            // A sum of per-pixel fractions against the bytes' total over the pixels: rounding.
+            let measured = row.bytes_per_pixel.unwrap_or(f64::NAN);
+            assert!(
+                (measured - expected).abs() < 1e-9,
+                "{label}: {measured} {expected}"
+            );
         } else {
             let floor = matches!(
                 row.config,
