@@ -168,13 +168,15 @@ fn back_faces_versus_one_layer<'a>(
     scene: &str,
     size: UVec2,
 ) -> Vec<BackFacesVersusOneLayer<'a>> {
-    let in_scene = |config: &SweepConfig, scored: bool| {
+    // A row with a history is scored once per camera and frame count: the same ones pair.
+    let scoring = |r: &ReportRow| r.history.map(|h| (h.camera, h.frames));
+    let in_scene = |config: &SweepConfig, scored: Option<&ReportRow>| {
         rows.iter().find(|r| {
             r.scene == scene
                 && r.row.config == *config
                 && match scored {
-                    true => r.skill().is_some(),
-                    false => UVec2::new(r.row.width, r.row.height) == size,
+                    Some(back_faces) => r.skill().is_some() && scoring(r) == scoring(back_faces),
+                    None => UVec2::new(r.row.width, r.row.height) == size,
                 }
         })
     };
@@ -194,11 +196,11 @@ fn back_faces_versus_one_layer<'a>(
                 &r.row.config,
                 AoThickness::Constant(super::SCREEN_LIMIT_THICKNESS),
             );
-            let time = |c: &SweepConfig| in_scene(c, false).and_then(|t| t.row.total_median_ms());
+            let time = |c: &SweepConfig| in_scene(c, None).and_then(|t| t.row.total_median_ms());
             BackFacesVersusOneLayer {
                 back_faces: r,
-                infinite: in_scene(&infinite, true).and_then(ReportRow::skill),
-                constant: in_scene(&constant, true).and_then(ReportRow::skill),
+                infinite: in_scene(&infinite, Some(r)).and_then(ReportRow::skill),
+                constant: in_scene(&constant, Some(r)).and_then(ReportRow::skill),
                 ms: [time(&r.row.config), time(&infinite)],
             }
         })

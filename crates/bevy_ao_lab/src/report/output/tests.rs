@@ -159,8 +159,9 @@ fn budgets_meet_the_best_single_frame_row_that_fits() {
 }
 
 /// Bug guarded: a back-face row held against another configuration's one-layer skill (a
-/// different blur, preset or resolution) or against the worse of the two. The high preset
-/// at full resolution has both one-layer rows; half resolution has `Infinite` only.
+/// different blur, preset or resolution, or, with a history, another frame count) or against
+/// the worse of the two. The high preset at full resolution has both one-layer rows; half
+/// resolution has `Infinite` only, and with a history is scored 1 and 16 frames in.
 #[test]
 fn back_faces_meet_the_better_one_layer_row_at_equal_settings() {
     use bevy_ao::{AmbientOcclusion, AoResolution, HbaoSettings};
@@ -189,6 +190,37 @@ fn back_faces_meet_the_better_one_layer_row_at_equal_settings() {
         timed_row(config(back_faces, full, AoBlur::None), large, 30.0, None),
         timed_row(config(infinite, full, AoBlur::None), large, 10.0, None),
     ];
+    let with_history = |thickness, frames, skill| {
+        let settings = config(thickness, half, AoBlur::None);
+        let settings = match settings {
+            SweepConfig::Ao { settings, preset } => SweepConfig::Ao {
+                settings: settings.with_temporal(bevy_ao::AoTemporal::accumulate()),
+                preset,
+            },
+            other => other,
+        };
+        ReportRow {
+            history: Some(HistoryScore {
+                camera: CameraMotion::Still,
+                frames,
+                skill_min: None,
+                disoccluded_error: None,
+                disoccluded_pixels: None,
+                disoccluded_error_se: None,
+            }),
+            ..scored(settings, skill)
+        }
+    };
+    let rows = [
+        rows.as_slice(),
+        &[
+            with_history(infinite, 1, 0.70),
+            with_history(infinite, 16, 0.95),
+            with_history(back_faces, 1, 0.72),
+            with_history(back_faces, 16, 0.945),
+        ],
+    ]
+    .concat();
     let mut md = String::new();
     back_faces_section(&mut md, &rows, "s", large);
     let lines: Vec<&str> = md.lines().filter(|l| l.starts_with("| hbao")).collect();
@@ -199,6 +231,10 @@ fn back_faces_meet_the_better_one_layer_row_at_equal_settings() {
              **missed** | 30.0 | 10.0 |",
             "| hbao-cosine-back_faces-half/high/none | half | 0.900 | 0.905 |  | -0.005 | met |  \
              |  |",
+            "| hbao-cosine-back_faces-half-temporal/high/none still 1 | half | 0.720 | 0.700 |  | \
+             0.020 | met |  |  |",
+            "| hbao-cosine-back_faces-half-temporal/high/none still 16 | half | 0.945 | 0.950 |  \
+             | -0.005 | met |  |  |",
         ]
     );
 }
