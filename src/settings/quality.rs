@@ -11,7 +11,8 @@ use super::{
 /// cosine estimator (GTAO's slice integral) at a radius of 0.5 m, chosen from the speed-against-
 /// error fronts of the committed reports; Fast, Balanced and High are on the 1920x1080 front of
 /// `report/cpu-llvmpipe-llvm-15-0-6-256-bits/default/`, whose numbers these are (its `default`
-/// row is [`AoQuality::Balanced`] itself), Ultra on that of `full_res_back_faces/`. Cost is the
+/// row is [`AoQuality::Balanced`] itself), Ultra on the single-frame front of
+/// `half_grid_back_faces/`. Cost is the
 /// ratio to Bevy's own SSAO at its High level in the same run at 1920x1080 (lavapipe, a CPU
 /// driver: ratios, not times, carry over to a GPU, and they move between runs); skill is the share of no AO's squared error removed
 /// against a ray-traced reference on the showcase scene (1 is perfect, 0 no better than no AO;
@@ -40,14 +41,14 @@ pub enum AoQuality {
     /// near and thin occluders need the steps).
     High,
     /// The medium preset (4 directions x 8 steps) at half resolution with the back-face thickness
-    /// ([`AoThickness::back_faces`]) and the bilateral blur: 1.04x Bevy's SSAO High, skill
-    /// 0.857 (0.968 on the hard cases, 0.853 on hollow props, against High's 0.794, 0.938 and
+    /// ([`AoThickness::back_faces`]) and the bilateral blur: 0.81x Bevy's SSAO High, skill
+    /// 0.849 (0.963 on the hard cases, 0.846 on hollow props, against High's 0.794, 0.938 and
     /// 0.834): the second depth layer sees behind thin objects, which no one-layer setting
-    /// can. Adds a pass that draws the camera's meshes' back faces at full resolution, so its
-    /// cost grows with the scene's triangles and, on lavapipe, with the layer it reads (numbers
-    /// from `report/cpu-llvmpipe-llvm-15-0-6-256-bits/full_res_back_faces/`, Bevy High 525 ms
+    /// can. Adds a pass that draws the camera's meshes' back faces on the AO's half-resolution
+    /// grid, so its cost grows with the scene's triangles (numbers from
+    /// `report/cpu-llvmpipe-llvm-15-0-6-256-bits/half_grid_back_faces/`, Bevy High 394 ms
     /// there). The full-resolution high preset (2.7x Bevy High, skill 0.809, an earlier Ultra)
-    /// scores below it at three times its time.
+    /// scores below it at over three times its time.
     Ultra,
     /// One slice (2 directions) of [`AoQuality::TEMPORAL_STEPS`] steps per side at half
     /// resolution, unblurred, with a history over 16 frames ([`AoTemporal::accumulate`]),
