@@ -19,8 +19,9 @@ use controller::{Controller, MEDIAN_OF, Observation};
 /// as a multiple of Bevy's SSAO High at 1920x1080 in the same run (lavapipe): Fast, Balanced
 /// and High from `report/cpu-llvmpipe-llvm-15-0-6-256-bits/default/report.md` (149.6, 178.4
 /// and 231.8 ms against 607.2), Ultra from `half_grid_back_faces/report.md` (318.2 against
-/// 393.5), each on its run's 1080p front of single-frame settings. Only the ratios are used, to predict a rung not yet
-/// measured from the one running; a rung's own measurement replaces them once it ran.
+/// 393.5), each on its run's 1080p front of single-frame settings. Only the ratios are used,
+/// to predict a rung not yet measured from the one running; a rung's own measurement replaces
+/// them once it ran.
 pub const AO_LADDER: [(AoQuality, f64); 4] = [
     (AoQuality::Fast, 0.246),
     (AoQuality::Balanced, 0.294),
