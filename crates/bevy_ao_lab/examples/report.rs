@@ -28,8 +28,8 @@ use bevy::prelude::*;
 use bevy_ao::AoTemporal;
 use bevy_ao_lab::ground_truth::ReferenceScene;
 use bevy_ao_lab::report::{
-    CameraMotion, DeviceInfo, EvaluateOptions, HistoryScore, REPORT_RADIUS, ReportRow,
-    SCREEN_LIMIT_THICKNESS, ScreenLimitRow, Sweep, SweepConfig, SweepPlan, evaluate, write_report,
+    DeviceInfo, EvaluateOptions, HistoryScore, REPORT_RADIUS, ReportRow, SCREEN_LIMIT_THICKNESS,
+    ScreenLimitRow, Sweep, SweepConfig, SweepPlan, evaluate, write_report,
 };
 use bevy_ao_lab::scenes::BenchScene;
 
@@ -448,14 +448,7 @@ fn score_histories(
             ..template.clone()
         };
         for (frames, surface) in scores.still {
-            let history = HistoryScore {
-                camera: CameraMotion::Still,
-                frames,
-                skill_min: None,
-                disoccluded_error: None,
-                disoccluded_pixels: None,
-                disoccluded_error_se: None,
-            };
+            let history = HistoryScore::still(frames);
             rows.push(row(surface, history));
         }
         rows.push(row(scores.path.0, scores.path.1));

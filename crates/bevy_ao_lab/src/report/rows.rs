@@ -121,6 +121,21 @@ pub struct HistoryScore {
     pub disoccluded_error_se: Option<f64>,
 }
 
+impl HistoryScore {
+    /// A still camera's score `frames` frames after its history started (the path's fields
+    /// empty).
+    pub fn still(frames: u32) -> Self {
+        Self {
+            camera: CameraMotion::Still,
+            frames,
+            skill_min: None,
+            disoccluded_error: None,
+            disoccluded_pixels: None,
+            disoccluded_error_se: None,
+        }
+    }
+}
+
 impl ReportRow {
     /// A row with timings only.
     pub fn unscored(scene: &str, row: &SweepRow) -> Self {

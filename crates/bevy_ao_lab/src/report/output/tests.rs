@@ -1,7 +1,7 @@
 //! Tests of `output.rs`.
 
 use super::super::SweepRow;
-use super::super::rows::{CameraMotion, HistoryScore};
+use super::super::rows::HistoryScore;
 use super::*;
 use crate::metrics::SurfaceMetrics;
 use bevy_ao::diagnostics::{AoPass, TimingStats};
@@ -109,14 +109,7 @@ fn budgets_meet_the_best_single_frame_row_that_fits() {
         rows.push(timed_row(config.clone(), small, 1.0, Some(skill)));
         rows.push(timed_row(config, large, ms, None));
     }
-    rows[6].history = Some(HistoryScore {
-        camera: CameraMotion::Still,
-        frames: 16,
-        skill_min: None,
-        disoccluded_error: None,
-        disoccluded_pixels: None,
-        disoccluded_error_se: None,
-    });
+    rows[6].history = Some(HistoryScore::still(16));
     // Budgets of 50 ms (on Balanced: met), 95 ms (on Balanced: 0.05 below High, missed on
     // skill) and 25 ms (on Fast at 28 ms: 12 % over, missed on time).
     for (times, rung, ms) in [
@@ -200,14 +193,7 @@ fn back_faces_meet_the_better_one_layer_row_at_equal_settings() {
             other => other,
         };
         ReportRow {
-            history: Some(HistoryScore {
-                camera: CameraMotion::Still,
-                frames,
-                skill_min: None,
-                disoccluded_error: None,
-                disoccluded_pixels: None,
-                disoccluded_error_se: None,
-            }),
+            history: Some(HistoryScore::still(frames)),
             ..scored(settings, skill)
         }
     };
