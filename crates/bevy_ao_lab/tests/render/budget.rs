@@ -100,12 +100,16 @@ fn a_budget_between_two_rungs_holds_the_lower_and_a_larger_one_climbs() {
         high_ms += measure(&mut harness, high.settings(), 10) / 2.0;
         ultra_ms += measure(&mut harness, ultra.settings(), 8) / 2.0;
     }
-    // Ultra is High's counts with back faces: their pass and the second layer's reads.
+    // Ultra is High's counts with back faces: their pass and the second layer's reads (1.4x
+    // High here since the layer is on the half-resolution grid). The budget between them must
+    // sit clear of both by more than the down-step's 5 % and a 15-sample median's 4 % noise:
+    // a ratio of 1.25 puts it 11.8 % from each.
     assert!(
-        ultra_ms > 1.5 * high_ms,
-        "Ultra ({ultra_ms:.2} ms) should cost half as much again as High ({high_ms:.2} ms) here"
+        ultra_ms > 1.25 * high_ms,
+        "Ultra ({ultra_ms:.2} ms) should cost a quarter again as much as High ({high_ms:.2} ms) \
+         here"
     );
-    // Between High and Ultra, well clear of both (at least 22 % from each).
+    // Between High and Ultra, clear of both.
     let between = (high_ms * ultra_ms).sqrt();
     harness.camera_mut().insert(AoBudget::ms(between as f32));
     let frames = settle_on(&mut harness, high, 200, "budget between High and Ultra");
