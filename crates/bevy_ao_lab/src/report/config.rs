@@ -254,8 +254,9 @@ impl SweepConfig {
     /// constant and a back-face thickness at each of `presets`, the cosine estimator at half
     /// resolution with each thickness at each of `presets` and, where `presets` has the medium
     /// one, blurred at 4 directions of [`MORE_HBAO_STEPS`] steps, and, where `presets` has the
-    /// low one, at one slice of [`CHEAPEST_HBAO_STEPS`] steps; then Bevy's
-    /// SSAO at each of `bevy_levels`, the floor, and, where `bevy_levels` has High, a budget at
+    /// low one, at one slice of [`CHEAPEST_HBAO_STEPS`] steps, and at one slice of
+    /// [`AoQuality::TEMPORAL_STEPS`] and of [`MORE_HBAO_STEPS`] steps with one layer and with
+    /// back faces, each with and without a history; then Bevy's SSAO at each of `bevy_levels`, the floor, and, where `bevy_levels` has High, a budget at
     /// each of [`BUDGET_MULTIPLES`] of its time.
     pub fn all(
         presets: &[AoPreset],
@@ -413,20 +414,30 @@ impl SweepConfig {
                     });
                 }
             }
-            // The pass a history is built for (`AoQuality::Temporal`, at the report's radius), with
-            // one layer and with back faces, each alone and with a history.
+            // The pass a history is built for (`AoQuality::Temporal`, at the report's radius) and
+            // that slice with MORE_HBAO_STEPS steps (a history adds slices, not steps), with one
+            // layer and with back faces, each alone and with a history.
             let one_slice = AoQuality::Temporal
                 .settings()
                 .with_temporal(AoTemporal::Off);
-            for base in [
-                one_slice,
-                one_slice.with_thickness(AoThickness::back_faces()),
-            ] {
-                for temporal in [AoTemporal::Off, AoTemporal::accumulate()] {
-                    configs.push(SweepConfig::Ao {
-                        settings: base.with_temporal(temporal),
-                        preset: AoPreset::Low,
-                    });
+            for steps in [AoQuality::TEMPORAL_STEPS, MORE_HBAO_STEPS] {
+                let AoAlgorithm::Hbao(hbao) = one_slice.algorithm else {
+                    unreachable!("AoQuality::Temporal is HBAO");
+                };
+                let one_slice = AmbientOcclusion {
+                    algorithm: AoAlgorithm::Hbao(HbaoSettings { steps, ..hbao }),
+                    ..one_slice
+                };
+                for base in [
+                    one_slice,
+                    one_slice.with_thickness(AoThickness::back_faces()),
+                ] {
+                    for temporal in [AoTemporal::Off, AoTemporal::accumulate()] {
+                        configs.push(SweepConfig::Ao {
+                            settings: base.with_temporal(temporal),
+                            preset: AoPreset::Low,
+                        });
+                    }
                 }
             }
         }
@@ -507,6 +518,10 @@ mod tests {
                 "hbao-cosine-half-temporal/2x8/none",
                 "hbao-cosine-back_faces-half/2x8/none",
                 "hbao-cosine-back_faces-half-temporal/2x8/none",
+                "hbao-cosine-half/2x12/none",
+                "hbao-cosine-half-temporal/2x12/none",
+                "hbao-cosine-back_faces-half/2x12/none",
+                "hbao-cosine-back_faces-half-temporal/2x12/none",
                 "hbao-cosine-half/default/bilateral",
                 "bevy_ssao/ultra/denoise",
                 "floor/-/none",
