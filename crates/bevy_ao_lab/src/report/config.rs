@@ -256,8 +256,9 @@ impl SweepConfig {
     /// one, blurred at 4 directions of [`MORE_HBAO_STEPS`] steps, and, where `presets` has the
     /// low one, at one slice of [`CHEAPEST_HBAO_STEPS`] steps, and at one slice of
     /// [`AoQuality::TEMPORAL_STEPS`] and of [`MORE_HBAO_STEPS`] steps with one layer and with
-    /// back faces, each with and without a history; then Bevy's SSAO at each of `bevy_levels`, the floor, and, where `bevy_levels` has High, a budget at
-    /// each of [`BUDGET_MULTIPLES`] of its time.
+    /// back faces, each with and without a history; then Bevy's SSAO at each of `bevy_levels`,
+    /// the floor, and, where `bevy_levels` has High, a budget at each of [`BUDGET_MULTIPLES`] of
+    /// its time.
     pub fn all(
         presets: &[AoPreset],
         bevy_levels: &[ScreenSpaceAmbientOcclusionQualityLevel],

@@ -289,10 +289,10 @@ fn sweep_measures_every_configuration() {
     // constant and a back-face thickness, at half resolution, at half resolution with the
     // constant, with back faces and with one slice, and the last two with a history, each with
     // and without blur;
-    // one slice of more steps, unblurred, with one layer and back faces, each with and without
-    // a history; SSAO and SSAO+ with the pyramid; the default; Bevy; the floor, and the floor
-    // with motion vectors: once at the error resolution, twice at the timed one.
-    let configs = 14 * 2 + 4 + 2 + 1 + 1 + 2;
+    // one slice of 8 and one of 12 steps, unblurred, with one layer and back faces, each with
+    // and without a history; SSAO and SSAO+ with the pyramid; the default; Bevy; the floor, and
+    // the floor with motion vectors: once at the error resolution, twice at the timed one.
+    let configs = 14 * 2 + 2 * 4 + 2 + 1 + 1 + 2;
     assert_eq!(steps, 3 * configs);
     harness.app.world_mut().resource_mut::<Sweep>().start(plan);
     let mut frames = 0;
