@@ -134,8 +134,22 @@ fn a_budget_between_two_rungs_holds_the_lower_and_a_larger_one_climbs() {
         median <= 1.1 * past,
         "median {median:.2} ms over {past:.2} ms"
     );
-    // And back: the budget between the two again steps down to High.
+    // And back: the budget between the two again steps down from Ultra, to High or, where
+    // High's own time measured while it ran reads above 90 % of the budget (one CI run read
+    // it 26 % above its time alone), to a cheaper rung; either fits the budget.
     harness.camera_mut().insert(AoBudget::ms(between as f32));
-    let frames = settle_on(&mut harness, high, 100, "budget lowered again");
-    eprintln!("budget: back to {between:.2} ms, settled on High in {frames} frames");
+    let (frames, now) = (0..100)
+        .find_map(|frame| {
+            harness.update();
+            let now = status(&mut harness);
+            (now.rung != ultra && now.state == AoBudgetState::Settled).then_some((frame, now))
+        })
+        .unwrap_or_else(|| panic!("budget lowered again: still {:?}", status(&mut harness)));
+    eprintln!("budget: back to {between:.2} ms, settled on {now:?} in {frames} frames");
+    let measured = now.measured_ms.expect("a settled rung has a measured time");
+    assert!(
+        f64::from(measured) <= 1.1 * between,
+        "back down on {:?} at {measured:.2} ms over {between:.2} ms",
+        now.rung
+    );
 }
