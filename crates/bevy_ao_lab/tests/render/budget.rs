@@ -49,20 +49,34 @@ fn status(harness: &mut Harness) -> AoBudgetStatus {
         .expect("a budgeted camera has a status")
 }
 
-/// Runs frames until the budget settles on `rung` (at most `frames`), and returns how many it
-/// took.
-fn settle_on(harness: &mut Harness, rung: AoQuality, frames: usize, what: &str) -> usize {
+/// Runs frames until the budget settles on a rung that `accept` takes (at most `frames`), and
+/// returns how many it took and the status then.
+fn settle_where(
+    harness: &mut Harness,
+    frames: usize,
+    what: &str,
+    accept: impl Fn(AoQuality) -> bool,
+) -> (usize, AoBudgetStatus) {
     for frame in 0..frames {
         harness.update();
         let now = status(harness);
-        if now.rung == rung && now.state == AoBudgetState::Settled {
-            return frame;
+        if accept(now.rung) && now.state == AoBudgetState::Settled {
+            return (frame, now);
         }
     }
     panic!(
-        "{what}: not settled on {rung:?} after {frames} frames: {:?}",
+        "{what}: not settled after {frames} frames: {:?}",
         status(harness)
     );
+}
+
+/// Runs frames until the budget settles on `rung` (at most `frames`), and returns how many it
+/// took.
+fn settle_on(harness: &mut Harness, rung: AoQuality, frames: usize, what: &str) -> usize {
+    settle_where(harness, frames, &format!("{what} ({rung:?})"), |r| {
+        r == rung
+    })
+    .0
 }
 
 /// The rung's median AO time over 60 frames, as the budget runs it (the camera's own settings).
@@ -138,13 +152,7 @@ fn a_budget_between_two_rungs_holds_the_lower_and_a_larger_one_climbs() {
     // High's own time measured while it ran reads above 90 % of the budget (one CI run read
     // it 26 % above its time alone), to a cheaper rung; either fits the budget.
     harness.camera_mut().insert(AoBudget::ms(between as f32));
-    let (frames, now) = (0..100)
-        .find_map(|frame| {
-            harness.update();
-            let now = status(&mut harness);
-            (now.rung != ultra && now.state == AoBudgetState::Settled).then_some((frame, now))
-        })
-        .unwrap_or_else(|| panic!("budget lowered again: still {:?}", status(&mut harness)));
+    let (frames, now) = settle_where(&mut harness, 100, "budget lowered again", |r| r != ultra);
     eprintln!("budget: back to {between:.2} ms, settled on {now:?} in {frames} frames");
     let measured = now.measured_ms.expect("a settled rung has a measured time");
     assert!(
