@@ -269,18 +269,18 @@ fn clip_to_radius(a: vec3<f32>, b: vec3<f32>) -> Clipped {
     let half_b = dot(a, d);
     let discriminant = half_b * half_b - d_squared * c;
     let root = sqrt(max(discriminant, 0.0));
-    let enter = max((-half_b - root) / d_squared, 0.0);
-    let leave = min((-half_b + root) / d_squared, 1.0);
+    let inverse_d_squared = 1.0 / d_squared;
+    let enter = max((-half_b - root) * inverse_d_squared, 0.0);
+    let leave = min((-half_b + root) * inverse_d_squared, 1.0);
     let inside = discriminant > 0.0 && enter < leave;
     return Clipped(vec4(a + d * enter, select(0.0, 1.0, inside)), a + d * leave);
 }
 
-// The fraction of a slice's cosine-weighted measure from its backward tangent to the direction
-// `w` (relative to the surface point) marched on side `frame.sign`: 0 at the backward tangent,
-// 1 at the forward one (directions below the tangent plane map to it), so that equal steps
-// of it are sectors of equal weight.
-fn slice_fraction(frame: SliceFrame, surface: Surface, w: vec3<f32>) -> f32 {
-    let c = dot(w, surface.v) * inverseSqrt(dot(w, w));
+// The fraction of a slice's cosine-weighted measure from its backward tangent to a direction
+// marched on side `frame.sign` whose cosine from the view vector is `c`: 0 at the backward
+// tangent, 1 at the forward one (directions below the tangent plane map to it), so that equal
+// steps of it are sectors of equal weight.
+fn slice_fraction(frame: SliceFrame, c: f32) -> f32 {
     let measure = frame.lower + frame.sign * cosine_arc(frame, c);
     return clamp(measure * frame.inverse_total, 0.0, 1.0);
 }
@@ -316,36 +316,39 @@ fn visit_slab(
     if dot(w, w) <= 0.0 {
         return;
     }
+    var solid_near = w;
+    var solid_far = along_sight(tap.xyz, back) - surface.p;
     if dot(w, w) >= constants.radius_squared {
         // As for the horizon: the solid of the last inside sample continued out of the radius
         // (this sample lies in front of where that solid ends): the arc up to the crossing is
-        // occluded too.
+        // occluded, in place of this sample's own slab, which starts beyond the radius (one
+        // occlusion per sample: lavapipe runs a branch's body whenever one lane of 8 takes it).
         let inside = (*state).inside;
         let d = w - inside;
         let continues = (*state).has_inside && dot(d, d) < constants.radius_squared
             && -tap.z <= (*state).inside_back;
         (*state).has_inside = false;
-        if continues {
-            occlude(state, surface, frame, clip_to_radius(inside, w));
-        }
+        solid_near = select(solid_near, inside, continues);
+        solid_far = select(solid_far, w, continues);
     } else {
         (*state).inside = w;
         (*state).has_inside = true;
         (*state).inside_back = back;
     }
-    occlude(state, surface, frame, clip_to_radius(w, along_sight(tap.xyz, back) - surface.p));
+    occlude(state, surface, frame, clip_to_radius(solid_near, solid_far));
 }
 
 // Sets the sectors of a solid segment's part inside the radius, unless it lies below the
 // biased tangent plane (its nearer end is its highest point seen from the surface).
 fn occlude(state: ptr<function, March>, surface: Surface, frame: SliceFrame, solid: Clipped) {
     let near = solid.near.xyz;
-    if solid.near.w == 0.0 || dot(surface.n, near) < constants.sine_bias * length(near) {
+    let inverse_near = inverseSqrt(dot(near, near));
+    if solid.near.w == 0.0 || dot(surface.n, near) * inverse_near < constants.sine_bias {
         return;
     }
     let arc = sector_bits(
-        slice_fraction(frame, surface, near),
-        slice_fraction(frame, surface, solid.far),
+        slice_fraction(frame, dot(near, surface.v) * inverse_near),
+        slice_fraction(frame, dot(solid.far, surface.v) * inverseSqrt(dot(solid.far, solid.far))),
     );
     (*state).side.bits |= arc;
 }

@@ -488,22 +488,24 @@ fn march(
                 continue;
             }
             let back = -s.z + thickness;
+            // One solid segment per sample, as the shader: this sample's own slab, or where
+            // the last inside sample's solid continues out of the radius, that continuation.
+            let mut solid = (w, s * (back / -s.z) - p);
             if w.length_squared() >= radius_squared {
                 let continues = inside.take().filter(|last| {
                     (w - *last).length_squared() < radius_squared && -s.z <= inside_back
                 });
                 if let Some(last) = continues {
-                    occlude(&mut side, &frame, clip_to_radius(last, w, radius_squared));
+                    solid = (last, w);
                 }
             } else {
                 inside = Some(w);
                 inside_back = back;
             }
-            let back_point = s * (back / -s.z) - p;
             occlude(
                 &mut side,
                 &frame,
-                clip_to_radius(w, back_point, radius_squared),
+                clip_to_radius(solid.0, solid.1, radius_squared),
             );
             continue;
         }
