@@ -79,80 +79,98 @@ fn settle_on(harness: &mut Harness, rung: AoQuality, frames: usize, what: &str) 
     .0
 }
 
-/// The rung's median AO time over 60 frames, as the budget runs it (the camera's own settings).
-fn held_median(harness: &mut Harness, rung: AoQuality) -> f64 {
-    let settings = rung.settings();
+/// The rung's place on [`AO_LADDER`], cheapest first.
+fn ladder_index(rung: AoQuality) -> usize {
+    AO_LADDER
+        .iter()
+        .position(|(r, _)| *r == rung)
+        .expect("the budget only sets rungs of the ladder")
+}
+
+/// The median AO time over 60 frames, as the budget runs it (the camera's rung's own
+/// settings), while every frame's rung is one `accept` takes.
+fn held_median(harness: &mut Harness, accept: impl Fn(AoQuality) -> bool) -> f64 {
     let samples: Vec<f64> = (0..60)
         .filter_map(|_| {
             harness.update();
-            assert_eq!(
-                status(harness).rung,
-                rung,
-                "the rung changed after settling"
-            );
-            frame_ao_ms(harness, &settings)
+            let rung = status(harness).rung;
+            assert!(accept(rung), "the rung left the settled range: {rung:?}");
+            frame_ao_ms(harness, &rung.settings())
         })
         .collect();
     median(samples)
 }
 
 /// Bugs this catches: a controller that never leaves its first rung on real timings, that takes
-/// a rung over budget, that does not climb when the budget rises past the next rung (or whose
+/// a rung over budget, that does not climb when the budget rises past the top rung (or whose
 /// warm-up never reports the next rung's pipelines ready), and that does not come back down.
 #[test]
-fn a_budget_between_two_rungs_holds_the_lower_and_a_larger_one_climbs() {
+fn a_budget_between_two_rungs_holds_one_that_fits_and_a_larger_one_climbs() {
     let mut harness = Harness::new(SIZE.0, SIZE.1, |world, camera| {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
     });
-    let [_, _, (high, high_cost), (ultra, ultra_cost)] = AO_LADDER;
-    // One CI run read Ultra at 1.4x High (2.1x alone), below its own time alone, so not load
-    // alone: Ultra runs once before it is measured (its back-face phase's meshes queued), and
-    // the two are measured in turns, twice each, the mean of each kept.
-    measure(&mut harness, ultra.settings(), 4);
-    let (mut high_ms, mut ultra_ms) = (0.0, 0.0);
+    // Every rung is measured in turns, twice, the mean of each kept: one CI run read Ultra
+    // below its time alone, so not load alone. Ultra runs once first (its back-face phase's
+    // meshes queued).
+    measure(&mut harness, AoQuality::Ultra.settings(), 4);
+    let mut rung_ms = [0.0; AO_LADDER.len()];
     for _ in 0..2 {
-        high_ms += measure(&mut harness, high.settings(), 10) / 2.0;
-        ultra_ms += measure(&mut harness, ultra.settings(), 8) / 2.0;
+        for ((rung, _), ms) in AO_LADDER.iter().zip(&mut rung_ms) {
+            *ms += measure(&mut harness, rung.settings(), 8) / 2.0;
+        }
     }
-    // Ultra is High's counts with back faces: their pass and the second layer's reads (1.4x
-    // High here since the layer is on the half-resolution grid). The budget between them must
-    // sit clear of both by more than the down-step's 5 % and a 15-sample median's 4 % noise:
-    // a ratio of 1.25 puts it 11.8 % from each.
+    // The rung above the first and the top one: since the bitmask maps one segment per
+    // sample, Ultra read only 1.22x High on CI, too close for a budget between them, while
+    // Ultra over Balanced is 1.8x alone. The budget between them must sit clear of both by
+    // more than the down-step's 5 % and a 15-sample median's 4 % noise: a ratio of 1.25 puts
+    // it 11.8 % from each. High, between them, may fit it or not.
+    let (step, top) = (1, AO_LADDER.len() - 1);
+    let [(lower, lower_cost), (upper, upper_cost)] = [AO_LADDER[step], AO_LADDER[top]];
+    let [lower_ms, upper_ms] = [rung_ms[step], rung_ms[top]];
+    eprintln!("budget: rungs measured {rung_ms:.2?} ms; between {lower:?} and {upper:?}");
     assert!(
-        ultra_ms > 1.25 * high_ms,
-        "Ultra ({ultra_ms:.2} ms) should cost a quarter again as much as High ({high_ms:.2} ms) \
-         here"
+        upper_ms > 1.25 * lower_ms,
+        "{upper:?} ({upper_ms:.2} ms) should cost a quarter again as much as {lower:?} \
+         ({lower_ms:.2} ms) here"
     );
-    // Between High and Ultra, clear of both.
-    let between = (high_ms * ultra_ms).sqrt();
+    // Between the two, clear of both.
+    let between = (lower_ms * upper_ms).sqrt();
     harness.camera_mut().insert(AoBudget::ms(between as f32));
-    let frames = settle_on(&mut harness, high, 200, "budget between High and Ultra");
-    let median = held_median(&mut harness, high);
+    // The camera leaves the first rung and holds one below the top (High, when it fits, may
+    // follow Balanced).
+    let between_rungs = |r| (step..top).contains(&ladder_index(r));
+    let (frames, now) = settle_where(&mut harness, 200, "budget between two rungs", between_rungs);
+    let median = held_median(&mut harness, between_rungs);
     eprintln!(
-        "budget: High {high_ms:.2} ms, Ultra {ultra_ms:.2} ms; a budget of {between:.2} ms \
-         settled on High in {frames} frames, median {median:.2} ms"
+        "budget: {lower:?} {lower_ms:.2} ms, {upper:?} {upper_ms:.2} ms; a budget of \
+         {between:.2} ms settled on {:?} in {frames} frames, median {median:.2} ms",
+        now.rung
     );
     assert!(
         median <= 1.1 * between,
         "median {median:.2} ms over a budget of {between:.2} ms (settled in {frames} frames)"
     );
-    // Past Ultra's measured time, and past what High's time predicts for it (the ladder's
+    // Past the top rung's measured time, and past what the lower's predicts for it (the ladder's
     // ratio), both with the up-step's 10 % margin.
-    let predicted_ultra = high_ms * ultra_cost / high_cost;
-    let past = 1.25 * ultra_ms.max(predicted_ultra);
+    let predicted_upper = lower_ms * upper_cost / lower_cost;
+    let past = 1.25 * upper_ms.max(predicted_upper);
     harness.camera_mut().insert(AoBudget::ms(past as f32));
-    let frames = settle_on(&mut harness, ultra, 200, "budget past Ultra");
-    let median = held_median(&mut harness, ultra);
-    eprintln!("budget: {past:.2} ms settled on Ultra in {frames} frames, median {median:.2} ms");
+    let frames = settle_on(&mut harness, upper, 200, "budget past the top rung");
+    let median = held_median(&mut harness, |r| r == upper);
+    eprintln!(
+        "budget: {past:.2} ms settled on {upper:?} in {frames} frames, median {median:.2} ms"
+    );
     assert!(
         median <= 1.1 * past,
         "median {median:.2} ms over {past:.2} ms"
     );
-    // And back: the budget between the two again steps down from Ultra, to High or, where
-    // High's own time measured while it ran reads above 90 % of the budget (one CI run read
-    // it 26 % above its time alone), to a cheaper rung; either fits the budget.
+    // And back: the budget between the two again steps down from the top rung, to one whose
+    // time measured while it ran fits the budget (one CI run read High 26 % above its time
+    // alone, and the controller rightly went on to Balanced).
     harness.camera_mut().insert(AoBudget::ms(between as f32));
-    let (frames, now) = settle_where(&mut harness, 100, "budget lowered again", |r| r != ultra);
+    let (frames, now) = settle_where(&mut harness, 100, "budget lowered again", |r| {
+        ladder_index(r) < top
+    });
     eprintln!("budget: back to {between:.2} ms, settled on {now:?} in {frames} frames");
     let measured = now.measured_ms.expect("a settled rung has a measured time");
     assert!(
