@@ -18,6 +18,7 @@ use std::process::ExitCode;
 
 use bevy::pbr::ScreenSpaceAmbientOcclusionQualityLevel;
 use bevy::prelude::*;
+use bevy_ao::diagnostics::TimingStats;
 use bevy_ao::{AoPass, AoPreset};
 use bevy_ao_lab::harness::{Harness, fixtures};
 use bevy_ao_lab::report::SweepConfig;
@@ -69,21 +70,20 @@ fn parse_args() -> Result<Args, String> {
     Ok(args)
 }
 
-/// The pass a configuration's time is read from: Bevy's SSAO for the peer, else the plugin's
-/// main AO pass of the configuration's algorithm.
-fn main_pass(config: &SweepConfig) -> Option<AoPass> {
-    match config {
-        SweepConfig::BevySsao(_) => Some(AoPass::BevySsao),
-        _ => config
-            .passes()
-            .into_iter()
-            .find(|pass| matches!(pass, AoPass::Ssao | AoPass::SsaoPlus | AoPass::Hbao)),
-    }
+/// The pass a configuration's time is read from, among `passes` (the configuration's): its
+/// algorithm's AO pass, or Bevy's SSAO for the peer.
+fn main_pass(passes: &[AoPass]) -> Option<AoPass> {
+    passes.iter().copied().find(|pass| {
+        matches!(
+            pass,
+            AoPass::Ssao | AoPass::SsaoPlus | AoPass::Hbao | AoPass::BevySsao
+        )
+    })
 }
 
-fn median(mut values: Vec<f64>) -> f64 {
-    values.sort_by(f64::total_cmp);
-    values[values.len() / 2]
+/// The median the report uses.
+fn median(values: impl IntoIterator<Item = f64>) -> f64 {
+    TimingStats::of(values).map_or(f64::NAN, |s| s.median_ms)
 }
 
 fn main() -> ExitCode {
@@ -110,11 +110,12 @@ fn main() -> ExitCode {
             eprintln!("{label}: not a report label (run without labels for the list)");
             return ExitCode::FAILURE;
         };
-        let Some(pass) = main_pass(config) else {
+        let passes = config.passes();
+        let Some(pass) = main_pass(&passes) else {
             eprintln!("{label}: no AO pass to time");
             return ExitCode::FAILURE;
         };
-        configs.push((config.clone(), pass));
+        configs.push((config.clone(), pass, passes));
     }
     let scene = fixtures::bench_scene(BenchScene::Showcase);
     let mut harness = match Harness::try_new(args.size.x, args.size.y, scene) {
@@ -128,13 +129,9 @@ fn main() -> ExitCode {
     let mut times: Vec<Vec<(f64, f64)>> = vec![Vec::new(); configs.len()];
     // Round 0 compiles every pipeline and is not kept.
     for round in 0..=args.rounds {
-        for ((config, pass), times) in configs.iter().zip(&mut times) {
+        for ((config, pass, passes), times) in configs.iter().zip(&mut times) {
             config.apply(&mut harness.camera_mut());
             harness.render(SETTLE_FRAMES);
-            let passes = match config {
-                SweepConfig::BevySsao(_) => vec![AoPass::BevySsao],
-                _ => config.passes(),
-            };
             let fastest = (0..TIMED_FRAMES)
                 .filter_map(|_| {
                     harness.render(1);
@@ -159,12 +156,7 @@ fn main() -> ExitCode {
     let first = &times[0];
     for (label, own) in args.labels.iter().zip(&times) {
         let ratio = |pick: fn(&(f64, f64)) -> f64| {
-            median(
-                own.iter()
-                    .zip(first)
-                    .map(|(t, f)| pick(t) / pick(f))
-                    .collect(),
-            )
+            median(own.iter().zip(first).map(|(t, f)| pick(t) / pick(f)))
         };
         let rounds: Vec<String> = own
             .iter()
@@ -173,10 +165,10 @@ fn main() -> ExitCode {
             .collect();
         println!(
             "{label}: main pass {:.1} ms (x first {:.2}; rounds {}), all passes {:.1} ms (x first {:.2})",
-            median(own.iter().map(|t| t.0).collect()),
+            median(own.iter().map(|t| t.0)),
             ratio(|t| t.0),
             rounds.join(" "),
-            median(own.iter().map(|t| t.1).collect()),
+            median(own.iter().map(|t| t.1)),
             ratio(|t| t.1),
         );
     }
