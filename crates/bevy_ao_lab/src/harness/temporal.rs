@@ -6,6 +6,7 @@
 
 use bevy::camera::RenderTarget;
 use bevy::core_pipeline::tonemapping::Tonemapping;
+use bevy::diagnostic::FrameCount;
 use bevy::prelude::*;
 
 use super::Harness;
@@ -108,7 +109,11 @@ pub fn score(
     let references = references.as_ref().unwrap();
     // Still: from the first frame of the camera's history.
     let camera = spawn_camera(harness, settings, pose, size);
-    start_history(harness, camera)?;
+    let max_frames = settings
+        .temporal
+        .max_frames()
+        .ok_or("score: the settings keep no history")?;
+    start_history(harness, camera, max_frames)?;
     let mut still = Vec::new();
     for frame in 1..=*STILL_FRAMES.last().unwrap() {
         if frame > 1 {
@@ -194,17 +199,45 @@ fn move_camera(harness: &mut Harness, camera: Entity, pose: Transform) {
     harness.app.world_mut().entity_mut(camera).insert(pose);
 }
 
-/// Renders until the camera's first frame with a history: every surface texel's count is 1.
-fn start_history(harness: &mut Harness, camera: Entity) -> Result<(), String> {
+/// Renders until the camera's history runs, then starts it over at stratum 0 of its sample
+/// sequence: the frame counter jumps to the frame before a multiple of the history's length, and
+/// the history, which continues only over consecutive frames, begins again there. Without this a
+/// history's first frame takes stratum `frame_count % max_frames`, whatever the counter was when
+/// its row came up, so first frames of different rows (or runs) sampled different slices.
+fn start_history(harness: &mut Harness, camera: Entity, max_frames: u32) -> Result<(), String> {
+    let mut started = false;
     for _ in 0..8 {
         harness.update();
-        if let Some((_, _, texels)) = harness.history_of(camera)
-            && texels.iter().map(|t| t.frames).max() == Some(1)
-        {
-            return Ok(());
+        if history_just_started(harness, camera) {
+            started = true;
+            break;
         }
     }
-    Err("the camera's history never started".into())
+    if !started {
+        return Err("the camera's history never started".into());
+    }
+    let now = harness.app.world().resource::<FrameCount>().0;
+    // The next multiple of `max_frames` that is not the very next frame, so the count jumps.
+    let first = (now / max_frames + 1) * max_frames;
+    let first = if first == now + 1 {
+        first + max_frames
+    } else {
+        first
+    };
+    // Bevy counts up in the main world's `Last`, before extraction: the next frame is `first`.
+    harness.app.world_mut().resource_mut::<FrameCount>().0 = first - 1;
+    harness.update();
+    match history_just_started(harness, camera) {
+        true => Ok(()),
+        false => Err(format!("the history did not start over at frame {first}")),
+    }
+}
+
+/// Whether the camera's history is in its first frame: every surface texel's count is 1.
+fn history_just_started(harness: &mut Harness, camera: Entity) -> bool {
+    harness
+        .history_of(camera)
+        .is_some_and(|(_, _, texels)| texels.iter().map(|t| t.frames).max() == Some(1))
 }
 
 /// The reference for the camera's pose in the last frame, masked by that frame's rasterised

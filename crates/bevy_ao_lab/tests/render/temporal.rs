@@ -598,7 +598,7 @@ fn motion_vector_prepass_exists_only_while_a_history_needs_it() {
 /// (the error falls from the first to the last: the history averages the cheap pass's noise),
 /// and a path row whose per-frame mean skill lies between its minimum and 1, with disoccluded
 /// pixels found (the orbit reveals floor behind the wall's edge) and scored for both the
-/// history and the same pass without one.
+/// history and the same pass without one; a rerun from another frame count scores the same.
 #[test]
 fn the_reports_temporal_rows_score_exact_frames_and_the_path() {
     use bevy_ao_lab::ground_truth::ReferenceScene;
@@ -639,6 +639,26 @@ fn the_reports_temporal_rows_score_exact_frames_and_the_path() {
         assert!(
             history.disoccluded_error.is_some_and(f64::is_finite),
             "{history:?}"
+        );
+    }
+    // Every scored history starts at stratum 0: five frames on (a counter no multiple of the
+    // history's 16 away), the same row scores the same, frame by frame.
+    for _ in 0..5 {
+        harness.update();
+    }
+    let again = score(
+        &mut harness,
+        settings,
+        BenchScene::Showcase.camera_pose(),
+        UVec2::new(96, 54),
+        (&scene, RADIUS, 64),
+        &mut references,
+    )
+    .unwrap();
+    for ((frames, first), (_, second)) in scores.still.iter().zip(&again.still) {
+        assert_eq!(
+            first.rmse_surface, second.rmse_surface,
+            "after {frames} frames the rerun scored otherwise"
         );
     }
 }
