@@ -9,8 +9,14 @@ pub(crate) const MIN_SAMPLES: usize = 15;
 pub(crate) const MEDIAN_OF: usize = 31;
 /// Step down when the measured median exceeds the budget by this factor.
 pub(crate) const DOWN_ABOVE: f64 = 1.05;
-/// Step up only to a rung predicted to take at most this share of the budget.
+/// Step up only to a rung predicted to take at most this share of the budget (a rung the
+/// camera has not run yet: [`TRY_BELOW`]).
 pub(crate) const UP_BELOW: f64 = 0.9;
+/// Step up to a rung the camera never ran where it is predicted to take at most this share of
+/// the budget. Its prediction is the report's ratio, from another device, so only running it
+/// can tell; the margin left covers the noise of the current rung's median (a sigma of about
+/// 3 % at +-20 % noise), which the prediction is scaled from.
+pub(crate) const TRY_BELOW: f64 = 0.95;
 /// Seconds after a change before the next step up.
 pub(crate) const HOLD_SECONDS: f64 = 1.0;
 /// A rung's own measurement predicts it for this many seconds or [`LEARNED_FRAMES`] frames,
@@ -124,6 +130,14 @@ impl Controller {
         };
         let best_fitting =
             |range: std::ops::Range<usize>, share: f64| range.rev().find(|&r| fits(r, share));
+        // A rung this camera never ran needs a smaller margin ([`TRY_BELOW`]): else a ratio a
+        // tenth too high would keep it out for good. Once measured, it needs the full one.
+        let climb_to = |range: std::ops::Range<usize>| {
+            range.rev().find(|&r| match self.learned[r] {
+                None => fits(r, TRY_BELOW),
+                Some(_) => fits(r, UP_BELOW),
+            })
+        };
         let target = match measured {
             // A new viewport: re-plan from the per-pixel costs at once.
             _ if resized => best_fitting(0..self.costs.len(), UP_BELOW).unwrap_or(0),
@@ -131,7 +145,7 @@ impl Controller {
                 best_fitting(0..self.rung, 1.0).unwrap_or(0)
             }
             Some(_) if since_change >= HOLD_SECONDS => {
-                best_fitting(self.rung + 1..self.costs.len(), UP_BELOW).unwrap_or(self.rung)
+                climb_to(self.rung + 1..self.costs.len()).unwrap_or(self.rung)
             }
             _ => self.pending.unwrap_or(self.rung),
         };
@@ -294,6 +308,32 @@ mod tests {
         }
         let rungs: Vec<usize> = camera.changes.iter().map(|c| c.1).collect();
         assert_eq!(rungs, [3, 2], "{:?}", camera.changes);
+    }
+
+    /// Bug this catches: a rung locked out by the report's ratio. Here the top rung's ratio
+    /// predicts 93 % of the budget, above the up-step's margin, while it really takes 80 %: the
+    /// camera must try it and keep it. Where it really takes 120 %, it must step down and not
+    /// try again on the same prediction.
+    #[test]
+    fn a_rung_never_run_is_tried_where_the_ratio_nearly_fits_and_kept_only_if_it_does() {
+        let budget = true_ms(3) / 0.93;
+        for (share, kept) in [(0.8, true), (1.2, false)] {
+            let truth = |r: usize| match r {
+                3 => share * budget,
+                r => true_ms(r),
+            };
+            let mut camera = Scripted::new();
+            for _ in 0..(30.0 * FPS) as usize {
+                camera.frame(budget, PIXELS, |r, _| truth(r), ALWAYS);
+            }
+            let rungs: Vec<usize> = camera.changes.iter().map(|c| c.1).collect();
+            let expected: &[usize] = if kept { &[3] } else { &[3, 2] };
+            assert_eq!(
+                rungs, expected,
+                "top rung at {share} of the budget: {:?}",
+                camera.changes
+            );
+        }
     }
 
     /// Bug this catches: decisions on single samples (noise of +-20 % crosses the thresholds

@@ -16,17 +16,15 @@ use controller::{Controller, MEDIAN_OF, Observation};
 
 /// The budget's ladder, cheapest first: the single-frame [`AoQuality`] levels (not
 /// [`AoQuality::Temporal`]: each change of rung would start its history over) with their cost
-/// as a multiple of Bevy's SSAO High at 1920x1080 in the same run (lavapipe): Fast, Balanced
-/// and High from `report/cpu-llvmpipe-llvm-15-0-6-256-bits/default/report.md` (149.6, 178.4
-/// and 231.8 ms against 607.2), Ultra from `half_grid_back_faces/report.md` (318.2 against
-/// 393.5), each on its run's 1080p front of single-frame settings. Only the ratios are used,
-/// to predict a rung not yet measured from the one running; a rung's own measurement replaces
-/// them once it ran.
+/// as a multiple of Bevy's SSAO High at 1920x1080, all four from one run (lavapipe):
+/// `report/cpu-llvmpipe-llvm-15-0-6-256-bits/aligned_histories/report.md` (124.1, 172.8, 217.8
+/// and 347.6 ms against 444.5). Only the ratios are used, to predict a rung not yet measured
+/// from the one running; a rung's own measurement replaces them once it ran.
 pub const AO_LADDER: [(AoQuality, f64); 4] = [
-    (AoQuality::Fast, 0.246),
-    (AoQuality::Balanced, 0.294),
-    (AoQuality::High, 0.382),
-    (AoQuality::Ultra, 0.809),
+    (AoQuality::Fast, 0.279),
+    (AoQuality::Balanced, 0.389),
+    (AoQuality::High, 0.490),
+    (AoQuality::Ultra, 0.782),
 ];
 
 /// Seconds without a single GPU time before the budget says it has none to go by.
@@ -36,7 +34,8 @@ const NO_TIMINGS_SECONDS: f64 = 3.0;
 /// frame. The camera's [`AmbientOcclusion`] is then the budget's to set: it starts at the
 /// cheapest rung of [`AO_LADDER`], steps down within a few frames when the median of its
 /// measured time exceeds the budget by 5 %, and steps up (at most once a second) to the most
-/// accurate rung predicted to take at most 90 % of it. A new rung runs only once its pipelines
+/// accurate rung predicted to take at most 90 % of it (95 % for a rung the camera has not run
+/// yet, whose prediction is only the ladder's ratio). A new rung runs only once its pipelines
 /// are compiled; until then the current one keeps running. A viewport change re-plans at once.
 ///
 /// Needs [`AoDiagnosticsPlugin`](crate::AoDiagnosticsPlugin) for the measured times, and a GPU
