@@ -11,12 +11,11 @@ use super::{
 /// cosine estimator (GTAO's slice integral) at a radius of 0.5 m, chosen from the speed-against-
 /// error fronts of the committed reports; Fast, Balanced and High are on the 1920x1080 front of
 /// `report/cpu-llvmpipe-llvm-15-0-6-256-bits/default/`, whose numbers these are (its `default`
-/// row is [`AoQuality::Balanced`] itself), Ultra on the single-frame front of
-/// `half_grid_back_faces/`. Cost is the
+/// row is [`AoQuality::Balanced`] itself), Ultra's from `aligned_histories/`. Cost is the
 /// ratio to Bevy's own SSAO at its High level in the same run at 1920x1080 (lavapipe, a CPU
-/// driver: ratios, not times, carry over to a GPU, and they move between runs); skill is the share of no AO's squared error removed
-/// against a ray-traced reference on the showcase scene (1 is perfect, 0 no better than no AO;
-/// Bevy's SSAO High: 0.33).
+/// driver: ratios, not times, carry over to a GPU, and they move between runs); skill is the
+/// share of no AO's squared error removed against a ray-traced reference on the showcase scene
+/// (1 is perfect, 0 no better than no AO; Bevy's SSAO High: 0.33).
 ///
 /// Only [`AoQuality::Temporal`] keeps a history over frames (see `docs/temporal.md`): its numbers
 /// are those of `report/cpu-llvmpipe-llvm-15-0-6-256-bits/temporal_weighted/` (Bevy High 554 ms
@@ -41,22 +40,25 @@ pub enum AoQuality {
     /// near and thin occluders need the steps).
     High,
     /// The medium preset (4 directions x 8 steps) at half resolution with the back-face thickness
-    /// ([`AoThickness::back_faces`]) and the bilateral blur: 0.81x Bevy's SSAO High, skill
-    /// 0.849 (0.963 on the hard cases, 0.846 on hollow props, against High's 0.794, 0.938 and
-    /// 0.834): the second depth layer sees behind thin objects, which no one-layer setting
-    /// can. Adds a pass that draws the camera's meshes' back faces on the AO's half-resolution
-    /// grid, so its cost grows with the scene's triangles (numbers from
-    /// `report/cpu-llvmpipe-llvm-15-0-6-256-bits/half_grid_back_faces/`, Bevy High 394 ms
-    /// there). The full-resolution high preset (2.7x Bevy High, skill 0.809, an earlier Ultra)
-    /// scores below it at over three times its time.
+    /// ([`AoThickness::back_faces`]) and the bilateral blur: 0.78x Bevy's SSAO High (1.60x High
+    /// in the same run), skill 0.847 (0.959 on the hard cases, 0.831 on hollow props, against
+    /// High's 0.794, 0.938 and 0.834): the second depth layer sees behind thin objects, which no
+    /// one-layer setting can, but not through props of many thin planks, where it scores level
+    /// with High. Adds a pass that draws the camera's meshes' back faces on the AO's
+    /// half-resolution grid, so its cost grows with the scene's triangles (numbers from
+    /// `report/cpu-llvmpipe-llvm-15-0-6-256-bits/aligned_histories/`, Bevy High 444 ms there).
+    /// The full-resolution high preset (2.7x Bevy High, skill 0.809, an earlier Ultra) scores
+    /// below it at over three times its time.
     Ultra,
     /// One slice (2 directions) of [`AoQuality::TEMPORAL_STEPS`] steps per side at half
     /// resolution, unblurred, with a history over 16 frames ([`AoTemporal::accumulate`]),
     /// whose frames add up to a pass of 16 slices: 0.23x Bevy's SSAO High, skill 0.804 after 16
     /// frames of a still camera and 0.810 along a slow orbit (0.930 and 0.932 on the hard
-    /// cases). The first frame after a cut reads 0.45 (0.79 after 4 frames); a moving
-    /// occluder's old shadow lingers up to 0.05 dark and fades over about 16 frames. Adds
-    /// Bevy's motion-vector prepass (its cost was below this machine's noise).
+    /// cases). The first frame after a cut reads 0.48 (0.78 after 4 frames, in
+    /// `aligned_histories/`, whose histories all start at the same stratum); a moving occluder's
+    /// old shadow lingers up to 0.05 dark and fades over about 16 frames. Adds Bevy's
+    /// motion-vector prepass (below this machine's noise in that run, 46 ms in
+    /// `aligned_histories/`: no GPU has measured it).
     Temporal,
 }
 
