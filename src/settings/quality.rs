@@ -41,7 +41,7 @@ pub enum AoQuality {
     High,
     /// The medium preset (4 directions x 8 steps) at half resolution with the back-face thickness
     /// ([`AoThickness::back_faces`]) and the bilateral blur: 0.78x Bevy's SSAO High (1.60x High
-    /// in the same run), skill 0.847 (0.959 on the hard cases, 0.831 on hollow props, against
+    /// in the same run), skill 0.847 (0.959 on the hard cases, 0.830 on hollow props, against
     /// High's 0.794, 0.938 and 0.834): the second depth layer sees behind thin objects, which no
     /// one-layer setting can, but not through props of many thin planks, where it scores level
     /// with High. Adds a pass that draws the camera's meshes' back faces on the AO's
