@@ -128,24 +128,24 @@ impl Controller {
             self.predicted_ms(r, seen.pixels, seen.now)
                 .is_some_and(|ms| ms <= share * budget)
         };
-        let best_fitting =
-            |range: std::ops::Range<usize>, share: f64| range.rev().find(|&r| fits(r, share));
+        // The most accurate rung of `range` predicted to take at most `share(rung)` of the budget.
+        let best_fitting = |range: std::ops::Range<usize>, share: &dyn Fn(usize) -> f64| {
+            range.rev().find(|&r| fits(r, share(r)))
+        };
         // A rung this camera never ran needs a smaller margin ([`TRY_BELOW`]): else a ratio a
         // tenth too high would keep it out for good. Once measured, it needs the full one.
-        let climb_to = |range: std::ops::Range<usize>| {
-            range.rev().find(|&r| match self.learned[r] {
-                None => fits(r, TRY_BELOW),
-                Some(_) => fits(r, UP_BELOW),
-            })
+        let up_share = |r: usize| match self.learned[r] {
+            None => TRY_BELOW,
+            Some(_) => UP_BELOW,
         };
         let target = match measured {
             // A new viewport: re-plan from the per-pixel costs at once.
-            _ if resized => best_fitting(0..self.costs.len(), UP_BELOW).unwrap_or(0),
+            _ if resized => best_fitting(0..self.costs.len(), &|_| UP_BELOW).unwrap_or(0),
             Some((ms, _)) if ms > DOWN_ABOVE * budget => {
-                best_fitting(0..self.rung, 1.0).unwrap_or(0)
+                best_fitting(0..self.rung, &|_| 1.0).unwrap_or(0)
             }
             Some(_) if since_change >= HOLD_SECONDS => {
-                climb_to(self.rung + 1..self.costs.len()).unwrap_or(self.rung)
+                best_fitting(self.rung + 1..self.costs.len(), &up_share).unwrap_or(self.rung)
             }
             _ => self.pending.unwrap_or(self.rung),
         };

@@ -205,14 +205,10 @@ fn move_camera(harness: &mut Harness, camera: Entity, pose: Transform) {
 /// history's first frame takes stratum `frame_count % max_frames`, whatever the counter was when
 /// its row came up, so first frames of different rows (or runs) sampled different slices.
 fn start_history(harness: &mut Harness, camera: Entity, max_frames: u32) -> Result<(), String> {
-    let mut started = false;
-    for _ in 0..8 {
+    let started = (0..8).any(|_| {
         harness.update();
-        if history_just_started(harness, camera) {
-            started = true;
-            break;
-        }
-    }
+        history_just_started(harness, camera)
+    });
     if !started {
         return Err("the camera's history never started".into());
     }

@@ -612,15 +612,18 @@ fn the_reports_temporal_rows_score_exact_frames_and_the_path() {
     let scene = ReferenceScene::from_world(harness.app.world_mut()).unwrap();
     let settings = cheap_hbao().with_resolution(AoResolution::Half);
     let mut references = None;
-    let scores = score(
-        &mut harness,
-        settings,
-        BenchScene::Showcase.camera_pose(),
-        UVec2::new(96, 54),
-        (&scene, RADIUS, 64),
-        &mut references,
-    )
-    .unwrap();
+    let score_row = |harness: &mut Harness, references: &mut _| {
+        score(
+            harness,
+            settings,
+            BenchScene::Showcase.camera_pose(),
+            UVec2::new(96, 54),
+            (&scene, RADIUS, 64),
+            references,
+        )
+        .unwrap()
+    };
+    let scores = score_row(&mut harness, &mut references);
     let frames: Vec<u32> = scores.still.iter().map(|(f, _)| *f).collect();
     assert_eq!(frames, STILL_FRAMES);
     let rmse: Vec<f64> = scores.still.iter().map(|(_, s)| s.rmse_surface).collect();
@@ -646,15 +649,7 @@ fn the_reports_temporal_rows_score_exact_frames_and_the_path() {
     for _ in 0..5 {
         harness.update();
     }
-    let again = score(
-        &mut harness,
-        settings,
-        BenchScene::Showcase.camera_pose(),
-        UVec2::new(96, 54),
-        (&scene, RADIUS, 64),
-        &mut references,
-    )
-    .unwrap();
+    let again = score_row(&mut harness, &mut references);
     for ((frames, first), (_, second)) in scores.still.iter().zip(&again.still) {
         assert_eq!(
             first.rmse_surface, second.rmse_surface,
