@@ -201,6 +201,19 @@ pub fn fast_acos(c: f32) -> f32 {
     if c < 0.0 { std::f32::consts::PI - r } else { r }
 }
 
+/// A march's sample is solid at least this many step spacings deep behind its front, whatever
+/// the thickness says (`RESOLVED_GAP_SPACINGS` in `hbao.wgsl`): a march cannot tell a gap
+/// between its samples narrower than about their spacing from solid, so a thinner slab would
+/// leave open, between two sparse samples, what it cannot see. The multiple is measured
+/// (`docs/benchmarks.md`).
+pub const RESOLVED_GAP_SPACINGS: f32 = 1.5;
+
+/// `step_spacing` of `hbao.wgsl`: pixels from sample `k` of a march of `steps` quadratically
+/// spaced samples (at 1 + ((k + offset) / steps)^2 `reach` pixels) to the next.
+pub fn step_spacing(k: u32, offset: f32, steps: u32, reach: f32) -> f32 {
+    (2.0 * (k as f32 + offset) + 1.0) / (steps * steps) as f32 * reach
+}
+
 fn random_unit_vector(rng: &mut SplitMix64) -> Vec3 {
     loop {
         let p = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - Vec3::ONE;
@@ -380,30 +393,61 @@ mod tests {
         assert_eq!(fast_acos(-1.0), std::f32::consts::PI);
     }
 
+    /// `hbao.wgsl`'s declaration of the constant `name`, parsed on its own, and its value.
+    fn shader_constant(name: &str) -> (naga::Module, naga::Handle<naga::Expression>) {
+        let source = include_str!("render/shaders/hbao.wgsl");
+        let start = source
+            .find(&format!("const {name}"))
+            .unwrap_or_else(|| panic!("hbao.wgsl declares {name}"));
+        let end = start + source[start..].find(';').expect("the declaration ends") + 1;
+        let module = naga::front::wgsl::parse_str(&source[start..end]).expect("it parses");
+        let (_, constant) = module.constants.iter().next().expect("one constant");
+        let init = constant.init;
+        (module, init)
+    }
+
+    /// The value of an f32 literal expression of `module`.
+    fn f32_literal(module: &naga::Module, value: naga::Handle<naga::Expression>) -> f32 {
+        match module.global_expressions[value] {
+            naga::Expression::Literal(naga::Literal::F32(v)) => v,
+            ref other => panic!("not an f32 literal: {other:?}"),
+        }
+    }
+
     /// Bug this catches: the shader's polynomial edited without its twin (or the reverse): the
     /// Rust model and the bound above would then describe another function than the GPU runs.
     #[test]
     fn fast_acos_coefficients_are_the_shaders() {
-        let source = include_str!("render/shaders/hbao.wgsl");
-        let start = source
-            .find("const FAST_ACOS_COEFFICIENTS")
-            .expect("hbao.wgsl declares FAST_ACOS_COEFFICIENTS");
-        let end = start + source[start..].find(';').expect("the declaration ends") + 1;
-        let module = naga::front::wgsl::parse_str(&source[start..end]).expect("it parses");
-        let (_, constant) = module.constants.iter().next().expect("one constant");
-        let naga::Expression::Compose { components, .. } =
-            &module.global_expressions[constant.init]
-        else {
+        let (module, value) = shader_constant("FAST_ACOS_COEFFICIENTS");
+        let naga::Expression::Compose { components, .. } = &module.global_expressions[value] else {
             panic!("FAST_ACOS_COEFFICIENTS is not an array literal")
         };
         let wgsl: Vec<f32> = components
             .iter()
-            .map(|&c| match module.global_expressions[c] {
-                naga::Expression::Literal(naga::Literal::F32(v)) => v,
-                ref other => panic!("not an f32 literal: {other:?}"),
-            })
+            .map(|&c| f32_literal(&module, c))
             .collect();
         assert_eq!(wgsl, FAST_ACOS_COEFFICIENTS);
+    }
+
+    /// Bug this catches: the shader's multiple edited without its twin, which the render
+    /// tests' CPU model of the march reads.
+    #[test]
+    fn resolved_gap_spacings_are_the_shaders() {
+        let (module, value) = shader_constant("RESOLVED_GAP_SPACINGS");
+        assert_eq!(f32_literal(&module, value), RESOLVED_GAP_SPACINGS);
+    }
+
+    /// Each spacing is the distance from one sample (at 1 + ((k + offset) / steps)^2 reach
+    /// pixels) to the next, so at offset 0 they add up to the reach.
+    #[test]
+    fn step_spacings_sum_to_the_reach() {
+        let (steps, reach) = (12, 90.0);
+        let total: f32 = (0..steps).map(|k| step_spacing(k, 0.0, steps, reach)).sum();
+        assert!((total - reach).abs() < 1e-4, "{total}");
+        // Each is the distance between consecutive samples.
+        let at = |k: u32, offset: f32| ((k as f32 + offset) / steps as f32).powi(2) * reach;
+        let gap = at(4, 0.3) - at(3, 0.3);
+        assert!((step_spacing(3, 0.3, steps, reach) - gap).abs() < 1e-4);
     }
 
     #[test]

@@ -12,6 +12,15 @@ use super::ranges::{self, clamp_value};
 /// sample as a segment of solid between its front and back depth (a visibility bitmask of 32
 /// sectors per slice) instead of a horizon. Sanitizing turns any other algorithm's setting into
 /// `Infinite`, with a warning.
+///
+/// A finite thickness is a floor, not an exact depth, where the samples are sparse: the march
+/// cannot tell a gap between two samples narrower than about their spacing from solid, so each
+/// sample's solid runs at least 1.5 spacings deep ([`RESOLVED_GAP_SPACINGS`]). At 12 steps
+/// (the high preset) that is 2 % of the radius at the first sample and a quarter of it at the
+/// last; at the low preset's 4 steps a fifth to three quarters of it, so there far samples are
+/// nearly `Infinite` and near ones keep their thickness.
+///
+/// [`RESOLVED_GAP_SPACINGS`]: crate::kernel::RESOLVED_GAP_SPACINGS
 #[derive(Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Default, Debug, PartialEq, Clone)]
 pub enum AoThickness {

@@ -151,7 +151,8 @@ fn march(
         }
         let tap = load_depth_tap(rect, sample_local);
 #ifdef THICKNESS
-        visit_slab(&state, surface, frame, tap, back_depth(rect, sample_local, tap));
+        let back = back_depth(rect, sample_local, tap, step_spacing(k, offset, reach));
+        visit_slab(&state, surface, frame, tap, back);
 #else
         visit(&state, surface, tap);
 #endif
@@ -166,7 +167,8 @@ fn march(
         }
         let tap = load_pyramid_tap(rect, sample_local, distance);
 #ifdef THICKNESS
-        visit_slab(&state, surface, frame, tap, back_depth(rect, sample_local, tap));
+        let back = back_depth(rect, sample_local, tap, step_spacing(k, offset, reach));
+        visit_slab(&state, surface, frame, tap, back);
 #else
         visit(&state, surface, tap);
 #endif
@@ -225,12 +227,32 @@ fn visit(state: ptr<function, March>, surface: Surface, tap: vec4<f32>) {
     }
 }
 
+// Pixels from the march's sample `k` to the next, (2 (k + offset) + 1) / NUM_STEPS^2 reach
+// (the steps are quadratically spaced, see `march`; `step_spacing` in kernel.rs is its twin).
+fn step_spacing(k: u32, offset: f32, reach: f32) -> f32 {
+    let n = f32(#{NUM_STEPS});
+    return (2.0 * (f32(k) + offset) + 1.0) / (n * n) * reach;
+}
+
+// A march cannot tell a gap between its samples narrower than about their spacing from solid:
+// a sample's solid is taken to run at least this many spacings deep, else the space between two
+// thin slabs of sparse samples (a prop's planks, the rest of it hidden behind them) reads as
+// open. Measured, not derived (docs/benchmarks.md; twin in kernel.rs): 2 scores higher at the
+// low preset but darkens the floor under a thin chair seat past the truth.
+const RESOLVED_GAP_SPACINGS: f32 = 1.5;
+
 // The view depth at which the solid seen by `tap` (as `load_depth_tap` returns it) ends: under
 // back faces the farthest back face where it lies within the radius behind the visible surface
 // (what lies between, a closed prop's hollow or its hidden parts, stops every ray from outside
-// that reaches it), else the nearest; the constant thickness where no back face lies behind.
-fn back_depth(rect: ScreenRect, local: vec2<i32>, tap: vec4<f32>) -> f32 {
+// that reaches it), else the nearest; the constant thickness where no back face lies behind;
+// never shallower than the gap the march resolves at `spacing` pixels.
+fn back_depth(rect: ScreenRect, local: vec2<i32>, tap: vec4<f32>, spacing: f32) -> f32 {
     let front = -tap.z;
+    var metres_per_pixel = 1.0 / constants.pixels_per_metre;
+    if !is_orthographic(view.clip_from_view) {
+        metres_per_pixel *= front;
+    }
+    let resolved = front + RESOLVED_GAP_SPACINGS * spacing * metres_per_pixel;
 #ifdef THICKNESS_BACK_FACES
     let layers = load_back_face_depths(rect, local);
     // Farther than the radius, the space between is as likely open (a pole before a wall); a
@@ -238,9 +260,9 @@ fn back_depth(rect: ScreenRect, local: vec2<i32>, tap: vec4<f32>) -> f32 {
     let use_farthest = layers.y > 0.0 && layers.y - front <= constants.radius;
     let back = select(layers.x, layers.y, use_farthest);
     // None behind the surface (a single plane, an open mesh): the fallback constant.
-    return select(front + constants.thickness, back, back >= front);
+    return max(select(front + constants.thickness, back, back >= front), resolved);
 #else
-    return front + constants.thickness;
+    return max(front + constants.thickness, resolved);
 #endif
 }
 

@@ -12,7 +12,8 @@ use std::f32::consts::{PI, TAU};
 
 use bevy::prelude::*;
 use bevy_ao::kernel::{
-    fast_acos, frame_weight, history_stratum, noise_tile_rotation, noise_tile_values,
+    RESOLVED_GAP_SPACINGS, fast_acos, frame_weight, history_stratum, noise_tile_rotation,
+    noise_tile_values, step_spacing,
 };
 use bevy_ao::{HbaoEstimator, HbaoSettings};
 
@@ -458,6 +459,7 @@ fn march(
         Sampling::Continuum { steps, .. } => steps,
     };
     let reach = (radius_pixels - 1.0).max(0.0);
+    let pixels_per_metre = 0.5 * view.camera.height as f32 / (view.camera.fov_y / 2.0).tan();
     let first_far = steps as f32 * ((PYRAMID_DISTANCE - 1.0) / reach.max(1e-6)).sqrt() - offset;
     let near = view.near_steps(first_far, steps);
     for k in 0..steps {
@@ -487,7 +489,15 @@ fn march(
             if w.length_squared() <= 0.0 {
                 continue;
             }
-            let back = -s.z + thickness;
+            // back_depth: never shallower than the gap the march resolves.
+            let spacing = match sampling {
+                Sampling::Shader(_) | Sampling::HistoryFrame { .. } => {
+                    step_spacing(k, offset, steps, reach)
+                }
+                Sampling::Continuum { .. } => radius_pixels / steps as f32,
+            };
+            let resolved = RESOLVED_GAP_SPACINGS * spacing * -s.z / pixels_per_metre;
+            let back = -s.z + thickness.max(resolved);
             // One solid segment per sample, as the shader: this sample's own slab, or where
             // the last inside sample's solid continues out of the radius, that continuation.
             let mut solid = (w, s * (back / -s.z) - p);

@@ -328,7 +328,8 @@ fn back_faces_darken_the_wall_behind_a_cube_as_the_truth_does() {
 /// with back faces the seat is 4 cm thick and the floor's mean AO is within
 /// [`BACK_FACE_TOLERANCE`] of the truth, at full and at half resolution (back faces rendered at
 /// half resolution too); a constant 0.25 m fills the space under the seat and is too dark by
-/// far more.
+/// far more. This region bounds `RESOLVED_GAP_SPACINGS` (the sparse march's minimum slab): at
+/// 1.5 it reads 0.867 against the truth's 0.890, without it 0.916, at 2 spacings 0.837 (fails).
 #[test]
 fn back_faces_keep_the_space_under_a_chair_seat_open() {
     let camera = chair_camera();
@@ -368,12 +369,14 @@ fn back_faces_keep_the_space_under_a_chair_seat_open() {
 /// Back faces with the solid running to the farthest back face where that lies within the
 /// radius score at least the better one-layer thickness (`Infinite` or `Constant(0.25)`) minus
 /// 0.01, as issue #33 asks, against the ray-traced reference with the report's masks and skill
-/// (High preset, unblurred, 240x135: measured 0.881 against 0.835 and 0.720). Caught: the
-/// nearest back face alone (0.553 against 0.828 in the report's quick run at 320x180). The
-/// farthest one at any distance scores 0.844 there but drops the hard cases from 0.970 to
-/// 0.763 (a pole before a wall becomes a slab), which `thin_object_halo_width_against_the_reference`
-/// catches (a 7 px halo). What stays
-/// out of reach is pinned too: the floor deep under the cart reads 0.2 to 0.4 too open.
+/// at 240x135: at the high preset unblurred (measured 0.885 against 0.835 and 0.720) and at the
+/// sparse low preset with the bilateral blur at half resolution (0.802 against `Infinite`'s
+/// 0.798). Caught: the nearest back face alone (0.553 against 0.828 in the report's quick run
+/// at 320x180); at the low preset, slabs thinner than the march's resolved gap
+/// (`RESOLVED_GAP_SPACINGS` at 0: 0.708). The farthest back face at any distance scores 0.844
+/// there but drops the hard cases from 0.970 to 0.763 (a pole before a wall becomes a slab),
+/// which `thin_object_halo_width_against_the_reference` catches (a 7 px halo). What stays out of
+/// reach is pinned too: the floor deep under the cart reads 0.2 to 0.4 too open.
 #[test]
 fn back_faces_on_hollow_props_are_no_worse_than_one_layer() {
     use bevy_ao::AoPreset;
@@ -390,37 +393,50 @@ fn back_faces_on_hollow_props_are_no_worse_than_one_layer() {
     let mut harness = Harness::new(w, h, scenes::bench_scene(scene));
     let reference = truth(&mut harness);
     let truth = AoImage::new(w, h, reference.ao.clone()).unwrap();
-    let mut render = |thickness| {
-        let settings = hbao(thickness).with_preset(AoPreset::High);
-        harness.camera_mut().insert(settings);
-        harness.render(4)
+    // Masked by the first frame's depth (every frame rasterises the same surfaces).
+    let mut mask = None;
+    let sparse = |settings: AmbientOcclusion| {
+        settings
+            .with_preset(AoPreset::Low)
+            .with_blur(AoBlur::bilateral())
+            .with_resolution(AoResolution::Half)
     };
-    let frames = [
-        ("infinite", render(AoThickness::Infinite)),
-        ("0.25 m", render(AoThickness::Constant(0.25))),
-        ("back faces", render(AoThickness::back_faces())),
-    ];
-    let mask = reference.scored_mask(&frames[0].1.depth, MISMATCH_TOLERANCE);
-    let skills = frames.each_ref().map(|(name, frame)| {
-        let image = AoImage::new(w, h, frame.ao.clone()).unwrap();
-        let surface = compare_surface(&image, &truth, &mask).unwrap();
-        println!(
-            "{name}: skill {:.3}, bias where occluded {:+.3}",
-            surface.skill, surface.bias_occluded
+    let mut back_faces = None;
+    for (case, configure) in [
+        (
+            "high",
+            (|s| s.with_preset(AoPreset::High)) as fn(AmbientOcclusion) -> _,
+        ),
+        ("low, bilateral, half", sparse),
+    ] {
+        let mut skill = |name: &str, thickness| {
+            harness.camera_mut().insert(configure(hbao(thickness)));
+            let frame = harness.render(4);
+            let mask =
+                mask.get_or_insert_with(|| reference.scored_mask(&frame.depth, MISMATCH_TOLERANCE));
+            let image = AoImage::new(w, h, frame.ao.clone()).unwrap();
+            let surface = compare_surface(&image, &truth, mask).unwrap();
+            println!(
+                "{case}, {name}: skill {:.3}, bias where occluded {:+.3}",
+                surface.skill, surface.bias_occluded
+            );
+            (surface.skill, frame)
+        };
+        let infinite = skill("infinite", AoThickness::Infinite).0;
+        let constant = skill("0.25 m", AoThickness::Constant(0.25)).0;
+        let (ours, frame) = skill("back faces", AoThickness::back_faces());
+        let one_layer = infinite.max(constant);
+        assert!(
+            ours >= one_layer - 0.01,
+            "{case}: back faces {ours:.3} against one layer's best {one_layer:.3}"
         );
-        surface.skill
-    });
-    let one_layer = skills[0].max(skills[1]);
-    assert!(
-        skills[2] >= one_layer - 0.01,
-        "back faces {:.3} against one layer's best {one_layer:.3}",
-        skills[2]
-    );
+        back_faces.get_or_insert(frame);
+    }
     // The limit that stays: the floor deep under the cart's body, whose rays meet the hidden
     // underside of its bottom more than the radius behind the visible near wall.
     let floor = |eye: Vec3, ray: Vec3| -eye.y / ray.y;
     let deep_under_the_cart = |p: Vec3| (-1.2..0.0).contains(&p.x) && (-1.15..-0.8).contains(&p.z);
-    let back_faces = &frames[2].1;
+    let back_faces = &back_faces.expect("the high preset's frame");
     let pixels = plane_pixels(&camera, back_faces, floor, deep_under_the_cart);
     let (ours, truth) = (mean(&back_faces.ao, &pixels), mean(&reference.ao, &pixels));
     println!(
