@@ -11,7 +11,7 @@ use super::{
 /// cosine estimator (GTAO's slice integral) at a radius of 0.5 m, chosen from the speed-against-
 /// error fronts of the committed reports; Fast, Balanced and High are on the 1920x1080 front of
 /// `report/cpu-llvmpipe-llvm-15-0-6-256-bits/default/`, whose numbers these are (its `default`
-/// row is [`AoQuality::Balanced`] itself), Ultra's from `aligned_histories/`. Cost is the
+/// row is [`AoQuality::Balanced`] itself), Ultra's from `resolved_gap/`. Cost is the
 /// ratio to Bevy's own SSAO at its High level in the same run at 1920x1080 (lavapipe, a CPU
 /// driver: ratios, not times, carry over to a GPU, and they move between runs); skill is the
 /// share of no AO's squared error removed against a ray-traced reference on the showcase scene
@@ -40,13 +40,13 @@ pub enum AoQuality {
     /// near and thin occluders need the steps).
     High,
     /// The medium preset (4 directions x 8 steps) at half resolution with the back-face thickness
-    /// ([`AoThickness::back_faces`]) and the bilateral blur: 0.78x Bevy's SSAO High (1.60x High
-    /// in the same run), skill 0.847 (0.959 on the hard cases, 0.830 on hollow props, against
+    /// ([`AoThickness::back_faces`]) and the bilateral blur: 0.58x Bevy's SSAO High (1.66x High
+    /// in the same run), skill 0.852 (0.959 on the hard cases, 0.859 on hollow props, against
     /// High's 0.794, 0.938 and 0.834): the second depth layer sees behind thin objects, which no
-    /// one-layer setting can, but not through props of many thin planks, where it scores level
-    /// with High. Adds a pass that draws the camera's meshes' back faces on the AO's
+    /// one-layer setting can; what lies more than the radius behind a visible plank stays
+    /// unknown. Adds a pass that draws the camera's meshes' back faces on the AO's
     /// half-resolution grid, so its cost grows with the scene's triangles (numbers from
-    /// `report/cpu-llvmpipe-llvm-15-0-6-256-bits/aligned_histories/`, Bevy High 444 ms there).
+    /// `report/cpu-llvmpipe-llvm-15-0-6-256-bits/resolved_gap/`, Bevy High 379 ms there).
     /// The full-resolution high preset (2.7x Bevy High, skill 0.809, an earlier Ultra) scores
     /// below it at over three times its time.
     Ultra,
