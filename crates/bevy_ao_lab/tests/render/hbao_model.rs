@@ -59,6 +59,11 @@ impl View<'_> {
         Some(ray * (depth / -ray.z))
     }
 
+    /// Pixels per metre at view depth 1: the shader's `pixels_per_metre` constant.
+    fn pixels_per_metre(&self) -> f32 {
+        0.5 * self.camera.height as f32 / (self.camera.fov_y / 2.0).tan()
+    }
+
     /// The first of `steps` steps that reads the pyramid, given where step k lies (pixels):
     /// the shader's `ceil` of the inverted step formula, or `steps` without a pyramid.
     fn near_steps(&self, first_far: f32, steps: u32) -> u32 {
@@ -304,15 +309,14 @@ pub fn predicted_hbao(
     let p = view.position(centre.x, centre.y)?;
     let n = view.view_from_world.transform_vector3(normal).normalize();
     let v = (-p).normalize();
-    let f = 1.0 / (camera.fov_y / 2.0).tan();
     let height = camera.height as f32;
     // gl_ssao divides by the point's depth; the other estimators by the sphere's nearest depth.
     let reach_depth = match settings.estimator {
         HbaoEstimator::GlSsao => -p.z,
         _ => (-p.z - settings.radius).max(-0.5 * p.z),
     };
-    let radius_pixels =
-        (settings.radius * 0.5 * height * f / reach_depth).min(settings.max_screen_radius * height);
+    let radius_pixels = (settings.radius * view.pixels_per_metre() / reach_depth)
+        .min(settings.max_screen_radius * height);
     if radius_pixels < 1.0 {
         return Some(1.0);
     }
@@ -459,7 +463,6 @@ fn march(
         Sampling::Continuum { steps, .. } => steps,
     };
     let reach = (radius_pixels - 1.0).max(0.0);
-    let pixels_per_metre = 0.5 * view.camera.height as f32 / (view.camera.fov_y / 2.0).tan();
     let first_far = steps as f32 * ((PYRAMID_DISTANCE - 1.0) / reach.max(1e-6)).sqrt() - offset;
     let near = view.near_steps(first_far, steps);
     for k in 0..steps {
@@ -496,7 +499,7 @@ fn march(
                 }
                 Sampling::Continuum { .. } => radius_pixels / steps as f32,
             };
-            let resolved = RESOLVED_GAP_SPACINGS * spacing * -s.z / pixels_per_metre;
+            let resolved = RESOLVED_GAP_SPACINGS * spacing * -s.z / view.pixels_per_metre();
             let back = -s.z + thickness.max(resolved);
             // One solid segment per sample, as the shader: this sample's own slab, or where
             // the last inside sample's solid continues out of the radius, that continuation.

@@ -395,6 +395,7 @@ fn back_faces_on_hollow_props_are_no_worse_than_one_layer() {
     let truth = AoImage::new(w, h, reference.ao.clone()).unwrap();
     // Masked by the first frame's depth (every frame rasterises the same surfaces).
     let mut mask = None;
+    let high = |settings: AmbientOcclusion| settings.with_preset(AoPreset::High);
     let sparse = |settings: AmbientOcclusion| {
         settings
             .with_preset(AoPreset::Low)
@@ -402,13 +403,9 @@ fn back_faces_on_hollow_props_are_no_worse_than_one_layer() {
             .with_resolution(AoResolution::Half)
     };
     let mut back_faces = None;
-    for (case, configure) in [
-        (
-            "high",
-            (|s| s.with_preset(AoPreset::High)) as fn(AmbientOcclusion) -> _,
-        ),
-        ("low, bilateral, half", sparse),
-    ] {
+    let cases: [(&str, fn(AmbientOcclusion) -> AmbientOcclusion); 2] =
+        [("high", high), ("low, bilateral, half", sparse)];
+    for (case, configure) in cases {
         let mut skill = |name: &str, thickness| {
             harness.camera_mut().insert(configure(hbao(thickness)));
             let frame = harness.render(4);
