@@ -30,6 +30,9 @@
 //! }
 //! ```
 //!
+//! On a device that cannot run it (WebGL2, or WebGPU's default limits) a camera renders
+//! exactly as without AO, with one warning; [`AoSupport`] says which the device is.
+//!
 //! Any MSAA setting works (the passes read sample 0 of the multisampled prepasses). Change the
 //! component at run time to switch algorithm or parameters; remove it to return to Bevy's plain
 //! output. Out-of-range parameters are clamped with one warning per change (see
@@ -46,6 +49,7 @@ pub mod kernel;
 mod pass;
 mod render;
 mod settings;
+mod support;
 
 pub use budget::{AO_LADDER, AoBudget, AoBudgetState, AoBudgetStatus};
 pub use diagnostics::{AoDiagnosticsPlugin, AoPass, AoTimings};
@@ -57,13 +61,14 @@ pub use settings::{
     MAX_INTENSITY, MAX_KERNEL_SIZE, MAX_RADIUS, MAX_STEPS, MIN_RADIUS, NormalSource,
     SsaoPlusSettings, SsaoSettings,
 };
+pub use support::AoSupport;
 
 /// What a game uses: `use bevy_ao::prelude::*;`.
 pub mod prelude {
     pub use crate::{
         AmbientOcclusion, AmbientOcclusionPlugin, AoAlgorithm, AoBlur, AoBudget, AoBudgetState,
         AoBudgetStatus, AoDebugView, AoDiagnosticsPlugin, AoPreset, AoQuality, AoResolution,
-        AoTemporal, AoThickness, AoTimings, HbaoEstimator, HbaoSettings, NormalSource,
+        AoSupport, AoTemporal, AoThickness, AoTimings, HbaoEstimator, HbaoSettings, NormalSource,
         SsaoPlusSettings, SsaoSettings,
     };
 }
@@ -101,13 +106,16 @@ impl Plugin for AmbientOcclusionPlugin {
             .register_type::<inspect::AoOutputImage>()
             .register_type::<inspect::AoFloorPass>()
             .register_type::<AoTemporal>()
+            .register_type::<AoSupport>()
             .add_systems(
                 PostUpdate,
                 (
                     warn_about_invalid_settings,
                     warn_about_camera_setup,
-                    manage_normal_prepass,
-                    manage_motion_vector_prepass,
+                    support::warn_about_unsupported_device,
+                    // A device that runs no AO gets no prepass for it either.
+                    (manage_normal_prepass, manage_motion_vector_prepass)
+                        .run_if(support::ao_supported),
                 ),
             );
         budget::build(app);

@@ -110,7 +110,13 @@ pub const BEVY_SSAO_SPAN: &str = "ssao";
 
 /// Where `RenderDiagnosticsPlugin` stores a pass's GPU time (ms) for a camera.
 pub fn gpu_time_path(pass: AoPass, camera: Entity) -> DiagnosticPath {
-    DiagnosticPath::new(format!("render/{}/elapsed_gpu", pass.span_name(camera)))
+    span_gpu_time_path(&pass.span_name(camera))
+}
+
+/// Where a span's GPU time is stored: Bevy's path for it, which the plugin's own pass
+/// timestamps fill where Bevy's spans cannot (no timestamps inside encoders).
+pub(crate) fn span_gpu_time_path(span_name: &str) -> DiagnosticPath {
+    DiagnosticPath::new(format!("render/{span_name}/elapsed_gpu"))
 }
 
 /// Benchmark tool, on a camera with [`AmbientOcclusion`]: replaces its AO passes with one pass

@@ -133,8 +133,8 @@ MUTATIONS = [
     (
         "bitmask-exit-crossing-dropped",
         "src/render/shaders/hbao.wgsl",
-        "        if continues {",
-        "        if false && continues {",
+        "        let continues = (*state).has_inside && dot(d, d) < constants.radius_squared",
+        "        let continues = false && (*state).has_inside && dot(d, d) < constants.radius_squared",
         RENDER + ["thickness::bitmask_matches_its_cpu_twin_beside_a_crate_and_under_a_plank"],
         "the bitmask drops the arc up to where a solid leaves the radius",
     ),
@@ -223,6 +223,22 @@ MUTATIONS = [
         "        stored = result;",
         RENDER + ["temporal::lost_shadows_fade_all_the_way"],
         "the history rounds to nearest only, and stalls 8 steps short of a steady input",
+    ),
+    (
+        "slot-requested-on-every-device",
+        "src/render/mod.rs",
+        "    if !supported {\n        // Nothing below runs",
+        "    if !supported && false {\n        // Nothing below runs",
+        RENDER + ["devices::webgpu_default_limits_render_exactly_as_without_ao"],
+        "a device without the PBR slot runs the passes anyway (the game quits on a validation error)",
+    ),
+    (
+        "pass-timestamps-unflushed-on-cpu",
+        "src/render/pass_timestamps.rs",
+        "        cpu_adapter: world.resource::<RenderAdapterInfo>().device_type",
+        "        cpu_adapter: false && world.resource::<RenderAdapterInfo>().device_type",
+        RENDER + ["devices::browser_webgpu_times_every_pass_and_the_budget_moves"],
+        "pass timestamps on lavapipe are stamped at the next flush (every pass reads about 0.06 ms)",
     ),
 ]
 

@@ -116,6 +116,8 @@ pub enum AoBudgetState {
     /// No GPU times arrive (no `AoDiagnosticsPlugin`, or no timestamp queries on this GPU):
     /// the camera holds its rung.
     NoTimings,
+    /// The device runs no AO ([`AoSupport`](crate::AoSupport)): the camera renders without it.
+    Unsupported,
 }
 
 /// The controller of one camera (from its first frame under the budget), and when its current
@@ -235,6 +237,7 @@ fn drive_ao_budgets(
     mut commands: Commands,
     timings: Option<Res<AoTimings>>,
     warm_ups: Res<AoWarmUps>,
+    support: Option<Res<crate::AoSupport>>,
     mut cameras: Query<(
         Entity,
         &Camera,
@@ -246,6 +249,17 @@ fn drive_ao_budgets(
     )>,
 ) {
     let now = Instant::now();
+    if !crate::support::ao_supported(support) {
+        for (.., settings, mut status, _, _) in &mut cameras {
+            let rung = rung_of(&settings).map_or(AO_LADDER[0].0, |rung| AO_LADDER[rung].0);
+            status.set_if_neq(AoBudgetStatus {
+                rung,
+                measured_ms: None,
+                state: AoBudgetState::Unsupported,
+            });
+        }
+        return;
+    }
     for (camera, view, budget, mut settings, mut status, mut control, warm_up) in &mut cameras {
         let Some(size) = view.physical_viewport_size().filter(|_| view.is_active) else {
             continue;

@@ -34,10 +34,11 @@ use bevy::render::view::{
 };
 use bevy::render::{Extract, Render, RenderDebugFlags, RenderStartup, RenderSystems};
 
+use super::pass_timestamps::{PassTimestamps, SpanWrites};
 use super::plan::{BACK_FACE_DEPTH_FORMAT, back_face_viewport};
 use super::{AoPipelines, ExtractedAo, ViewAoTextures};
 use crate::AmbientOcclusion;
-use crate::pass::AoPass;
+use crate::pass::{AoPass, span_gpu_time_path};
 
 /// Registers the phase's instance buffers and batching with Bevy (`Plugin::build`).
 pub(crate) fn build(app: &mut App) {
@@ -411,6 +412,12 @@ pub(crate) fn back_face_pass(
     if ao_pipelines.cpu_adapter {
         super::passes::resolve_timestamps(ctx.command_encoder(), &diagnostics);
     }
+    let timing = world
+        .get_resource::<PassTimestamps>()
+        .and_then(|t| t.span(span_gpu_time_path(&span_name)));
+    if let Some(timing) = &timing {
+        timing.before(ctx.command_encoder());
+    }
     {
         let mut pass = ctx.begin_tracked_render_pass(RenderPassDescriptor {
             label: Some(&span_name),
@@ -425,7 +432,7 @@ pub(crate) fn back_face_pass(
                 },
             })],
             depth_stencil_attachment: None,
-            timestamp_writes: None,
+            timestamp_writes: timing.as_ref().map(SpanWrites::render),
             occlusion_query_set: None,
             multiview_mask: None,
         });
@@ -437,6 +444,9 @@ pub(crate) fn back_face_pass(
         }
     }
     span.end(ctx.command_encoder());
+    if let Some(timing) = &timing {
+        timing.after(ctx.command_encoder());
+    }
     if ao_pipelines.cpu_adapter {
         super::passes::resolve_timestamps(ctx.command_encoder(), &diagnostics);
     }

@@ -15,6 +15,7 @@ use bevy::render::texture::GpuImage;
 use bevy::render::view::{ViewUniformOffset, ViewUniforms};
 use bevy::render::{Render, RenderSystems};
 
+use super::pass_timestamps::PassTimestamps;
 use super::passes::record_copy;
 use super::prepare::CopyBinding;
 use super::{AoPipelines, ExtractedAo};
@@ -118,9 +119,11 @@ pub(crate) fn copy_bevy_ssao_to_output_image_pass(
     )>,
     pipelines: Res<AoPipelines>,
     pipeline_cache: Res<PipelineCache>,
+    timestamps: Option<Res<PassTimestamps>>,
     ctx: RenderContext,
 ) {
     let (camera, main_entity, copy, view_offset) = view.into_inner();
     let view = (camera, main_entity, view_offset);
-    record_copy(view, &copy.0, &pipelines, &pipeline_cache, ctx);
+    let pipelines = (&*pipelines, &*pipeline_cache);
+    record_copy(view, &copy.0, pipelines, timestamps.as_deref(), ctx);
 }

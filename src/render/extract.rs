@@ -35,7 +35,7 @@ impl ExtractComponent for AmbientOcclusion {
         Has<TemporalJitter>,
     );
     type QueryFilter = With<Camera3d>;
-    type Out = (ExtractedAo, bevy::pbr::ScreenSpaceAmbientOcclusion);
+    type Out = ExtractedAo;
 
     fn extract_component(
         (settings, camera, msaa, camera_has_normal_prepass, floor_only, temporal_noise): QueryItem<
@@ -53,6 +53,6 @@ impl ExtractComponent for AmbientOcclusion {
             temporal_noise,
             ..ExtractedAo::of_settings(settings, floor_only)
         };
-        Some((extracted, pbr_slot::slot_request()))
+        Some(extracted)
     }
 }

@@ -7,6 +7,7 @@ mod bindings;
 mod constants;
 mod extract;
 mod extracted;
+mod pass_timestamps;
 pub(crate) mod passes;
 pub(crate) mod pbr_slot;
 pub(crate) mod plan;
@@ -20,13 +21,13 @@ use bevy::asset::{embedded_asset, load_embedded_asset};
 use bevy::core_pipeline::schedule::{Core3d, Core3dSystems};
 use bevy::prelude::*;
 use bevy::render::extract_component::ExtractComponentPlugin;
-use bevy::render::render_resource::{TextureFormat, TextureUsages, WgpuFeatures};
+use bevy::render::render_resource::{DownlevelFlags, TextureFormat, TextureUsages, WgpuFeatures};
 use bevy::render::renderer::{RenderAdapter, RenderDevice};
 use bevy::render::{GpuResourceAppExt, Render, RenderApp, RenderSystems};
 use bevy::shader::load_shader_library;
 
 use crate::inspect::{AoOutputImage, AoShaderChecks};
-use crate::{AmbientOcclusion, AoDebugView};
+use crate::{AmbientOcclusion, AoDebugView, AoSupport};
 pub(crate) use extracted::ExtractedAo;
 pub(crate) use prepare::{AoPipelines, ViewAoTextures};
 #[cfg(feature = "inspect")]
@@ -116,6 +117,28 @@ pub fn ao_texture_format(
     }
 }
 
+/// Whether this device runs the passes (8x8 compute workgroups, 2 storage textures per pass)
+/// and has the PBR slot they feed ([`pbr_slot::slot_available`]).
+fn device_support(adapter: &RenderAdapter, device: &RenderDevice) -> AoSupport {
+    let limits = device.limits();
+    let compute = adapter
+        .get_downlevel_capabilities()
+        .flags
+        .contains(DownlevelFlags::COMPUTE_SHADERS)
+        && limits.max_compute_invocations_per_workgroup >= 64
+        && limits.max_compute_workgroup_size_x >= 8
+        && limits.max_compute_workgroup_size_y >= 8
+        && limits.max_compute_workgroups_per_dimension > 0;
+    if !compute {
+        return AoSupport::Unsupported {
+            reason: "the device has no compute shaders (WebGL2 has none; WebGPU and native \
+                     backends do)"
+                .into(),
+        };
+    }
+    pbr_slot::slot_available(device)
+}
+
 /// Bytes of the AO textures the plugin holds for a camera with these settings (what
 /// [`AoRenderStats::ao_texture_bytes`] counts) on a render target of `target` pixels, in
 /// `format` ([`ao_texture_format`]); any viewport of that target holds the same.
@@ -163,17 +186,25 @@ pub(crate) fn finish(app: &mut App) {
     if let Some(checks) = checks {
         render_app.insert_resource(checks);
     }
-    render_app.insert_resource(warm_ups);
-    if !pbr_slot::slot_available(render_app.world().resource::<RenderDevice>()) {
-        warn!(
-            "bevy_ao: this GPU has too few storage textures per shader stage for Bevy's PBR \
-             ambient-occlusion input; cameras render without AO"
-        );
+    render_app
+        .insert_resource(warm_ups)
+        .init_resource::<AoRenderStats>();
+    let support = device_support(
+        render_app.world().resource::<RenderAdapter>(),
+        render_app.world().resource::<RenderDevice>(),
+    );
+    let supported = support.is_supported();
+    app.insert_resource(support);
+    if !supported {
+        // Nothing below runs: views keep their extracted settings, but no pass, texture or
+        // PBR slot is made for them, so they render as without AO.
         return;
     }
+    let render_app = app
+        .get_sub_app_mut(RenderApp)
+        .expect("the render app existed above");
     back_faces::add_to(render_app);
     render_app
-        .init_resource::<AoRenderStats>()
         .init_gpu_resource::<AoPipelines>()
         .init_gpu_resource::<bevy::render::render_resource::SpecializedComputePipelines<AoPipelines>>()
         .init_gpu_resource::<bevy::render::render_resource::SpecializedRenderPipelines<AoPipelines>>()
@@ -204,4 +235,11 @@ pub(crate) fn finish(app: &mut App) {
         );
     pbr_slot::add_systems(render_app);
     bevy_ssao_copy::add_systems(render_app);
+    // Bevy's spans take GPU times only where encoders take timestamps; elsewhere (WebGPU) the
+    // passes time themselves, for the same diagnostics.
+    let timed = app.is_plugin_added::<bevy::render::diagnostic::RenderDiagnosticsPlugin>();
+    let device = app.sub_app(RenderApp).world().resource::<RenderDevice>();
+    if timed && pass_timestamps::needed(device) {
+        pass_timestamps::add_to(app);
+    }
 }

@@ -7,11 +7,12 @@ use bevy::render::render_resource::*;
 use bevy::render::renderer::{RenderContext, ViewQuery};
 use bevy::render::view::{ViewTarget, ViewUniformOffset};
 
+use super::pass_timestamps::{PassTimestamps, SpanWrites};
 use super::prepare::{CopyBinding, ViewAoBindGroups, ViewAoPipelines};
 use super::{AoPipelines, ViewAoHistory};
 use bevy::render::sync_world::MainEntity;
 
-use crate::pass::AoPass;
+use crate::pass::{AoPass, span_gpu_time_path};
 
 /// Computes the view's AO texture from its prepass, then blurs it: one compute pass each,
 /// each in its own timing span.
@@ -25,6 +26,7 @@ pub(crate) fn ambient_occlusion_pass(
     )>,
     ao_pipelines: Res<AoPipelines>,
     pipeline_cache: Res<PipelineCache>,
+    timestamps: Option<Res<PassTimestamps>>,
     mut ctx: RenderContext,
 ) {
     let (camera, pipelines, bind_groups, view_offset, history) = view.into_inner();
@@ -48,6 +50,9 @@ pub(crate) fn ambient_occlusion_pass(
     let encoder = ctx.command_encoder();
     for ((pipeline, planned), bind_group) in compiled.into_iter().zip(&bind_groups.passes) {
         let pass = ViewportPass {
+            timing: timestamps
+                .as_deref()
+                .and_then(|t| t.span(span_gpu_time_path(&planned.span_name))),
             span_name: planned.span_name.clone(),
             pipeline,
             bind_group,
@@ -86,6 +91,8 @@ pub(super) fn resolve_timestamps(
 /// One compute pass over a view's viewport, 8x8 threads per workgroup.
 struct ViewportPass<'a> {
     span_name: String,
+    /// The pass's own timestamps, where encoders take none (pass_timestamps.rs).
+    timing: Option<SpanWrites>,
     pipeline: &'a ComputePipeline,
     bind_group: &'a BindGroup,
     view_offset: u32,
@@ -104,16 +111,22 @@ impl ViewportPass<'_> {
         if self.resolve_timestamps_eagerly {
             resolve_timestamps(encoder, diagnostics);
         }
+        if let Some(timing) = &self.timing {
+            timing.before(encoder);
+        }
         {
             let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
                 label: Some(&self.span_name),
-                timestamp_writes: None,
+                timestamp_writes: self.timing.as_ref().map(SpanWrites::compute),
             });
             pass.set_pipeline(self.pipeline);
             pass.set_bind_group(0, self.bind_group, &[self.view_offset]);
             pass.dispatch_workgroups(self.workgroups.x, self.workgroups.y, 1);
         }
         span.end(encoder);
+        if let Some(timing) = &self.timing {
+            timing.after(encoder);
+        }
         if self.resolve_timestamps_eagerly {
             resolve_timestamps(encoder, diagnostics);
         }
@@ -130,12 +143,14 @@ pub(crate) fn copy_to_output_image_pass(
     )>,
     pipelines: Res<AoPipelines>,
     pipeline_cache: Res<PipelineCache>,
+    timestamps: Option<Res<PassTimestamps>>,
     ctx: RenderContext,
 ) {
     let (camera, main_entity, bind_groups, view_offset) = view.into_inner();
     if let Some(copy) = &bind_groups.copy_to_image {
         let view = (camera, main_entity, view_offset);
-        record_copy(view, copy, &pipelines, &pipeline_cache, ctx);
+        let (pipelines, timestamps) = ((&*pipelines, &*pipeline_cache), timestamps.as_deref());
+        record_copy(view, copy, pipelines, timestamps, ctx);
     }
 }
 
@@ -143,8 +158,8 @@ pub(crate) fn copy_to_output_image_pass(
 pub(super) fn record_copy(
     (camera, main_entity, view_offset): (&ExtractedCamera, &MainEntity, &ViewUniformOffset),
     copy: &CopyBinding,
-    pipelines: &AoPipelines,
-    pipeline_cache: &PipelineCache,
+    (pipelines, pipeline_cache): (&AoPipelines, &PipelineCache),
+    timestamps: Option<&PassTimestamps>,
     mut ctx: RenderContext,
 ) {
     let (Some(size), Some(pipeline)) = (
@@ -155,8 +170,10 @@ pub(super) fn record_copy(
     };
     let diagnostics = ctx.diagnostic_recorder();
     let diagnostics = diagnostics.as_deref();
+    let span_name = AoPass::CopyToImage.span_name(main_entity.id());
     let pass = ViewportPass {
-        span_name: AoPass::CopyToImage.span_name(main_entity.id()),
+        timing: timestamps.and_then(|t| t.span(span_gpu_time_path(&span_name))),
+        span_name,
         pipeline,
         bind_group: &copy.bind_group,
         view_offset: view_offset.offset,
@@ -178,6 +195,7 @@ pub(crate) fn debug_view_pass(
     )>,
     ao_pipelines: Res<AoPipelines>,
     pipeline_cache: Res<PipelineCache>,
+    timestamps: Option<Res<PassTimestamps>>,
     mut ctx: RenderContext,
 ) {
     let (camera, main_entity, target, pipelines, bind_groups) = view.into_inner();
@@ -198,6 +216,12 @@ pub(crate) fn debug_view_pass(
     if ao_pipelines.cpu_adapter {
         resolve_timestamps(encoder, &diagnostics);
     }
+    let timing = timestamps
+        .as_deref()
+        .and_then(|t| t.span(span_gpu_time_path(&span_name)));
+    if let Some(timing) = &timing {
+        timing.before(encoder);
+    }
     let mut pass = encoder.begin_render_pass(&RenderPassDescriptor {
         label: Some(&span_name),
         color_attachments: &[Some(RenderPassColorAttachment {
@@ -207,7 +231,7 @@ pub(crate) fn debug_view_pass(
             ops: Operations::default(),
         })],
         depth_stencil_attachment: None,
-        timestamp_writes: None,
+        timestamp_writes: timing.as_ref().map(SpanWrites::render),
         occlusion_query_set: None,
         multiview_mask: None,
     });
@@ -227,6 +251,9 @@ pub(crate) fn debug_view_pass(
     pass.draw(0..3, 0..1);
     drop(pass);
     span.end(encoder);
+    if let Some(timing) = &timing {
+        timing.after(encoder);
+    }
     if ao_pipelines.cpu_adapter {
         resolve_timestamps(encoder, &diagnostics);
     }

@@ -9,13 +9,14 @@
 //! light only, exactly what an AO plugin wants. So we borrow that slot, without running any of
 //! Bevy's SSAO on the view:
 //!
-//! 1. extraction puts Bevy's component on the *render-world* view (the main world never sees
-//!    it), so the view's pipeline key asks for AO; its required `NormalPrepass` is taken off
-//!    again before the key is computed unless the camera itself has one; right after the key
-//!    is computed we take the
-//!    component off again, so Bevy's SSAO preparation (textures, bind groups, pass) never sees
-//!    the view; Bevy's private `prepare_ssao_bind_groups` would otherwise demand prepass normals
-//!    that our depth-only algorithms do not need;
+//! 1. right after extraction we put Bevy's component on the *render-world* view (the main world
+//!    never sees it), so the view's pipeline key asks for AO; its required `NormalPrepass` is
+//!    taken off again before the key is computed unless the camera itself has one; right after
+//!    the key is computed we take the component off again, so Bevy's SSAO preparation
+//!    (textures, bind groups, pass) never sees the view; Bevy's private
+//!    `prepare_ssao_bind_groups` would otherwise demand prepass normals that our depth-only
+//!    algorithms do not need. This runs only where the slot exists ([`slot_available`]): on
+//!    other devices a view keyed for AO would meet a bind group without it;
 //! 2. a *donor*, a render-world entity that is not a view (a 16x16 `ExtractedCamera` with no
 //!    target) and carries Bevy's component, makes Bevy build a resources value for us each frame
 //!    (16x16 textures, a few kilobytes);
@@ -55,6 +56,7 @@ use bevy::render::texture::CachedTexture;
 use bevy::render::{Render, RenderSystems};
 
 use super::{ExtractedAo, ViewAoTextures};
+use crate::AoSupport;
 
 /// Bevy's SSAO plugin needs this many storage textures per stage; without them it does not load
 /// and the PBR slot does not exist.
@@ -79,27 +81,38 @@ pub struct SlotDonor(Entity);
 struct DonorFor(Entity);
 
 /// The render-world component that makes Bevy set the PBR AO pipeline key for a view.
-pub(crate) fn slot_request() -> ScreenSpaceAmbientOcclusion {
+fn slot_request() -> ScreenSpaceAmbientOcclusion {
     ScreenSpaceAmbientOcclusion {
         quality_level: ScreenSpaceAmbientOcclusionQualityLevel::Low,
         ..default()
     }
 }
 
-/// Whether Bevy's SSAO plugin loaded on this device, which the slot depends on.
-pub(crate) fn slot_available(device: &RenderDevice) -> bool {
-    device.limits().max_storage_textures_per_shader_stage >= BEVY_SSAO_STORAGE_TEXTURES
+/// Whether Bevy's SSAO plugin loaded on this device: it alone builds the resources value the
+/// slot's binding reads (a type only Bevy can construct), so without it there is no slot.
+pub(crate) fn slot_available(device: &RenderDevice) -> AoSupport {
+    let storage_textures = device.limits().max_storage_textures_per_shader_stage;
+    if storage_textures >= BEVY_SSAO_STORAGE_TEXTURES {
+        return AoSupport::Supported;
+    }
+    AoSupport::Unsupported {
+        reason: format!(
+            "the device allows {storage_textures} storage textures per shader stage (WebGPU's \
+             default limit is 4), and Bevy's SSAO plugin, which builds the PBR lighting's AO \
+             input that bevy_ao feeds, needs {BEVY_SSAO_STORAGE_TEXTURES} and did not load"
+        ),
+    }
 }
 
-/// Step 1: inserting Bevy's component also inserted its required `NormalPrepass`; undo that
-/// before the view's pipeline keys and prepass textures are derived from it.
-fn strip_required_normal_prepass(
-    mut commands: Commands,
-    views: Query<(Entity, &ExtractedAo), With<NormalPrepass>>,
-) {
+/// Step 1: ask Bevy for the PBR AO pipeline key on every AO view by giving it Bevy's component
+/// (render world only, every frame: step 2 takes it off again), and undo the `NormalPrepass`
+/// that component requires before pipeline keys and prepass textures are derived from it.
+fn request_slot(mut commands: Commands, views: Query<(Entity, &ExtractedAo)>) {
     for (view, extracted) in &views {
+        let mut view = commands.entity(view);
+        view.insert(slot_request());
         if !extracted.camera_has_normal_prepass {
-            commands.entity(view).remove::<NormalPrepass>();
+            view.remove::<NormalPrepass>();
         }
     }
 }
@@ -222,7 +235,7 @@ pub(crate) fn add_systems(render_app: &mut SubApp) {
         Render,
         (
             // Before anything derives pipeline keys or textures from the prepass markers.
-            strip_required_normal_prepass
+            request_slot
                 .after(RenderSystems::ExtractCommands)
                 .before(RenderSystems::PrepareAssets),
             hide_views_and_manage_donors

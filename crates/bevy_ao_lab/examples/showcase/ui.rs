@@ -294,6 +294,7 @@ fn budget_ui(ui: &mut egui::Ui, state: &mut MenuState, status: Option<&AoBudgetS
         AoBudgetState::Compiling(next) => format!("compiling {}", next.name()),
         AoBudgetState::OverBudget => "over budget at the cheapest level".into(),
         AoBudgetState::NoTimings => "no GPU times: level held".into(),
+        AoBudgetState::Unsupported => "this device runs no AO".into(),
     };
     ui.label(format!(
         "running {}: {measured} ({state_text})",

@@ -22,7 +22,9 @@ use bevy::render::diagnostic::RenderDiagnosticsPlugin;
 use bevy::render::gpu_readback::{Readback, ReadbackComplete};
 use bevy::render::pipelined_rendering::PipelinedRenderingPlugin;
 use bevy::render::render_resource::{TextureFormat, TextureUsages};
-use bevy::render::settings::{Backends, RenderCreation, WgpuSettings};
+use bevy::render::settings::{
+    Backends, RenderCreation, WgpuFeatures, WgpuLimits, WgpuSettings, WgpuSettingsPriority,
+};
 use bevy::render::{RenderApp, RenderPlugin};
 use bevy::window::ExitCondition;
 use bevy::winit::WinitPlugin;
@@ -88,6 +90,15 @@ impl Frame {
         self.ao[(y * self.width + x) as usize]
     }
 
+    /// The largest difference of any colour channel between this lit image and `other`'s.
+    pub fn max_lit_difference(&self, other: &Frame) -> f32 {
+        self.lit
+            .iter()
+            .zip(&other.lit)
+            .flat_map(|(p, q)| (0..3).map(move |c| (p[c] - q[c]).abs()))
+            .fold(0.0, f32::max)
+    }
+
     /// The region covering the whole frame.
     pub fn full(&self) -> Region {
         Region::new(0, 0, self.width, self.height)
@@ -144,11 +155,72 @@ pub enum PipelineCompilation {
     Asynchronous,
 }
 
+/// The features and limits the harness's device is created with, on whatever adapter exists:
+/// the devices a Bevy game meets beyond a native desktop GPU.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum DeviceProfile {
+    /// Everything the adapter offers (Bevy's default on native backends).
+    #[default]
+    Native,
+    /// WebGPU's default limits and no optional feature beyond Bevy's default request, as
+    /// `WGPU_SETTINGS_PRIO=webgpu` gives: 4 storage textures per shader stage.
+    WebGpuDefaults,
+    /// WebGL2's limits, as `WGPU_SETTINGS_PRIO=webgl2` gives: no compute work, no storage
+    /// textures.
+    WebGl2,
+    /// A browser's WebGPU on a desktop GPU: WebGPU's default limits but 8 storage textures per
+    /// stage, and of the optional features only `TIMESTAMP_QUERY` (timestamps on pass
+    /// boundaries, none inside encoders or passes) beside Bevy's default request for the
+    /// adapter's own format table (a browser's adapter reports WebGPU's; without it here,
+    /// Bevy 0.19.1's SSAO picks R16Float storage from lavapipe's table and fails validation).
+    Browser,
+}
+
+impl DeviceProfile {
+    /// Bevy's device settings for this profile, on the Vulkan backend (probing the GL backend
+    /// through EGL only prints noise on headless hosts).
+    pub fn wgpu_settings(self) -> WgpuSettings {
+        let backends = Some(Backends::VULKAN);
+        match self {
+            DeviceProfile::Native => WgpuSettings {
+                backends,
+                priority: WgpuSettingsPriority::Functionality,
+                ..default()
+            },
+            DeviceProfile::WebGpuDefaults => WgpuSettings {
+                backends,
+                priority: WgpuSettingsPriority::WebGPU,
+                limits: WgpuLimits::default(),
+                ..default()
+            },
+            DeviceProfile::WebGl2 => WgpuSettings {
+                backends,
+                priority: WgpuSettingsPriority::WebGL2,
+                limits: WgpuLimits::downlevel_webgl2_defaults(),
+                ..default()
+            },
+            DeviceProfile::Browser => WgpuSettings {
+                backends,
+                priority: WgpuSettingsPriority::WebGPU,
+                features: WgpuFeatures::TIMESTAMP_QUERY
+                    | WgpuFeatures::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES,
+                limits: WgpuLimits {
+                    max_storage_textures_per_shader_stage: 8,
+                    ..WgpuLimits::default()
+                },
+                ..default()
+            },
+        }
+    }
+}
+
 /// How a harness's app is built.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct HarnessOptions {
     /// When pipelines compile.
     pub pipelines: PipelineCompilation,
+    /// The device's features and limits.
+    pub device: DeviceProfile,
     /// The AO shaders' debug checks. The default flags NaN and infinite AO (tests), which keeps
     /// the AO textures in a float format; [`HarnessOptions::as_shipped`] has none, like a game.
     pub checks: bevy_ao::inspect::AoShaderChecks,
@@ -158,6 +230,7 @@ impl Default for HarnessOptions {
     fn default() -> Self {
         Self {
             pipelines: PipelineCompilation::Synchronous,
+            device: DeviceProfile::Native,
             // NaN or infinite AO shows as NON_FINITE_SENTINEL in readbacks, not a clamped 0.
             checks: bevy_ao::inspect::AoShaderChecks {
                 flag_non_finite: true,
@@ -214,11 +287,9 @@ impl Harness {
                 ..default()
             })
             .set(RenderPlugin {
-                // Vulkan only: probing the GL backend (EGL) only prints noise on headless hosts.
-                render_creation: RenderCreation::Automatic(Box::new(WgpuSettings {
-                    backends: Some(Backends::VULKAN),
-                    ..default()
-                })),
+                render_creation: RenderCreation::Automatic(Box::new(
+                    options.device.wgpu_settings(),
+                )),
                 synchronous_pipeline_compilation: compilation == PipelineCompilation::Synchronous,
                 ..default()
             })

@@ -9,6 +9,8 @@ use bevy_ao_lab::harness::gltf as gltf_support;
 
 mod algorithms;
 mod budget;
+mod cameras;
+mod devices;
 mod estimators;
 mod gltf;
 mod hard_cases;

@@ -2,8 +2,8 @@
 //! untouched, removal, and "no work for cameras without the component". These tests are the
 //! alarm for a Bevy upgrade that changes the internals the slot relies on.
 
-use bevy::core_pipeline::prepass::ViewPrepassTextures;
-use bevy::pbr::ScreenSpaceAmbientOcclusion;
+use bevy::core_pipeline::prepass::{DeferredPrepass, ViewPrepassTextures};
+use bevy::pbr::{DefaultOpaqueRendererMethod, ScreenSpaceAmbientOcclusion};
 use bevy::prelude::*;
 use bevy_ao::AoPass;
 use bevy_ao::{AmbientOcclusion, SsaoSettings};
@@ -31,14 +31,6 @@ fn bevy_ssao_components(harness: &mut Harness) -> usize {
         .count()
 }
 
-fn max_abs_difference(a: &Frame, b: &Frame) -> f32 {
-    a.lit
-        .iter()
-        .zip(&b.lit)
-        .flat_map(|(p, q)| (0..3).map(move |c| (p[c] - q[c]).abs()))
-        .fold(0.0, f32::max)
-}
-
 /// Under ambient light only, every lit pixel with AO equals the plain pixel times Bevy's
 /// multibounce of *our* AO value at that pixel. The tolerance is the 8-bit sRGB quantisation
 /// of both images: half a code step is at most 1.4 % of a linear value above 0.05, so a ratio
@@ -51,7 +43,12 @@ fn bevy_pbr_multiplies_ambient_light_by_our_ao() {
     let plain = harness.render(4);
     harness.camera_mut().insert(AmbientOcclusion::default());
     let with_ao = harness.render(4);
+    assert_lit_is_plain_times_multibounce(&plain, &with_ao, "forward");
+}
 
+/// Every measurable pixel of `with_ao` is `plain` times Bevy's multibounce of its AO (the
+/// tolerance derived above), and the crease is visibly darker.
+fn assert_lit_is_plain_times_multibounce(plain: &Frame, with_ao: &Frame, context: &str) {
     let mut errors = Vec::new();
     for (i, (lit, base)) in with_ao.lit.iter().zip(&plain.lit).enumerate() {
         if base[1] < 0.05 {
@@ -62,19 +59,85 @@ fn bevy_pbr_multiplies_ambient_light_by_our_ao() {
     }
     assert!(
         errors.len() > 1000,
-        "only {} measurable pixels",
+        "{context}: only {} measurable pixels",
         errors.len()
     );
     let mean = errors.iter().sum::<f32>() / errors.len() as f32;
     let max = errors.iter().copied().fold(0.0, f32::max);
-    assert!(mean < 0.01, "mean |ratio - multibounce(ao)| = {mean}");
-    assert!(max < 0.04, "max |ratio - multibounce(ao)| = {max}");
+    assert!(
+        mean < 0.01,
+        "{context}: mean |ratio - multibounce(ao)| = {mean}"
+    );
+    assert!(
+        max < 0.04,
+        "{context}: max |ratio - multibounce(ao)| = {max}"
+    );
 
     let regions = scenes::crease_regions();
     assert!(
         with_ao.lit_mean(regions.crease) < 0.9 * plain.lit_mean(regions.crease),
-        "the crease is not darker with AO"
+        "{context}: the crease is not darker with AO"
     );
+}
+
+/// A deferred camera (Bevy's `DeferredPrepass`, every material deferred) gets AO in the crease
+/// (below 0.9: SSAO+ reads 0.82 there, HBAO under 0.75), none on the open floor (above 0.95, as
+/// SSAO+ and HBAO read there forward) and
+/// the forward camera's AO within 0.02 in both, for an algorithm that reads depth only (the
+/// default) and one that reads the prepass normals (SSAO+), and Bevy's deferred lighting
+/// applies it as forward PBR does (the ratios of the test above). Bugs caught: the
+/// slot's texture missing from the deferred lighting pass (the ratio stays 1), or normals read
+/// from a prepass texture the deferred path leaves empty.
+#[test]
+fn deferred_cameras_get_the_forward_cameras_ao() {
+    for settings in [
+        AmbientOcclusion::default(),
+        AmbientOcclusion::ssao_plus(default()),
+    ] {
+        let forward = {
+            let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
+                scenes::crease_scene(world, camera, 1500.0, 0.0);
+                world.entity_mut(camera).insert(settings);
+            });
+            harness.render(4)
+        };
+        let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
+            world.insert_resource(DefaultOpaqueRendererMethod::deferred());
+            scenes::crease_scene(world, camera, 1500.0, 0.0);
+            world.entity_mut(camera).insert(DeferredPrepass);
+        });
+        let plain = harness.render(4);
+        harness.camera_mut().insert(settings);
+        let deferred = harness.render(4);
+        let context = format!("deferred {}", settings.algorithm.name());
+        let world = harness.render_world_mut();
+        let gbuffers: Vec<bool> = world
+            .query::<&ViewPrepassTextures>()
+            .iter(world)
+            .map(|textures| textures.deferred.is_some())
+            .collect();
+        assert_eq!(gbuffers, [true], "{context}: the camera is not deferred");
+        let regions = scenes::crease_regions();
+        let (crease, open) = (
+            deferred.ao_mean(regions.crease),
+            deferred.ao_mean(regions.open_floor),
+        );
+        assert!(
+            crease < 0.9 && open > 0.95,
+            "{context}: crease {crease}, open floor {open}"
+        );
+        for (name, region) in [
+            ("crease", regions.crease),
+            ("open floor", regions.open_floor),
+        ] {
+            let (ours, theirs) = (deferred.ao_mean(region), forward.ao_mean(region));
+            assert!(
+                (ours - theirs).abs() <= 0.02,
+                "{context}: {name} AO {ours} against the forward camera's {theirs}"
+            );
+        }
+        assert_lit_is_plain_times_multibounce(&plain, &deferred, &context);
+    }
 }
 
 /// AO attenuates indirect light only: with no ambient light, a sun-lit scene is the same
@@ -96,7 +159,7 @@ fn direct_light_is_not_occluded() {
     let regions = scenes::crease_regions();
     assert!(with_ao.ao_mean(regions.crease) < 0.5, "AO did not run");
     // Identical rendering up to one 8-bit code step.
-    let difference = max_abs_difference(&plain, &with_ao);
+    let difference = plain.max_lit_difference(&with_ao);
     assert!(difference <= 0.01, "direct light changed by {difference}");
 }
 
@@ -131,7 +194,7 @@ fn ao_runs_only_while_the_component_is_present() {
         "Bevy's own SSAO ran on our camera"
     );
     assert!(
-        max_abs_difference(&plain, &with_ao) > 0.02,
+        plain.max_lit_difference(&with_ao) > 0.02,
         "AO changed nothing"
     );
 
@@ -153,7 +216,7 @@ fn ao_runs_only_while_the_component_is_present() {
         0,
         "the donor outlived its view"
     );
-    let difference = max_abs_difference(&plain, &removed);
+    let difference = plain.max_lit_difference(&removed);
     assert!(
         difference <= 0.01,
         "image after removal differs by {difference}"
