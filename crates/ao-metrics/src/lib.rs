@@ -16,6 +16,10 @@
 //! | `max_abs_error` | max of abs(a - b) | 0..1, 0 |
 //! | `within_0_05` | fraction of pixels with abs(a - b) <= 0.05 | 0..1, 1 |
 //! | `sharpness_a`, `sharpness_b` | variance of the 3x3 Laplacian (4-neighbour) of each image | 0..inf |
+//!
+//! Over time, for a still camera, [`temporal`] has flicker and grain.
+
+pub mod temporal;
 
 use std::path::Path;
 
