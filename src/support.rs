@@ -55,8 +55,8 @@ pub(crate) fn warn_about_unsupported_device(
     if let Some(camera) = cameras.iter().next() {
         *warned = true;
         warn!(
-            "bevy_ao: camera {camera} (and every other) renders without ambient occlusion: \
-             {reason}"
+            "bevy_ao: no camera gets ambient occlusion on this device (camera {camera} asked \
+             for it) because {reason}; cameras render as without it"
         );
     }
 }
