@@ -240,6 +240,14 @@ MUTATIONS = [
         RENDER + ["devices::browser_webgpu_times_every_pass_and_the_budget_moves"],
         "pass timestamps on lavapipe are stamped at the next flush (every pass reads about 0.06 ms)",
     ),
+    (
+        "moving-depth-tolerance-widened",
+        "src/render/shaders/temporal.wgsl",
+        "const MOVING_DEPTH_TOLERANCE: f32 = 0.05;",
+        "const MOVING_DEPTH_TOLERANCE: f32 = 0.5;",
+        RENDER + ["temporal::a_moving_surface_never_takes_a_deeper_surfaces_history"],
+        "a moving surface takes the history of a surface 20 % deeper behind it",
+    ),
 ]
 
 

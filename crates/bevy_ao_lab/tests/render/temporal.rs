@@ -657,3 +657,43 @@ fn the_reports_temporal_rows_score_exact_frames_and_the_path() {
         );
     }
 }
+
+/// A moving surface keeps its own history, not that of a surface a little deeper behind it: the
+/// cube's top (2.5 m from the camera, open, exactly 1 in every frame) moves across the floor
+/// (3 m, darker beside the cube) and 5 cm up. Its texels find their history by depth (within
+/// 5 %), so along the top's edges, where last frame's footprint straddles the floor, the floor's
+/// taps (20 % deeper) are left out and every texel of the top still reads 1 (within the
+/// history's 12-bit step). With the tolerance at 50 %, 13 edge texels took the floor's history,
+/// up to 0.034 dark.
+#[test]
+fn a_moving_surface_never_takes_a_deeper_surfaces_history() {
+    let (_, before, after, raw) =
+        moved_cube(HbaoSettings::default().radius, Vec3::new(0.45, 0.30, 0.0));
+    let on_top = |t: &&HistoryTexel, depth: f32| t.frames > 0 && (t.depth - depth).abs() < 0.01;
+    let top_before: Vec<&HistoryTexel> = before.iter().filter(|t| on_top(t, 2.5)).collect();
+    assert!(
+        top_before.len() > 500 && top_before.iter().all(|t| t.ao == 1.0),
+        "the cube's top is not open before the move"
+    );
+    let step = 1.0 / 4095.0 + 1e-4;
+    let mut top = 0;
+    let mut darkened = Vec::new();
+    for (i, now) in after.iter().enumerate() {
+        if now.frames > 1 && on_top(&now, 2.45) {
+            top += 1;
+            if now.ao < 1.0 - step {
+                darkened.push(format!("texel {i}: {now:?}, this frame {}", raw[i]));
+            }
+        }
+    }
+    assert!(
+        top > 500,
+        "the moved top kept its history on only {top} texels"
+    );
+    assert!(
+        darkened.is_empty(),
+        "{} of {top} texels of the moved top took a darker history: {:?}",
+        darkened.len(),
+        &darkened[..darkened.len().min(8)]
+    );
+}
