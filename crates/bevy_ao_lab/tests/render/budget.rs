@@ -49,18 +49,18 @@ fn status(harness: &mut Harness) -> AoBudgetStatus {
         .expect("a budgeted camera has a status")
 }
 
-/// Runs frames until the budget settles on a rung that `accept` takes (at most `frames`), and
-/// returns how many it took and the status then.
+/// Runs frames until the budget settles with a status that `accept` takes (at most `frames`),
+/// and returns how many it took and the status then.
 fn settle_where(
     harness: &mut Harness,
     frames: usize,
     what: &str,
-    accept: impl Fn(AoQuality) -> bool,
+    accept: impl Fn(&AoBudgetStatus) -> bool,
 ) -> (usize, AoBudgetStatus) {
     for frame in 0..frames {
         harness.update();
         let now = status(harness);
-        if accept(now.rung) && now.state == AoBudgetState::Settled {
+        if accept(&now) && now.state == AoBudgetState::Settled {
             return (frame, now);
         }
     }
@@ -73,8 +73,8 @@ fn settle_where(
 /// Runs frames until the budget settles on `rung` (at most `frames`), and returns how many it
 /// took.
 fn settle_on(harness: &mut Harness, rung: AoQuality, frames: usize, what: &str) -> usize {
-    settle_where(harness, frames, &format!("{what} ({rung:?})"), |r| {
-        r == rung
+    settle_where(harness, frames, &format!("{what} ({rung:?})"), |s| {
+        s.rung == rung
     })
     .0
 }
@@ -139,7 +139,9 @@ fn a_budget_between_two_rungs_holds_one_that_fits_and_a_larger_one_climbs() {
     // The camera leaves the first rung and holds one below the top (High, when it fits, may
     // follow Balanced).
     let between_rungs = |r| (step..top).contains(&ladder_index(r));
-    let (frames, now) = settle_where(&mut harness, 200, "budget between two rungs", between_rungs);
+    let (frames, now) = settle_where(&mut harness, 200, "budget between two rungs", |s| {
+        between_rungs(s.rung)
+    });
     let median = held_median(&mut harness, between_rungs);
     eprintln!(
         "budget: {lower:?} {lower_ms:.2} ms, {upper:?} {upper_ms:.2} ms; a budget of \
@@ -166,10 +168,12 @@ fn a_budget_between_two_rungs_holds_one_that_fits_and_a_larger_one_climbs() {
     );
     // And back: the budget between the two again steps down from the top rung, to one whose
     // time measured while it ran fits the budget (one CI run read High 26 % above its time
-    // alone, and the controller rightly went on to Balanced).
+    // alone, and the controller rightly went on to Balanced), or keeps the top rung only where
+    // its time measured now fits (a CI run that shared the cores with another test measured
+    // Ultra at 40.7 ms first and 30.7 ms here, under the budget of 32.3 ms).
     harness.camera_mut().insert(AoBudget::ms(between as f32));
-    let (frames, now) = settle_where(&mut harness, 100, "budget lowered again", |r| {
-        ladder_index(r) < top
+    let (frames, now) = settle_where(&mut harness, 100, "budget lowered again", |s| {
+        ladder_index(s.rung) < top || s.measured_ms.is_some_and(|ms| f64::from(ms) <= between)
     });
     eprintln!("budget: back to {between:.2} ms, settled on {now:?} in {frames} frames");
     let measured = now.measured_ms.expect("a settled rung has a measured time");
