@@ -38,7 +38,7 @@ use super::pass_timestamps::{PassTimestamps, SpanWrites};
 use super::plan::{BACK_FACE_DEPTH_FORMAT, back_face_viewport};
 use super::{AoPipelines, ExtractedAo, ViewAoTextures};
 use crate::AmbientOcclusion;
-use crate::pass::{AoPass, span_gpu_time_path};
+use crate::pass::AoPass;
 
 /// Registers the phase's instance buffers and batching with Bevy (`Plugin::build`).
 pub(crate) fn build(app: &mut App) {
@@ -414,7 +414,7 @@ pub(crate) fn back_face_pass(
     }
     let timing = world
         .get_resource::<PassTimestamps>()
-        .and_then(|t| t.span(span_gpu_time_path(&span_name)));
+        .and_then(|t| t.span(&span_name));
     if let Some(timing) = &timing {
         timing.before(ctx.command_encoder());
     }

@@ -26,6 +26,8 @@ use wgpu::{
     ComputePassTimestampWrites, QuerySet, QuerySetDescriptor, QueryType, RenderPassTimestampWrites,
 };
 
+use crate::pass::span_gpu_time_path;
+
 /// Timestamps one frame's query set holds: 2 per span on a GPU, 5 on a CPU driver (see
 /// [`PassTimestamps::span`]); the most passes a frame of several AO cameras records is far
 /// below either limit, and a span past it goes untimed.
@@ -141,8 +143,9 @@ pub(crate) struct SpanWrites {
 }
 
 impl PassTimestamps {
-    /// Timestamp writes for a pass filed under `path`; `None` once the frame's set is full.
-    pub(crate) fn span(&self, path: DiagnosticPath) -> Option<SpanWrites> {
+    /// Timestamp writes for the pass of span `span_name`, whose time is filed under that span's
+    /// GPU-time path; `None` once the frame's set is full.
+    pub(crate) fn span(&self, span_name: &str) -> Option<SpanWrites> {
         let mut frames = self.frames.lock().unwrap_or_else(|e| e.into_inner());
         let frame = frames.current.as_mut()?;
         let needed = if self.cpu_adapter { 5 } else { 2 };
@@ -159,7 +162,9 @@ impl PassTimestamps {
                 .cpu_adapter
                 .then_some([first + 2, first + 3, first + 4]),
         };
-        frame.spans.push((path, writes.begin, writes.end));
+        frame
+            .spans
+            .push((span_gpu_time_path(span_name), writes.begin, writes.end));
         Some(writes)
     }
 

@@ -12,7 +12,7 @@ use super::prepare::{CopyBinding, ViewAoBindGroups, ViewAoPipelines};
 use super::{AoPipelines, ViewAoHistory};
 use bevy::render::sync_world::MainEntity;
 
-use crate::pass::{AoPass, span_gpu_time_path};
+use crate::pass::AoPass;
 
 /// Computes the view's AO texture from its prepass, then blurs it: one compute pass each,
 /// each in its own timing span.
@@ -52,7 +52,7 @@ pub(crate) fn ambient_occlusion_pass(
         let pass = ViewportPass {
             timing: timestamps
                 .as_deref()
-                .and_then(|t| t.span(span_gpu_time_path(&planned.span_name))),
+                .and_then(|t| t.span(&planned.span_name)),
             span_name: planned.span_name.clone(),
             pipeline,
             bind_group,
@@ -172,7 +172,7 @@ pub(super) fn record_copy(
     let diagnostics = diagnostics.as_deref();
     let span_name = AoPass::CopyToImage.span_name(main_entity.id());
     let pass = ViewportPass {
-        timing: timestamps.and_then(|t| t.span(span_gpu_time_path(&span_name))),
+        timing: timestamps.and_then(|t| t.span(&span_name)),
         span_name,
         pipeline,
         bind_group: &copy.bind_group,
@@ -216,9 +216,7 @@ pub(crate) fn debug_view_pass(
     if ao_pipelines.cpu_adapter {
         resolve_timestamps(encoder, &diagnostics);
     }
-    let timing = timestamps
-        .as_deref()
-        .and_then(|t| t.span(span_gpu_time_path(&span_name)));
+    let timing = timestamps.as_deref().and_then(|t| t.span(&span_name));
     if let Some(timing) = &timing {
         timing.before(encoder);
     }
