@@ -10,13 +10,8 @@ use bevy_ao::inspect::AoOutputImage;
 use bevy_ao::{AmbientOcclusion, AoQuality};
 
 use crate::hard_cases::assert_valid;
-use crate::harness::{Harness, Region, max_abs_difference};
+use crate::harness::{Frame, Harness, Region, max_abs_difference};
 use crate::scenes::{self, CREASE_SIZE};
-
-/// Mean of `values` (row-major, `width` wide) over `region`.
-fn mean(values: &[f32], width: u32, region: Region) -> f32 {
-    crate::harness::Frame::mean(values, width, region)
-}
 
 /// `region` of the crease image on a target `1 / divisor` its size.
 fn scaled(region: Region, divisor: u32) -> Region {
@@ -79,14 +74,14 @@ fn an_image_camera_beside_the_main_one_gets_its_own_ao() {
         ("crease", regions.crease),
         ("open floor", regions.open_floor),
     ] {
-        let ours = mean(&image_ao, w, scaled(region, 2));
-        let main = mean(&main_ao, CREASE_SIZE.0, region);
+        let ours = Frame::mean(&image_ao, w, scaled(region, 2));
+        let main = Frame::mean(&main_ao, CREASE_SIZE.0, region);
         assert!(
             (ours - main).abs() <= 0.06,
             "{name}: image camera {ours}, main camera {main}"
         );
     }
-    assert!(mean(&image_ao, w, scaled(regions.crease, 2)) < 0.75);
+    assert!(Frame::mean(&image_ao, w, scaled(regions.crease, 2)) < 0.75);
 
     harness
         .app
