@@ -248,6 +248,30 @@ MUTATIONS = [
         RENDER + ["temporal::a_moving_surface_never_takes_a_deeper_surfaces_history"],
         "a moving surface takes the history of a surface 20 % deeper behind it",
     ),
+    (
+        "taa-history-off",
+        "src/settings/temporal.rs",
+        "Self::WithTaa { max_frames } if taa => Self::Accumulate { max_frames },",
+        "Self::WithTaa { .. } if taa => Self::Off,",
+        RENDER + ["flicker::under_taa_the_default_and_fast_flicker"],
+        "the default keeps no history under TAA: the blurred AO moves with TAA's jitter",
+    ),
+    (
+        "taa-noise-moves-every-frame",
+        "src/render/shaders/ao_common.wgsl",
+        "#else\n    return vec2(0.0);\n#endif",
+        "#else\n    return fract(vec2(0.7548776662, 0.5698402910) * f32(frame_count % 4096u));\n#endif",
+        RENDER + ["plugin::the_default_keeps_a_history_on_taa_cameras_only"],
+        "the noise pattern moves every frame without a history (a still image boils)",
+    ),
+    (
+        "no-history-planned",
+        "src/render/plan.rs",
+        "        if let AoTemporal::Accumulate { max_frames } = settings.temporal {",
+        "        if let (AoTemporal::Accumulate { max_frames }, true) = (settings.temporal, false) {",
+        RENDER + ["taa::after_a_cut_the_default_on_a_taa_camera_shows_its_single_frame_at_once"],
+        "no history runs at all (the cut test must see one start over)",
+    ),
 ]
 
 

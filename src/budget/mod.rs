@@ -8,6 +8,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use bevy::prelude::*;
+use bevy::render::camera::TemporalJitter;
 use bevy::render::extract_component::ExtractComponent;
 
 use crate::diagnostics::{TimingStats, ao_work_keys};
@@ -246,11 +247,12 @@ fn drive_ao_budgets(
         &mut AoBudgetStatus,
         &mut BudgetControl,
         Option<&AoWarmUp>,
+        Has<TemporalJitter>,
     )>,
 ) {
     let now = Instant::now();
     if !crate::support::ao_supported(support) {
-        for (.., settings, mut status, _, _) in &mut cameras {
+        for (_, _, _, settings, mut status, _, _, _) in &mut cameras {
             let rung = rung_of(&settings).map_or(AO_LADDER[0].0, |rung| AO_LADDER[rung].0);
             status.set_if_neq(AoBudgetStatus {
                 rung,
@@ -260,7 +262,8 @@ fn drive_ao_budgets(
         }
         return;
     }
-    for (camera, view, budget, mut settings, mut status, mut control, warm_up) in &mut cameras {
+    for (camera, view, budget, mut settings, mut status, mut control, warm_up, taa) in &mut cameras
+    {
         let Some(size) = view.physical_viewport_size().filter(|_| view.is_active) else {
             continue;
         };
@@ -313,7 +316,7 @@ fn drive_ao_budgets(
         }
         let measured = timings
             .as_deref()
-            .and_then(|t| measured_ms(t, camera, &running, size, since));
+            .and_then(|t| measured_ms(t, camera, &running.on_camera(taa), size, since));
         let no_timings = measured.is_none()
             && timings
                 .as_deref()

@@ -42,7 +42,8 @@ impl AoConfiguration {
         if settings.resolution == AoResolution::Half {
             series += "-half";
         }
-        if settings.temporal != AoTemporal::Off {
+        // `WithTaa` names what runs: a TAA camera's timings are filed with its resolved settings.
+        if matches!(settings.temporal, AoTemporal::Accumulate { .. }) {
             series += "-temporal";
         }
         let preset = AoPreset::ALL

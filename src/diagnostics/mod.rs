@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 use bevy::diagnostic::{DiagnosticPath, DiagnosticsStore};
 use bevy::pbr::ScreenSpaceAmbientOcclusion;
 use bevy::prelude::*;
+use bevy::render::camera::TemporalJitter;
 use bevy::render::diagnostic::RenderDiagnosticsPlugin;
 
 use crate::inspect::AoOutputImage;
@@ -360,6 +361,7 @@ pub(crate) fn collect_ao_timings(
         Has<AoFloorPass>,
         Has<AoOutputImage>,
         Has<AoDebugView>,
+        Has<TemporalJitter>,
     )>,
     bevy_ssao: Query<
         (Entity, &Camera, Ref<ScreenSpaceAmbientOcclusion>),
@@ -381,7 +383,7 @@ pub(crate) fn collect_ao_timings(
             .is_some_and(|old| old != size)
     };
     let mut wanted: Vec<TimingKey> = Vec::new();
-    for (camera, view, settings, floor, output, debug) in &ours {
+    for (camera, view, settings, floor, output, debug, taa) in &ours {
         // Late samples of the old settings (or viewport) must not land in a series.
         if settings.is_changed() || resized(camera, view) {
             timings.rewarm_camera(camera);
@@ -391,7 +393,7 @@ pub(crate) fn collect_ao_timings(
         };
         wanted.extend(camera_timing_keys(
             camera,
-            &settings,
+            &settings.on_camera(taa),
             (floor, output, debug),
             size,
         ));

@@ -38,7 +38,7 @@ impl ExtractComponent for AmbientOcclusion {
     type Out = ExtractedAo;
 
     fn extract_component(
-        (settings, camera, msaa, camera_has_normal_prepass, floor_only, temporal_noise): QueryItem<
+        (settings, camera, msaa, camera_has_normal_prepass, floor_only, camera_has_taa): QueryItem<
             '_,
             '_,
             Self::QueryData,
@@ -50,8 +50,7 @@ impl ExtractComponent for AmbientOcclusion {
         let extracted = ExtractedAo {
             camera_has_normal_prepass,
             samples: msaa.samples(),
-            temporal_noise,
-            ..ExtractedAo::of_settings(settings, floor_only)
+            ..ExtractedAo::of_settings(settings, floor_only, camera_has_taa)
         };
         Some(extracted)
     }

@@ -17,28 +17,34 @@ pub struct ExtractedAo {
     pub thickness: AoThickness,
     /// The compute passes these settings run.
     pub(crate) plan: PassPlan,
-    /// The camera has `TemporalJitter` (TAA): the noise changes every frame.
-    pub temporal_noise: bool,
     /// MSAA samples per pixel of the camera (1 without MSAA): the prepass textures the passes
     /// read are multisampled above 1.
     pub samples: u32,
     /// Whether the main-world camera has a normal prepass (the PBR slot must not add one).
     pub camera_has_normal_prepass: bool,
+    /// Whether the camera has TAA (`TemporalJitter`): [`crate::AoTemporal::WithTaa`] keeps a history
+    /// there.
+    pub camera_has_taa: bool,
 }
 
 impl ExtractedAo {
-    /// The sanitized settings and their plan, for a camera without MSAA, TAA or a normal
-    /// prepass of its own (the caller sets those).
-    pub(crate) fn of_settings(settings: &AmbientOcclusion, floor_only: bool) -> Self {
-        let (sanitized, _) = settings.sanitized();
+    /// The sanitized settings as they run on a camera with TAA (`camera_has_taa`) or without,
+    /// and their plan, for a camera without MSAA or a normal prepass of its own (the caller
+    /// sets those).
+    pub(crate) fn of_settings(
+        settings: &AmbientOcclusion,
+        floor_only: bool,
+        camera_has_taa: bool,
+    ) -> Self {
+        let (sanitized, _) = settings.on_camera(camera_has_taa).sanitized();
         Self {
             algorithm: sanitized.algorithm,
             blur: sanitized.blur,
             thickness: sanitized.thickness,
             plan: PassPlan::new(&sanitized, floor_only),
-            temporal_noise: false,
             samples: 1,
             camera_has_normal_prepass: false,
+            camera_has_taa,
         }
     }
 }

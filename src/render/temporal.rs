@@ -189,9 +189,9 @@ mod tests {
                 blur: sanitized.blur,
                 thickness: sanitized.thickness,
                 plan: super::super::plan::PassPlan::new(&sanitized, false),
-                temporal_noise: false,
                 samples: 1,
                 camera_has_normal_prepass: false,
+                camera_has_taa: false,
             },
         }
     }

@@ -22,10 +22,9 @@ pub(crate) fn warm_up_ao_pipelines(
 ) {
     for (camera, running, view, AoWarmUp(wanted)) in &views {
         let candidate = ExtractedAo {
-            temporal_noise: running.temporal_noise,
             samples: running.samples,
             camera_has_normal_prepass: running.camera_has_normal_prepass,
-            ..ExtractedAo::of_settings(wanted, false)
+            ..ExtractedAo::of_settings(wanted, false, running.camera_has_taa)
         };
         let compiled = candidate.plan.passes().iter().all(|planned| {
             let key = AoPipelineKey::new(planned, &candidate, &view.clip_from_view);

@@ -76,7 +76,8 @@ pub struct AmbientOcclusion {
     /// the run (README), and no GPU, where the cache savings it is built for would show, has
     /// measured it yet.
     pub depth_pyramid: bool,
-    /// Whether the AO keeps a reprojected history across frames (off by default).
+    /// Whether the AO keeps a reprojected history across frames: by default on cameras with TAA
+    /// only ([`AoTemporal::WithTaa`]).
     pub temporal: AoTemporal,
 }
 
@@ -103,7 +104,7 @@ impl AmbientOcclusion {
             resolution: AoResolution::Full,
             thickness: AoThickness::Infinite,
             depth_pyramid: false,
-            temporal: AoTemporal::Off,
+            temporal: AoTemporal::default(),
         }
     }
 
@@ -115,7 +116,7 @@ impl AmbientOcclusion {
             resolution: AoResolution::Full,
             thickness: AoThickness::Infinite,
             depth_pyramid: false,
-            temporal: AoTemporal::Off,
+            temporal: AoTemporal::default(),
         }
     }
 
@@ -127,7 +128,7 @@ impl AmbientOcclusion {
             resolution: AoResolution::Full,
             thickness: AoThickness::Infinite,
             depth_pyramid: false,
-            temporal: AoTemporal::Off,
+            temporal: AoTemporal::default(),
         }
     }
 
@@ -161,10 +162,16 @@ impl AmbientOcclusion {
         self
     }
 
+    /// The settings as they run on a camera with TAA (`taa`, the camera has `TemporalJitter`)
+    /// or without: [`AoTemporal::WithTaa`] resolved to a history or none.
+    pub fn on_camera(&self, taa: bool) -> Self {
+        self.with_temporal(self.temporal.on_camera(taa))
+    }
+
     /// Whether the camera needs Bevy's motion-vector prepass for these settings (the history
-    /// reprojects with it).
+    /// reprojects with it; [`AoTemporal::WithTaa`] runs only where TAA brought one).
     pub fn reads_motion_vectors(&self) -> bool {
-        self.temporal != AoTemporal::Off
+        matches!(self.temporal, AoTemporal::Accumulate { .. })
     }
 
     /// Whether these settings read a thickness other than infinite: HBAO with the cosine

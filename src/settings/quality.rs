@@ -23,6 +23,10 @@ use super::{
 /// 1080p front and the most accurate level per millisecond, but not the default: a history
 /// ghosts behind moving occluders, starts over at every cut, and needs motion vectors, whose
 /// GPU cost no GPU has measured yet. The others blur instead.
+/// On a camera with TAA every level keeps its own history ([`AoTemporal::WithTaa`], the
+/// default), which holds its blurred AO still under TAA's jitter (`docs/benchmarks.md`: every
+/// level then flickers several times less than Bevy's SSAO High there), at the cost of the
+/// temporal pass; set [`AoTemporal::Off`] to keep none.
 /// Adjust any field of the result: `AmbientOcclusion::from(AoQuality::High)` is a plain value.
 #[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 #[reflect(Default, Debug, PartialEq, Clone)]

@@ -26,19 +26,32 @@ use super::ranges::{self, clamp_count};
 /// Surfaces that move (their motion vectors disagree with the camera's own motion by more than
 /// a pixel) follow their motion vectors and keep a history whose view depth is within 5 % of
 /// theirs; static surfaces must lie on the plane of the history's surface (within
-/// [`AoTemporal::PLANE_TOLERANCE`]). On a camera with TAA the AO pass takes its noise from the
-/// history's sequence instead of TAA's, and TAA's own history then blends AO that is already
-/// averaged: both lag, so ghosting behind fast motion can add up.
+/// [`AoTemporal::PLANE_TOLERANCE`]). On a camera with TAA, TAA's own history then blends AO
+/// that is already averaged; measured on the lit image, the two lag no more together than
+/// apart (`docs/temporal.md`).
 ///
 /// Costs: the motion-vector prepass (Bevy's `MotionVectorPrepass`, added to the camera while
-/// the history is on and removed after, 4 bytes per pixel), one pass at the AO's resolution,
-/// and two history textures of 4 bytes per AO texel (1 byte per pixel each at half resolution).
-#[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+/// the history is on and removed after, 4 bytes per pixel; a TAA camera has one already), one
+/// pass at the AO's resolution, and two history textures of 4 bytes per AO texel (1 byte per
+/// pixel each at half resolution).
+///
+/// The default, [`AoTemporal::WithTaa`], keeps a history on cameras with TAA only: TAA's 3x3
+/// clamp cannot average noise that a blur spread wider than 3 pixels, so a pattern that changed
+/// every frame would boil, and a fixed one still moves under TAA's jitter; a history holds it
+/// still, and the camera renders the motion vectors it needs for TAA anyway.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[reflect(Default, Debug, PartialEq, Clone)]
 pub enum AoTemporal {
-    /// Every frame's AO stands alone (no history, no motion vectors).
-    #[default]
+    /// Every frame's AO stands alone (no history, no motion vectors), with a noise pattern that
+    /// does not move.
     Off,
+    /// [`AoTemporal::Accumulate`] on a camera with `TemporalJitter` (what TAA brings with its
+    /// motion-vector prepass, and leaves behind when removed: take it off too to drop the
+    /// history), [`AoTemporal::Off`] on any other: the default.
+    WithTaa {
+        /// As [`AoTemporal::Accumulate`]'s.
+        max_frames: u32,
+    },
     /// Blend each frame into the reprojected history: frame k after a reset is weighted
     /// `1 / k` (the history is then the exact mean of the frames so far), and from
     /// `max_frames` on `1 / max_frames`. Frames of an unblurred cosine HBAO pass are weighted
@@ -50,6 +63,15 @@ pub enum AoTemporal {
         /// [`ranges::HISTORY_FRAMES`].
         max_frames: u32,
     },
+}
+
+impl Default for AoTemporal {
+    /// [`AoTemporal::WithTaa`] of [`AoTemporal::DEFAULT_MAX_FRAMES`].
+    fn default() -> Self {
+        Self::WithTaa {
+            max_frames: Self::DEFAULT_MAX_FRAMES,
+        }
+    }
 }
 
 impl AoTemporal {
@@ -73,11 +95,26 @@ impl AoTemporal {
         }
     }
 
-    /// The history length, `None` when off.
+    /// A history on cameras with TAA only, of [`Self::DEFAULT_MAX_FRAMES`].
+    pub fn with_taa() -> Self {
+        Self::default()
+    }
+
+    /// The history length on a camera that keeps one, `None` when off.
     pub fn max_frames(&self) -> Option<u32> {
         match *self {
             Self::Off => None,
-            Self::Accumulate { max_frames } => Some(max_frames),
+            Self::Accumulate { max_frames } | Self::WithTaa { max_frames } => Some(max_frames),
+        }
+    }
+
+    /// What runs on a camera with TAA (`taa`) or without: `WithTaa` becomes `Accumulate` or
+    /// `Off`.
+    pub fn on_camera(&self, taa: bool) -> Self {
+        match *self {
+            Self::WithTaa { max_frames } if taa => Self::Accumulate { max_frames },
+            Self::WithTaa { .. } => Self::Off,
+            other => other,
         }
     }
 
@@ -85,6 +122,7 @@ impl AoTemporal {
     pub fn name(&self) -> &'static str {
         match self {
             Self::Off => "off",
+            Self::WithTaa { .. } => "with_taa",
             Self::Accumulate { .. } => "accumulate",
         }
     }
@@ -94,6 +132,14 @@ impl AoTemporal {
         match *self {
             Self::Off => Self::Off,
             Self::Accumulate { max_frames } => Self::Accumulate {
+                max_frames: clamp_count(
+                    max_frames,
+                    ranges::HISTORY_FRAMES,
+                    "temporal max_frames",
+                    messages,
+                ),
+            },
+            Self::WithTaa { max_frames } => Self::WithTaa {
                 max_frames: clamp_count(
                     max_frames,
                     ranges::HISTORY_FRAMES,

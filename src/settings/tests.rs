@@ -60,7 +60,11 @@ mod unit {
         );
         assert_eq!(
             (default.resolution, default.blur, default.temporal),
-            (AoResolution::Half, AoBlur::bilateral(), AoTemporal::Off)
+            (
+                AoResolution::Half,
+                AoBlur::bilateral(),
+                AoTemporal::with_taa()
+            )
         );
         assert_eq!(default.thickness, AoThickness::Infinite);
         assert!(!default.depth_pyramid);
@@ -279,8 +283,11 @@ mod properties {
                 fallback: any_f32(rng),
             },
         };
-        let temporal = match rng.next_u64() % 2 {
+        let temporal = match rng.next_u64() % 3 {
             0 => AoTemporal::Off,
+            1 => AoTemporal::WithTaa {
+                max_frames: any_count(rng),
+            },
             _ => AoTemporal::Accumulate {
                 max_frames: any_count(rng),
             },
@@ -334,7 +341,7 @@ mod properties {
                     assert!(in_range(thickness.metres(), 1.0e-4, 1.0e4));
                 }
             }
-            if let AoTemporal::Accumulate { max_frames } = clean.temporal {
+            if let Some(max_frames) = clean.temporal.max_frames() {
                 assert!(crate::ranges::HISTORY_FRAMES.contains(&max_frames));
             }
             if let AoBlur::Bilateral { radius, sharpness } = clean.blur {

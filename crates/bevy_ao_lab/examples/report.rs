@@ -22,14 +22,15 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
+use bevy_ao_lab::harness::still_taa::StillTaaRuler;
 use bevy_ao_lab::harness::{self, gltf, temporal};
 
 use bevy::prelude::*;
 use bevy_ao::AoTemporal;
 use bevy_ao_lab::ground_truth::ReferenceScene;
 use bevy_ao_lab::report::{
-    DeviceInfo, EvaluateOptions, HistoryScore, REPORT_RADIUS, ReportRow, SCREEN_LIMIT_THICKNESS,
-    ScreenLimitRow, Sweep, SweepConfig, SweepPlan, evaluate, write_report,
+    BEVY_SSAO_RADIUS, DeviceInfo, EvaluateOptions, HistoryScore, REPORT_RADIUS, ReportRow,
+    SCREEN_LIMIT_THICKNESS, ScreenLimitRow, Sweep, SweepConfig, SweepPlan, evaluate, write_report,
 };
 use bevy_ao_lab::scenes::BenchScene;
 
@@ -399,6 +400,11 @@ fn measure_scene(
         "[{:>4.0} s] {name}: temporal rows done",
         started.elapsed().as_secs_f64()
     );
+    score_still_taa(harness, &plan, rays, &mut scene_rows)?;
+    println!(
+        "[{:>4.0} s] {name}: still TAA rows done",
+        started.elapsed().as_secs_f64()
+    );
     report.rows.extend(scene_rows);
     report.screen_limits.extend(evaluated.screen_limits);
     Ok(())
@@ -420,9 +426,12 @@ fn score_histories(
         let Some(settings) = config.temporal_settings() else {
             continue;
         };
+        // Ours as the sweep's camera (no TAA) runs them: `WithTaa` is `Off` there.
+        let without_taa = |config: &SweepConfig| config.ours().map(|s| s.on_camera(false));
         let scored_at = |rows: &[ReportRow], config: &SweepConfig| {
             rows.iter().position(|r| {
-                r.row.config == *config
+                (r.row.config == *config
+                    || without_taa(&r.row.config).is_some_and(|s| Some(s) == without_taa(config)))
                     && r.radius.is_some()
                     && UVec2::new(r.row.width, r.row.height) == plan.error_resolution
             })
@@ -470,6 +479,50 @@ fn score_histories(
             rows.push(single_row);
         }
     }
+    Ok(())
+}
+
+/// Adds a row for every configuration scored at its own radius, seen by the harness's
+/// camera with TAA at the error resolution from the plan's pose (`harness::still_taa`): its
+/// flicker and grain, and the skill of its last frame's AO texture.
+fn score_still_taa(
+    harness: &mut harness::Harness,
+    plan: &SweepPlan,
+    rays: u32,
+    rows: &mut Vec<ReportRow>,
+) -> Result<(), String> {
+    let size = plan.error_resolution;
+    harness.resize(size.x, size.y);
+    let mut camera = harness.camera_mut();
+    camera.insert(plan.camera_pose);
+    camera.get_mut::<Camera>().unwrap().is_active = true;
+    let ruler = StillTaaRuler::new(harness, rays, &[REPORT_RADIUS, BEVY_SSAO_RADIUS])?;
+    for config in &plan.configs {
+        // At the configuration's own radius (Bevy's reach for Bevy's SSAO).
+        let radius = config.radius();
+        let Some(template) = rows.iter().find(|r| {
+            r.row.config == *config
+                && r.radius == Some(radius)
+                && UVec2::new(r.row.width, r.row.height) == size
+        }) else {
+            continue;
+        };
+        let template = template.clone();
+        let score = ruler
+            .measure(harness, radius, true, &|camera| config.apply(camera))
+            .map_err(|e| format!("{} under TAA: {e}", config.label()))?;
+        rows.push(ReportRow {
+            surface: score.last_frame,
+            taa: Some(score),
+            history: None,
+            metrics: None,
+            rmse_vs_screen_limit: None,
+            error_map: None,
+            ..template
+        });
+    }
+    ruler.finish(harness);
+    harness.camera_mut().get_mut::<Camera>().unwrap().is_active = false;
     Ok(())
 }
 

@@ -59,8 +59,6 @@ pub(crate) struct AoPipelineKey {
     pub(crate) pass: AoPassKey,
     multisampled_depth: bool,
     multisampled_input: bool,
-    /// The AO pass of a TAA camera: its noise changes every frame.
-    temporal_noise: bool,
     /// The AO pass of a camera with a history: its noise takes the history's sequence of this
     /// many strata (and a temporal pass that weighs its slices follows that sequence).
     history_frames: Option<u32>,
@@ -87,7 +85,6 @@ impl AoPipelineKey {
             pass: planned.key,
             multisampled_depth: samples > 1,
             multisampled_input: samples > 1 && planned.input == PassInput::PrepassNormals,
-            temporal_noise: view.temporal_noise && ao_pass,
             history_frames: view
                 .plan
                 .history_frames()
@@ -266,9 +263,6 @@ impl SpecializedComputePipeline for AoPipelines {
         }
         if pipeline_key.multisampled_input {
             shader_defs.push("MULTISAMPLED_INPUT".into());
-        }
-        if pipeline_key.temporal_noise {
-            shader_defs.push("TEMPORAL_NOISE".into());
         }
         if let Some(frames) = pipeline_key.history_frames {
             shader_defs.push("TEMPORAL_HISTORY".into());

@@ -155,24 +155,20 @@ fn noise_tile_rotation(pixel: vec2<u32>) -> f32 {
     return (f32(bayer) + 0.5) / 16.0;
 }
 
-// The noise's shift this frame: zero without TEMPORAL_NOISE or TEMPORAL_HISTORY (a fixed
-// pattern, as the blurs and the CPU twins expect). Under TEMPORAL_HISTORY frame n of the
-// history's cycle of HISTORY_FRAMES (`history_stratum` in kernel.rs is the CPU twin): x turns
-// the rotation by the base-2 radical inverse of n, so each pixel's own frames spread over the
-// whole half circle and a still pixel averages them, plus (n + 1/2) / (16 HISTORY_FRAMES) less
-// the tile's 1/32, so a tile's 16 pixels over a cycle take 16 HISTORY_FRAMES distinct angles;
-// y, Sobol's second dimension, moves the step offsets, so 2^k frames sample 2^k distinct
-// distances per step. Under TAA (TEMPORAL_NOISE) the R2 sequence (Roberts 2018) of the view's
-// frame count, so each frame's rotations and offsets fall between the earlier frames' and TAA's
-// history averages them. Frame counts wrap at 4096 to keep the products exact enough.
+// The noise's shift this frame: zero without TEMPORAL_HISTORY, a fixed pattern, as the blurs and
+// the CPU twins expect, and as TAA needs: a pattern that moved every frame would be blurred into
+// patches wider than TAA's 3x3 clamp, which passes them on as flicker. Under TEMPORAL_HISTORY
+// frame n of the history's cycle of HISTORY_FRAMES (`history_stratum` in kernel.rs is the CPU
+// twin): x turns the rotation by the base-2 radical inverse of n, so each pixel's own frames
+// spread over the whole half circle and a still pixel averages them, plus
+// (n + 1/2) / (16 HISTORY_FRAMES) less the tile's 1/32, so a tile's 16 pixels over a cycle take
+// 16 HISTORY_FRAMES distinct angles; y, Sobol's second dimension, moves the step offsets, so 2^k
+// frames sample 2^k distinct distances per step.
 fn temporal_shift(frame_count: u32) -> vec2<f32> {
 #ifdef TEMPORAL_HISTORY
     let n = frame_count % #{HISTORY_FRAMES}u;
     let fine = (f32(n) + 0.5) / (16.0 * f32(#{HISTORY_FRAMES}u)) - 0.5 / 16.0;
     return vec2(radical_inverse(n) + fine, sobol_second(n));
-#else ifdef TEMPORAL_NOISE
-    let n = f32(frame_count % 4096u);
-    return fract(vec2(0.7548776662, 0.5698402910) * n);
 #else
     return vec2(0.0);
 #endif
@@ -245,13 +241,11 @@ fn sobol_second(n: u32) -> f32 {
     return f32(bits >> 8u) / 16777216.0;
 }
 
-// A hash salt that changes every frame under TEMPORAL_NOISE or TEMPORAL_HISTORY (cycling with
-// the history), 0 otherwise.
+// A hash salt that changes every frame under TEMPORAL_HISTORY (cycling with the history), 0
+// otherwise.
 fn temporal_salt(frame_count: u32) -> u32 {
 #ifdef TEMPORAL_HISTORY
     return (frame_count % #{HISTORY_FRAMES}u) * 16u;
-#else ifdef TEMPORAL_NOISE
-    return (frame_count % 4096u) * 16u;
 #else
     return 0u;
 #endif

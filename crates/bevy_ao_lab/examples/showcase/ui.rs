@@ -245,16 +245,12 @@ pub fn parameter_ui(ui: &mut egui::Ui, state: &mut MenuState, status: Option<&Ao
         &mut state.ours.depth_pyramid,
         "far taps from the depth pyramid",
     );
-    let mut temporal = state.ours.temporal != AoTemporal::Off;
-    if ui
-        .checkbox(&mut temporal, "history over frames (temporal)")
-        .changed()
-    {
-        state.ours.temporal = match temporal {
-            true => AoTemporal::accumulate(),
-            false => AoTemporal::Off,
-        };
-    }
+    ui.horizontal(|ui| {
+        ui.label("history over frames");
+        ui.selectable_value(&mut state.ours.temporal, AoTemporal::Off, "off");
+        ui.selectable_value(&mut state.ours.temporal, AoTemporal::with_taa(), "with TAA");
+        ui.selectable_value(&mut state.ours.temporal, AoTemporal::accumulate(), "always");
+    });
     let (radius, sharpness) = menu::bilateral_controls();
     count_ui(ui, state, &radius);
     slider_ui(ui, state, &sharpness);

@@ -6,6 +6,7 @@ pub mod fixtures;
 /// A texel of a camera's AO history as [`Harness::history`] reads it back.
 pub use bevy_ao::inspect::HistoryTexel;
 pub mod gltf;
+pub mod still_taa;
 pub mod temporal;
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -259,7 +260,20 @@ pub struct Harness {
     width: u32,
     height: u32,
     captured: Arc<Mutex<Captured>>,
+    /// The readbacks of the lit image and of the AO image, in that order.
+    readbacks: [Entity; 2],
     _gpu: MutexGuard<'static, ()>,
+}
+
+/// A lit target and an AO output image of one size.
+fn camera_images(world: &mut World, width: u32, height: u32) -> (Handle<Image>, Handle<Image>) {
+    let mut image = Image::new_target_texture(width, height, TextureFormat::Rgba8UnormSrgb, None);
+    image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
+    let mut images = world.resource_mut::<Assets<Image>>();
+    (
+        images.add(image),
+        images.add(AoOutputImage::new_image(width, height)),
+    )
 }
 
 impl Harness {
@@ -332,15 +346,7 @@ impl Harness {
 
         let captured = Arc::new(Mutex::new(Captured::default()));
         let world = app.world_mut();
-        let target = {
-            let mut image =
-                Image::new_target_texture(width, height, TextureFormat::Rgba8UnormSrgb, None);
-            image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
-            world.resource_mut::<Assets<Image>>().add(image)
-        };
-        let ao_image = world
-            .resource_mut::<Assets<Image>>()
-            .add(AoOutputImage::new_image(width, height));
+        let (target, ao_image) = camera_images(world, width, height);
         let camera = world
             .spawn((
                 Camera3d::default(),
@@ -354,7 +360,7 @@ impl Harness {
                 AoOutputImage(ao_image.clone()),
             ))
             .id();
-        for (handle, is_ao) in [(target, false), (ao_image, true)] {
+        let readbacks = [(target, false), (ao_image, true)].map(|(handle, is_ao)| {
             let sink = captured.clone();
             world
                 .spawn(Readback::texture(handle))
@@ -366,8 +372,9 @@ impl Harness {
                         &mut captured.lit
                     };
                     *slot = Some(event.data.clone());
-                });
-        }
+                })
+                .id()
+        });
         scene(world, camera);
         Self {
             app,
@@ -375,8 +382,25 @@ impl Harness {
             width,
             height,
             captured,
+            readbacks,
             _gpu: gpu,
         }
+    }
+
+    /// Renders `width` x `height` pixels from the next frame on: the camera gets new images of
+    /// that size, and the readbacks follow them.
+    pub fn resize(&mut self, width: u32, height: u32) {
+        let world = self.app.world_mut();
+        let (target, ao_image) = camera_images(world, width, height);
+        world.entity_mut(self.camera).insert((
+            RenderTarget::Image(target.clone().into()),
+            AoOutputImage(ao_image.clone()),
+        ));
+        for (readback, handle) in self.readbacks.into_iter().zip([target, ao_image]) {
+            world.entity_mut(readback).insert(Readback::texture(handle));
+        }
+        (self.width, self.height) = (width, height);
+        *self.captured.lock().unwrap() = Captured::default();
     }
 
     /// Like [`Harness::new`], but a machine without a usable GPU adapter (Bevy panics while

@@ -86,7 +86,7 @@ pub fn score(
     reference: (&ReferenceScene, f32, u32),
     references: &mut Option<PathReferences>,
 ) -> Result<TemporalScores, String> {
-    if settings.temporal == AoTemporal::Off {
+    if !settings.reads_motion_vectors() {
         return Err("score: the settings keep no history".into());
     }
     // The path's references first, from a camera of their own, so that the measured camera

@@ -126,9 +126,27 @@ impl SweepConfig {
         self.configuration().map_or("budget".into(), |c| c.series)
     }
 
+    /// The configuration as it runs on a camera with TAA, whose time it has there: ours with
+    /// [`AoTemporal::WithTaa`] resolved to its history (the default as the same plain settings,
+    /// tagged with the low preset it is made from), every other unchanged.
+    pub fn under_taa(&self) -> SweepConfig {
+        match self {
+            SweepConfig::Default => SweepConfig::Ao {
+                settings: AmbientOcclusion::default().on_camera(true),
+                preset: AoPreset::Low,
+            },
+            SweepConfig::Ao { settings, preset } => SweepConfig::Ao {
+                settings: settings.on_camera(true),
+                preset: *preset,
+            },
+            other => other.clone(),
+        }
+    }
+
     /// The settings of one of ours that keeps a history, `None` for every other row.
     pub fn temporal_settings(&self) -> Option<AmbientOcclusion> {
-        self.ours().filter(|s| s.temporal != AoTemporal::Off)
+        // The sweep's camera has no TAA: `WithTaa` keeps no history there.
+        self.ours().filter(|s| s.reads_motion_vectors())
     }
 
     /// Bytes of this crate's AO textures per viewport pixel for a full-target camera of `size`
@@ -441,10 +459,33 @@ impl SweepConfig {
                     }
                 }
             }
+            // The one slice of TEMPORAL_STEPS blurred, alone and with its history under TAA: a
+            // level whose history (after the blur) adds slices while its first frame is blurred.
+            let blurred = one_slice.with_blur(AoBlur::bilateral());
+            for temporal in [AoTemporal::Off, AoTemporal::accumulate()] {
+                configs.push(SweepConfig::Ao {
+                    settings: blurred.with_temporal(temporal),
+                    preset: AoPreset::Low,
+                });
+            }
         }
         // What a game gets without choosing, where the presets have what it is made from.
         if presets.contains(&AoPreset::Low) {
             configs.push(SweepConfig::Default);
+        }
+        // Each quality level as it runs on a TAA camera (with the history `WithTaa` keeps there),
+        // where the presets have it: the still TAA camera's rows take their times from these.
+        if presets.contains(&AoPreset::Medium) {
+            for level in AoQuality::ALL {
+                let settings = level.settings().on_camera(true);
+                if !configs.iter().any(|c| c.ours() == Some(settings)) {
+                    let preset = AoPreset::ALL
+                        .into_iter()
+                        .find(|p| settings.algorithm.with_preset(*p) == settings.algorithm)
+                        .unwrap_or(AoPreset::Low);
+                    configs.push(SweepConfig::Ao { settings, preset });
+                }
+            }
         }
         configs.extend(bevy_levels.iter().map(|q| SweepConfig::BevySsao(*q)));
         configs.push(SweepConfig::Floor);
@@ -523,6 +564,8 @@ mod tests {
                 "hbao-cosine-half-temporal/2x12/none",
                 "hbao-cosine-back_faces-half/2x12/none",
                 "hbao-cosine-back_faces-half-temporal/2x12/none",
+                "hbao-cosine-half/2x8/bilateral",
+                "hbao-cosine-half-temporal/2x8/bilateral",
                 "hbao-cosine-half/default/bilateral",
                 "bevy_ssao/ultra/denoise",
                 "floor/-/none",

@@ -167,6 +167,7 @@ pub fn evaluate(
                 rmse_vs_screen_limit: Some(against_limit.rmse_surface),
                 error_map,
                 history: None,
+                taa: None,
             });
         }
     }

@@ -15,6 +15,7 @@ mod output;
 mod plan;
 mod rows;
 mod sweep;
+mod taa_section;
 mod table;
 
 pub use config::SweepConfig;

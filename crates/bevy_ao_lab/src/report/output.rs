@@ -400,7 +400,14 @@ pub fn write_report(
         "results.json",
         table::to_json(device, rows, screen_limits, notes),
     )?;
-    write("report.md", to_markdown(device, rows, screen_limits, notes))?;
+    // The still TAA camera's rows have a section of their own; every other one sees a camera
+    // without TAA.
+    let (taa_rows, rows): (Vec<ReportRow>, Vec<ReportRow>) =
+        rows.iter().cloned().partition(|r| r.taa.is_some());
+    let rows = rows.as_slice();
+    let mut md = to_markdown(device, rows, screen_limits, notes);
+    super::taa_section::section(&mut md, &taa_rows, rows);
+    write("report.md", md)?;
     let series = scaling_series(rows);
     if !series.is_empty() {
         super::charts::time_against_resolution(
@@ -597,4 +604,4 @@ fn to_markdown(
 }
 
 #[cfg(test)]
-mod tests;
+pub(super) mod tests;

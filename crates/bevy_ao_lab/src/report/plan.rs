@@ -271,11 +271,13 @@ mod tests {
         // depth-pyramid HBAO at High (x 2 blurs), SSAO and SSAO+ with the pyramid at High,
         // half-resolution 4x12 with each thickness (x 2 blurs), the cheapest HBAO and it and
         // half-resolution Low with a history (x 2 blurs), one slice of 8 and one of 12 steps
-        // unblurred (one layer and back faces, each with and without a history), the default,
-        // 4 Bevy levels, the two floors. And three budgets.
+        // unblurred (one layer and back faces, each with and without a history), the one
+        // slice of 8 blurred (with and without), the default, High and Ultra with the history
+        // they keep under TAA (Fast's, the default's and Temporal's are above), 4 Bevy levels,
+        // the two floors. And three budgets.
         assert_eq!(
             plan.configs.len(),
-            8 * 3 * 2 + 3 * 2 + 2 + 3 * 2 + 2 + 4 + 2 * 4 + 1 + 4 + 2 + 3
+            8 * 3 * 2 + 3 * 2 + 2 + 3 * 2 + 2 + 4 + 2 * 4 + 2 + 1 + 2 + 4 + 2 + 3
         );
         // The default's row says what it is, and a partial rerun can name it alone.
         assert_eq!(
@@ -294,9 +296,9 @@ mod tests {
             .only(&["cosine-back_faces".into(), "hbao-cosine/high".into()]);
         let labels: Vec<String> = only.configs.iter().map(SweepConfig::label).collect();
         // Back faces at 3 presets, full and half resolution, 2 blurs, at 4x12 at half (2 blurs),
-        // and the one-slice passes of 8 and 12 steps with and without a history (which brings
-        // the motion vectors' floor).
-        assert_eq!(labels.len(), 12 + 2 + 2 + 2 * 2 + 4 + 2, "{labels:?}");
+        // the one-slice passes of 8 and 12 steps with and without a history (which brings the
+        // motion vectors' floor), and Ultra with its history under TAA.
+        assert_eq!(labels.len(), 12 + 2 + 2 + 2 * 2 + 1 + 4 + 2, "{labels:?}");
         assert!(labels.contains(&"hbao-cosine-back_faces/high/bilateral".to_string()));
         assert!(labels.contains(&"hbao-cosine-back_faces-half/low/none".to_string()));
         assert!(labels.contains(&"hbao-cosine/high/none".to_string()));

@@ -6,6 +6,7 @@ use bevy::prelude::*;
 use bevy::render::renderer::RenderAdapterInfo;
 
 use super::SweepRow;
+use crate::harness::still_taa::StillTaaScore;
 use crate::metrics::{Metrics, SurfaceMetrics};
 
 /// The adapter the timings come from.
@@ -81,6 +82,9 @@ pub struct ReportRow {
     /// For a configuration with a history, how its camera moved and what it scored there
     /// (`None`: a still camera scored on one frame, as every other row).
     pub history: Option<HistoryScore>,
+    /// For a row of the still camera with TAA, its image over time (then its surface metrics
+    /// are those of the last frame's AO texture; `None`: a camera without TAA).
+    pub taa: Option<StillTaaScore>,
 }
 
 /// How the camera of a temporal row moved.
@@ -148,6 +152,7 @@ impl ReportRow {
             rmse_vs_screen_limit: None,
             error_map: None,
             history: None,
+            taa: None,
         }
     }
 
@@ -163,9 +168,13 @@ impl ReportRow {
             Some(radius) => format!("{} r{radius:.2}", self.row.config.label()),
             None => self.row.config.label(),
         };
-        match self.history {
+        let label = match self.history {
             Some(h) if h.camera == CameraMotion::Still => format!("{label} still {}", h.frames),
             Some(h) => format!("{label} {}", h.camera.name()),
+            None => label,
+        };
+        match self.taa {
+            Some(_) => format!("{label} taa"),
             None => label,
         }
     }

@@ -8,6 +8,7 @@ use serde::Serialize;
 use serde_json::{Map, Value};
 
 use super::rows::{CameraMotion, DeviceInfo, ReportRow, ScreenLimitRow};
+use crate::harness::still_taa::MEASURED_FRAMES;
 use bevy_ao::diagnostics::{AoPass, TimingStats};
 
 /// One value of a row, numbers already rounded to their column's digits.
@@ -118,11 +119,17 @@ pub(super) fn columns() -> Vec<Column> {
             "camera",
             text(|r| r.history.map_or("still", |h| h.camera.name()).into()),
         ),
+        column(
+            "taa",
+            text(|r| if r.taa.is_some() { "on" } else { "off" }.into()),
+        ),
+        // A TAA row is measured over frames after it settled.
         column("frames", |r| {
-            Cell::Integer(match r.history {
-                None => Some(1),
-                Some(h) if h.camera == CameraMotion::Still => Some(h.frames.into()),
-                Some(_) => None,
+            Cell::Integer(match (r.history, r.taa) {
+                (_, Some(_)) => Some(MEASURED_FRAMES as u64),
+                (None, None) => Some(1),
+                (Some(h), None) if h.camera == CameraMotion::Still => Some(h.frames.into()),
+                (Some(_), None) => None,
             })
         }),
         column("path_frames", |r| {
@@ -185,6 +192,23 @@ pub(super) fn columns() -> Vec<Column> {
         column("rmse_vs_screen_limit", |r| {
             Cell::number(r.rmse_vs_screen_limit, 5)
         }),
+        column("skill_converged", |r| {
+            let converged = r.taa.and_then(|t| t.converged);
+            Cell::number(converged.map(|m| m.skill), 5)
+        }),
+        column("flicker_ao", |r| {
+            Cell::number(r.taa.and_then(|t| t.ao_flicker), 5)
+        }),
+        column("flicker_lit", |r| {
+            Cell::number(r.taa.map(|t| t.lit_flicker), 4)
+        }),
+        column("flicker_lit_over_4", |r| {
+            Cell::number(r.taa.map(|t| t.lit_over_4_levels), 5)
+        }),
+        column("grain_ao", |r| {
+            Cell::number(r.taa.and_then(|t| t.ao_grain), 5)
+        }),
+        column("grain_lit", |r| Cell::number(r.taa.map(|t| t.lit_grain), 4)),
         column("skill_min", |r| {
             Cell::number(r.history.and_then(|h| h.skill_min), 5)
         }),

@@ -12,6 +12,7 @@ mod budget;
 mod cameras;
 mod devices;
 mod estimators;
+mod flicker;
 mod gltf;
 mod hard_cases;
 mod hbao_model;

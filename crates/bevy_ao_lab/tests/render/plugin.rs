@@ -2,14 +2,12 @@
 
 use bevy::anti_alias::taa::TemporalAntiAliasing;
 use bevy::prelude::*;
+use bevy::render::camera::TemporalJitter;
 use bevy::render::render_resource::TextureFormat;
 use bevy::render::renderer::{RenderAdapter, RenderDevice};
 use bevy_ao::{
-    AmbientOcclusion, AoBlur, AoDebugView, AoPreset, AoResolution, HbaoSettings, SsaoPlusSettings,
-    SsaoSettings,
-};
-use bevy_ao_lab::ground_truth::{
-    ReferenceCamera, ReferenceScene, ReferenceSettings, render_reference,
+    AmbientOcclusion, AoBlur, AoDebugView, AoResolution, AoTemporal, HbaoSettings,
+    SsaoPlusSettings, SsaoSettings,
 };
 
 use crate::harness::{Frame, Harness, HarnessOptions, PipelineCompilation};
@@ -385,63 +383,42 @@ fn no_dark_frames_while_pipelines_compile() {
     );
 }
 
-/// With TAA (`TemporalAntiAliasing`, which brings `TemporalJitter`) the noise changes every
-/// frame, so TAA's history can average it: the mean AO of 8 consecutive frames of a still
-/// camera (HBAO at the Low preset, no blur: 4 directions x 4 steps of visible noise) has an RMSE
-/// against the ray-traced reference below 0.85 of the best single frame's. Without TAA the 8
-/// frames are identical. Measured: best frame 0.027, mean 0.0175; with the pattern fixed (only
-/// TAA's sub-pixel jitter moving it) the mean is no better than the best frame (0.0274 against
-/// 0.0266). Bugs caught: a pattern fixed under TAA, or one that moves without TAA (flicker).
+/// Without TAA a still camera's frames are identical: no history runs by default
+/// ([`AoTemporal::WithTaa`]) and the noise pattern stays put. With TAA the same default settings
+/// keep a history (a camera's own, over 16 frames), without any motion-vector prepass of the
+/// plugin's (TAA brought one), until the camera's `TemporalJitter` goes. Bugs caught: a
+/// pattern that moves without a history (a still image that flickers), `WithTaa` keeping a
+/// history without TAA or none with it.
 #[test]
-fn taa_cameras_get_noise_that_changes_every_frame() {
-    let settings = AmbientOcclusion::hbao(HbaoSettings::default())
-        .with_preset(AoPreset::Low)
-        .with_blur(AoBlur::None);
+fn the_default_keeps_a_history_on_taa_cameras_only() {
     let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
-        world.entity_mut(camera).insert(settings);
+        world.entity_mut(camera).insert(AmbientOcclusion::default());
     });
     harness.render(4);
-    let world = harness.app.world_mut();
-    let scene = ReferenceScene::from_world(world).unwrap();
-    let camera = ReferenceCamera::from_world(world, harness.camera).unwrap();
-    let truth = render_reference(&scene, &camera, &ReferenceSettings::default());
-    let surface: Vec<usize> = (0..truth.ao.len())
-        .filter(|&i| truth.depth[i].is_some())
-        .collect();
-    let rmse = |ao: &[f32]| {
-        let sum: f64 = surface
-            .iter()
-            .map(|&i| f64::from(ao[i] - truth.ao[i]).powi(2))
-            .sum();
-        (sum / surface.len() as f64).sqrt()
-    };
-    let eight_frames = |harness: &mut Harness| -> Vec<Vec<f32>> {
-        let mut frames = Vec::new();
-        while frames.len() < 8 {
-            if let Some(frame) = harness.next_readback() {
-                frames.push(frame.ao);
-            }
+    let mut frames = Vec::new();
+    while frames.len() < 8 {
+        if let Some(frame) = harness.next_readback() {
+            frames.push(frame.ao);
         }
-        frames
-    };
-    let still = eight_frames(&mut harness);
+    }
     assert!(
-        still.iter().all(|frame| *frame == still[0]),
+        frames.iter().all(|frame| *frame == frames[0]),
         "the noise moves without TAA"
     );
+    assert!(harness.history().is_none(), "a history without TAA");
     harness.camera_mut().insert(TemporalAntiAliasing::default());
-    harness.render(6);
-    let moving = eight_frames(&mut harness);
-    let mean: Vec<f32> = (0..moving[0].len())
-        .map(|i| moving.iter().map(|frame| frame[i]).sum::<f32>() / 8.0)
-        .collect();
-    let best_single = moving.iter().map(|f| rmse(f)).fold(f64::MAX, f64::min);
-    let averaged = rmse(&mean);
-    eprintln!("TAA: best single frame RMSE {best_single:.4}, mean of 8 {averaged:.4}");
+    harness.render(20);
+    let (_, _, texels) = harness.history().expect("no history with TAA");
+    let longest = texels.iter().map(|t| t.frames).max();
+    assert_eq!(longest, Some(AoTemporal::DEFAULT_MAX_FRAMES), "{longest:?}");
+    // TAA leaves its `TemporalJitter` behind (a still jitter); without it the history goes.
+    harness
+        .camera_mut()
+        .remove::<(TemporalAntiAliasing, TemporalJitter)>();
+    harness.render(4);
     assert!(
-        averaged < 0.85 * best_single,
-        "the mean of 8 frames (RMSE {averaged}) is not clearly better than the best frame \
-         ({best_single})"
+        harness.history().is_none(),
+        "the history outlived the jitter"
     );
 }

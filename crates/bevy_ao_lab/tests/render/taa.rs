@@ -1,12 +1,20 @@
 //! TAA and the AO's own history on one camera: both run, TAA's on the lit image after the
-//! AO's. What the two together leave of a moved occluder's shadow, measured on the lit image.
+//! AO's. What the two together leave of a moved occluder's shadow, measured on the lit image,
+//! and what the default's history (`AoTemporal::WithTaa`) shows in the first frame after a cut.
 
 use bevy::anti_alias::taa::TemporalAntiAliasing;
 use bevy::prelude::*;
 use bevy_ao::{AmbientOcclusion, AoBlur, AoPreset, AoTemporal, HbaoSettings};
+use bevy_ao_lab::ground_truth::{
+    ReferenceCamera, ReferenceScene, ReferenceSettings, render_reference,
+};
+use bevy_ao_lab::harness::temporal::path_pose;
+use bevy_ao_lab::metrics::{AoImage, compare_surface};
+use bevy_ao_lab::report::{MISMATCH_TOLERANCE, REPORT_RADIUS};
+use bevy_ao_lab::scenes::BenchScene;
 
 use crate::harness::{Frame, Harness, luminance};
-use crate::scenes::{self, FLOOR_SIZE};
+use crate::scenes::{self, FLOOR_SIZE, bench_scene};
 
 /// Frames measured after the move.
 const AFTER: usize = 16;
@@ -27,7 +35,7 @@ fn lost_shadow_lag(taa: bool, history: bool) -> Vec<f32> {
     .with_blur(AoBlur::None);
     let settings = match history {
         true => settings.with_temporal(AoTemporal::accumulate()),
-        false => settings,
+        false => settings.with_temporal(AoTemporal::Off),
     };
     let mut harness = Harness::new(FLOOR_SIZE.0, FLOOR_SIZE.1, |world, camera| {
         scenes::open_floor_scene(world, camera);
@@ -132,5 +140,70 @@ fn taa_over_the_ao_history_ghosts_no_more_than_the_two_apart() {
     assert!(
         both[AFTER - 1] <= 0.5 * both[0].max(0.02),
         "the ghost did not fade: {both:?}"
+    );
+}
+
+/// No cut penalty: on a TAA camera the default keeps a history, and the first frame after a
+/// cut (a 40 degree turn, past `AoTemporal::CUT_ANGLE`, after 40 frames elsewhere) is its
+/// blurred single frame, since the history follows the blur: on the showcase at 320x180 its
+/// skill against the reference is within 0.02 of the same settings without a history on the
+/// same camera (two noise strata of one pattern differ by about that; measured 0.772 against
+/// 0.772), and it is AO (above 0.7: no AO scores 0). Bugs caught: a cut that keeps the old view's
+/// history (a ghost of the other pose), a history before the blur (the first frame unblurred:
+/// `AoQuality::Temporal`'s, unblurred, reads 0.45 there).
+#[test]
+fn after_a_cut_the_default_on_a_taa_camera_shows_its_single_frame_at_once() {
+    let scene = BenchScene::Showcase;
+    let mut harness = Harness::new(320, 180, bench_scene(scene));
+    let pose = scene.camera_pose();
+    let elsewhere = path_pose(pose, 80);
+    harness.camera_mut().insert((
+        TemporalAntiAliasing::default(),
+        AmbientOcclusion::default(),
+        elsewhere,
+    ));
+    harness.render(40);
+    let camera = harness.camera;
+    harness.camera_mut().insert(pose);
+    harness.update();
+    let (first, depth) = harness.output_now(camera).expect("the AO output");
+    let (_, _, texels) = harness
+        .history()
+        .expect("the default keeps a history under TAA");
+    let longest = texels.iter().map(|t| t.frames).max();
+    assert_eq!(
+        longest,
+        Some(1),
+        "the history did not start over at the cut"
+    );
+    let world = harness.app.world_mut();
+    let reference_scene = ReferenceScene::from_world(world).unwrap();
+    let view = ReferenceCamera::from_world(world, camera).unwrap();
+    let settings = ReferenceSettings {
+        radius: REPORT_RADIUS,
+        ..ReferenceSettings::default()
+    };
+    let reference = render_reference(&reference_scene, &view, &settings);
+    let scored = reference.scored_mask(&depth, MISMATCH_TOLERANCE);
+    let truth = AoImage::new(320, 180, reference.ao.clone()).unwrap();
+    let skill = |ao: Vec<f32>| {
+        let image = AoImage::new(320, 180, ao).unwrap();
+        compare_surface(&image, &truth, &scored).unwrap().skill
+    };
+    let after_cut = skill(first);
+    harness
+        .camera_mut()
+        .insert(AmbientOcclusion::default().with_temporal(AoTemporal::Off));
+    harness.render(8);
+    let (single, _) = harness.output_now(camera).expect("the AO output");
+    let single = skill(single);
+    println!("first frame after the cut: skill {after_cut:.3}; without a history {single:.3}");
+    assert!(
+        single > 0.7,
+        "skill {single:.3} without a history: is the AO on?"
+    );
+    assert!(
+        after_cut >= single - 0.02,
+        "the first frame after a cut scores {after_cut:.3}, a single frame {single:.3}"
     );
 }

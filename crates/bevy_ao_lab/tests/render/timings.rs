@@ -290,9 +290,10 @@ fn sweep_measures_every_configuration() {
     // constant, with back faces and with one slice, and the last two with a history, each with
     // and without blur;
     // one slice of 8 and one of 12 steps, unblurred, with one layer and back faces, each with
-    // and without a history; SSAO and SSAO+ with the pyramid; the default; Bevy; the floor, and
-    // the floor with motion vectors: once at the error resolution, twice at the timed one.
-    let configs = 14 * 2 + 2 * 4 + 2 + 1 + 1 + 2;
+    // and without a history; one slice of 8 blurred, with and without a history; SSAO and SSAO+
+    // with the pyramid; the default; Bevy; the floor, and the floor with motion vectors: once at
+    // the error resolution, twice at the timed one.
+    let configs = 14 * 2 + 2 * 4 + 2 + 2 + 1 + 1 + 2;
     assert_eq!(steps, 3 * configs);
     harness.app.world_mut().resource_mut::<Sweep>().start(plan);
     let mut frames = 0;
@@ -344,7 +345,8 @@ fn sweep_measures_every_configuration() {
             let texel = f64::from(row.ao_format.unwrap().block_copy_size(None).unwrap());
             // A history needs the blur's second texture even without a blur, and two R32Uint
             // histories on the AO's grid.
-            let history = settings.temporal != bevy_ao::AoTemporal::Off;
+            // (The sweep's camera has no TAA: `WithTaa` keeps none there.)
+            let history = settings.reads_motion_vectors();
             let working = if settings.blur == AoBlur::None && !history {
                 1.0
             } else {

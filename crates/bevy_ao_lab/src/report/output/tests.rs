@@ -8,7 +8,12 @@ use bevy_ao::diagnostics::{AoPass, TimingStats};
 
 /// A row of scene `s` timed at `size` in `ms` (one HBAO pass), scored with `skill` at the
 /// report's radius where one is given.
-fn timed_row(config: SweepConfig, size: UVec2, ms: f64, skill: Option<f64>) -> ReportRow {
+pub(in crate::report) fn timed_row(
+    config: SweepConfig,
+    size: UVec2,
+    ms: f64,
+    skill: Option<f64>,
+) -> ReportRow {
     ReportRow {
         radius: skill.map(|_| 0.5),
         surface: skill.map(|skill| SurfaceMetrics {
