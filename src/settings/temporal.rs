@@ -38,7 +38,8 @@ use super::ranges::{self, clamp_count};
 /// The default, [`AoTemporal::WithTaa`], keeps a history on cameras with TAA only: TAA's 3x3
 /// clamp cannot average noise that a blur spread wider than 3 pixels, so a pattern that changed
 /// every frame would boil, and a fixed one still moves under TAA's jitter; a history holds it
-/// still, and the camera renders the motion vectors it needs for TAA anyway.
+/// still, and the camera renders the motion vectors it needs for TAA anyway; it costs the
+/// temporal pass (`docs/benchmarks.md`). [`AoTemporal::Off`] keeps the fixed pattern alone.
 #[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[reflect(Default, Debug, PartialEq, Clone)]
 pub enum AoTemporal {
