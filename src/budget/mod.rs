@@ -8,7 +8,6 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use bevy::prelude::*;
-use bevy::render::camera::TemporalJitter;
 use bevy::render::extract_component::ExtractComponent;
 
 use crate::diagnostics::{TimingStats, ao_work_keys};
@@ -247,7 +246,7 @@ fn drive_ao_budgets(
         &mut AoBudgetStatus,
         &mut BudgetControl,
         Option<&AoWarmUp>,
-        Has<TemporalJitter>,
+        crate::settings::TaaCamera,
     )>,
 ) {
     let now = Instant::now();
@@ -314,9 +313,10 @@ fn drive_ao_budgets(
         if *settings != running {
             *settings = running;
         }
-        let measured = timings
-            .as_deref()
-            .and_then(|t| measured_ms(t, camera, &running.on_camera(taa), size, since));
+        let measured = timings.as_deref().and_then(|t| {
+            let running = running.on_camera(taa.keeps_history());
+            measured_ms(t, camera, &running, size, since)
+        });
         let no_timings = measured.is_none()
             && timings
                 .as_deref()

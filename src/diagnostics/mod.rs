@@ -12,7 +12,6 @@ use std::time::{Duration, Instant};
 use bevy::diagnostic::{DiagnosticPath, DiagnosticsStore};
 use bevy::pbr::ScreenSpaceAmbientOcclusion;
 use bevy::prelude::*;
-use bevy::render::camera::TemporalJitter;
 use bevy::render::diagnostic::RenderDiagnosticsPlugin;
 
 use crate::inspect::AoOutputImage;
@@ -361,7 +360,7 @@ pub(crate) fn collect_ao_timings(
         Has<AoFloorPass>,
         Has<AoOutputImage>,
         Has<AoDebugView>,
-        Has<TemporalJitter>,
+        crate::settings::TaaCamera,
     )>,
     bevy_ssao: Query<
         (Entity, &Camera, Ref<ScreenSpaceAmbientOcclusion>),
@@ -393,7 +392,7 @@ pub(crate) fn collect_ao_timings(
         };
         wanted.extend(camera_timing_keys(
             camera,
-            &settings.on_camera(taa),
+            &settings.on_camera(taa.keeps_history()),
             (floor, output, debug),
             size,
         ));

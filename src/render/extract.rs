@@ -4,7 +4,6 @@
 use bevy::core_pipeline::prepass::NormalPrepass;
 use bevy::ecs::query::QueryItem;
 use bevy::prelude::*;
-use bevy::render::camera::TemporalJitter;
 use bevy::render::extract_component::ExtractComponent;
 use bevy::render::sync_component::SyncComponent;
 
@@ -12,6 +11,7 @@ use super::extracted::ExtractedAo;
 use super::{ViewAoTextures, pbr_slot, prepare};
 use crate::AmbientOcclusion;
 use crate::pass::AoFloorPass;
+use crate::settings::TaaCamera;
 
 impl SyncComponent for AmbientOcclusion {
     type Target = (
@@ -32,13 +32,13 @@ impl ExtractComponent for AmbientOcclusion {
         &'static Msaa,
         Has<NormalPrepass>,
         Has<AoFloorPass>,
-        Has<TemporalJitter>,
+        TaaCamera,
     );
     type QueryFilter = With<Camera3d>;
     type Out = ExtractedAo;
 
     fn extract_component(
-        (settings, camera, msaa, camera_has_normal_prepass, floor_only, camera_has_taa): QueryItem<
+        (settings, camera, msaa, camera_has_normal_prepass, floor_only, taa): QueryItem<
             '_,
             '_,
             Self::QueryData,
@@ -50,7 +50,7 @@ impl ExtractComponent for AmbientOcclusion {
         let extracted = ExtractedAo {
             camera_has_normal_prepass,
             samples: msaa.samples(),
-            ..ExtractedAo::of_settings(settings, floor_only, camera_has_taa)
+            ..ExtractedAo::of_settings(settings, floor_only, taa.keeps_history())
         };
         Some(extracted)
     }

@@ -22,8 +22,8 @@ pub struct ExtractedAo {
     pub samples: u32,
     /// Whether the main-world camera has a normal prepass (the PBR slot must not add one).
     pub camera_has_normal_prepass: bool,
-    /// Whether the camera has TAA (`TemporalJitter`): [`crate::AoTemporal::WithTaa`] keeps a history
-    /// there.
+    /// Whether the camera has TAA (a jitter and motion vectors): [`crate::AoTemporal::WithTaa`]
+    /// keeps a history there.
     pub camera_has_taa: bool,
 }
 

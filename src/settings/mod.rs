@@ -21,6 +21,7 @@ pub use algorithms::{HbaoEstimator, HbaoSettings, SsaoPlusSettings, SsaoSettings
 pub use blur::AoBlur;
 pub use quality::AoQuality;
 pub use temporal::AoTemporal;
+pub(crate) use temporal::TaaCamera;
 pub use thickness::AoThickness;
 
 use bevy::core_pipeline::prepass::DepthPrepass;

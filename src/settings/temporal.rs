@@ -1,8 +1,27 @@
 //! Whether a camera's AO keeps a history across frames.
 
+use bevy::core_pipeline::prepass::MotionVectorPrepass;
+use bevy::ecs::query::QueryData;
 use bevy::prelude::*;
+use bevy::render::camera::TemporalJitter;
 
 use super::ranges::{self, clamp_count};
+
+/// What [`AoTemporal::WithTaa`] reads of a camera: a jitter (TAA's, or any temporal
+/// upscaler's) and the motion vectors a history reprojects with. Without the motion vectors a
+/// history could not run, so it keeps none there.
+#[derive(QueryData)]
+pub struct TaaCamera {
+    jitter: Has<TemporalJitter>,
+    motion_vectors: Has<MotionVectorPrepass>,
+}
+
+impl TaaCameraItem<'_, '_> {
+    /// Whether `WithTaa` keeps a history on this camera.
+    pub(crate) fn keeps_history(&self) -> bool {
+        self.jitter && self.motion_vectors
+    }
+}
 
 /// Temporal accumulation of a camera's AO: each frame's AO is blended into a history
 /// reprojected from the last frame with Bevy's motion vectors, so a still or slowly moving
@@ -46,8 +65,8 @@ pub enum AoTemporal {
     /// Every frame's AO stands alone (no history, no motion vectors), with a noise pattern that
     /// does not move.
     Off,
-    /// [`AoTemporal::Accumulate`] on a camera with `TemporalJitter` (what TAA brings with its
-    /// motion-vector prepass, and leaves behind when removed: take it off too to drop the
+    /// [`AoTemporal::Accumulate`] on a camera with `TemporalJitter` and a motion-vector prepass
+    /// (what TAA brings, and leaves behind when removed: take either off too to drop the
     /// history), [`AoTemporal::Off`] on any other: the default.
     WithTaa {
         /// As [`AoTemporal::Accumulate`]'s.

@@ -1,6 +1,7 @@
 //! The plugin's user-facing behaviour: debug view, bad input, unsupported camera setups.
 
 use bevy::anti_alias::taa::TemporalAntiAliasing;
+use bevy::core_pipeline::prepass::MotionVectorPrepass;
 use bevy::prelude::*;
 use bevy::render::camera::TemporalJitter;
 use bevy::render::render_resource::TextureFormat;
@@ -386,9 +387,10 @@ fn no_dark_frames_while_pipelines_compile() {
 /// Without TAA a still camera's frames are identical: no history runs by default
 /// ([`AoTemporal::WithTaa`]) and the noise pattern stays put. With TAA the same default settings
 /// keep a history (a camera's own, over 16 frames), without any motion-vector prepass of the
-/// plugin's (TAA brought one), until the camera's `TemporalJitter` goes. Bugs caught: a
-/// pattern that moves without a history (a still image that flickers), `WithTaa` keeping a
-/// history without TAA or none with it.
+/// plugin's (TAA brought one), until the camera's `TemporalJitter` or its motion vectors go,
+/// and without motion vectors the AO still runs. Bugs caught: a pattern that moves without a
+/// history (a still image that flickers), `WithTaa` keeping a history without TAA or none with
+/// it, or one that waits forever for motion vectors that are not there (no AO at all).
 #[test]
 fn the_default_keeps_a_history_on_taa_cameras_only() {
     let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
@@ -412,10 +414,22 @@ fn the_default_keeps_a_history_on_taa_cameras_only() {
     let (_, _, texels) = harness.history().expect("no history with TAA");
     let longest = texels.iter().map(|t| t.frames).max();
     assert_eq!(longest, Some(AoTemporal::DEFAULT_MAX_FRAMES), "{longest:?}");
-    // TAA leaves its `TemporalJitter` behind (a still jitter); without it the history goes.
+    // TAA leaves its `TemporalJitter` and motion vectors behind; without either the history
+    // goes, and without motion vectors the AO still runs (a history there could not).
     harness
         .camera_mut()
-        .remove::<(TemporalAntiAliasing, TemporalJitter)>();
+        .remove::<(TemporalAntiAliasing, MotionVectorPrepass)>();
+    let frame = harness.render(4);
+    assert!(
+        harness.history().is_none(),
+        "a history without motion vectors"
+    );
+    let darkest = frame.ao.iter().copied().fold(1.0f32, f32::min);
+    assert!(darkest < 0.9, "no AO with a jitter but no motion vectors");
+    harness.camera_mut().insert(MotionVectorPrepass);
+    harness.render(4);
+    assert!(harness.history().is_some(), "no history with both back");
+    harness.camera_mut().remove::<TemporalJitter>();
     harness.render(4);
     assert!(
         harness.history().is_none(),
