@@ -110,7 +110,9 @@ fn browser_webgpu_times_every_pass_and_the_budget_moves() {
     for level in [AoQuality::Balanced, AoQuality::Ultra, AoQuality::Temporal] {
         let settings = AmbientOcclusion::from(level);
         harness.camera_mut().insert(settings);
-        let frame = harness.render(12);
+        // Enough frames past the timings' warm-up for steady medians: after 12 a CI run once
+        // read HBAO at 2.9x the copy, the copy's few samples still slow (1.56 ms).
+        let frame = harness.render(36);
         let (crease, open) = (
             frame.ao_mean(regions.crease),
             frame.ao_mean(regions.open_floor),
