@@ -6,7 +6,9 @@ use std::path::Path;
 use bevy::pbr::ScreenSpaceAmbientOcclusionQualityLevel;
 use bevy::prelude::*;
 
-use super::rows::{DeviceInfo, ReportRow, ScreenLimitRow, fit_exponent, pareto_front, seed_range};
+use super::rows::{
+    DeviceInfo, ReportRow, ScreenLimitRow, fit_exponent, fmt, pareto_front, scenes, seed_range,
+};
 use super::table;
 use super::{BUDGET_SKILL_TOLERANCE, BUDGET_TIME_TOLERANCE, FLOOR_SAMPLE_FACTOR, SweepConfig};
 use crate::metrics::{OCCLUDED_BELOW, OPEN_FROM};
@@ -23,13 +25,6 @@ const COLUMN_DEFINITIONS: &str = "Error columns (at the error resolution, agains
 - `false_occlusion`: mean darkening (1 - AO) where the reference is at least OPEN: occlusion drawn on open surfaces.\n\
 - `skill`: 1 - MSE / MSE of no AO (AO = 1) at the same radius on the same pixels: 1 is perfect, 0 is no better than no AO.\n\
 - `rmse_vs_screen_limit`: RMSE against the screen-space limit at the same radius: the estimator's own error, which an estimator reading one depth layer can drive to zero.\n";
-
-fn fmt(value: Option<f64>, digits: usize) -> String {
-    match value {
-        Some(v) if v.is_finite() => format!("{v:.digits$}"),
-        _ => String::new(),
-    }
-}
 
 /// The (time, 1 - skill) point of each row of a scene that has both: lower is better on both
 /// axes, and every row's error is relative to no AO at its own radius.
@@ -441,16 +436,6 @@ pub fn write_report(
         }
     }
     Ok(())
-}
-
-fn scenes(rows: &[ReportRow]) -> Vec<String> {
-    let mut scenes: Vec<String> = Vec::new();
-    for r in rows {
-        if !scenes.contains(&r.scene) {
-            scenes.push(r.scene.clone());
-        }
-    }
-    scenes
 }
 
 fn to_markdown(

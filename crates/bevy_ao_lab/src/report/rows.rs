@@ -257,6 +257,25 @@ pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
     front
 }
 
+/// A value with `digits` decimals for `report.md`, empty when absent or not finite.
+pub(super) fn fmt(value: Option<f64>, digits: usize) -> String {
+    match value {
+        Some(v) if v.is_finite() => format!("{v:.digits$}"),
+        _ => String::new(),
+    }
+}
+
+/// The scenes of `rows`, in the order they first appear.
+pub(super) fn scenes(rows: &[ReportRow]) -> Vec<String> {
+    let mut scenes: Vec<String> = Vec::new();
+    for r in rows {
+        if !scenes.contains(&r.scene) {
+            scenes.push(r.scene.clone());
+        }
+    }
+    scenes
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

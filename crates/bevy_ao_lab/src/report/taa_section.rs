@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use bevy::pbr::ScreenSpaceAmbientOcclusionQualityLevel;
 use bevy::prelude::*;
 
-use super::rows::ReportRow;
+use super::rows::{ReportRow, fmt, scenes};
 use super::{COMPARISON_RESOLUTION, SweepConfig};
 use crate::harness::still_taa::{MEASURED_FRAMES, SETTLE_FRAMES, STABLE_LEVELS};
 
@@ -22,16 +22,11 @@ changes by under STABLE levels RMS (TAA's jitter alone moves the edges): of the 
 - `grain`: RMS of the high-pass part (each pixel less its scored 3x3 mean) of the frames' mean \
 less the reference, on the scored pixels: of the AO texture (`grain_ao`), and of the lit image \
 against the image without AO times the reference's AO (`grain_lit`, levels). The reference is \
-two seeds' mean at the report's radius; its own noise is taken out in quadrature. Both count \
+two seeds' mean at the row's radius (Bevy's reach for Bevy's SSAO, as its `skill`); its own \
+noise is taken out in quadrature. Both count \
 detail the configuration misses (a crease narrower than its grid) as well as noise.\n\
 - `skill`: of the last frame's AO texture; `converged`: of the frames' mean (what TAA's \
 history can reach at best, where its clamp keeps it).\n";
-
-fn fmt(value: Option<f64>, digits: usize) -> String {
-    value
-        .filter(|v| v.is_finite())
-        .map_or(String::new(), |v| format!("{v:.digits$}"))
-}
 
 /// Appends the section for every scene with TAA rows; `timed` holds the rows without TAA, whose
 /// times at [`COMPARISON_RESOLUTION`] the table shows.
@@ -46,14 +41,9 @@ pub(super) fn section(md: &mut String, taa_rows: &[ReportRow], timed: &[ReportRo
             .replace("MEASURED", &MEASURED_FRAMES.to_string())
             .replace("STABLE", &STABLE_LEVELS.to_string()),
     );
-    let mut scenes: Vec<&str> = Vec::new();
-    for r in taa_rows {
-        if !scenes.contains(&r.scene.as_str()) {
-            scenes.push(&r.scene);
-        }
-    }
     let size = COMPARISON_RESOLUTION;
-    for scene in scenes {
+    for scene in scenes(taa_rows) {
+        let scene = scene.as_str();
         // Ours by their settings (a preset tag may differ), every other by itself.
         let same = |a: &SweepConfig, b: &SweepConfig| match (a.ours(), b.ours()) {
             (Some(a), Some(b)) => a == b,
