@@ -267,10 +267,26 @@ MUTATIONS = [
     (
         "no-history-planned",
         "src/render/plan.rs",
-        "        if let AoTemporal::Accumulate { max_frames } = settings.temporal {",
-        "        if let (AoTemporal::Accumulate { max_frames }, true) = (settings.temporal, false) {",
-        RENDER + ["taa::after_a_cut_the_default_on_a_taa_camera_shows_its_single_frame_at_once"],
+        "            AoTemporal::Accumulate { max_frames } => Some(max_frames),",
+        "            AoTemporal::Accumulate { .. } => None,",
+        RENDER + ["taa::after_a_cut_a_taa_camera_shows_a_whole_blurred_frame_at_once"],
         "no history runs at all (the cut test must see one start over)",
+    ),
+    (
+        "history-blur-never-narrows",
+        "src/render/shaders/blur_bilateral.wgsl",
+        "let falloff = min(constants.falloff * f32(max(frames, 1u)), constants.max_falloff);",
+        "let falloff = constants.falloff;",
+        RENDER + ["taa::a_long_history_narrows_the_blur_after_it"],
+        "the bilateral blur after a history stays at its whole width however long the history",
+    ),
+    (
+        "history-blur-narrow-after-a-cut",
+        "src/render/shaders/blur_bilateral.wgsl",
+        "let falloff = min(constants.falloff * f32(max(frames, 1u)), constants.max_falloff);",
+        "let falloff = constants.max_falloff;",
+        RENDER + ["taa::after_a_cut_a_taa_camera_shows_a_whole_blurred_frame_at_once"],
+        "the bilateral blur after a history is at its narrowest where the history starts over",
     ),
 ]
 

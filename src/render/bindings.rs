@@ -30,12 +30,14 @@ pub(crate) enum PassBinding {
     HistoryIn,
     /// This frame's AO history.
     HistoryOut,
+    /// This frame's AO history again, read by the blur after it for each texel's frame count.
+    HistoryFrames,
 }
 
 impl PassBinding {
     /// Every binding, in index order.
     #[cfg(test)]
-    pub(crate) const ALL: [Self; 11] = [
+    pub(crate) const ALL: [Self; 12] = [
         Self::Depth,
         Self::Input,
         Self::Output,
@@ -47,6 +49,7 @@ impl PassBinding {
         Self::MotionVectors,
         Self::HistoryIn,
         Self::HistoryOut,
+        Self::HistoryFrames,
     ];
 
     /// The binding's index in group 0, the same in every pass that has it.
@@ -63,6 +66,7 @@ impl PassBinding {
             Self::MotionVectors => 8,
             Self::HistoryIn => 9,
             Self::HistoryOut => 10,
+            Self::HistoryFrames => 11,
         }
     }
 
@@ -82,6 +86,7 @@ impl PassBinding {
             Self::MotionVectors => "motion_vectors",
             Self::HistoryIn => "history_in",
             Self::HistoryOut => "history_out",
+            Self::HistoryFrames => "history_frames",
         }
     }
 }
@@ -107,6 +112,7 @@ impl AoPassKey {
                 bindings.extend(self.has_constants().then_some(Constants));
                 bindings.extend(self.reads_depth_pyramid().then_some(DepthPyramid));
                 bindings.extend(self.reads_back_faces().then_some(BackFaceDepth));
+                bindings.extend(self.reads_history_frames().then_some(HistoryFrames));
                 bindings
             }
         }
@@ -162,7 +168,17 @@ mod tests {
             (hbao(false, ThicknessSource::BackFaces), hbao_source),
             (AoPassKey::BlurBox, include_str!("shaders/blur_box.wgsl")),
             (
-                AoPassKey::BlurBilateral { horizontal: true },
+                AoPassKey::BlurBilateral {
+                    horizontal: true,
+                    after_history: false,
+                },
+                include_str!("shaders/blur_bilateral.wgsl"),
+            ),
+            (
+                AoPassKey::BlurBilateral {
+                    horizontal: false,
+                    after_history: true,
+                },
                 include_str!("shaders/blur_bilateral.wgsl"),
             ),
             (AoPassKey::Upsample, include_str!("shaders/upsample.wgsl")),
@@ -228,6 +244,6 @@ mod tests {
             );
         }
         let all: Vec<u32> = PassBinding::ALL.iter().map(|b| b.index()).collect();
-        assert_eq!(all, (0..11).collect::<Vec<u32>>());
+        assert_eq!(all, (0..12).collect::<Vec<u32>>());
     }
 }

@@ -55,6 +55,8 @@ pub(crate) struct BilateralConstants {
     falloff: f32,
     /// Weight `exp2(-(sharpness * depth difference / centre depth)^2)`.
     sharpness: f32,
+    /// After the history: the largest falloff a long history narrows the Gaussian to.
+    max_falloff: f32,
 }
 
 /// `TemporalConstants` in `temporal.wgsl`.
@@ -114,10 +116,12 @@ pub(crate) fn encode(
                 false => radius,
             };
             let sigma = (radius as f32 + 1.0) * 0.5;
+            let min_sigma = AoBlur::HISTORY_MIN_SIGMA;
             Some(bytes(&BilateralConstants {
                 radius: radius as i32,
                 falloff: 1.0 / (2.0 * sigma * sigma),
                 sharpness,
+                max_falloff: 1.0 / (2.0 * min_sigma * min_sigma),
             }))
         }
         (AoPassKey::Temporal { frames, .. }, _, _) => Some(bytes(&TemporalConstants {
@@ -318,6 +322,7 @@ mod layout_tests {
             radius: -3,
             falloff: 0.25,
             sharpness: 40.0,
+            max_falloff: 2.5,
         };
         assert_same_layout(
             include_str!("shaders/blur_bilateral.wgsl"),
@@ -327,6 +332,7 @@ mod layout_tests {
                 ("radius", (-3i32).to_le_bytes().to_vec()),
                 ("falloff", f32_bytes(&[0.25])),
                 ("sharpness", f32_bytes(&[40.0])),
+                ("max_falloff", f32_bytes(&[2.5])),
             ],
         );
 

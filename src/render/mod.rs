@@ -153,6 +153,7 @@ pub(crate) fn build(app: &mut App) {
     load_shader_library!(app, "shaders/ao_common.wgsl");
     load_shader_library!(app, "shaders/pass_bindings.wgsl");
     load_shader_library!(app, "shaders/hbao_thesis.wgsl");
+    load_shader_library!(app, "shaders/history.wgsl");
     embedded_asset!(app, "shaders/ssao.wgsl");
     embedded_asset!(app, "shaders/hbao.wgsl");
     embedded_asset!(app, "shaders/blur_box.wgsl");

@@ -201,8 +201,12 @@ pub(crate) enum AoPassKey {
     },
     /// The box blur over one noise tile.
     BlurBox,
-    /// One direction of the bilateral blur.
-    BlurBilateral { horizontal: bool },
+    /// One direction of the bilateral blur; `after_history`: it follows the temporal pass and
+    /// narrows with each texel's history (binding 11).
+    BlurBilateral {
+        horizontal: bool,
+        after_history: bool,
+    },
     /// The joint bilateral upsample from half resolution.
     Upsample,
     /// The temporal accumulation: blends the AO into the reprojected history, whose sample
@@ -236,6 +240,18 @@ impl AoPassKey {
             self,
             Self::Hbao {
                 thickness: ThicknessSource::BackFaces,
+                ..
+            }
+        )
+    }
+
+    /// Whether the pass reads this frame's history for its frame counts (binding 11): the
+    /// bilateral blur after the history.
+    pub(crate) fn reads_history_frames(self) -> bool {
+        matches!(
+            self,
+            Self::BlurBilateral {
+                after_history: true,
                 ..
             }
         )
@@ -367,44 +383,54 @@ impl PassPlan {
             output: to,
             half_resolution,
         };
-        match blur {
+        // Where the last pass wrote, and the other AO texture on the grid.
+        let last_and_other = |passes: &[PlannedPass]| {
+            let last = passes.last().map_or(Ao, |p| p.output);
+            (last, if last == Ao { Scratch } else { Ao })
+        };
+        let history = match settings.temporal {
+            AoTemporal::Accumulate { max_frames } => Some(max_frames),
+            _ => None,
+        };
+        // The bilateral blur runs after the history and narrows where the history is long (a
+        // texel just started over gets the whole blur, a converged one a light one); the box
+        // blur, which cancels exactly one noise tile, runs before it.
+        let blur_after_history = history.is_some() && matches!(blur, AoBlur::Bilateral { .. });
+        let blur_passes = |passes: &mut Vec<PlannedPass>| match blur {
             AoBlur::None => {}
             AoBlur::Box4x4 => {
-                passes.push(blur_pass(AoPass::BlurBox, AoPassKey::BlurBox, Ao, Scratch))
+                let (last, other) = last_and_other(passes);
+                passes.push(blur_pass(AoPass::BlurBox, AoPassKey::BlurBox, last, other))
             }
-            AoBlur::Bilateral { .. } => passes.extend([
-                blur_pass(
-                    AoPass::BlurBilateralX,
-                    AoPassKey::BlurBilateral { horizontal: true },
-                    Ao,
-                    Scratch,
-                ),
-                blur_pass(
-                    AoPass::BlurBilateralY,
-                    AoPassKey::BlurBilateral { horizontal: false },
-                    Scratch,
-                    Ao,
-                ),
-            ]),
+            AoBlur::Bilateral { .. } => {
+                let (last, other) = last_and_other(passes);
+                let key = |horizontal| AoPassKey::BlurBilateral {
+                    horizontal,
+                    after_history: blur_after_history,
+                };
+                passes.extend([
+                    blur_pass(AoPass::BlurBilateralX, key(true), last, other),
+                    blur_pass(AoPass::BlurBilateralY, key(false), other, last),
+                ])
+            }
+        };
+        if !blur_after_history {
+            blur_passes(&mut passes);
         }
-        if let AoTemporal::Accumulate { max_frames } = settings.temporal {
-            // The cosine estimator weights its slices by their measure; unblurred, each frame's
-            // few slices must be weighted so too (blurred, a texel mixes its neighbours' slices).
+        if let Some(max_frames) = history {
+            // The cosine estimator weights its slices by their measure; a history of unblurred
+            // frames must weight each frame's few slices so too (blurred before the history, a
+            // texel mixes its neighbours' slices).
             let weighted_slices = match key {
                 AoPassKey::Hbao {
                     estimator: HbaoEstimator::Cosine,
                     directions,
                     ..
-                } if *blur == AoBlur::None => directions.div_ceil(2),
+                } if *blur == AoBlur::None || blur_after_history => directions.div_ceil(2),
                 _ => 0,
             };
-            // After the blur, on the AO's grid: the history keeps the spatially filtered AO, and
-            // at half resolution it costs a quarter of the texels.
-            let last = passes.last().map_or(Ao, |p| p.output);
-            let other = match last {
-                Ao => Scratch,
-                _ => Ao,
-            };
+            // On the AO's grid: at half resolution it costs a quarter of the texels.
+            let (last, other) = last_and_other(&passes);
             passes.push(blur_pass(
                 AoPass::Temporal,
                 AoPassKey::Temporal {
@@ -414,6 +440,9 @@ impl PassPlan {
                 last,
                 other,
             ));
+            if blur_after_history {
+                blur_passes(&mut passes);
+            }
         }
         if half_resolution {
             let last = passes.last().map_or(Ao, |p| p.output);

@@ -17,7 +17,10 @@ pub enum AoBlur {
     Box4x4,
     /// Depth-aware separable cross-bilateral blur (gl_ssao): Gaussian in screen space, weights
     /// falling off with the view-depth difference relative to the pixel's depth, so edges stay
-    /// sharp and slanted floors stay blurred at every distance.
+    /// sharp and slanted floors stay blurred at every distance. With a history
+    /// ([`AoTemporal::Accumulate`](crate::AoTemporal)) it runs after the history and narrows
+    /// where the history is long: its Gaussian's variance over the texel's frames, down to
+    /// [`AoBlur::HISTORY_MIN_SIGMA`].
     Bilateral {
         /// Half-width in pixels, 1 to [`MAX_BLUR_RADIUS`](crate::MAX_BLUR_RADIUS); at
         /// [`AoResolution::Half`](crate::AoResolution::Half) half as many texels (rounded up),
@@ -31,6 +34,11 @@ pub enum AoBlur {
 }
 
 impl AoBlur {
+    /// The narrowest Gaussian (sigma in texels of the AO's grid) the bilateral blur after a
+    /// history narrows to: a long history's mean still carries a per-texel error (its frames'
+    /// strata are the same at a texel every cycle) that this much blur evens out.
+    pub const HISTORY_MIN_SIGMA: f32 = 0.5;
+
     /// The seed's HBAO blur: radius 4 pixels, sharpness 40.
     pub fn bilateral() -> Self {
         Self::Bilateral {

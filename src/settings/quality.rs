@@ -17,12 +17,9 @@ use super::{
 /// share of no AO's squared error removed against a ray-traced reference on the showcase scene
 /// (1 is perfect, 0 no better than no AO; Bevy's SSAO High: 0.33).
 ///
-/// Only [`AoQuality::Temporal`] keeps a history over frames (see `docs/temporal.md`): its numbers
-/// are those of `report/cpu-llvmpipe-llvm-15-0-6-256-bits/temporal_weighted/` (Bevy High 554 ms
-/// there), skill after 16 frames of a still camera and along a slow orbit. It is on that run's
-/// 1080p front and the most accurate level per millisecond, but not the default: a history
-/// ghosts behind moving occluders, starts over at every cut, and needs motion vectors, whose
-/// GPU cost no GPU has measured yet. The others blur instead.
+/// [`AoQuality::Temporal`] keeps a history over frames on every camera (see
+/// `docs/temporal.md`): it is not the default, since a history ghosts behind moving
+/// occluders, starts over at every cut and needs motion vectors.
 /// On a camera with TAA every level keeps its own history ([`AoTemporal::WithTaa`], the
 /// default), which holds its blurred AO still under TAA's jitter (`docs/benchmarks.md`: every
 /// level then flickers several times less than Bevy's SSAO High there), at the cost of the
@@ -55,14 +52,13 @@ pub enum AoQuality {
     /// below it at over three times its time.
     Ultra,
     /// One slice (2 directions) of [`AoQuality::TEMPORAL_STEPS`] steps per side at half
-    /// resolution, unblurred, with a history over 16 frames ([`AoTemporal::accumulate`]),
-    /// whose frames add up to a pass of 16 slices: 0.23x Bevy's SSAO High, skill 0.804 after 16
-    /// frames of a still camera and 0.810 along a slow orbit (0.930 and 0.932 on the hard
-    /// cases). The first frame after a cut reads 0.48 (0.78 after 4 frames, in
-    /// `aligned_histories/`, whose histories all start at the same stratum); a moving occluder's
-    /// old shadow lingers up to 0.05 dark and fades over about 16 frames. Adds Bevy's
-    /// motion-vector prepass (below this machine's noise in that run, 46 ms in
-    /// `aligned_histories/`: no GPU has measured it).
+    /// resolution with a history over 16 frames ([`AoTemporal::accumulate`]), whose frames add
+    /// up to a pass of 16 slices, and the bilateral blur after the history, which narrows as
+    /// the history grows: a pixel that starts over (a cut, a disocclusion) shows a whole blurred
+    /// frame, a converged one keeps what its frames resolve. A moving occluder's old shadow
+    /// lingers up to [`AoTemporal::CLAMP_MARGIN`] dark and fades over about 16 frames. Adds
+    /// Bevy's motion-vector prepass (a TAA camera has one already). Its cost and skill are in
+    /// the report's TAA section (`docs/benchmarks.md`).
     Temporal,
 }
 
@@ -113,7 +109,7 @@ impl AoQuality {
                 ..HbaoSettings::default()
             })
             .with_resolution(AoResolution::Half)
-            .with_blur(AoBlur::None)
+            .with_blur(AoBlur::bilateral())
             .with_temporal(AoTemporal::accumulate()),
             Self::High => hbao
                 .with_preset(AoPreset::Medium)

@@ -49,6 +49,11 @@ impl TaaCameraItem<'_, '_> {
 /// that is already averaged; measured on the lit image, the two lag no more together than
 /// apart (`docs/temporal.md`).
 ///
+/// The history comes before the bilateral blur ([`AoBlur::Bilateral`](crate::AoBlur)), which
+/// narrows where it is long: a pixel that just started over (a cut, a disocclusion, a resize)
+/// shows a whole blurred frame at once, a converged one keeps the detail its many frames
+/// resolve. The box blur comes before the history.
+///
 /// Costs: the motion-vector prepass (Bevy's `MotionVectorPrepass`, added to the camera while
 /// the history is on and removed after, 4 bytes per pixel; a TAA camera has one already), one
 /// pass at the AO's resolution, and two history textures of 4 bytes per AO texel (1 byte per
@@ -74,8 +79,9 @@ pub enum AoTemporal {
     },
     /// Blend each frame into the reprojected history: frame k after a reset is weighted
     /// `1 / k` (the history is then the exact mean of the frames so far), and from
-    /// `max_frames` on `1 / max_frames`. Frames of an unblurred cosine HBAO pass are weighted
-    /// by their slices' share of the hemisphere, `w / (k - 1 + w)` (mean weight 1), as the pass
+    /// `max_frames` on `1 / max_frames`. Frames of a cosine HBAO pass not blurred before the
+    /// history (no blur, or the bilateral blur, which follows it) are weighted by their slices'
+    /// share of the hemisphere, `w / (k - 1 + w)` (mean weight 1), as the pass
     /// weighs its own slices, so a history of one-slice frames is the mean a pass of many
     /// slices computes.
     Accumulate {

@@ -497,9 +497,13 @@ fn score_still_taa(
     camera.insert(plan.camera_pose);
     camera.get_mut::<Camera>().unwrap().is_active = true;
     let ruler = StillTaaRuler::new(harness, rays, &[REPORT_RADIUS, BEVY_SSAO_RADIUS])?;
-    for config in &plan.configs {
-        // At the configuration's own radius (Bevy's reach for Bevy's SSAO).
-        let radius = config.radius();
+    // At each radius the configuration is scored at without TAA (Bevy's SSAO at its reach and
+    // at ours: its grain compares with ours only against the same reference).
+    let scored = plan
+        .configs
+        .iter()
+        .flat_map(|config| config.scored_radii().into_iter().map(move |r| (config, r)));
+    for (config, radius) in scored {
         let Some(template) = rows.iter().find(|r| {
             r.row.config == *config
                 && r.radius == Some(radius)

@@ -204,11 +204,12 @@ fn half_resolution_back_faces_are_rasterised_at_the_grid_pixels() {
     );
 }
 
-/// The temporal pass runs after the blur on the AO's grid (before the upsample at half
-/// resolution), reads what the pass before it wrote into the other AO texture, and its two
-/// histories count at 4 bytes per AO texel.
+/// The temporal pass runs on the AO's grid (before the upsample at half resolution): after the
+/// box blur, before the bilateral blur (which then reads the history's frame counts), right
+/// after the AO pass without a blur; it reads what the pass before it wrote into the other AO
+/// texture, and its two histories count at 4 bytes per AO texel.
 #[test]
-fn temporal_follows_the_blur_on_the_grid_and_counts_two_histories() {
+fn temporal_precedes_the_bilateral_blur_on_the_grid_and_counts_two_histories() {
     let target = UVec2::new(1281, 721);
     for half in [false, true] {
         for blur in [AoBlur::None, AoBlur::Box4x4, AoBlur::bilateral()] {
@@ -228,9 +229,34 @@ fn temporal_follows_the_blur_on_the_grid_and_counts_two_histories() {
             assert_eq!(after.history_frames(), Some(8));
             let names = passes(&after);
             let at = names.iter().position(|&p| p == AoPass::Temporal).unwrap();
-            // Everything before it is the plain plan's, up to (not including) the upsample.
-            assert_eq!(names[..at], passes(&before)[..at]);
-            assert_eq!(names.len(), passes(&before).len() + 1);
+            // The plain plan with the temporal pass inserted after the AO pass (bilateral) or
+            // after the blur (box, none).
+            let inserted_at = match blur {
+                AoBlur::Bilateral { .. } => 1,
+                AoBlur::Box4x4 => 2,
+                AoBlur::None => 1,
+            };
+            assert_eq!(at, inserted_at, "{blur:?}: {names:?}");
+            let mut expected = passes(&before);
+            expected.insert(inserted_at, AoPass::Temporal);
+            assert_eq!(names, expected);
+            for planned in after.passes() {
+                let after_history = matches!(
+                    planned.key,
+                    AoPassKey::BlurBilateral {
+                        after_history: true,
+                        ..
+                    }
+                );
+                assert_eq!(
+                    after_history,
+                    matches!(
+                        planned.pass,
+                        AoPass::BlurBilateralX | AoPass::BlurBilateralY
+                    ),
+                    "{planned:?}"
+                );
+            }
             let temporal_pass = after.passes()[at];
             assert_eq!(temporal_pass.half_resolution, half);
             assert_eq!(

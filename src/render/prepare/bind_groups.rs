@@ -117,7 +117,9 @@ pub(crate) fn prepare_ao_bind_groups(
                         }
                         PassBinding::MotionVectors => prepass.motion_vectors_view()?.into_binding(),
                         PassBinding::HistoryIn => history?.0.into_binding(),
-                        PassBinding::HistoryOut => history?.1.into_binding(),
+                        PassBinding::HistoryOut | PassBinding::HistoryFrames => {
+                            history?.1.into_binding()
+                        }
                     })
                 };
                 let entries = planned

@@ -210,7 +210,9 @@ impl AoPipelines {
                     // Motion vectors are multisampled exactly when depth is (the camera's MSAA).
                     PassBinding::MotionVectors if key.multisampled_depth => multisampled_float,
                     PassBinding::MotionVectors => float_texture,
-                    PassBinding::HistoryIn => texture_2d(TextureSampleType::Uint),
+                    PassBinding::HistoryIn | PassBinding::HistoryFrames => {
+                        texture_2d(TextureSampleType::Uint)
+                    }
                     PassBinding::HistoryOut => {
                         texture_storage_2d(HISTORY_FORMAT, StorageTextureAccess::WriteOnly)
                     }
@@ -345,8 +347,12 @@ impl SpecializedComputePipeline for AoPipelines {
             AoPassKey::DepthPyramid => {
                 ("bevy_ao_depth_pyramid_pipeline", &self.depth_pyramid_shader)
             }
-            AoPassKey::BlurBilateral { horizontal } => {
+            AoPassKey::BlurBilateral {
+                horizontal,
+                after_history,
+            } => {
                 flag(horizontal, "BLUR_HORIZONTAL");
+                flag(after_history, "AFTER_HISTORY");
                 (
                     "bevy_ao_blur_bilateral_pipeline",
                     &self.blur_bilateral_shader,

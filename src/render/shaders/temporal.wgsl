@@ -8,6 +8,7 @@
     normal_from_depth, PassPixel, surface_pixel,
 }
 #import bevy_ao::common::{ScreenRect, uv_from_ndc, view_position_of}
+#import bevy_ao::history::{History, pack_history, unpack_history}
 #ifdef WEIGHTED_SLICES
 #import bevy_ao::common::{
     view_vector, temporal_shift, slice_rotation, first_direction, rotated, slice_axis,
@@ -41,22 +42,6 @@ struct TemporalConstants {
 @group(0) @binding(9) var history_in: texture_2d<u32>;
 @group(0) @binding(10) var history_out: texture_storage_2d<r32uint, write>;
 
-// One history texel: accumulated visibility, the frames it averages (0: none) and the view
-// depth of the surface it saw.
-struct History {
-    ao: f32,
-    frames: u32,
-    depth: f32,
-}
-
-// Bits 0-15 the depth as binary16, 16-27 the visibility as 12-bit unorm, 28-31 frames - 1
-// (`HistoryTexel` in temporal.rs unpacks it on the CPU).
-fn pack_history(h: History) -> u32 {
-    let depth = pack2x16float(vec2(h.depth, 0.0)) & 0xffffu;
-    let ao = u32(round(clamp(h.ao, 0.0, 1.0) * 4095.0));
-    return depth | (ao << 16u) | ((clamp(h.frames, 1u, 16u) - 1u) << 28u);
-}
-
 // The visibility a blend stores: `result` on the history's 12-bit grid, rounded to nearest,
 // except where that stores `kept` again while this frame lies more than half a step from it:
 // then one step towards this frame. Rounding alone stalls up to max_frames / 2 steps short of
@@ -68,14 +53,6 @@ fn stored_visibility(result: f32, kept: f32, current: f32) -> f32 {
         return (stored + sign(towards)) / 4095.0;
     }
     return stored / 4095.0;
-}
-
-// A texel never written holds 0: depth 0, which no surface has, so it reads as no history.
-fn unpack_history(bits: u32) -> History {
-    let depth = unpack2x16float(bits & 0xffffu).x;
-    let ao = f32((bits >> 16u) & 0xfffu) / 4095.0;
-    let frames = select(0u, (bits >> 28u) + 1u, depth > 0.0);
-    return History(ao, frames, depth);
 }
 
 // Where the motion vectors and the camera's own motion disagree by more than this many pixels,

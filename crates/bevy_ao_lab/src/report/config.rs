@@ -459,12 +459,12 @@ impl SweepConfig {
                     }
                 }
             }
-            // The one slice of TEMPORAL_STEPS blurred, alone and with its history under TAA: a
-            // level whose history (after the blur) adds slices while its first frame is blurred.
-            let blurred = one_slice.with_blur(AoBlur::bilateral());
+            // The one slice of TEMPORAL_STEPS unblurred, alone and with its history: what the
+            // blur after the history adds to `AoQuality::Temporal`.
+            let unblurred = one_slice.with_blur(AoBlur::None);
             for temporal in [AoTemporal::Off, AoTemporal::accumulate()] {
                 configs.push(SweepConfig::Ao {
-                    settings: blurred.with_temporal(temporal),
+                    settings: unblurred.with_temporal(temporal),
                     preset: AoPreset::Low,
                 });
             }
@@ -556,16 +556,16 @@ mod tests {
                 "hbao-cosine-half-temporal/2x4/bilateral",
                 "hbao-cosine-half-temporal/low/none",
                 "hbao-cosine-half-temporal/low/bilateral",
-                "hbao-cosine-half/2x8/none",
-                "hbao-cosine-half-temporal/2x8/none",
-                "hbao-cosine-back_faces-half/2x8/none",
-                "hbao-cosine-back_faces-half-temporal/2x8/none",
-                "hbao-cosine-half/2x12/none",
-                "hbao-cosine-half-temporal/2x12/none",
-                "hbao-cosine-back_faces-half/2x12/none",
-                "hbao-cosine-back_faces-half-temporal/2x12/none",
                 "hbao-cosine-half/2x8/bilateral",
                 "hbao-cosine-half-temporal/2x8/bilateral",
+                "hbao-cosine-back_faces-half/2x8/bilateral",
+                "hbao-cosine-back_faces-half-temporal/2x8/bilateral",
+                "hbao-cosine-half/2x12/bilateral",
+                "hbao-cosine-half-temporal/2x12/bilateral",
+                "hbao-cosine-back_faces-half/2x12/bilateral",
+                "hbao-cosine-back_faces-half-temporal/2x12/bilateral",
+                "hbao-cosine-half/2x8/none",
+                "hbao-cosine-half-temporal/2x8/none",
                 "hbao-cosine-half/default/bilateral",
                 "bevy_ssao/ultra/denoise",
                 "floor/-/none",

@@ -7,7 +7,7 @@ use bevy::pbr::ScreenSpaceAmbientOcclusionQualityLevel;
 use bevy::prelude::*;
 
 use super::rows::{ReportRow, fmt, scenes};
-use super::{COMPARISON_RESOLUTION, SweepConfig};
+use super::{COMPARISON_RESOLUTION, REPORT_RADIUS, SweepConfig};
 use crate::harness::still_taa::{MEASURED_FRAMES, SETTLE_FRAMES, STABLE_LEVELS};
 
 /// What the section's columns mean.
@@ -22,8 +22,8 @@ changes by under STABLE levels RMS (TAA's jitter alone moves the edges): of the 
 - `grain`: RMS of the high-pass part (each pixel less its scored 3x3 mean) of the frames' mean \
 less the reference, on the scored pixels: of the AO texture (`grain_ao`), and of the lit image \
 against the image without AO times the reference's AO (`grain_lit`, levels). The reference is \
-two seeds' mean at the row's radius (Bevy's reach for Bevy's SSAO, as its `skill`); its own \
-noise is taken out in quadrature. Both count \
+two seeds' mean at the row's `radius` (Bevy's SSAO has a row at its reach and one at ours, \
+as without TAA); its own noise is taken out in quadrature. Both count \
 detail the configuration misses (a crease narrower than its grid) as well as noise.\n\
 - `skill`: of the last frame's AO texture; `converged`: of the frames' mean (what TAA's \
 history can reach at best, where its clamp keeps it).\n";
@@ -65,9 +65,9 @@ pub(super) fn section(md: &mut String, taa_rows: &[ReportRow], timed: &[ReportRo
         let rows: Vec<&ReportRow> = taa_rows.iter().filter(|r| r.scene == scene).collect();
         let _ = writeln!(
             md,
-            "\n### Scene `{scene}`\n\n| configuration | ms {}x{} with TAA | x Bevy High | skill | converged \
-             | flicker_ao | flicker_lit | > 4 levels | grain_ao | grain_lit |\n\
-             |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+            "\n### Scene `{scene}`\n\n| configuration | radius | ms {}x{} with TAA | x Bevy High | skill \
+             | converged | flicker_ao | flicker_lit | > 4 levels | grain_ao | grain_lit |\n\
+             |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
             size.x, size.y
         );
         for r in &rows {
@@ -76,8 +76,9 @@ pub(super) fn section(md: &mut String, taa_rows: &[ReportRow], timed: &[ReportRo
             let ms = ms_at(&r.row.config.under_taa());
             let _ = writeln!(
                 md,
-                "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 r.row.config.label(),
+                fmt(r.radius.map(f64::from), 2),
                 fmt(ms, 1),
                 fmt(ms.zip(bevy_ms).map(|(a, b)| a / b), 2),
                 fmt(r.skill(), 3),
@@ -89,9 +90,11 @@ pub(super) fn section(md: &mut String, taa_rows: &[ReportRow], timed: &[ReportRo
                 fmt(Some(taa.lit_grain), 3),
             );
         }
-        let Some(bevy) = rows.iter().find_map(|r| match r.row.config == bevy_high {
-            true => r.taa,
-            false => None,
+        // Scored against the same reference as ours: at the report's radius.
+        let Some(bevy) = rows.iter().find_map(|r| {
+            (r.row.config == bevy_high && r.radius == Some(REPORT_RADIUS))
+                .then_some(r.taa)
+                .flatten()
         }) else {
             continue;
         };
@@ -109,8 +112,9 @@ pub(super) fn section(md: &mut String, taa_rows: &[ReportRow], timed: &[ReportRo
             .count();
         let _ = writeln!(
             md,
-            "\nAgainst Bevy's SSAO High (lit flicker {:.3}, lit grain {:.3}): {calmer} of {} of \
-             our configurations flicker as little or less, {finer} have as little grain or less.",
+            "\nAgainst Bevy's SSAO High at the report's radius, the same reference as ours (lit \
+             flicker {:.3}, lit grain {:.3}): {calmer} of {} of our configurations flicker as \
+             little or less, {finer} have as little grain or less.",
             bevy.lit_flicker,
             bevy.lit_grain,
             ours.len()
@@ -143,7 +147,8 @@ mod tests {
 
     /// Bugs guarded: a TAA row timed without the history it keeps under TAA (the default's
     /// plain row, 10 ms, instead of the same settings with their history, 12 ms), Bevy's own
-    /// row counted among ours, or the count taken on grain where flicker is meant.
+    /// row counted among ours, the count taken on grain where flicker is meant, or against
+    /// Bevy's row at its own reach (another reference) instead of the one at ours.
     #[test]
     fn taa_rows_are_timed_with_their_history_and_counted_against_bevy_high() {
         let small = UVec2::new(320, 180);
@@ -161,15 +166,20 @@ mod tests {
             row(with_history, COMPARISON_RESOLUTION, 12.0, None),
             row(high.clone(), COMPARISON_RESOLUTION, 40.0, None),
         ];
+        let at_radius = |row: ReportRow, radius: f32| ReportRow {
+            radius: Some(radius),
+            ..row
+        };
         let taa_rows = [
-            row(SweepConfig::Default, small, 1.0, Some((0.1, 2.5))),
-            row(fast, small, 1.0, Some((0.5, 1.0))),
-            row(high, small, 1.0, Some((0.3, 2.0))),
+            at_radius(row(SweepConfig::Default, small, 1.0, Some((0.1, 2.5))), 0.5),
+            at_radius(row(fast, small, 1.0, Some((0.5, 1.0))), 0.5),
+            at_radius(row(high.clone(), small, 1.0, Some((0.05, 0.5))), 0.73),
+            at_radius(row(high, small, 1.0, Some((0.3, 2.0))), REPORT_RADIUS),
         ];
         let mut md = String::new();
         section(&mut md, &taa_rows, &timed);
         assert!(
-            md.contains("| `hbao-cosine-half/default/bilateral` | 12.0 | 0.30 |"),
+            md.contains("| `hbao-cosine-half/default/bilateral` | 0.50 | 12.0 | 0.30 |"),
             "{md}"
         );
         assert!(

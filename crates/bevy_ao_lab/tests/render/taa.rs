@@ -4,7 +4,7 @@
 
 use bevy::anti_alias::taa::TemporalAntiAliasing;
 use bevy::prelude::*;
-use bevy_ao::{AmbientOcclusion, AoBlur, AoPreset, AoTemporal, HbaoSettings};
+use bevy_ao::{AmbientOcclusion, AoBlur, AoPreset, AoQuality, AoTemporal, HbaoSettings};
 use bevy_ao_lab::ground_truth::{
     ReferenceCamera, ReferenceScene, ReferenceSettings, render_reference,
 };
@@ -143,67 +143,117 @@ fn taa_over_the_ao_history_ghosts_no_more_than_the_two_apart() {
     );
 }
 
-/// No cut penalty: on a TAA camera the default keeps a history, and the first frame after a
-/// cut (a 40 degree turn, past `AoTemporal::CUT_ANGLE`, after 40 frames elsewhere) is its
-/// blurred single frame, since the history follows the blur: on the showcase at 320x180 its
-/// skill against the reference is within 0.02 of the same settings without a history on the
-/// same camera (two noise strata of one pattern differ by about that; measured 0.772 against
-/// 0.772), and it is AO (above 0.7: no AO scores 0). Bugs caught: a cut that keeps the old view's
-/// history (a ghost of the other pose), a history before the blur (the first frame unblurred:
-/// `AoQuality::Temporal`'s, unblurred, reads 0.45 there).
+/// The skill against the ray-traced reference at the report's radius of AO read on the
+/// showcase at 320x180, on the scored pixels (no sky, no silhouette mismatch).
+struct ShowcaseSkill {
+    truth: AoImage,
+    scored: Vec<bool>,
+}
+
+impl ShowcaseSkill {
+    fn new(harness: &mut Harness, depth: &[f32]) -> Self {
+        let camera = harness.camera;
+        let world = harness.app.world_mut();
+        let reference_scene = ReferenceScene::from_world(world).unwrap();
+        let view = ReferenceCamera::from_world(world, camera).unwrap();
+        let settings = ReferenceSettings {
+            radius: REPORT_RADIUS,
+            ..ReferenceSettings::default()
+        };
+        let reference = render_reference(&reference_scene, &view, &settings);
+        Self {
+            scored: reference.scored_mask(depth, MISMATCH_TOLERANCE),
+            truth: AoImage::new(320, 180, reference.ao).unwrap(),
+        }
+    }
+
+    fn of(&self, ao: Vec<f32>) -> f64 {
+        let image = AoImage::new(320, 180, ao).unwrap();
+        compare_surface(&image, &self.truth, &self.scored)
+            .unwrap()
+            .skill
+    }
+}
+
+/// No cut penalty: on a TAA camera the default and `AoQuality::Temporal` keep a history, and
+/// the first frame after a cut (a 40 degree turn, past `AoTemporal::CUT_ANGLE`, after 40 frames
+/// elsewhere) has the whole bilateral blur, which runs after the history and narrows only as the
+/// history grows: on the showcase at 320x180 each first frame's skill against the reference is
+/// within 0.02 of the default's single frame without a history on the same camera (two noise
+/// strata of one pattern differ by about that; measured: the default 0.772, Temporal 0.768,
+/// against 0.772), and it is AO (above 0.7: no AO scores 0). Bugs caught: a cut that keeps the
+/// old view's history (a ghost of the other pose), the blur not at its widest where the history
+/// starts over (Temporal's unblurred first frame reads 0.45 there).
 #[test]
-fn after_a_cut_the_default_on_a_taa_camera_shows_its_single_frame_at_once() {
+fn after_a_cut_a_taa_camera_shows_a_whole_blurred_frame_at_once() {
     let scene = BenchScene::Showcase;
     let mut harness = Harness::new(320, 180, bench_scene(scene));
     let pose = scene.camera_pose();
     let elsewhere = path_pose(pose, 80);
-    harness.camera_mut().insert((
-        TemporalAntiAliasing::default(),
-        AmbientOcclusion::default(),
-        elsewhere,
-    ));
-    harness.render(40);
     let camera = harness.camera;
-    harness.camera_mut().insert(pose);
-    harness.update();
-    let (first, depth) = harness.output_now(camera).expect("the AO output");
-    let (_, _, texels) = harness
-        .history()
-        .expect("the default keeps a history under TAA");
-    let longest = texels.iter().map(|t| t.frames).max();
-    assert_eq!(
-        longest,
-        Some(1),
-        "the history did not start over at the cut"
-    );
-    let world = harness.app.world_mut();
-    let reference_scene = ReferenceScene::from_world(world).unwrap();
-    let view = ReferenceCamera::from_world(world, camera).unwrap();
-    let settings = ReferenceSettings {
-        radius: REPORT_RADIUS,
-        ..ReferenceSettings::default()
-    };
-    let reference = render_reference(&reference_scene, &view, &settings);
-    let scored = reference.scored_mask(&depth, MISMATCH_TOLERANCE);
-    let truth = AoImage::new(320, 180, reference.ao.clone()).unwrap();
-    let skill = |ao: Vec<f32>| {
-        let image = AoImage::new(320, 180, ao).unwrap();
-        compare_surface(&image, &truth, &scored).unwrap().skill
-    };
-    let after_cut = skill(first);
+    harness
+        .camera_mut()
+        .insert((TemporalAntiAliasing::default(), pose));
     harness
         .camera_mut()
         .insert(AmbientOcclusion::default().with_temporal(AoTemporal::Off));
     harness.render(8);
-    let (single, _) = harness.output_now(camera).expect("the AO output");
-    let single = skill(single);
-    println!("first frame after the cut: skill {after_cut:.3}; without a history {single:.3}");
+    let (single, depth) = harness.output_now(camera).expect("the AO output");
+    let skill = ShowcaseSkill::new(&mut harness, &depth);
+    let single = skill.of(single);
     assert!(
         single > 0.7,
         "skill {single:.3} without a history: is the AO on?"
     );
+    for (name, settings) in [
+        ("the default", AmbientOcclusion::default()),
+        ("Temporal", AoQuality::Temporal.settings()),
+    ] {
+        harness.camera_mut().insert((settings, elsewhere));
+        harness.render(40);
+        harness.camera_mut().insert(pose);
+        harness.update();
+        let (first, _) = harness.output_now(camera).expect("the AO output");
+        let (_, _, texels) = harness.history().expect("a history under TAA");
+        let longest = texels.iter().map(|t| t.frames).max();
+        assert_eq!(longest, Some(1), "{name}: the history did not start over");
+        let after_cut = skill.of(first);
+        println!("{name}: first frame after the cut: skill {after_cut:.3}; single {single:.3}");
+        assert!(
+            after_cut >= single - 0.02,
+            "{name}: the first frame after a cut scores {after_cut:.3}, a single frame {single:.3}"
+        );
+    }
+}
+
+/// The bilateral blur after a long history is a light one: after 40 still frames on a TAA
+/// camera, `AoQuality::Temporal` (its blur narrowed to `AoBlur::HISTORY_MIN_SIGMA` where the
+/// history is full) scores at least the same level without a blur minus 0.005 on the showcase
+/// at 320x180, where the whole blur after the history costs the detail a converged history
+/// resolves. Measured: narrowed VALUE_N, unblurred VALUE_U, the whole blur VALUE_W. Bugs caught:
+/// a blur that does not narrow with the history's frames.
+#[test]
+fn a_long_history_narrows_the_blur_after_it() {
+    let scene = BenchScene::Showcase;
+    let mut harness = Harness::new(320, 180, bench_scene(scene));
+    let camera = harness.camera;
+    harness
+        .camera_mut()
+        .insert((TemporalAntiAliasing::default(), scene.camera_pose()));
+    let converged = |harness: &mut Harness, settings: AmbientOcclusion| {
+        harness.camera_mut().insert(settings);
+        harness.render(40);
+        harness.output_now(camera).expect("the AO output")
+    };
+    let narrowed = AoQuality::Temporal.settings();
+    let (narrowed_ao, depth) = converged(&mut harness, narrowed);
+    let (unblurred_ao, _) = converged(&mut harness, narrowed.with_blur(AoBlur::None));
+    let skill = ShowcaseSkill::new(&mut harness, &depth);
+    let (narrowed, unblurred) = (skill.of(narrowed_ao), skill.of(unblurred_ao));
+    println!("converged: narrowed blur {narrowed:.3}, unblurred {unblurred:.3}");
+    assert!(unblurred > 0.7, "skill {unblurred:.3}: is the AO on?");
     assert!(
-        after_cut >= single - 0.02,
-        "the first frame after a cut scores {after_cut:.3}, a single frame {single:.3}"
+        narrowed >= unblurred - 0.005,
+        "the blur after a converged history costs skill: {narrowed:.3}, unblurred {unblurred:.3}"
     );
 }
