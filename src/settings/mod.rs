@@ -193,6 +193,24 @@ impl AmbientOcclusion {
         self
     }
 
+    /// The same settings with another radius (metres), whichever the algorithm.
+    pub fn with_radius(mut self, radius: f32) -> Self {
+        self.algorithm = self.algorithm.with_radius(radius);
+        self
+    }
+
+    /// The same settings with another intensity (the exponent on the visibility), whichever
+    /// the algorithm.
+    pub fn with_intensity(mut self, intensity: f32) -> Self {
+        self.algorithm = self.algorithm.with_intensity(intensity);
+        self
+    }
+
+    /// The quality level these settings are, if they are one exactly.
+    pub fn quality(&self) -> Option<AoQuality> {
+        AoQuality::ALL.into_iter().find(|q| q.settings() == *self)
+    }
+
     /// A copy with every parameter in its valid range, and one message per clamped parameter.
     pub fn sanitized(&self) -> (Self, Vec<String>) {
         let (algorithm, mut messages) = self.algorithm.sanitized();
@@ -330,6 +348,42 @@ impl AoAlgorithm {
     /// to the camera, and removes it again when an algorithm that doesn't is chosen).
     pub fn reads_prepass_normals(&self) -> bool {
         self.normal_source() == Some(NormalSource::Prepass)
+    }
+
+    /// The radius in metres: how far from the surface point occluders count.
+    pub fn radius(&self) -> f32 {
+        match self {
+            Self::Ssao(s) => s.radius,
+            Self::SsaoPlus(s) => s.radius,
+            Self::Hbao(s) => s.radius,
+        }
+    }
+
+    /// The intensity: the exponent applied to the visibility.
+    pub fn intensity(&self) -> f32 {
+        match self {
+            Self::Ssao(s) => s.intensity,
+            Self::SsaoPlus(s) => s.intensity,
+            Self::Hbao(s) => s.intensity,
+        }
+    }
+
+    /// The same algorithm with another radius, other parameters unchanged.
+    pub fn with_radius(self, radius: f32) -> Self {
+        match self {
+            Self::Ssao(s) => Self::Ssao(SsaoSettings { radius, ..s }),
+            Self::SsaoPlus(s) => Self::SsaoPlus(SsaoPlusSettings { radius, ..s }),
+            Self::Hbao(s) => Self::Hbao(HbaoSettings { radius, ..s }),
+        }
+    }
+
+    /// The same algorithm with another intensity, other parameters unchanged.
+    pub fn with_intensity(self, intensity: f32) -> Self {
+        match self {
+            Self::Ssao(s) => Self::Ssao(SsaoSettings { intensity, ..s }),
+            Self::SsaoPlus(s) => Self::SsaoPlus(SsaoPlusSettings { intensity, ..s }),
+            Self::Hbao(s) => Self::Hbao(HbaoSettings { intensity, ..s }),
+        }
     }
 
     /// The same algorithm with the preset's sample counts, other parameters unchanged.

@@ -210,6 +210,35 @@ mod unit {
         };
         assert!(!AoAlgorithm::SsaoPlus(from_depth).reads_prepass_normals());
     }
+
+    /// `with_radius` and `with_intensity` set what `radius()` and `intensity()` read, on every
+    /// algorithm, and nothing else; `quality()` names a level only while the settings are it.
+    /// Bugs guarded: a builder that writes the wrong field or algorithm, a level read back from
+    /// settings that differ from it.
+    #[test]
+    fn builders_set_radius_and_intensity_and_levels_read_back() {
+        for settings in [
+            AmbientOcclusion::ssao(SsaoSettings::default()),
+            AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()),
+            AmbientOcclusion::default(),
+        ] {
+            let tuned = settings.with_radius(1.25).with_intensity(2.5);
+            assert_eq!(tuned.algorithm.radius(), 1.25);
+            assert_eq!(tuned.algorithm.intensity(), 2.5);
+            let restored = tuned
+                .with_radius(settings.algorithm.radius())
+                .with_intensity(settings.algorithm.intensity());
+            assert_eq!(restored, settings);
+        }
+        for quality in AoQuality::ALL {
+            assert_eq!(quality.settings().quality(), Some(quality));
+            assert_eq!(quality.settings().with_radius(0.75).quality(), None);
+        }
+        assert_eq!(
+            AmbientOcclusion::default().quality(),
+            Some(AoQuality::Balanced)
+        );
+    }
 }
 
 mod properties {
