@@ -227,11 +227,13 @@ fn after_a_cut_a_taa_camera_shows_a_whole_blurred_frame_at_once() {
 }
 
 /// The bilateral blur after a long history is a light one: after 40 still frames on a TAA
-/// camera, `AoQuality::Temporal` (its blur narrowed to `AoBlur::HISTORY_MIN_SIGMA` where the
-/// history is full) scores at least the same level without a blur minus 0.005 on the showcase
-/// at 320x180, where the whole blur after the history costs the detail a converged history
-/// resolves. Measured: narrowed VALUE_N, unblurred VALUE_U, the whole blur VALUE_W. Bugs caught:
-/// a blur that does not narrow with the history's frames.
+/// camera, `AoQuality::Temporal` (its blur narrowed where the history is full, to
+/// `AoBlur::HISTORY_MIN_SIGMA`) scores at least 0.005 above the same level without a blur on
+/// the showcase at 320x180: the light blur evens out the per-texel error the history's strata
+/// leave, which the whole blur does too but at the cost of the detail a converged history
+/// resolves. Measured: narrowed 0.808, unblurred 0.797, the whole blur after the history 0.793
+/// (the bound is about half the narrowed blur's gain). Bugs caught: a blur that does not narrow
+/// with the history's frames (`history-blur-never-narrows`), no blur after the history.
 #[test]
 fn a_long_history_narrows_the_blur_after_it() {
     let scene = BenchScene::Showcase;
@@ -253,7 +255,7 @@ fn a_long_history_narrows_the_blur_after_it() {
     println!("converged: narrowed blur {narrowed:.3}, unblurred {unblurred:.3}");
     assert!(unblurred > 0.7, "skill {unblurred:.3}: is the AO on?");
     assert!(
-        narrowed >= unblurred - 0.005,
-        "the blur after a converged history costs skill: {narrowed:.3}, unblurred {unblurred:.3}"
+        narrowed >= unblurred + 0.005,
+        "the blur after a converged history: {narrowed:.3}, unblurred {unblurred:.3}"
     );
 }
