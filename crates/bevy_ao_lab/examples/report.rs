@@ -7,16 +7,19 @@
 //! ```text
 //! cargo run -p bevy_ao_lab --example report -- [--quick] [--out DIR]
 //!     [--gltf FILE [--camera X,Y,Z,TX,TY,TZ]] [--rays N] [--thickness METRES]
-//!     [--only TEXT[,TEXT...]] [--resolutions WxH[,WxH...]]
+//!     [--only TEXT[,TEXT...]] [--resolutions WxH[,WxH...]] [--scenes NAME[,NAME...]]
 //! ```
 //!
-//! `--quick` (a few minutes on 2 cores with lavapipe): high presets, 320x180 and 640x360. The
-//! full run times the seed's six resolutions on the showcase scene. `--gltf` adds a scene of
+//! `--quick` (a few minutes on 2 cores with lavapipe): every `AoQuality` level (Temporal's
+//! history scored after its still frames), the high presets, Bevy's Low and High and the floor,
+//! at 320x180 and 640x360: with `--gltf`, which level for your scene. The full run times the seed's six resolutions on the showcase scene. `--gltf` adds a scene of
 //! your own, seen from `--camera` (eye, then target; default 0,2,5 looking at the origin).
 //! `--only` keeps the configurations whose label contains one of the texts (for example
 //! `cosine-back_faces,hbao-cosine/high`), with the floor pass and Bevy's SSAO: a partial rerun
 //! into its own `--out` folder. `--resolutions` times the scaling scenes at those resolutions
-//! instead of the seed's six (for example `1920x1080`, the column the goals read).
+//! instead of the seed's six (for example `1920x1080`, the column the goals read). `--scenes`
+//! keeps the built-in scenes named (`crease`, `hard_cases`, `showcase`, `hollow_props`), in
+//! the order given: a partial rerun that needs only some of them.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -43,10 +46,12 @@ struct Args {
     thickness: f32,
     only: Vec<String>,
     resolutions: Option<Vec<UVec2>>,
+    scenes: Vec<BenchScene>,
 }
 
 const USAGE: &str = "usage: report [--quick] [--out DIR] [--gltf FILE [--camera X,Y,Z,TX,TY,TZ]] [--rays N] \
-     [--thickness METRES] [--only TEXT[,TEXT...]] [--resolutions WxH[,WxH...]]";
+     [--thickness METRES] [--only TEXT[,TEXT...]] [--resolutions WxH[,WxH...]] \
+     [--scenes NAME[,NAME...]]";
 
 fn parse_args() -> Result<Args, String> {
     let mut args = Args {
@@ -58,6 +63,7 @@ fn parse_args() -> Result<Args, String> {
         thickness: SCREEN_LIMIT_THICKNESS,
         only: Vec::new(),
         resolutions: None,
+        scenes: BenchScene::ALL.to_vec(),
     };
     let mut iter = std::env::args().skip(1);
     while let Some(arg) = iter.next() {
@@ -116,6 +122,22 @@ fn parse_args() -> Result<Args, String> {
                     .collect::<Option<Vec<_>>>()
                     .ok_or(format!("--resolutions {text}: expected WxH[,WxH...]"))?;
                 args.resolutions = Some(sizes);
+            }
+            "--scenes" => {
+                let text = value()?;
+                args.scenes = text
+                    .split(',')
+                    .map(|name| {
+                        let name = name.trim();
+                        BenchScene::ALL
+                            .into_iter()
+                            .find(|scene| scene.name() == name)
+                            .ok_or(format!(
+                                "--scenes {text}: no scene {name:?} (crease, hard_cases, \
+                                 showcase, hollow_props)"
+                            ))
+                    })
+                    .collect::<Result<_, _>>()?;
             }
             "--help" | "-h" => return Err(USAGE.into()),
             other => return Err(format!("unknown argument {other}\n{USAGE}")),
@@ -176,7 +198,7 @@ fn run() -> Result<(), String> {
         check_gltf(&mut harness, path)?;
     }
 
-    let mut sources: Vec<Source> = BenchScene::ALL.into_iter().map(Source::Bench).collect();
+    let mut sources: Vec<Source> = args.scenes.iter().copied().map(Source::Bench).collect();
     sources.extend(args.gltf.clone().map(Source::Gltf));
     let mut report = Report {
         rows: Vec::new(),

@@ -46,6 +46,19 @@ pub enum SweepConfig {
 }
 
 impl SweepConfig {
+    /// The row of one of ours: the default's own row for `AmbientOcclusion::default()`, else
+    /// the settings tagged with the preset whose counts they have (the low preset where none).
+    pub fn of_settings(settings: AmbientOcclusion) -> Self {
+        if settings == AmbientOcclusion::default() {
+            return SweepConfig::Default;
+        }
+        let preset = AoPreset::ALL
+            .into_iter()
+            .find(|p| settings.algorithm.with_preset(*p) == settings.algorithm)
+            .unwrap_or(AoPreset::Low);
+        SweepConfig::Ao { settings, preset }
+    }
+
     /// This crate's settings of the row, `None` for Bevy's SSAO and the floor.
     pub fn ours(&self) -> Option<AmbientOcclusion> {
         match self {
@@ -128,7 +141,7 @@ impl SweepConfig {
 
     /// The configuration as it runs on a camera with TAA, whose time it has there: ours with
     /// [`AoTemporal::WithTaa`] resolved to its history (the default as the same plain settings,
-    /// tagged with the low preset it is made from), every other unchanged.
+    /// tagged with the low preset and labelled by its counts), every other unchanged.
     pub fn under_taa(&self) -> SweepConfig {
         match self {
             SweepConfig::Default => SweepConfig::Ao {
@@ -284,13 +297,15 @@ impl SweepConfig {
         let mut configs = Vec::new();
         let last = presets.last().copied();
         let hbao = |base: HbaoSettings| {
-            // At the SSAO radius, not the seed's 2 m: one reference radius for all of ours.
+            // At the SSAO radius, not the seed's 2 m: one reference radius for all of ours; at
+            // full resolution, as SSAO and SSAO+ run (the half-resolution rows say so).
             move |p| {
                 AmbientOcclusion::hbao(HbaoSettings {
                     radius: REPORT_RADIUS,
                     ..base
                 })
                 .with_preset(p)
+                .with_resolution(AoResolution::Full)
             }
         };
         let makers: [(Box<dyn Fn(AoPreset) -> AmbientOcclusion>, Vec<AoPreset>); 5] = [
@@ -479,11 +494,7 @@ impl SweepConfig {
             for level in AoQuality::ALL {
                 let settings = level.settings().on_camera(true);
                 if !configs.iter().any(|c| c.ours() == Some(settings)) {
-                    let preset = AoPreset::ALL
-                        .into_iter()
-                        .find(|p| settings.algorithm.with_preset(*p) == settings.algorithm)
-                        .unwrap_or(AoPreset::Low);
-                    configs.push(SweepConfig::Ao { settings, preset });
+                    configs.push(SweepConfig::of_settings(settings));
                 }
             }
         }

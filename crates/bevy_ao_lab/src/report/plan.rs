@@ -4,7 +4,7 @@
 use bevy::pbr::ScreenSpaceAmbientOcclusionQualityLevel;
 use bevy::prelude::*;
 
-use bevy_ao::{AoAlgorithm, AoPreset, HbaoEstimator};
+use bevy_ao::{AoAlgorithm, AoPreset, AoQuality, HbaoEstimator};
 
 use super::{
     COMPARISON_RESOLUTION, FLOOR_SAMPLE_FACTOR, FULL_PLAN_ROUNDS, QUICK_RESOLUTION,
@@ -53,18 +53,33 @@ impl SweepPlan {
         }
     }
 
-    /// A few minutes on 2 cores with lavapipe: high presets, 320x180 and 640x360.
+    /// A few minutes on 2 cores with lavapipe: every [`AoQuality`] level (the choice a game
+    /// makes for its scene), the high presets, Bevy's Low and High and the floor, at 320x180
+    /// and 640x360.
     pub fn quick(scene: impl Into<String>, camera_pose: Transform) -> Self {
+        let mut configs = SweepConfig::all(
+            &[AoPreset::High],
+            &[
+                ScreenSpaceAmbientOcclusionQualityLevel::Low,
+                ScreenSpaceAmbientOcclusionQualityLevel::High,
+            ],
+        );
+        // The levels first, where a user's table starts; a history brings the motion vectors'
+        // floor.
+        let levels: Vec<SweepConfig> = AoQuality::ALL
+            .map(|level| SweepConfig::of_settings(level.settings()))
+            .into_iter()
+            .filter(|level| !configs.contains(level))
+            .collect();
+        configs.splice(0..0, levels);
+        let history = configs.iter().any(|c| c.temporal_settings().is_some());
+        if history && !configs.contains(&SweepConfig::FloorMotionVectors) {
+            configs.push(SweepConfig::FloorMotionVectors);
+        }
         Self {
             scene: scene.into(),
             camera_pose,
-            configs: SweepConfig::all(
-                &[AoPreset::High],
-                &[
-                    ScreenSpaceAmbientOcclusionQualityLevel::Low,
-                    ScreenSpaceAmbientOcclusionQualityLevel::High,
-                ],
-            ),
+            configs,
             resolutions: vec![UVec2::new(640, 360)],
             error_resolution: QUICK_RESOLUTION,
             samples: 5,
@@ -117,8 +132,9 @@ impl SweepPlan {
                 .is_some_and(|s| bevy_ao::AO_LADDER.iter().any(|(q, _)| q.settings() == s))
         };
         self.configs.retain(|config| match config {
-            SweepConfig::Default => named(config),
-            SweepConfig::Ao { .. } => named(config) || (budgets && rung(config)),
+            SweepConfig::Default | SweepConfig::Ao { .. } => {
+                named(config) || (budgets && rung(config))
+            }
             SweepConfig::Budget { .. } => named(config),
             SweepConfig::BevySsao(_) | SweepConfig::Floor => true,
             // The motion vectors' cost, while a configuration with a history stays.
@@ -309,6 +325,20 @@ mod tests {
         assert!(labels.contains(&"floor-motion_vectors/-/none".to_string()));
     }
 
+    /// Bug guarded: `report --quick --gltf` on a user's scene that cannot tell the user which
+    /// level to pick, because it never ran some level as a game names it.
+    #[test]
+    fn the_quick_plan_runs_every_quality_level() {
+        let plan = SweepPlan::quick("s", Transform::IDENTITY);
+        for level in AoQuality::ALL {
+            let runs = |c: &&SweepConfig| c.ours() == Some(level.settings());
+            assert_eq!(plan.configs.iter().filter(runs).count(), 1, "{level:?}");
+        }
+        assert!(plan.configs.contains(&SweepConfig::Default));
+        // Temporal's history is timed with the motion vectors it needs.
+        assert!(plan.configs.contains(&SweepConfig::FloorMotionVectors));
+    }
+
     /// Bug guarded: a budget row that no row of the run can score (a rung whose settings the
     /// sweep never runs, or runs at another radius), or a partial rerun of the budgets that
     /// drops its rungs' rows.
@@ -318,9 +348,10 @@ mod tests {
         for (rung, _) in bevy_ao::AO_LADDER {
             let settings = rung.settings();
             assert!(
-                plan.configs
-                    .iter()
-                    .any(|c| matches!(c, SweepConfig::Ao { .. }) && c.ours() == Some(settings)),
+                plan.configs.iter().any(|c| {
+                    matches!(c, SweepConfig::Ao { .. } | SweepConfig::Default)
+                        && c.ours() == Some(settings)
+                }),
                 "{rung:?} has no row"
             );
             let config = SweepConfig::Ao {
