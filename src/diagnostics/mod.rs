@@ -515,7 +515,8 @@ mod tests {
     #[test]
     fn configurations_are_named_by_series_preset_and_blur() {
         let name = |settings: &AmbientOcclusion| AoConfiguration::of(settings).to_string();
-        let hbao = AmbientOcclusion::hbao(default());
+        let hbao = AmbientOcclusion::hbao(crate::HbaoSettings::default().with_counts(8, 12))
+            .with_resolution(crate::AoResolution::Full);
         assert_eq!(name(&hbao), "hbao-cosine/high/bilateral");
         let low = AmbientOcclusion::ssao(default())
             .with_preset(crate::AoPreset::Low)
@@ -537,7 +538,8 @@ mod tests {
             directions: 2,
             steps: 4,
             ..default()
-        });
+        })
+        .with_resolution(crate::AoResolution::Full);
         assert_eq!(name(&counts), "hbao-cosine/2x4/bilateral");
         counts.algorithm = AoAlgorithm::Ssao(crate::SsaoSettings {
             kernel_size: 24,
@@ -603,7 +605,8 @@ mod tests {
 
     #[test]
     fn camera_passes_follow_the_settings() {
-        let hbao = AmbientOcclusion::hbao(default());
+        let hbao = AmbientOcclusion::hbao(crate::HbaoSettings::default().with_counts(8, 12))
+            .with_resolution(crate::AoResolution::Full);
         assert_eq!(
             camera_passes(&hbao, false, true, false),
             [

@@ -200,7 +200,8 @@ mod tests {
     /// viewport or settings cut it. Each threshold is probed on both sides.
     #[test]
     fn cuts_are_jumps_turns_and_changes() {
-        let settings = AmbientOcclusion::hbao(HbaoSettings::default())
+        let settings = AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+            .with_resolution(crate::AoResolution::Full)
             .with_temporal(crate::AoTemporal::accumulate());
         let start = frame(Vec3::ZERO, Quat::IDENTITY, &settings);
         let near = AoTemporal::CUT_DISTANCE * 0.9;
@@ -240,7 +241,8 @@ mod tests {
     /// moved 1 m to +x, a point 3 m straight ahead was 1 m to the right of last frame's axis.
     #[test]
     fn history_continues_only_from_the_frame_before_and_reprojects() {
-        let settings = AmbientOcclusion::hbao(HbaoSettings::default())
+        let settings = AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+            .with_resolution(crate::AoResolution::Full)
             .with_temporal(crate::AoTemporal::accumulate());
         let at = |x: f32| frame(Vec3::X * x, Quat::IDENTITY, &settings);
         let mut history = ViewAoHistory {

@@ -3,7 +3,7 @@
 use bevy::prelude::*;
 
 use super::ranges::{self, clamp_count, clamp_value};
-use super::{AoPreset, NormalSource};
+use super::{AoPreset, AoQuality, NormalSource};
 
 /// Parameters of full-sphere SSAO (the seed thesis, listing 1). `Default` is the seed's setup.
 #[derive(Reflect, Clone, Copy, Debug, PartialEq)]
@@ -161,8 +161,11 @@ impl HbaoEstimator {
     }
 }
 
-/// Parameters of HBAO. `Default` is the [`HbaoEstimator::Cosine`] estimator at the radius of
-/// the SSAO defaults; [`HbaoSettings::seed`] is the seed thesis's gl_ssao setup (listing 4).
+/// Parameters of HBAO. `Default` is the default level's ([`AoQuality::Balanced`]): the
+/// [`HbaoEstimator::Cosine`] estimator, one slice (2 directions) of
+/// [`AoQuality::BALANCED_STEPS`] steps per side, at the radius of the SSAO defaults, so
+/// `AmbientOcclusion::hbao(HbaoSettings { radius: 1.0, ..default() })` is the default level at
+/// another radius; [`HbaoSettings::seed`] is the seed thesis's gl_ssao setup (listing 4).
 #[derive(Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Default, Debug, PartialEq, Clone)]
 pub struct HbaoSettings {
@@ -193,8 +196,8 @@ impl Default for HbaoSettings {
     fn default() -> Self {
         Self {
             estimator: HbaoEstimator::Cosine,
-            directions: 8,
-            steps: 12,
+            directions: 2,
+            steps: AoQuality::BALANCED_STEPS,
             radius: 0.5,
             // sin(1.1 degrees): above reconstructed-normal and depth rounding on flat floors.
             sine_bias: 0.02,
@@ -223,6 +226,16 @@ impl HbaoSettings {
     /// The same settings with another estimator.
     pub fn with_estimator(self, estimator: HbaoEstimator) -> Self {
         Self { estimator, ..self }
+    }
+
+    /// The same settings with `directions` marched per pixel and `steps` per direction
+    /// (clamped to their ranges when the camera runs them).
+    pub fn with_counts(self, directions: u32, steps: u32) -> Self {
+        Self {
+            directions,
+            steps,
+            ..self
+        }
     }
 
     /// Directions and steps of a preset. gl_ssao keeps the seed's counts; the horizon and

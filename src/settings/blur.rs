@@ -4,8 +4,9 @@ use bevy::prelude::*;
 
 use super::ranges::{self, clamp_count, clamp_value};
 
-/// The optional blur after the AO pass; any algorithm can use any blur.
-#[derive(Reflect, Clone, Copy, Debug, PartialEq, Default)]
+/// The optional blur after the AO pass; any algorithm can use any blur. `Default` is the
+/// default level's, [`AoBlur::bilateral`].
+#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Default, Debug, PartialEq, Clone)]
 pub enum AoBlur {
     /// The raw AO, noise included.
@@ -13,7 +14,6 @@ pub enum AoBlur {
     /// Average of one 4x4 noise tile, centred on the pixel (a 5x5 window whose outer rows and
     /// columns weigh 1/2): removes the noise pattern exactly on flat surfaces, blurs across
     /// edges (the classic SSAO blur).
-    #[default]
     Box4x4,
     /// Depth-aware separable cross-bilateral blur (gl_ssao): Gaussian in screen space, weights
     /// falling off with the view-depth difference relative to the pixel's depth, so edges stay
@@ -31,6 +31,12 @@ pub enum AoBlur {
         /// difference) is the seed's per-metre 40 at a view depth of 1 m.
         sharpness: f32,
     },
+}
+
+impl Default for AoBlur {
+    fn default() -> Self {
+        Self::bilateral()
+    }
 }
 
 impl AoBlur {

@@ -73,9 +73,9 @@ pub struct AmbientOcclusion {
     /// reduces the depth buffer to its mips 1 to 4, each texel the mean view depth of its
     /// block (R32Float, 0.375 texels per pixel), and every algorithm reads a tap 20 or more
     /// pixels away from the mip its distance picks (`log2(distance) - 3.3`). Off by default:
-    /// on lavapipe it gains SSAO and SSAO+ nothing and HBAO from 0.76x to 1.17x depending on
-    /// the run (README), and no GPU, where the cache savings it is built for would show, has
-    /// measured it yet.
+    /// on the CPU driver the project measures on it saves no time that holds between runs
+    /// (`docs/benchmarks.md`), and no GPU, where the cache savings it is built for would show,
+    /// has measured it yet.
     pub depth_pyramid: bool,
     /// Whether the AO keeps a reprojected history across frames: by default on cameras with TAA
     /// only ([`AoTemporal::WithTaa`]).
@@ -83,9 +83,8 @@ pub struct AmbientOcclusion {
 }
 
 impl Default for AmbientOcclusion {
-    /// [`AoQuality::Balanced`]: HBAO's cosine estimator, 4 directions x 4 steps at half
-    /// resolution with the bilateral blur, on the report's front at 0.29x the time of Bevy's
-    /// SSAO High (skill 0.768 against its 0.33). The seed thesis's setups are
+    /// [`AoQuality::Balanced`]: HBAO's cosine estimator, one slice of 8 steps per side at half
+    /// resolution with the bilateral blur. The seed thesis's setups are
     /// `AmbientOcclusion::ssao(SsaoSettings::default())` (its SSAO),
     /// `AmbientOcclusion::ssao_plus(SsaoPlusSettings::default())` and
     /// `AmbientOcclusion::hbao(HbaoSettings::seed())`.
@@ -121,12 +120,15 @@ impl AmbientOcclusion {
         }
     }
 
-    /// HBAO with the seed's depth-aware blur (radius 4, sharpness 40).
+    /// HBAO at the default level's resolution and blur: half resolution, the depth-aware
+    /// bilateral blur. `AmbientOcclusion::hbao(HbaoSettings::default())` is
+    /// `AmbientOcclusion::default()`; `.with_resolution(AoResolution::Full)` computes one value
+    /// per pixel, about four times the AO pass's work.
     pub fn hbao(settings: HbaoSettings) -> Self {
         Self {
             algorithm: AoAlgorithm::Hbao(settings),
-            blur: AoBlur::bilateral(),
-            resolution: AoResolution::Full,
+            blur: AoBlur::default(),
+            resolution: AoResolution::default(),
             thickness: AoThickness::Infinite,
             depth_pyramid: false,
             temporal: AoTemporal::default(),
@@ -241,18 +243,19 @@ impl AmbientOcclusion {
     }
 }
 
-/// The resolution a camera's AO is computed at.
+/// The resolution a camera's AO is computed at; `Default` is the default level's, half.
 #[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 #[reflect(Default, Debug, PartialEq, Clone)]
 pub enum AoResolution {
-    /// One AO value per pixel.
-    #[default]
+    /// One AO value per pixel: about four times the AO pass's work of half resolution, for
+    /// contact shadows a pixel or two wide.
     Full,
     /// One AO value per 2x2 pixels (every other pixel's depth in each axis), blurred at that
     /// resolution, then a depth-aware (joint bilateral) upsample to the pixels PBR shades: about
     /// a quarter of the AO pass's work, softer contact shadows, no bleeding across depth edges.
     /// The box blur averages one 4x4 tile of half-resolution texels (8x8 pixels); the bilateral
     /// blur's radius stays in pixels (2 texels for radius 4).
+    #[default]
     Half,
 }
 
@@ -266,7 +269,9 @@ impl AoResolution {
     }
 }
 
-/// Sample-count presets shared by all algorithms.
+/// Sample-count presets shared by all algorithms, for comparing them at equal budgets (the
+/// report's `preset` column); a game names its level with [`AoQuality`] instead (whose High
+/// and Ultra run the medium preset's counts). `Default` is the seed's counts.
 #[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 #[reflect(Default, Debug, PartialEq, Clone)]
 pub enum AoPreset {
@@ -276,8 +281,8 @@ pub enum AoPreset {
     /// About half of the high preset's samples (SSAO and SSAO+ 32, gl_ssao 6 x 4; cosine and
     /// horizon a third, 4 x 8).
     Medium,
-    /// The `Default` of each settings type: the seed's counts for SSAO, SSAO+ (64) and gl_ssao
-    /// (8 x 4), 8 directions x 12 steps for the cosine and horizon estimators.
+    /// The seed's counts for SSAO, SSAO+ (64, their settings' `Default`) and gl_ssao (8 x 4),
+    /// 8 directions x 12 steps for the cosine and horizon estimators.
     #[default]
     High,
 }
@@ -425,11 +430,11 @@ impl AoAlgorithm {
 #[reflect(Default, Debug, PartialEq, Clone)]
 pub enum NormalSource {
     /// Bevy's normal prepass: exact (normal-mapped) normals, at the cost of the prepass writing
-    /// a normal texture (4 bytes per pixel) for this camera.
-    #[default]
+    /// a normal texture (4 bytes per pixel) for this camera (SSAO+'s seed setup).
     Prepass,
     /// Reconstructed from neighbouring depth values: no extra prepass output, but flat-shaded
-    /// and less reliable on one-pixel features.
+    /// and less reliable on one-pixel features. The default level's (HBAO's default).
+    #[default]
     FromDepth,
 }
 

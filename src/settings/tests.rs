@@ -31,7 +31,7 @@ mod unit {
             AoAlgorithm::Ssao(s),
             AoAlgorithm::SsaoPlus(p),
             AoAlgorithm::Hbao(h),
-            AoAlgorithm::Hbao(HbaoSettings::default()),
+            AoAlgorithm::Hbao(HbaoSettings::default().with_counts(8, 12)),
         ] {
             assert!(
                 algorithm.sanitized().1.is_empty(),
@@ -46,7 +46,7 @@ mod unit {
     }
 
     /// The default a game gets is the balanced quality, exactly the report's
-    /// `hbao-cosine-half/low/bilateral` settings (its `default` row), not the seed's SSAO.
+    /// `hbao-cosine-half/2x8/bilateral` settings (its `default` row), not the seed's SSAO.
     #[test]
     fn the_default_is_the_balanced_quality() {
         let default = AmbientOcclusion::default();
@@ -56,7 +56,7 @@ mod unit {
         };
         assert_eq!(
             (h.estimator, h.directions, h.steps, h.radius),
-            (HbaoEstimator::Cosine, 4, 4, 0.5)
+            (HbaoEstimator::Cosine, 2, 8, 0.5)
         );
         assert_eq!(
             (default.resolution, default.blur, default.temporal),
@@ -93,6 +93,42 @@ mod unit {
             let back_faces = matches!(settings.thickness, AoThickness::BackFaces { .. });
             assert_eq!(back_faces, quality == AoQuality::Ultra, "{quality:?}");
         }
+    }
+
+    /// Bug guarded: `..default()` on the way to a camera's settings changing the cost class
+    /// (the HBAO constructor at full resolution and the high preset's 8 x 12 made the README's
+    /// radius tweak cost 2.7 times the default).
+    #[test]
+    fn every_default_on_the_path_agrees_with_the_default_level() {
+        let level = AmbientOcclusion::default();
+        assert_eq!(AmbientOcclusion::hbao(HbaoSettings::default()), level);
+        let from_parts = AmbientOcclusion {
+            algorithm: AoAlgorithm::default(),
+            blur: AoBlur::default(),
+            resolution: AoResolution::default(),
+            thickness: AoThickness::default(),
+            depth_pyramid: bool::default(),
+            temporal: AoTemporal::default(),
+        };
+        assert_eq!(from_parts, level);
+        // The README's tweak is the default at another radius, nothing else.
+        let tweaked = AmbientOcclusion::hbao(HbaoSettings {
+            radius: 1.0,
+            ..default()
+        });
+        assert_eq!(tweaked, level.with_radius(1.0));
+        let AoAlgorithm::Hbao(h) = level.algorithm else {
+            panic!("default algorithm {:?}", level.algorithm)
+        };
+        assert_eq!(NormalSource::default(), h.normals);
+        assert_eq!(
+            HbaoSettings::default().with_counts(8, 12),
+            HbaoSettings {
+                directions: 8,
+                steps: 12,
+                ..default()
+            }
+        );
     }
 
     #[test]

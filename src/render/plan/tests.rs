@@ -24,7 +24,7 @@ fn every_blur_reads_what_the_pass_before_wrote() {
     for algorithm in [
         AoAlgorithm::Ssao(SsaoSettings::default()),
         AoAlgorithm::SsaoPlus(SsaoPlusSettings::default()),
-        AoAlgorithm::Hbao(HbaoSettings::default()),
+        AoAlgorithm::Hbao(HbaoSettings::default().with_counts(8, 12)),
     ] {
         for blur in [AoBlur::None, AoBlur::Box4x4, AoBlur::bilateral()] {
             let plan = plan(algorithm, blur, false);
@@ -62,7 +62,7 @@ fn output_is_where_the_last_pass_wrote() {
 #[test]
 fn half_resolution_ends_in_the_upsample_into_a_full_texture() {
     for blur in [AoBlur::None, AoBlur::Box4x4, AoBlur::bilateral()] {
-        let settings = AmbientOcclusion::hbao(HbaoSettings::default())
+        let settings = AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
             .with_blur(blur)
             .with_resolution(AoResolution::Half);
         let plan = PassPlan::new(&settings, false);
@@ -113,7 +113,8 @@ fn the_depth_pyramid_has_four_levels_from_half_the_target() {
             AoPass::SsaoPlus,
         ),
         (
-            AmbientOcclusion::hbao(HbaoSettings::default()),
+            AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+                .with_resolution(AoResolution::Full),
             AoPass::Hbao,
         ),
     ] {
@@ -133,7 +134,9 @@ fn the_depth_pyramid_has_four_levels_from_half_the_target() {
 #[test]
 fn back_faces_only_where_read_and_counted_at_the_ao_grid() {
     let target = UVec2::new(1281, 721);
-    let cosine = AmbientOcclusion::hbao(HbaoSettings::default()).with_blur(AoBlur::None);
+    let cosine = AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+        .with_resolution(AoResolution::Full)
+        .with_blur(AoBlur::None);
     let plain = PassPlan::new(&cosine, false);
     for thickness in [AoThickness::Infinite, AoThickness::Constant(0.25)] {
         let plan = PassPlan::new(&cosine.with_thickness(thickness), false);
@@ -158,8 +161,12 @@ fn back_faces_only_where_read_and_counted_at_the_ao_grid() {
         PassPlan::new(&half_plain, false).texture_bytes(target, 2) + 642 * 362 * 4
     );
     // Sanitizing drops the thickness of the other estimators, so they plan none.
-    let horizon = HbaoSettings::default().with_estimator(HbaoEstimator::Horizon);
-    let horizon = AmbientOcclusion::hbao(horizon).with_thickness(AoThickness::back_faces());
+    let horizon = HbaoSettings::default()
+        .with_counts(8, 12)
+        .with_estimator(HbaoEstimator::Horizon);
+    let horizon = AmbientOcclusion::hbao(horizon)
+        .with_resolution(AoResolution::Full)
+        .with_thickness(AoThickness::back_faces());
     assert!(!PassPlan::new(&horizon.sanitized().0, false).uses_back_faces());
     assert!(!PassPlan::new(&horizon, false).uses_back_faces());
     assert!(
@@ -217,7 +224,7 @@ fn temporal_precedes_the_bilateral_blur_on_the_grid_and_counts_two_histories() {
                 true => AoResolution::Half,
                 false => AoResolution::Full,
             };
-            let plain = AmbientOcclusion::hbao(HbaoSettings::default())
+            let plain = AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
                 .with_blur(blur)
                 .with_resolution(resolution);
             let temporal = plain.with_temporal(AoTemporal::Accumulate { max_frames: 8 });

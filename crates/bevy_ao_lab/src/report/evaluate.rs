@@ -289,7 +289,8 @@ mod tests {
                 },
             )
         };
-        let plain = AmbientOcclusion::hbao(HbaoSettings::default());
+        let plain = AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+            .with_resolution(bevy_ao::AoResolution::Full);
         let temporal = SweepConfig::Ao {
             settings: plain.with_temporal(AoTemporal::accumulate()),
             preset: AoPreset::High,

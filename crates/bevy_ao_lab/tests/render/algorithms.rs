@@ -22,7 +22,7 @@ fn hemisphere_algorithms() -> Vec<(&'static str, AoAlgorithm)> {
     let hbao = |normals| {
         AoAlgorithm::Hbao(HbaoSettings {
             normals,
-            ..HbaoSettings::default()
+            ..HbaoSettings::default().with_counts(8, 12)
         })
     };
     vec![
@@ -381,8 +381,9 @@ fn half_resolution_keeps_the_crease_and_the_open_floor() {
     let regions = scenes::crease_regions();
     let hbao = AmbientOcclusion::hbao(HbaoSettings {
         radius: 0.5,
-        ..HbaoSettings::default()
-    });
+        ..HbaoSettings::default().with_counts(8, 12)
+    })
+    .with_resolution(AoResolution::Full);
     harness.camera_mut().insert(hbao);
     let full = harness.render(4);
     harness
@@ -493,7 +494,9 @@ fn depth_pyramid_levels_are_the_means_of_the_level_below() {
         transform.rotate_local_z(10f32.to_radians());
         world.entity_mut(camera).insert(transform);
     });
-    let hbao = AmbientOcclusion::hbao(HbaoSettings::default()).with_depth_pyramid(true);
+    let hbao = AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+        .with_resolution(AoResolution::Full)
+        .with_depth_pyramid(true);
     harness.camera_mut().insert(hbao.with_blur(AoBlur::None));
     let frame = harness.render(4);
     let levels = harness
@@ -546,7 +549,11 @@ fn depth_pyramid_levels_are_the_means_of_the_level_below() {
 
     for (name, settings) in [
         ("ssao", AmbientOcclusion::ssao(SsaoSettings::default())),
-        ("hbao", AmbientOcclusion::hbao(HbaoSettings::default())),
+        (
+            "hbao",
+            AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+                .with_resolution(AoResolution::Full),
+        ),
     ] {
         harness.camera_mut().insert(settings);
         harness.render(2);

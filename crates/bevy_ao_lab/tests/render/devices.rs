@@ -141,12 +141,14 @@ fn browser_webgpu_times_every_pass_and_the_budget_moves() {
                 key.pass
             );
         }
-        // The times are the passes' work: HBAO's 32 samples per texel against the copy's one
+        // The times are the passes' work: HBAO's 32 samples per texel (4 directions x 4 steps
+        // each way, the old default; Ultra's 4 x 8 has twice as many) against the copy's one
         // read per pixel measured 6.7x on lavapipe (0.06 against 0.05 ms, stamps taken at the
         // wrong flush, without the CPU driver's empty passes); the bound leaves a factor 2.
+        // The one slice of 8 steps (2 x 8 each way) read 2.3x: too close to the bound.
         let (hbao, copy) = (median(AoPass::Hbao), median(AoPass::CopyToImage));
         assert!(
-            level != AoQuality::Balanced || hbao > 3.0 * copy,
+            level != AoQuality::Ultra || hbao > 3.0 * copy,
             "{level:?}: HBAO {hbao} ms against the copy's {copy} ms"
         );
     }

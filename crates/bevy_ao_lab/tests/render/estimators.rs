@@ -93,7 +93,7 @@ fn dense_hbao(estimator: HbaoEstimator) -> HbaoSettings {
         directions: 16,
         steps: 16,
         radius: RADIUS,
-        ..HbaoSettings::default()
+        ..HbaoSettings::default().with_counts(8, 12)
     }
 }
 
@@ -154,6 +154,7 @@ fn cosine_hbao_matches_the_analytic_visibility_beside_a_wall() {
             ..dense_hbao(HbaoEstimator::Cosine)
         };
         let settings = AmbientOcclusion::hbao(settings)
+            .with_resolution(AoResolution::Full)
             .with_blur(AoBlur::Box4x4)
             .with_thickness(thickness);
         harness.camera_mut().insert(settings);
@@ -201,9 +202,11 @@ fn horizon_hbao_matches_its_own_integral_beside_a_wall() {
     let mut harness = crease_harness();
     let distances = wall_distances();
     let settings = dense_hbao(HbaoEstimator::Horizon);
-    harness
-        .camera_mut()
-        .insert(AmbientOcclusion::hbao(settings).with_blur(AoBlur::Box4x4));
+    harness.camera_mut().insert(
+        AmbientOcclusion::hbao(settings)
+            .with_resolution(AoResolution::Full)
+            .with_blur(AoBlur::Box4x4),
+    );
     let frame = harness.render(4);
     let mut failures = Vec::new();
     for (c, pixels) in bands(&distances) {
@@ -277,19 +280,25 @@ fn hbao_estimators_and_ssao_plus_match_their_cpu_twins() {
     // the pyramid's levels 1 to 3.
     let wide = HbaoSettings {
         radius: 3.0 * RADIUS,
-        ..HbaoSettings::default()
+        ..HbaoSettings::default().with_counts(8, 12)
     };
     // The cosine estimator's bitmask with a constant thickness, thinner than the wall: the
     // space the wall's 0.1 m slab leaves open behind it counts as open.
     let slab = AoThickness::Constant(0.1);
-    let horizon = HbaoSettings::default().with_estimator(HbaoEstimator::Horizon);
+    let horizon = HbaoSettings::default()
+        .with_counts(8, 12)
+        .with_estimator(HbaoEstimator::Horizon);
     for (hbao, depth_pyramid, thickness) in [
         (hbao, false, AoThickness::Infinite),
         (horizon, false, AoThickness::Infinite),
-        (HbaoSettings::default(), false, AoThickness::Infinite),
+        (
+            HbaoSettings::default().with_counts(8, 12),
+            false,
+            AoThickness::Infinite,
+        ),
         (hbao, true, AoThickness::Infinite),
         (wide, true, AoThickness::Infinite),
-        (HbaoSettings::default(), false, slab),
+        (HbaoSettings::default().with_counts(8, 12), false, slab),
         (wide, true, slab),
     ] {
         harness.camera_mut().insert(AmbientOcclusion {
@@ -368,7 +377,9 @@ fn hemisphere_algorithms() -> Vec<(String, AoAlgorithm)> {
         for estimator in HbaoEstimator::ALL {
             let base = match estimator {
                 HbaoEstimator::GlSsao => HbaoSettings::seed(),
-                _ => HbaoSettings::default().with_estimator(estimator),
+                _ => HbaoSettings::default()
+                    .with_counts(8, 12)
+                    .with_estimator(estimator),
             };
             all.push((
                 format!("hbao {estimator:?} {normals:?}"),

@@ -19,9 +19,14 @@ pub(crate) fn every_algorithm() -> [AmbientOcclusion; 6] {
         AmbientOcclusion::ssao(SsaoSettings::default()),
         AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()),
         AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()).with_depth_pyramid(true),
-        AmbientOcclusion::hbao(HbaoSettings::default()),
-        AmbientOcclusion::hbao(HbaoSettings::default()).with_depth_pyramid(true),
-        AmbientOcclusion::hbao(HbaoSettings::default()).with_thickness(AoThickness::back_faces()),
+        AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+            .with_resolution(AoResolution::Full),
+        AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+            .with_resolution(AoResolution::Full)
+            .with_depth_pyramid(true),
+        AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+            .with_resolution(AoResolution::Full)
+            .with_thickness(AoThickness::back_faces()),
     ]
 }
 
@@ -85,12 +90,14 @@ fn far_depths_stay_finite_and_unbanded() {
             }),
             AmbientOcclusion::hbao(HbaoSettings {
                 radius,
-                ..default()
-            }),
+                ..HbaoSettings::default().with_counts(8, 12)
+            })
+            .with_resolution(AoResolution::Full),
             AmbientOcclusion::hbao(HbaoSettings {
                 radius,
-                ..default()
+                ..HbaoSettings::default().with_counts(8, 12)
             })
+            .with_resolution(AoResolution::Full)
             .with_depth_pyramid(true),
             AmbientOcclusion::ssao(SsaoSettings {
                 radius,
@@ -427,7 +434,8 @@ fn soak_random_changes() {
                                 target,
                                 Transform::from_xyz(1.0, 2.0, 2.0).looking_at(Vec3::ZERO, Vec3::Y),
                             ),
-                            AmbientOcclusion::hbao(default()),
+                            AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+                                .with_resolution(AoResolution::Full),
                         ))
                         .id();
                     extra_camera = Some(entity);
@@ -450,7 +458,7 @@ fn soak_random_changes() {
                     _ => AoAlgorithm::Hbao(HbaoSettings {
                         directions: count / 8,
                         radius,
-                        ..default()
+                        ..HbaoSettings::default().with_counts(8, 12)
                     }),
                 };
                 let blur = [AoBlur::None, AoBlur::Box4x4, AoBlur::bilateral()]
@@ -534,15 +542,18 @@ fn the_floor_of_a_narrow_slot_is_dark_and_finite() {
     let at_two_metres = |estimator| {
         AmbientOcclusion::hbao(HbaoSettings {
             radius: 2.0,
-            ..HbaoSettings::default().with_estimator(estimator)
+            ..HbaoSettings::default()
+                .with_counts(8, 12)
+                .with_estimator(estimator)
         })
+        .with_resolution(AoResolution::Full)
     };
     let cases = [
         ("hbao cosine 2 m", at_two_metres(HbaoEstimator::Cosine)),
         ("hbao horizon 2 m", at_two_metres(HbaoEstimator::Horizon)),
         (
             "hbao gl_ssao 2 m",
-            AmbientOcclusion::hbao(HbaoSettings::seed()),
+            AmbientOcclusion::hbao(HbaoSettings::seed()).with_resolution(AoResolution::Full),
         ),
         (
             "ssao_plus",

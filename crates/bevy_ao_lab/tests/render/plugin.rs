@@ -112,7 +112,8 @@ fn msaa_cameras_get_the_same_ao() {
     let regions = scenes::crease_regions();
     let cases = [
         AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()),
-        AmbientOcclusion::hbao(HbaoSettings::default()),
+        AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+            .with_resolution(AoResolution::Full),
     ];
     let measure = |harness: &mut Harness, msaa: Msaa, settings: AmbientOcclusion| {
         harness
@@ -181,7 +182,8 @@ fn msaa_cameras_get_the_same_ao() {
 /// R16Float.
 #[test]
 fn shipped_ao_textures_are_r8unorm_and_match_r16float_within_rounding() {
-    let hbao = AmbientOcclusion::hbao(HbaoSettings::default());
+    let hbao = AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+        .with_resolution(AoResolution::Full);
     let configs = [
         // (settings, passes that write AO)
         (AmbientOcclusion::ssao(SsaoSettings::default()), 2),
@@ -190,7 +192,9 @@ fn shipped_ao_textures_are_r8unorm_and_match_r16float_within_rounding() {
         (hbao.with_blur(AoBlur::None), 1),
         (hbao.with_resolution(AoResolution::Half), 4),
         (
-            AmbientOcclusion::hbao(HbaoSettings::default()).with_depth_pyramid(true),
+            AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+                .with_resolution(AoResolution::Full)
+                .with_depth_pyramid(true),
             3,
         ),
     ];
@@ -277,7 +281,8 @@ fn no_dark_frames_while_pipelines_compile() {
         directions: 7,
         steps: 11,
         ..default()
-    });
+    })
+    .with_resolution(AoResolution::Full);
     let scene = |world: &mut World, camera: Entity| {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
     };
@@ -295,9 +300,10 @@ fn no_dark_frames_while_pipelines_compile() {
         },
         |world, camera| {
             scene(world, camera);
-            world
-                .entity_mut(camera)
-                .insert(AmbientOcclusion::hbao(HbaoSettings::default()));
+            world.entity_mut(camera).insert(
+                AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+                    .with_resolution(AoResolution::Full),
+            );
         },
     );
     let luminance = |frame: &Frame| -> Vec<f32> {

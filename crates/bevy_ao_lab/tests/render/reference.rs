@@ -66,7 +66,10 @@ fn skill_against_the_truth_on_the_crease() {
     };
     let ssao = render(AmbientOcclusion::ssao(SsaoSettings::default()));
     let ssao_plus = render(AmbientOcclusion::ssao_plus(SsaoPlusSettings::default()));
-    let cosine = render(AmbientOcclusion::hbao(bevy_ao::HbaoSettings::default()));
+    let cosine = render(
+        AmbientOcclusion::hbao(bevy_ao::HbaoSettings::default().with_counts(8, 12))
+            .with_resolution(bevy_ao::AoResolution::Full),
+    );
     let camera = harness.camera;
     let world = harness.app.world_mut();
     let scene = ReferenceScene::from_world(world).unwrap();
@@ -140,23 +143,25 @@ fn thin_object_halo_width_against_the_reference() {
         ),
         (
             "hbao r=0.5",
-            AmbientOcclusion::hbao(hbao_half_metre),
+            AmbientOcclusion::hbao(hbao_half_metre).with_resolution(bevy_ao::AoResolution::Full),
             HALO_BOUNDS[2],
         ),
         (
             "hbao r=2",
-            AmbientOcclusion::hbao(bevy_ao::HbaoSettings::seed()),
+            AmbientOcclusion::hbao(bevy_ao::HbaoSettings::seed())
+                .with_resolution(bevy_ao::AoResolution::Full),
             HALO_BOUNDS[3],
         ),
         (
             "hbao cosine, back faces",
-            AmbientOcclusion::hbao(bevy_ao::HbaoSettings::default())
+            AmbientOcclusion::hbao(bevy_ao::HbaoSettings::default().with_counts(8, 12))
+                .with_resolution(bevy_ao::AoResolution::Full)
                 .with_thickness(bevy_ao::AoThickness::back_faces()),
             HALO_BOUNDS[4],
         ),
         (
             "hbao cosine, back faces, half resolution",
-            AmbientOcclusion::hbao(bevy_ao::HbaoSettings::default())
+            AmbientOcclusion::hbao(bevy_ao::HbaoSettings::default().with_counts(8, 12))
                 .with_thickness(bevy_ao::AoThickness::back_faces())
                 .with_resolution(bevy_ao::AoResolution::Half),
             HALO_BOUNDS[5],

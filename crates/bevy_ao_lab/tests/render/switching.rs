@@ -16,7 +16,7 @@ fn combinations() -> Vec<AmbientOcclusion> {
     let algorithms = [
         AoAlgorithm::Ssao(SsaoSettings::default()),
         AoAlgorithm::SsaoPlus(SsaoPlusSettings::default()),
-        AoAlgorithm::Hbao(HbaoSettings::default()),
+        AoAlgorithm::Hbao(HbaoSettings::default().with_counts(8, 12)),
     ];
     let blurs = [AoBlur::None, AoBlur::Box4x4, AoBlur::bilateral()];
     algorithms
@@ -124,7 +124,7 @@ fn each_algorithm_gets_only_the_prepass_it_reads() {
     let hbao = |normals| {
         AoAlgorithm::Hbao(HbaoSettings {
             normals,
-            ..default()
+            ..HbaoSettings::default().with_counts(8, 12)
         })
     };
     let expectations = [

@@ -29,8 +29,9 @@ fn lost_shadow_lag(taa: bool, history: bool) -> Vec<f32> {
     let mut cube = Entity::PLACEHOLDER;
     let settings = AmbientOcclusion::hbao(HbaoSettings {
         radius: 0.5,
-        ..HbaoSettings::default()
+        ..HbaoSettings::default().with_counts(8, 12)
     })
+    .with_resolution(bevy_ao::AoResolution::Full)
     .with_preset(AoPreset::Low)
     .with_blur(AoBlur::None);
     let settings = match history {
@@ -175,15 +176,18 @@ impl ShowcaseSkill {
     }
 }
 
-/// No cut penalty: on a TAA camera the default and `AoQuality::Temporal` keep a history, and
-/// the first frame after a cut (a 40 degree turn, past `AoTemporal::CUT_ANGLE`, after 40 frames
-/// elsewhere) has the whole bilateral blur, which runs after the history and narrows only as the
-/// history grows: on the showcase at 320x180 each first frame's skill against the reference is
-/// within 0.02 of the default's single frame without a history on the same camera (two noise
-/// strata of one pattern differ by about that; measured: the default 0.772, Temporal 0.768,
-/// against 0.772), and it is AO (above 0.7: no AO scores 0). Bugs caught: a cut that keeps the
-/// old view's history (a ghost of the other pose), the blur not at its widest where the history
-/// starts over (Temporal's unblurred first frame reads 0.45 there).
+/// Cuts on a TAA camera: the default and `AoQuality::Temporal` keep a history there, and the
+/// first frame after a cut (a 40 degree turn, past `AoTemporal::CUT_ANGLE`, after 40 to 45
+/// frames elsewhere, so six cuts land on six of the history's noise strata) has the whole
+/// bilateral blur, which runs after the history and narrows only as the history grows. On the
+/// showcase at 320x180 the skill of each first frame against the reference is pinned to the
+/// single frame without a history on the same camera (its fixed noise pattern): the six cuts'
+/// mean within 0.015 below it and each within 0.03. Measured (one slice of 8 steps, both
+/// levels): single 0.772; first frames 0.749 to 0.776, means 0.762 and 0.763: a cut penalty of
+/// 0.01 on average (a frame of the history's strata scores below the fixed pattern), which
+/// issue #48 asks to remove; the bounds leave 0.005 and 0.008 over it. Bugs caught: a cut that
+/// keeps the old view's history (a ghost of the other pose), the blur not at its widest where
+/// the history starts over (an unblurred first frame reads 0.45 there).
 #[test]
 fn after_a_cut_a_taa_camera_shows_a_whole_blurred_frame_at_once() {
     let scene = BenchScene::Showcase;
@@ -209,19 +213,26 @@ fn after_a_cut_a_taa_camera_shows_a_whole_blurred_frame_at_once() {
         ("the default", AmbientOcclusion::default()),
         ("Temporal", AoQuality::Temporal.settings()),
     ] {
-        harness.camera_mut().insert((settings, elsewhere));
-        harness.render(40);
-        harness.camera_mut().insert(pose);
-        harness.update();
-        let (first, _) = harness.output_now(camera).expect("the AO output");
-        let (_, _, texels) = harness.history().expect("a history under TAA");
-        let longest = texels.iter().map(|t| t.frames).max();
-        assert_eq!(longest, Some(1), "{name}: the history did not start over");
-        let after_cut = skill.of(first);
-        println!("{name}: first frame after the cut: skill {after_cut:.3}; single {single:.3}");
+        let after_cuts: Vec<f64> = (0..6)
+            .map(|extra| {
+                harness.camera_mut().insert((settings, elsewhere));
+                harness.render(40 + extra);
+                harness.camera_mut().insert(pose);
+                harness.update();
+                let (first, _) = harness.output_now(camera).expect("the AO output");
+                let (_, _, texels) = harness.history().expect("a history under TAA");
+                let longest = texels.iter().map(|t| t.frames).max();
+                assert_eq!(longest, Some(1), "{name}: the history did not start over");
+                skill.of(first)
+            })
+            .collect();
+        let mean = after_cuts.iter().sum::<f64>() / after_cuts.len() as f64;
+        println!(
+            "{name}: first frames after cuts: skill {after_cuts:.3?}, mean {mean:.3}; single {single:.3}"
+        );
         assert!(
-            after_cut >= single - 0.02,
-            "{name}: the first frame after a cut scores {after_cut:.3}, a single frame {single:.3}"
+            mean >= single - 0.015 && after_cuts.iter().all(|&s| s >= single - 0.03),
+            "{name}: the first frames after cuts score {after_cuts:.3?}, a single frame {single:.3}"
         );
     }
 }

@@ -25,13 +25,12 @@ const FRAMES: u32 = AoTemporal::DEFAULT_MAX_FRAMES;
 /// is what the history must average away.
 fn cheap_hbao() -> AmbientOcclusion {
     let settings = HbaoSettings {
-        directions: 2,
-        steps: 4,
         radius: RADIUS,
         normals: NormalSource::FromDepth,
-        ..HbaoSettings::default()
+        ..HbaoSettings::default().with_counts(2, 4)
     };
     AmbientOcclusion::hbao(settings)
+        .with_resolution(AoResolution::Full)
         .with_blur(AoBlur::None)
         .with_temporal(AoTemporal::accumulate())
 }
@@ -276,6 +275,7 @@ fn moved_cube(radius: f32, to: Vec3) -> (Harness, Vec<HistoryTexel>, Vec<History
                 radius,
                 ..HbaoSettings::default()
             })
+            .with_resolution(AoResolution::Full)
             .with_preset(AoPreset::Low)
             .with_blur(AoBlur::None)
             .with_temporal(AoTemporal::accumulate()),

@@ -14,7 +14,8 @@ use crate::ssao_model::Aabb;
 
 /// HBAO's cosine estimator at its defaults (radius 0.5 m), unblurred, with a thickness.
 fn hbao(thickness: AoThickness) -> AmbientOcclusion {
-    AmbientOcclusion::hbao(HbaoSettings::default())
+    AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+        .with_resolution(AoResolution::Full)
         .with_blur(AoBlur::None)
         .with_thickness(thickness)
 }
@@ -538,10 +539,11 @@ fn bitmask_matches_its_cpu_twin_beside_a_crate_and_under_a_plank() {
     let settings = HbaoSettings {
         directions: 4,
         steps: 4,
-        ..HbaoSettings::default()
+        ..HbaoSettings::default().with_counts(8, 12)
     };
     harness.camera_mut().insert(
         AmbientOcclusion::hbao(settings)
+            .with_resolution(AoResolution::Full)
             .with_blur(AoBlur::None)
             .with_thickness(AoThickness::Constant(0.1)),
     );

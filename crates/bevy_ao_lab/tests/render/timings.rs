@@ -102,7 +102,9 @@ fn timings_are_filed_per_camera_algorithm_pass_and_resolution() {
     );
     assert_eq!(blur["count"], series_of[1].len(), "{json}");
 
-    let hbao = AmbientOcclusion::hbao(HbaoSettings::default()).with_blur(AoBlur::None);
+    let hbao = AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+        .with_resolution(AoResolution::Full)
+        .with_blur(AoBlur::None);
     harness.camera_mut().insert(hbao);
     let hbao_key = key(&harness, &AoConfiguration::of(&hbao), AoPass::Hbao);
     for _ in 0..(warmup + 30) {
@@ -124,7 +126,8 @@ fn timings_are_filed_per_camera_algorithm_pass_and_resolution() {
 /// change of its viewport size, so that its series never leave warm-up.
 #[test]
 fn a_camera_touched_every_frame_still_gets_timings() {
-    let settings = AmbientOcclusion::hbao(HbaoSettings::default());
+    let settings = AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+        .with_resolution(AoResolution::Full);
     let mut harness = Harness::new(CREASE_SIZE.0, CREASE_SIZE.1, |world, camera| {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
         world.entity_mut(camera).insert(settings);
@@ -154,9 +157,14 @@ fn timings_keep_every_configuration_and_resolution() {
     });
     let warmup = timings(&harness).warmup_samples as u32;
     let configurations = [
-        AmbientOcclusion::hbao(HbaoSettings::default()),
-        AmbientOcclusion::hbao(HbaoSettings::default()).with_preset(AoPreset::Low),
-        AmbientOcclusion::hbao(HbaoSettings::default()).with_blur(AoBlur::None),
+        AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+            .with_resolution(AoResolution::Full),
+        AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+            .with_resolution(AoResolution::Full)
+            .with_preset(AoPreset::Low),
+        AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+            .with_resolution(AoResolution::Full)
+            .with_blur(AoBlur::None),
     ];
     let sizes = [
         UVec2::new(CREASE_SIZE.0, CREASE_SIZE.1),

@@ -104,9 +104,10 @@ fn resize_every_frame(resolution: AoResolution) {
     let (w, h) = (96, 64);
     let mut harness = Harness::new(w, h, |world, camera| {
         scenes::crease_scene(world, camera, 1500.0, 0.0);
-        world
-            .entity_mut(camera)
-            .insert(AmbientOcclusion::hbao(HbaoSettings::default()).with_resolution(resolution));
+        world.entity_mut(camera).insert(
+            AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+                .with_resolution(resolution),
+        );
     });
     harness.update();
     let first = harness.render_stats().ao_texture_bytes;
@@ -313,8 +314,9 @@ fn field_of_view_keeps_ao_in_world_units() {
     });
     let unclamped_hbao = AmbientOcclusion::hbao(HbaoSettings {
         radius: 0.4,
-        ..default()
-    });
+        ..HbaoSettings::default().with_counts(8, 12)
+    })
+    .with_resolution(AoResolution::Full);
     let [ssao, ssao_plus, ..] = every_algorithm();
     for settings in [ssao, ssao_plus, unclamped_hbao] {
         let mut means = Vec::new();

@@ -50,7 +50,8 @@ pub(in crate::report) fn timed_row(
 fn the_comparison_pairs_each_skill_with_its_own_time_at_1080p() {
     use bevy_ao::{AmbientOcclusion, HbaoSettings};
     let ours = SweepConfig::Ao {
-        settings: AmbientOcclusion::hbao(HbaoSettings::default()),
+        settings: AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
+            .with_resolution(bevy_ao::AoResolution::Full),
         preset: AoPreset::High,
     };
     let bevy = SweepConfig::BevySsao(ScreenSpaceAmbientOcclusionQualityLevel::High);
@@ -149,7 +150,7 @@ fn budgets_meet_the_best_single_frame_row_that_fits() {
     assert_eq!(
         lines,
         [
-            "| 0.5x | 50.0 | 41.0 | 0.82 | balanced | 40 | 0 | 0.800 | `hbao-cosine-half/low/bilateral` | 40.0 | 0.800 | met |",
+            "| 0.5x | 50.0 | 41.0 | 0.82 | balanced | 40 | 0 | 0.800 | `hbao-cosine-half/2x8/bilateral` | 40.0 | 0.800 | met |",
             "| 0.95x | 95.0 | 41.0 | 0.43 | balanced | 40 | 0 | 0.800 | `hbao-cosine-half/medium/bilateral` | 90.0 | 0.850 | **missed** (skill) |",
             "| 0.25x | 25.0 | 28.0 | 1.12 | fast | 40 | 0 | 0.700 | `hbao-cosine-half/2x4/bilateral` | 20.0 | 0.700 | **missed** (time) |",
         ]
@@ -164,7 +165,7 @@ fn budgets_meet_the_best_single_frame_row_that_fits() {
 fn back_faces_meet_the_better_one_layer_row_at_equal_settings() {
     use bevy_ao::{AmbientOcclusion, AoResolution, HbaoSettings};
     let config = |thickness: AoThickness, resolution: AoResolution, blur: AoBlur| SweepConfig::Ao {
-        settings: AmbientOcclusion::hbao(HbaoSettings::default())
+        settings: AmbientOcclusion::hbao(HbaoSettings::default().with_counts(8, 12))
             .with_preset(AoPreset::High)
             .with_resolution(resolution)
             .with_thickness(thickness)
