@@ -16,15 +16,15 @@ use controller::{Controller, MEDIAN_OF, Observation};
 
 /// The budget's ladder, cheapest first: the single-frame [`AoQuality`] levels (not
 /// [`AoQuality::Temporal`]: each change of rung would start its history over) with their cost
-/// as a multiple of Bevy's SSAO High at 1920x1080, all four from one run (lavapipe):
-/// `report/cpu-llvmpipe-llvm-15-0-6-256-bits/aligned_histories/report.md` (124.1, 172.8, 217.8
-/// and 347.6 ms against 444.5). Only the ratios are used, to predict a rung not yet measured
-/// from the one running; a rung's own measurement replaces them once it ran.
+/// as a multiple of Bevy's SSAO High at 1920x1080 on a camera without TAA, all four from the
+/// run the README's table names (a lab test checks them against its `results.csv`). Only the
+/// ratios are used, to predict a rung not yet measured from the one running; a rung's own
+/// measurement replaces them once it ran.
 pub const AO_LADDER: [(AoQuality, f64); 4] = [
-    (AoQuality::Fast, 0.279),
-    (AoQuality::Balanced, 0.389),
-    (AoQuality::High, 0.490),
-    (AoQuality::Ultra, 0.782),
+    (AoQuality::Fast, 0.211),
+    (AoQuality::Balanced, 0.251),
+    (AoQuality::High, 0.411),
+    (AoQuality::Ultra, 0.634),
 ];
 
 /// Seconds without a single GPU time before the budget says it has none to go by.

@@ -13,6 +13,8 @@ mod config;
 mod evaluate;
 mod output;
 mod plan;
+#[cfg(test)]
+mod readme_table;
 mod rows;
 mod sweep;
 mod taa_section;
