@@ -3,7 +3,7 @@
 use bevy::prelude::*;
 
 use super::ranges::{self, clamp_count, clamp_value};
-use super::{AoPreset, AoQuality, NormalSource};
+use super::{AoPreset, NormalSource};
 
 /// Parameters of full-sphere SSAO (the seed thesis, listing 1). `Default` is the seed's setup.
 #[derive(Reflect, Clone, Copy, Debug, PartialEq)]
@@ -161,9 +161,9 @@ impl HbaoEstimator {
     }
 }
 
-/// Parameters of HBAO. `Default` is the default level's ([`AoQuality::Balanced`]): the
+/// Parameters of HBAO. `Default` is the default level's (`AoQuality::Balanced`): the
 /// [`HbaoEstimator::Cosine`] estimator, one slice (2 directions) of
-/// [`AoQuality::BALANCED_STEPS`] steps per side, at the radius of the SSAO defaults, so
+/// `AoQuality::BALANCED_STEPS` steps per side, at the radius of the SSAO defaults, so
 /// `AmbientOcclusion::hbao(HbaoSettings { radius: 1.0, ..default() })` is the default level at
 /// another radius; [`HbaoSettings::seed`] is the seed thesis's gl_ssao setup (listing 4).
 #[derive(Reflect, Clone, Copy, Debug, PartialEq)]
@@ -197,7 +197,8 @@ impl Default for HbaoSettings {
         Self {
             estimator: HbaoEstimator::Cosine,
             directions: 2,
-            steps: AoQuality::BALANCED_STEPS,
+            // AoQuality::BALANCED_STEPS: the settings tests check that the two agree.
+            steps: 8,
             radius: 0.5,
             // sin(1.1 degrees): above reconstructed-normal and depth rounding on flat floors.
             sine_bias: 0.02,

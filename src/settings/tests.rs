@@ -121,6 +121,7 @@ mod unit {
             panic!("default algorithm {:?}", level.algorithm)
         };
         assert_eq!(NormalSource::default(), h.normals);
+        assert_eq!((h.directions, h.steps), (2, AoQuality::BALANCED_STEPS));
         assert_eq!(
             HbaoSettings::default().with_counts(8, 12),
             HbaoSettings {
