@@ -197,8 +197,7 @@ impl Default for HbaoSettings {
         Self {
             estimator: HbaoEstimator::Cosine,
             directions: 2,
-            // AoQuality::BALANCED_STEPS: the settings tests check that the two agree.
-            steps: 8,
+            steps: Self::DEFAULT_STEPS,
             radius: 0.5,
             // sin(1.1 degrees): above reconstructed-normal and depth rounding on flat floors.
             sine_bias: 0.02,
@@ -210,6 +209,9 @@ impl Default for HbaoSettings {
 }
 
 impl HbaoSettings {
+    /// Steps per side of the default's one slice (`AoQuality::BALANCED_STEPS` is this).
+    pub(crate) const DEFAULT_STEPS: u32 = 8;
+
     /// The seed thesis's HBAO: gl_ssao's estimator, radius 2, bias 0.1, intensity 1.5, with
     /// gl_ssao's 8 directions x 4 steps.
     pub fn seed() -> Self {

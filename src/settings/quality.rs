@@ -62,7 +62,7 @@ impl AoQuality {
     /// and frames add up to), not steps (a horizon is the largest of its samples' elevations,
     /// which no mean of passes with fewer steps reaches), so the level spends its samples on
     /// steps.
-    pub const BALANCED_STEPS: u32 = 8;
+    pub const BALANCED_STEPS: u32 = HbaoSettings::DEFAULT_STEPS;
 
     /// Steps per side of [`AoQuality::Temporal`]'s one slice, the same as Balanced's.
     pub const TEMPORAL_STEPS: u32 = Self::BALANCED_STEPS;

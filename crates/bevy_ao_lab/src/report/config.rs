@@ -59,6 +59,15 @@ impl SweepConfig {
         SweepConfig::Ao { settings, preset }
     }
 
+    /// Adds the floor with Bevy's motion-vector prepass, whose time a history's rows add, once,
+    /// where some configuration keeps a history.
+    pub fn add_motion_vector_floor(configs: &mut Vec<SweepConfig>) {
+        let history = configs.iter().any(|c| c.temporal_settings().is_some());
+        if history && !configs.contains(&SweepConfig::FloorMotionVectors) {
+            configs.push(SweepConfig::FloorMotionVectors);
+        }
+    }
+
     /// This crate's settings of the row, `None` for Bevy's SSAO and the floor.
     pub fn ours(&self) -> Option<AmbientOcclusion> {
         match self {
@@ -500,9 +509,7 @@ impl SweepConfig {
         }
         configs.extend(bevy_levels.iter().map(|q| SweepConfig::BevySsao(*q)));
         configs.push(SweepConfig::Floor);
-        if configs.iter().any(|c| c.temporal_settings().is_some()) {
-            configs.push(SweepConfig::FloorMotionVectors);
-        }
+        SweepConfig::add_motion_vector_floor(&mut configs);
         if bevy_levels.contains(&ScreenSpaceAmbientOcclusionQualityLevel::High) {
             configs.extend(
                 BUDGET_MULTIPLES.map(|times_bevy_high| SweepConfig::Budget { times_bevy_high }),

@@ -72,10 +72,7 @@ impl SweepPlan {
             .filter(|level| !configs.contains(level))
             .collect();
         configs.splice(0..0, levels);
-        let history = configs.iter().any(|c| c.temporal_settings().is_some());
-        if history && !configs.contains(&SweepConfig::FloorMotionVectors) {
-            configs.push(SweepConfig::FloorMotionVectors);
-        }
+        SweepConfig::add_motion_vector_floor(&mut configs);
         Self {
             scene: scene.into(),
             camera_pose,
@@ -348,10 +345,7 @@ mod tests {
         for (rung, _) in bevy_ao::AO_LADDER {
             let settings = rung.settings();
             assert!(
-                plan.configs.iter().any(|c| {
-                    matches!(c, SweepConfig::Ao { .. } | SweepConfig::Default)
-                        && c.ours() == Some(settings)
-                }),
+                plan.configs.iter().any(|c| c.ours() == Some(settings)),
                 "{rung:?} has no row"
             );
             let config = SweepConfig::Ao {
